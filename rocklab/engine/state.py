@@ -1,0 +1,310 @@
+"""Engine state: structure-of-arrays for particles, walls and contacts.
+
+All quantities are SI (m, kg, s, N, Pa). Disks are 2D with out-of-plane thickness
+``thickness_m`` (1 m, PFC2D's convention), so forces are per that thickness.
+
+Sign conventions (used by every law and observable):
+
+* contact normal ``n`` points from particle ``i`` to particle ``j`` (``i < j``);
+  tangent ``t = (-n_y, n_x)``;
+* the linear normal force is compression-positive; the bond normal force is tension-positive;
+* a wall has an inward unit normal pointing to the side where particles are; the stress a wall
+  reports is compression-positive.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+
+#: engine status codes returned by the jitted loop
+STATUS_OK = 0
+STATUS_NEED_GROW = 1
+STATUS_EVENTS_FULL = 2
+STATUS_BLOWUP_NAN = 3
+STATUS_BLOWUP_VELOCITY = 4
+STATUS_STOPPED = 5
+
+
+class KernelParams(NamedTuple):
+    """Scalar parameters of the jitted loop (floats, so numba caches one signature)."""
+
+    emod_pa: float
+    inv_kratio: float
+    friction: float
+    pb_emod_pa: float
+    pb_inv_kratio: float
+    pb_tan_friction: float
+    pb_moment_factor: float
+    thickness_m: float
+    wall_emod_pa: float
+    damping: float
+    gravity_x: float
+    gravity_y: float
+    skin_m: float
+    timestep_safety: float
+    fixed_timestep_s: float
+    velocity_limit_m_s: float
+
+
+@dataclass(frozen=True)
+class MaterialParams:
+    """Micro-parameters of a (possibly bonded) linear material, SI units.
+
+    Built from a contact-model plugin's validated ``Params``; the constructor stores only.
+    """
+
+    emod_pa: float
+    kratio: float
+    friction: float
+    pb_emod_pa: float
+    pb_kratio: float
+    pb_tensile_pa: float
+    pb_cohesion_pa: float
+    pb_friction_angle_deg: float
+    pb_radius_multiplier: float
+    pb_moment_factor: float
+    strength_distribution: str = "uniform"
+    strength_cov: float = 0.0
+
+    @classmethod
+    def from_values(cls, **kw) -> "MaterialParams":
+        return cls(**kw)
+
+    @property
+    def bonded(self) -> bool:
+        return self.pb_emod_pa > 0
+
+
+@dataclass
+class RunControl:
+    """Numerical controls of a run.
+
+    Attributes
+    ----------
+    damping : float
+        Cundall local non-viscous damping coefficient alpha (PFC default 0.7).
+    timestep_safety : float
+        Fraction of the critical timestep used (PFC default 0.8).
+    fixed_timestep_s : float
+        If > 0, use this timestep instead of the automatic one (must be stable).
+    skin_m : float
+        Verlet skin of the neighbour list [m]; 0 means 0.2 * R_min.
+    gravity_m_s2 : tuple
+        Body acceleration (gx, gy) [m/s^2].
+    velocity_limit_m_s : float
+        A particle faster than this is treated as a numerical blow-up [m/s].
+    """
+
+    damping: float = 0.7
+    timestep_safety: float = 0.8
+    fixed_timestep_s: float = 0.0
+    skin_m: float = 0.0
+    gravity_m_s2: tuple[float, float] = (0.0, 0.0)
+    velocity_limit_m_s: float = 200.0
+
+
+def _f64(n):
+    return np.zeros(n, dtype=np.float64)
+
+
+@dataclass
+class Particles:
+    """Disk arrays, each of shape (N,)."""
+
+    x: np.ndarray
+    y: np.ndarray
+    radius: np.ndarray
+    mass: np.ndarray
+    inertia: np.ndarray
+    vx: np.ndarray
+    vy: np.ndarray
+    omega: np.ndarray
+    rotation: np.ndarray
+    fx: np.ndarray
+    fy: np.ndarray
+    moment: np.ndarray
+    fixed: np.ndarray  # uint8 bit mask: 1 x, 2 y, 4 rotation (velocity prescribed)
+    pid: np.ndarray  # persistent id
+
+    @classmethod
+    def create(cls, x, y, radius, density_kg_m3, thickness_m=1.0) -> "Particles":
+        n = len(x)
+        radius = np.ascontiguousarray(radius, dtype=np.float64)
+        mass = density_kg_m3 * math.pi * radius**2 * thickness_m
+        return cls(
+            x=np.ascontiguousarray(x, dtype=np.float64).copy(),
+            y=np.ascontiguousarray(y, dtype=np.float64).copy(),
+            radius=radius.copy(),
+            mass=mass,
+            inertia=0.5 * mass * radius**2,
+            vx=_f64(n), vy=_f64(n), omega=_f64(n), rotation=_f64(n),
+            fx=_f64(n), fy=_f64(n), moment=_f64(n),
+            fixed=np.zeros(n, dtype=np.uint8),
+            pid=np.arange(n, dtype=np.int64),
+        )
+
+    def __len__(self) -> int:
+        return len(self.x)
+
+
+@dataclass
+class Walls:
+    """Straight one-sided wall segments, arrays of shape (W,).
+
+    A wall acts on particles whose centre projects inside the segment and lies on the side of its
+    inward normal. A wall either moves at its prescribed velocity or, with ``servo`` set, is
+    driven along its normal to a target compressive stress by PFC's servo
+    ``v = G (sigma_target - sigma)``, ``G = a A_w / (k_n N_c dt)`` (PFC manual, "servo").
+    """
+
+    x0: np.ndarray
+    y0: np.ndarray
+    x1: np.ndarray
+    y1: np.ndarray
+    nx: np.ndarray
+    ny: np.ndarray
+    vx: np.ndarray
+    vy: np.ndarray
+    fx: np.ndarray  # force exerted on the wall by the particles [N]
+    fy: np.ndarray
+    n_contacts: np.ndarray  # int64
+    servo: np.ndarray  # uint8
+    servo_target_pa: np.ndarray
+    servo_area_m2: np.ndarray
+    servo_gain: np.ndarray  # the factor a in (0, 1)
+    servo_vmax_m_s: np.ndarray
+    active: np.ndarray  # uint8
+
+    @classmethod
+    def empty(cls) -> "Walls":
+        return cls.create(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros((0, 2)))
+
+    @classmethod
+    def create(cls, p0, p1, inward_normal) -> "Walls":
+        p0 = np.asarray(p0, dtype=np.float64).reshape(-1, 2)
+        p1 = np.asarray(p1, dtype=np.float64).reshape(-1, 2)
+        nrm = np.asarray(inward_normal, dtype=np.float64).reshape(-1, 2)
+        nrm = nrm / np.maximum(np.linalg.norm(nrm, axis=1, keepdims=True), 1e-300)
+        w = len(p0)
+        return cls(
+            x0=p0[:, 0].copy(), y0=p0[:, 1].copy(), x1=p1[:, 0].copy(), y1=p1[:, 1].copy(),
+            nx=nrm[:, 0].copy(), ny=nrm[:, 1].copy(), vx=_f64(w), vy=_f64(w), fx=_f64(w), fy=_f64(w),
+            n_contacts=np.zeros(w, dtype=np.int64), servo=np.zeros(w, dtype=np.uint8),
+            servo_target_pa=_f64(w), servo_area_m2=np.ones(w), servo_gain=np.full(w, 0.5),
+            servo_vmax_m_s=np.full(w, 1.0), active=np.ones(w, dtype=np.uint8),
+        )
+
+    def __len__(self) -> int:
+        return len(self.x0)
+
+    def normal_force_n(self, k: int) -> float:
+        """Compressive force the particles exert on wall ``k`` along its normal [N]."""
+        return -(self.fx[k] * self.nx[k] + self.fy[k] * self.ny[k])
+
+
+@dataclass
+class Contacts:
+    """Ball-ball candidate pairs and bonds (capacity-allocated), sorted by key ``i*N + j``.
+
+    Attributes
+    ----------
+    count : int
+        Number of live entries; arrays have length ``capacity``.
+    shear_force : linear-part shear force [N] (history)
+    bond_state : 0 none, 1 broken in tension, 2 broken in shear, 3 intact (PFC ``pb_state``)
+    bond_normal_force, bond_shear_force, bond_moment : bond force [N] (tension +) and moment [N m]
+    bond_tensile_pa, bond_cohesion_pa : per-bond strengths [Pa]
+    bond_radius_m : R_bar [m]
+    """
+
+    i: np.ndarray
+    j: np.ndarray
+    shear_force: np.ndarray
+    bond_state: np.ndarray
+    bond_normal_force: np.ndarray
+    bond_shear_force: np.ndarray
+    bond_moment: np.ndarray
+    bond_tensile_pa: np.ndarray
+    bond_cohesion_pa: np.ndarray
+    bond_radius_m: np.ndarray
+    count: int = 0
+
+    FIELDS = ("i", "j", "shear_force", "bond_state", "bond_normal_force", "bond_shear_force",
+              "bond_moment", "bond_tensile_pa", "bond_cohesion_pa", "bond_radius_m")
+
+    @classmethod
+    def allocate(cls, capacity: int) -> "Contacts":
+        capacity = max(int(capacity), 16)
+        return cls(
+            i=np.zeros(capacity, dtype=np.int64), j=np.zeros(capacity, dtype=np.int64),
+            shear_force=_f64(capacity), bond_state=np.zeros(capacity, dtype=np.int8),
+            bond_normal_force=_f64(capacity), bond_shear_force=_f64(capacity),
+            bond_moment=_f64(capacity), bond_tensile_pa=_f64(capacity),
+            bond_cohesion_pa=_f64(capacity), bond_radius_m=_f64(capacity), count=0,
+        )
+
+    @property
+    def capacity(self) -> int:
+        return len(self.i)
+
+    def grown(self, capacity: int) -> "Contacts":
+        new = Contacts.allocate(capacity)
+        n = self.count
+        for name in self.FIELDS:
+            getattr(new, name)[:n] = getattr(self, name)[:n]
+        new.count = n
+        return new
+
+    def live(self, name: str) -> np.ndarray:
+        return getattr(self, name)[: self.count]
+
+
+@dataclass
+class WallContacts:
+    """Particle–wall candidate pairs (capacity-allocated)."""
+
+    particle: np.ndarray
+    wall: np.ndarray
+    count: int = 0
+
+    @classmethod
+    def allocate(cls, capacity: int) -> "WallContacts":
+        capacity = max(int(capacity), 16)
+        return cls(np.zeros(capacity, dtype=np.int64), np.zeros(capacity, dtype=np.int64), 0)
+
+
+@dataclass
+class CrackLog:
+    """Bond-break events (the crack log), appended as the run goes."""
+
+    step: list = field(default_factory=list)
+    time_s: list = field(default_factory=list)
+    x_m: list = field(default_factory=list)
+    y_m: list = field(default_factory=list)
+    particle_i: list = field(default_factory=list)
+    particle_j: list = field(default_factory=list)
+    mode: list = field(default_factory=list)  # 1 tensile, 2 shear
+    normal_force_n: list = field(default_factory=list)
+    shear_force_n: list = field(default_factory=list)
+    moment_nm: list = field(default_factory=list)
+
+    COLUMNS = ("step", "time_s", "x_m", "y_m", "particle_i", "particle_j", "mode",
+               "normal_force_n", "shear_force_n", "moment_nm")
+
+    def extend(self, buffers: dict, n: int) -> None:
+        for name in self.COLUMNS:
+            getattr(self, name).extend(buffers[name][:n].tolist())
+
+    def __len__(self) -> int:
+        return len(self.step)
+
+    def as_arrays(self) -> dict[str, np.ndarray]:
+        dtypes = {"step": np.int64, "particle_i": np.int64, "particle_j": np.int64, "mode": np.int8}
+        return {c: np.asarray(getattr(self, c), dtype=dtypes.get(c, np.float64)) for c in self.COLUMNS}
+
+    def count_by_mode(self) -> dict[str, int]:
+        modes = np.asarray(self.mode, dtype=np.int64)
+        return {"tensile": int((modes == 1).sum()), "shear": int((modes == 2).sum())}

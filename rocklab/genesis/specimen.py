@@ -1,0 +1,197 @@
+"""Specimens: the spec, generation, the on-disk cache and turning one into a bonded model.
+
+A specimen is geometry only (positions, radii, bondable pairs): the same specimen serves every
+material of a study, and is generated once per spec and seed and then read from the cache
+(``ROCKLAB_CACHE_DIR``, default ``~/.cache/rocklab``).
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Literal
+
+import h5py
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from rocklab.engine.model import Model, validate_material
+from rocklab.engine.state import MaterialParams, Particles, RunControl, Walls
+from rocklab.genesis.packing import pack_rectangle, relax
+
+GENESIS_VERSION = 1
+
+
+class SpecimenSpec(BaseModel):
+    """A specimen as the paper's Table 3 describes it (sizes in mm)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    shape: Literal["rectangle", "disk"] = "rectangle"
+    length_mm: float | None = Field(None, gt=0, description="height L of a rectangle [mm]")
+    width_mm: float | None = Field(None, gt=0, description="width W of a rectangle [mm]")
+    diameter_mm: float | None = Field(None, gt=0, description="diameter D of a disk [mm]")
+    r_min_mm: float = Field(0.3, gt=0, description="minimum particle radius R_min [mm]")
+    r_ratio: float = Field(1.66, ge=1.0, description="R_max / R_min [-]")
+    density_kg_m3: float = Field(2950.0, gt=0, description="particle density [kg/m^3]")
+    porosity: float = Field(0.16, gt=0, lt=1, description="target porosity of the packing [-]")
+    installation_stress_mpa: float = Field(0.1, gt=0, description="isotropic stress sigma_0 [MPa]")
+    installation_gap_ratio: float = Field(
+        1e-3, ge=0, description="bond installation gap / mean radius [-]")
+    packing_emod_gpa: float = Field(20.0, gt=0, description="modulus used while packing [GPa]")
+    thickness_m: float = Field(1.0, gt=0, description="disk thickness t [m] (PFC2D: 1)")
+    seed: int = Field(1, ge=0, description="packing seed")
+
+    @model_validator(mode="after")
+    def _sizes(self):
+        if self.shape == "rectangle" and (self.length_mm is None or self.width_mm is None):
+            raise ValueError("a rectangle needs length_mm and width_mm")
+        if self.shape == "disk" and self.diameter_mm is None:
+            raise ValueError("a disk needs diameter_mm")
+        smallest = min(v for v in (self.length_mm, self.width_mm, self.diameter_mm) if v)
+        if smallest < 6 * self.r_min_mm * self.r_ratio:
+            raise ValueError(
+                f"specimen too small: {smallest} mm holds fewer than 3 particles of R_max "
+                f"{self.r_min_mm * self.r_ratio:.3g} mm across")
+        return self
+
+    def key(self) -> str:
+        """Hash of the spec (plus the genesis version): the cache key."""
+        blob = json.dumps({"v": GENESIS_VERSION, **self.model_dump()}, sort_keys=True)
+        return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+@dataclass
+class Specimen:
+    """Generated geometry (SI): positions, radii, bondable pairs and genesis diagnostics."""
+
+    spec: SpecimenSpec
+    x: np.ndarray
+    y: np.ndarray
+    radius: np.ndarray
+    bond_pairs: np.ndarray  # (B, 2) int64, i < j
+    width_m: float
+    height_m: float
+    info: dict
+
+    @property
+    def n_particles(self) -> int:
+        return len(self.x)
+
+    def save(self, path: Path) -> None:
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(".tmp")
+        with h5py.File(tmp, "w") as f:
+            f.attrs["spec"] = self.spec.model_dump_json()
+            f.attrs["key"] = self.spec.key()
+            f.attrs["info"] = json.dumps(self.info)
+            f.attrs["width_m"] = self.width_m
+            f.attrs["height_m"] = self.height_m
+            for name in ("x", "y", "radius"):
+                d = f.create_dataset(name, data=getattr(self, name))
+                d.attrs["unit"] = "m"
+            f.create_dataset("bond_pairs", data=self.bond_pairs)
+        os.replace(tmp, path)
+
+    @classmethod
+    def load(cls, path: Path) -> "Specimen":
+        with h5py.File(path, "r") as f:
+            spec = SpecimenSpec.model_validate_json(f.attrs["spec"])
+            return cls(spec, f["x"][()], f["y"][()], f["radius"][()], f["bond_pairs"][()],
+                       float(f.attrs["width_m"]), float(f.attrs["height_m"]),
+                       json.loads(f.attrs["info"]))
+
+
+def cache_dir() -> Path:
+    return Path(os.environ.get("ROCKLAB_CACHE_DIR", Path.home() / ".cache" / "rocklab"))
+
+
+def get_specimen(spec: SpecimenSpec, use_cache: bool = True) -> Specimen:
+    """The specimen for ``spec``: from the cache if generated before, else generated and cached."""
+    path = cache_dir() / "specimens" / f"{spec.key()}.h5"
+    if use_cache and path.exists():
+        try:
+            return Specimen.load(path)
+        except (OSError, KeyError, ValueError):
+            path.unlink(missing_ok=True)  # a torn file from a killed run: regenerate
+    specimen = generate_specimen(spec)
+    if use_cache:
+        specimen.save(path)
+    return specimen
+
+
+def generate_specimen(spec: SpecimenSpec) -> Specimen:
+    """Run material genesis (see :mod:`rocklab.genesis.packing`) for ``spec``."""
+    r_min = spec.r_min_mm * 1e-3
+    r_max = r_min * spec.r_ratio
+    if spec.shape == "rectangle":
+        width, height = spec.width_mm * 1e-3, spec.length_mm * 1e-3
+    else:
+        width = height = spec.diameter_mm * 1e-3
+    out = pack_rectangle(width, height, r_min, r_max, spec.porosity, spec.density_kg_m3,
+                         spec.installation_stress_mpa * 1e6, spec.packing_emod_gpa * 1e9,
+                         spec.seed, spec.thickness_m,
+                         installation_gap_ratio=spec.installation_gap_ratio)
+    x, y, r = out["x"], out["y"], out["radius"]
+    w, h = out["vessel_width_m"], out["vessel_height_m"]
+    info = {k: (v.tolist() if isinstance(v, np.ndarray) and v.size <= 8 else v)
+            for k, v in out.items() if k not in ("x", "y", "radius")}
+    info = {k: (float(v) if isinstance(v, (np.floating,)) else v) for k, v in info.items()}
+    if spec.shape == "disk":
+        # carve the disk out of the square packing (all particles entirely inside it)
+        cx, cy, rad = 0.5 * w, 0.5 * h, 0.5 * spec.diameter_mm * 1e-3
+        inside = np.hypot(x - cx, y - cy) + r <= rad
+        x, y, r = x[inside], y[inside], r[inside]
+        info["porosity"] = 1.0 - float(np.sum(math.pi * r**2)) / (math.pi * rad**2)
+        w = h = 2 * rad
+        x, y = x - cx + rad, y - cy + rad
+    gap = spec.installation_gap_ratio * float(np.mean(r))
+    pairs = bondable_pairs(x, y, r, gap)
+    coord = np.bincount(pairs[:, 0], minlength=len(x)) + np.bincount(pairs[:, 1], minlength=len(x))
+    info.update(n_particles=int(len(x)), n_bond_pairs=int(len(pairs)),
+                n_floaters=int(np.count_nonzero(coord < 3)),
+                mean_coordination=float(2 * len(pairs) / len(x)), installation_gap_m=gap)
+    return Specimen(spec, x, y, r, pairs, float(w), float(h), info)
+
+
+def bondable_pairs(x, y, r, gap_m: float) -> np.ndarray:
+    """Pairs (i < j) whose gap ``d - R_i - R_j`` is at most ``gap_m``."""
+    from scipy.spatial import cKDTree
+
+    tree = cKDTree(np.column_stack([x, y]))
+    cand = tree.query_pairs(2 * float(r.max()) + gap_m, output_type="ndarray")
+    if len(cand) == 0:
+        return np.zeros((0, 2), dtype=np.int64)
+    i, j = cand[:, 0], cand[:, 1]
+    d = np.hypot(x[j] - x[i], y[j] - y[i])
+    sel = d - r[i] - r[j] <= gap_m
+    pairs = np.sort(cand[sel], axis=1).astype(np.int64)
+    order = np.lexsort((pairs[:, 1], pairs[:, 0]))
+    return pairs[order]
+
+
+def build_model(specimen: Specimen, material: MaterialParams, control: RunControl | None = None,
+                seed: int = 0, relax_steps: int = 20000) -> Model:
+    """A bonded model of ``specimen`` with ``material``: bonds installed, vessel removed, relaxed.
+
+    Bonds start stress-free at the genesis geometry; relaxing without the vessel lets the bonds
+    take up the locked-in forces of the linear contacts (P&C 2004 §3.1 step 5). Per-bond strengths
+    are drawn from ``seed``.
+    """
+    validate_material(material)
+    control = control or RunControl()
+    s = specimen.spec
+    particles = Particles.create(specimen.x, specimen.y, specimen.radius, s.density_kg_m3,
+                                 s.thickness_m)
+    model = Model(particles, Walls.empty(), material, control, s.thickness_m)
+    if material.bonded and len(specimen.bond_pairs):
+        model.install_bonds(0.0, np.random.default_rng(seed), pairs=specimen.bond_pairs)
+    else:
+        model.prepare()
+    if relax_steps > 0:
+        relax(model, relax_steps, ratio=1e-3)
+    return model
