@@ -36,6 +36,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from rocklab.data.reference import paper_table_path
+
 __all__ = [
     "CATALOGUE",
     "PAPER_TABLE5_CSV",
@@ -53,7 +55,7 @@ __all__ = [
 ]
 
 #: Reference data of Dang et al. (2021), Table 5 (read-only, shared with the project).
-PAPER_TABLE5_CSV = Path("/work/shared/data/dang2021_table5_orthogonal_L32.csv")
+PAPER_TABLE5_CSV = paper_table_path("table5")
 
 #: Factor columns of Dang et al. (2021), Table 4, in the column order of Table 5.
 PAPER_FACTORS = (

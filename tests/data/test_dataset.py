@@ -1,6 +1,7 @@
 """Tests of rocklab.data.dataset: the measured data-set format (design/lab-dataset-format.md)."""
 from __future__ import annotations
 
+from rocklab.data.reference import barun_dataset_path
 import ast
 import math
 import textwrap
@@ -22,7 +23,7 @@ from rocklab.data.dataset import (
     write_dataset,
 )
 
-BARUN = Path("/work/shared/datasets/barun_dolomite")
+BARUN = barun_dataset_path()
 
 
 # ---- helpers --------------------------------------------------------------------------------
