@@ -318,20 +318,20 @@ class Model:
         kn = self.linear_normal_stiffness()
         ks = kn / self.material.kratio
         ov = np.maximum(overlap, 0.0)
-        e = 0.5 * kn * ov**2 + np.where(ov > 0, 0.5 * c.shear_force[:n] ** 2 / ks, 0.0)
-        bonded = c.bond_state[:n] == BOND_INTACT
-        if self.material.bonded and bonded.any():
+        e = 0.5 * kn * ov**2 + 0.5 * np.where(ov > 0, c.shear_force[:n], 0.0) ** 2 / ks
+        bonded = np.nonzero(c.bond_state[:n] == BOND_INTACT)[0]
+        if self.material.bonded and len(bonded):
             r = self.particles.radius
-            rsum = r[c.i[:n]] + r[c.j[:n]]
-            rbar = c.bond_radius_m[:n]
+            rsum = r[c.i[bonded]] + r[c.j[bonded]]
+            rbar = c.bond_radius_m[bonded]
             area = 2 * rbar * self.thickness_m
             inert = (2.0 / 3.0) * rbar**3 * self.thickness_m
             knb = self.material.pb_emod_pa / rsum
             ksb = knb / self.material.pb_kratio
-            eb = (0.5 * c.bond_normal_force[:n] ** 2 / (knb * area)
-                  + 0.5 * c.bond_shear_force[:n] ** 2 / (ksb * area)
-                  + 0.5 * c.bond_moment[:n] ** 2 / (knb * inert))
-            e = e + np.where(bonded, eb, 0.0)
+            eb = (0.5 * c.bond_normal_force[bonded] ** 2 / (knb * area)
+                  + 0.5 * c.bond_shear_force[bonded] ** 2 / (ksb * area)
+                  + 0.5 * c.bond_moment[bonded] ** 2 / (knb * inert))
+            e = np.append(e, eb)
         wc = self.wall_contacts
         if wc.count:
             pw = wc.particle[: wc.count]
@@ -385,7 +385,7 @@ class Model:
         p = self.particles
         i, j, nx, ny, d, overlap = self.contact_geometry()
         kn = self.linear_normal_stiffness()
-        fn = kn * np.maximum(overlap, 0) 
+        fn = kn * np.maximum(overlap, 0)
         fs = np.where(overlap > 0, c.shear_force[:n], 0.0)
         bonded = c.bond_state[:n] == BOND_INTACT
         fn = fn - np.where(bonded, c.bond_normal_force[:n], 0.0)

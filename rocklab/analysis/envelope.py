@@ -1,0 +1,68 @@
+"""Strength envelopes from peak stresses: Mohr–Coulomb (Dang et al. 2021 eqs. 5–6) and Hoek–Brown.
+
+Mohr–Coulomb in principal stresses: ``sigma_1 = k sigma_3 + sigma_c``; the friction angle is
+``theta = arcsin((k - 1)/(k + 1))`` (eq. 5) and the cohesion ``C = sigma_c (1 - sin theta) /
+(2 cos theta)`` (eq. 6). Hoek–Brown for intact rock (Hoek & Brown 1980; s = 1, a = 0.5):
+``sigma_1 = sigma_3 + sigma_ci sqrt(m_i sigma_3 / sigma_ci + 1)``. Stresses in MPa,
+compression positive.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.optimize import least_squares
+
+
+def mohr_coulomb_fit(sigma3_mpa, sigma1_mpa) -> dict[str, float | list[float]]:
+    """Least-squares line through (sigma_3, sigma_1) peaks and the derived theta and C."""
+    s3 = np.asarray(sigma3_mpa, dtype=float)
+    s1 = np.asarray(sigma1_mpa, dtype=float)
+    if len(s3) < 2 or np.ptp(s3) == 0:
+        raise ValueError("a Mohr–Coulomb fit needs peaks at two or more confinements")
+    k, sigma_c = np.polyfit(s3, s1, 1)
+    resid = s1 - (k * s3 + sigma_c)
+    out: dict[str, float | list[float]] = {
+        "slope_k": float(k), "intercept_mpa": float(sigma_c),
+        "residuals_mpa": resid.tolist(),
+        "rms_residual_mpa": float(np.sqrt(np.mean(resid**2))),
+    }
+    if k > 1:
+        theta = math.asin((k - 1) / (k + 1))
+        out["friction_angle_deg"] = math.degrees(theta)
+        out["cohesion_mpa"] = float(sigma_c * (1 - math.sin(theta)) / (2 * math.cos(theta)))
+    else:
+        out["friction_angle_deg"] = math.nan
+        out["cohesion_mpa"] = math.nan
+    n = len(s3)
+    out["aic"] = _aic(resid, 2) if n > 2 else math.nan
+    return out
+
+
+def hoek_brown_fit(sigma3_mpa, sigma1_mpa) -> dict[str, float | list[float]]:
+    """Fit sigma_ci and m_i of the intact Hoek–Brown criterion (s = 1, a = 1/2)."""
+    s3 = np.asarray(sigma3_mpa, dtype=float)
+    s1 = np.asarray(sigma1_mpa, dtype=float)
+    if len(s3) < 2:
+        raise ValueError("a Hoek–Brown fit needs two or more peaks")
+
+    def model(p, x):
+        sci, m = p
+        return x + sci * np.sqrt(np.maximum(m * x / sci + 1.0, 0.0))
+
+    sci0 = max(float(np.min(s1[s3 == s3.min()])) - float(s3.min()), 1.0)
+    res = least_squares(lambda p: model(p, s3) - s1, x0=[sci0, 10.0],
+                        bounds=([1e-6, 1e-6], [1e5, 1e3]))
+    resid = s1 - model(res.x, s3)
+    return {"sigma_ci_mpa": float(res.x[0]), "m_i": float(res.x[1]),
+            "residuals_mpa": resid.tolist(),
+            "rms_residual_mpa": float(np.sqrt(np.mean(resid**2))),
+            "aic": _aic(resid, 2) if len(s3) > 2 else math.nan}
+
+
+def _aic(resid: np.ndarray, n_params: int) -> float:
+    n = len(resid)
+    rss = float(np.sum(resid**2))
+    if rss <= 0:
+        return -math.inf
+    return n * math.log(rss / n) + 2 * n_params

@@ -1,0 +1,219 @@
+"""The ``rocklab`` command line (typer).
+
+Exit codes: 0 ok, 1 the run failed (numerical blow-up, a test that could not finish), 2 bad
+input (spec, data set, options). An existing output is never overwritten without ``--force``.
+"""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Optional
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from rocklab.cli_analyze import analyze_app
+
+app = typer.Typer(add_completion=False, no_args_is_help=True,
+                  help="rocklab: a virtual rock-mechanics laboratory (2D bonded-particle DEM).")
+app.add_typer(analyze_app, name="analyze", help="ANOVA and regression on any tidy table.")
+export_app = typer.Typer(no_args_is_help=True, help="Export results for other tools.")
+app.add_typer(export_app, name="export")
+
+err = Console(stderr=True)
+out = Console()
+
+
+def _bad_input(message: str) -> None:
+    err.print(f"[bold red]error:[/] {message}", highlight=False, markup=True)
+    raise typer.Exit(2)
+
+
+def _failed(message: str) -> None:
+    err.print(f"[bold red]run failed:[/] {message}", highlight=False)
+    raise typer.Exit(1)
+
+
+class _RichProgress:
+    """Progress display: test, axial strain and stress of the current measurement."""
+
+    def __init__(self, progress, task):
+        self.progress = progress
+        self.task = task
+
+    def update(self, test: str, axial_strain: float, stress_mpa: float) -> None:
+        self.progress.update(self.task, description=(
+            f"{test:<16} strain {100 * axial_strain:6.3f} %  stress {stress_mpa:8.2f} MPa"))
+        self.progress.advance(self.task)
+
+
+@app.command()
+def run(
+    spec_file: Path = typer.Argument(..., help="run spec (YAML)"),
+    out_dir: Path = typer.Option(..., "--out", help="output folder"),
+    force: bool = typer.Option(False, "--force", help="overwrite an existing output"),
+    quiet: bool = typer.Option(False, "--quiet", help="no progress display"),
+):
+    """Run the lab tests of SPEC_FILE; writes DIR/result.h5 and DIR/summary.json."""
+    from rocklab.data.dataset import DatasetError, load_dataset
+    from rocklab.engine.model import EngineInstability, ParameterError
+    from rocklab.runner import comparison_table, run_spec, write_summary_json
+    from rocklab.spec.loader import SpecError
+    from rocklab.spec.models import load_run_spec
+
+    try:
+        spec = load_run_spec(spec_file)
+    except SpecError as exc:
+        _bad_input(str(exc))
+    measured = {}
+    if spec.measured is not None:
+        ds_path = (spec_file.parent / spec.measured.dataset).resolve()
+        try:
+            measured = load_dataset(ds_path).properties.as_dict()
+        except DatasetError as exc:
+            _bad_input(str(exc))
+    out_dir = Path(out_dir)
+    result_path = out_dir / "result.h5"
+    if result_path.exists() and not force:
+        _bad_input(f"{result_path} exists; use --force to overwrite it")
+    out_dir.mkdir(parents=True, exist_ok=True)
+
+    from rocklab.genesis.specimen import get_specimen
+    from rocklab.results.store import RunWriter
+    from rocklab.runner import run_provenance
+    from rocklab.spec.models import spec_hash
+
+    names = {s.key(): name for name, s in spec.specimens.items()}
+    try:
+        writer = RunWriter(result_path, force=force, spec_resolved=spec.model_dump(mode="json"),
+                           spec_hash=spec_hash(spec), seed=spec.run.seed,
+                           provenance=run_provenance(spec))
+    except FileExistsError as exc:
+        _bad_input(str(exc))
+    stored: set[str] = set()
+
+    def loader(sspec):
+        specimen = get_specimen(sspec)
+        name = names.get(sspec.key(), sspec.key())
+        if name not in stored:
+            writer.add_specimen(name, specimen.info, specimen.x, specimen.y, specimen.radius,
+                                specimen.bond_pairs)
+            stored.add(name)
+        return specimen
+
+    try:
+        with writer:
+            if quiet:
+                outcome = run_spec(spec, on_test_done=writer.add_test, specimen_loader=loader)
+            else:
+                from rich.progress import BarColumn, Progress, SpinnerColumn, TimeElapsedColumn
+
+                with Progress(SpinnerColumn(), "{task.description}", BarColumn(),
+                              TimeElapsedColumn(), console=err, transient=True) as prog:
+                    task = prog.add_task("starting", total=None)
+                    outcome = run_spec(spec, progress=_RichProgress(prog, task),
+                                       on_test_done=writer.add_test, specimen_loader=loader)
+            writer.set_summary(outcome.properties)
+    except (ParameterError, ValueError, RuntimeError) as exc:
+        if isinstance(exc, EngineInstability):
+            _failed(f"{exc} (the result file is marked failed; nothing was written as a result)")
+        _failed(f"{type(exc).__name__}: {exc} (the result file is marked failed)")
+    except KeyboardInterrupt:
+        err.print("interrupted: the result file is marked incomplete")
+        raise typer.Exit(130)
+    comparison = comparison_table(measured, outcome.properties) if measured else None
+    write_summary_json(out_dir / "summary.json", outcome, comparison)
+    _print_outcome(outcome, comparison)
+    out.print(f"wall time {outcome.wall_s:.1f} s; results in {out_dir}/")
+
+
+def _print_outcome(outcome, comparison) -> None:
+    from rocklab.runner import PROPERTY_SOURCES
+
+    if comparison:
+        table = Table(title=f"{outcome.spec.name}: measured vs simulated (cf. Dang et al. 2021 Table 7)")
+        table.add_column("property")
+        table.add_column("measured", justify="right")
+        table.add_column("simulated", justify="right")
+        table.add_column("error %", justify="right")
+        for row in comparison:
+            f = (lambda v: "—" if v is None else f"{v:.4g}")
+            table.add_row(row["property"], f(row["measured"]), f(row["simulated"]),
+                          "—" if row["error_percent"] is None else f"{row['error_percent']:.2f}")
+        out.print(table)
+    else:
+        table = Table(title=f"{outcome.spec.name}: simulated properties")
+        table.add_column("property")
+        table.add_column("value", justify="right")
+        for key in PROPERTY_SOURCES:
+            if key in outcome.properties:
+                table.add_row(key, f"{outcome.properties[key]:.4g}")
+        out.print(table)
+    for res in outcome.tests:
+        for w in res.warnings:
+            err.print(f"[yellow]warning[/] {res.test}: {w}")
+
+
+@app.command()
+def schema():
+    """Print the JSON Schema of run specs (for YAML editors)."""
+    from rocklab.spec.models import run_schema
+
+    out.print_json(json.dumps(run_schema()))
+
+
+@app.command("plugins")
+def list_plugins():
+    """List the installed lab tests, contact models and analyses with package and version."""
+    from rocklab import plugins
+
+    table = Table(title="rocklab plugins")
+    for col in ("group", "name", "package", "version"):
+        table.add_column(col)
+    for kind, reg in plugins.REGISTRIES.items():
+        for name, info in sorted(reg.all().items()):
+            table.add_row(kind, name, info.dist, info.version)
+    out.print(table)
+
+
+@app.command()
+def show(result: Path = typer.Argument(..., help="result.h5 of a run")):
+    """Print the summary of a result file."""
+    from rocklab.results.store import format_summary, read_run
+
+    if not result.exists():
+        _bad_input(f"{result}: no such file")
+    out.print(format_summary(read_run(result)))
+
+
+@export_app.command("vtk")
+def export_vtk_cmd(result: Path = typer.Argument(...),
+                   out_dir: Optional[Path] = typer.Option(None, "--out")):
+    """Write particle and bond states as .vtu/.pvd for ParaView."""
+    from rocklab.results.vtk import export_vtk
+
+    if not result.exists():
+        _bad_input(f"{result}: no such file")
+    files = export_vtk(result, out_dir or result.parent / "vtk")
+    out.print(f"wrote {len(files)} files to {(out_dir or result.parent / 'vtk')}")
+
+
+@app.command()
+def plot(result: Path = typer.Argument(...), out_dir: Optional[Path] = typer.Option(None, "--out")):
+    """Write the figures of a result (PNG and SVG)."""
+    from rocklab.results.figures import plot_run
+
+    if not result.exists():
+        _bad_input(f"{result}: no such file")
+    files = plot_run(result, out_dir or result.parent / "figures")
+    out.print(f"wrote {len(files)} figures to {(out_dir or result.parent / 'figures')}")
+
+
+def main() -> None:  # pragma: no cover
+    app()
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,373 @@
+"""The lab-test plugin interface, the shared loading driver and the result type.
+
+A lab test is a class with a ``name``, a frozen pydantic ``Params`` model (``extra="forbid"``),
+the ``outputs`` it promises in its summary, the specimen ``shape`` it needs, and one method
+``run(ctx, params) -> TestResult``. The :class:`TestContext` hands it everything it may touch:
+the specimen factory, the material, run controls, the seed and a progress reporter. Tests drive
+walls and read observables through :class:`rocklab.engine.model.Model`; none touches files.
+
+Every test returns the same :class:`TestResult` (curves, summary values with units in their
+names, crack log, frames, quasi-static checks), so results files, analyses and studies never
+special-case a test.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable, ClassVar, Protocol
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from rocklab.contact.parallel_bond import BOND_INTACT
+from rocklab.engine.model import Model
+from rocklab.engine.state import RunControl, Walls
+from rocklab.genesis.specimen import Specimen, SpecimenSpec, build_model, get_specimen
+
+
+class LabTestParams(BaseModel):
+    """Parameters every loading test shares (validated once, at spec load)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    specimen: str = Field(description="name of a specimen in the spec's `specimens` section")
+    platen_velocity_m_s: float = Field(
+        0.05, gt=0, le=5.0,
+        description="closing speed of the platens (each moves at half of it) [m/s]")
+    ramp_steps: int = Field(2000, ge=0, description="steps over which the platen speed ramps up")
+    stop_post_peak_fraction: float = Field(
+        0.7, gt=0, lt=1, description="stop once the load falls below this fraction of the peak")
+    max_axial_strain: float = Field(0.05, gt=0, lt=0.5, description="hard stop strain [-]")
+    chunk_steps: int = Field(250, ge=10, le=100000, description="steps between measurements")
+    frames: int = Field(4, ge=0, le=50, description="particle-state frames kept in the result")
+
+
+@dataclass
+class Frame:
+    """A snapshot of particle and bond states (SI)."""
+
+    label: str
+    step: int
+    axial_strain: float
+    x: np.ndarray
+    y: np.ndarray
+    radius: np.ndarray
+    vx: np.ndarray
+    vy: np.ndarray
+    omega: np.ndarray
+    bond_i: np.ndarray
+    bond_j: np.ndarray
+    bond_state: np.ndarray
+    bond_normal_force_n: np.ndarray
+
+    @classmethod
+    def capture(cls, model: Model, label: str, axial_strain: float) -> "Frame":
+        p = model.particles
+        c = model.contacts
+        n = c.count
+        ever = c.bond_state[:n] > 0
+        return cls(label, model.step, float(axial_strain), p.x.copy(), p.y.copy(),
+                   p.radius.copy(), p.vx.copy(), p.vy.copy(), p.omega.copy(),
+                   c.i[:n][ever].copy(), c.j[:n][ever].copy(), c.bond_state[:n][ever].copy(),
+                   c.bond_normal_force[:n][ever].copy())
+
+
+@dataclass
+class TestResult:
+    """What every lab test returns.
+
+    Attributes
+    ----------
+    test : str
+        Plugin name.
+    params : dict
+        The resolved test parameters.
+    curves : dict[str, np.ndarray]
+        Sampled histories, one value per measurement (unit in the key:
+        ``axial_strain``, ``axial_stress_mpa``, ``lateral_strain``, ``n_cracks_tensile`` ...).
+        Multi-stage tests prefix keys with the stage (``c5_axial_stress_mpa``).
+    summary : dict[str, float]
+        Macro-properties with units in their keys (``ucs_mpa``, ``young_gpa``, ...).
+    cracks : dict[str, np.ndarray]
+        The crack log (see :class:`rocklab.engine.state.CrackLog`).
+    checks : dict[str, float]
+        Quasi-static checks (force balance, kinetic/strain energy, ...).
+    warnings : list[str]
+    frames : list[Frame]
+    """
+
+    test: str
+    params: dict
+    curves: dict[str, np.ndarray] = field(default_factory=dict)
+    summary: dict[str, float] = field(default_factory=dict)
+    cracks: dict[str, np.ndarray] = field(default_factory=dict)
+    checks: dict[str, float] = field(default_factory=dict)
+    warnings: list[str] = field(default_factory=list)
+    frames: list[Frame] = field(default_factory=list)
+    specimen_info: dict = field(default_factory=dict)
+    wall_s: float = 0.0
+    steps: int = 0
+
+
+class Progress(Protocol):
+    def update(self, test: str, axial_strain: float, stress_mpa: float) -> None: ...
+
+
+class _NoProgress:
+    def update(self, test: str, axial_strain: float, stress_mpa: float) -> None:
+        pass
+
+
+@dataclass
+class TestContext:
+    """What a lab test may use: specimens, material, controls, seed and progress display."""
+
+    specimens: dict[str, SpecimenSpec]
+    material: Any  # MaterialParams
+    control: RunControl = field(default_factory=RunControl)
+    seed: int = 0
+    progress: Progress = field(default_factory=_NoProgress)
+    specimen_loader: Callable[[SpecimenSpec], Specimen] = get_specimen
+
+    def specimen(self, name: str) -> Specimen:
+        if name not in self.specimens:
+            raise KeyError(f"unknown specimen {name!r}; defined: {', '.join(self.specimens)}")
+        return self.specimen_loader(self.specimens[name])
+
+    def model(self, name: str) -> tuple[Model, Specimen]:
+        specimen = self.specimen(name)
+        return build_model(specimen, self.material, RunControl(**vars(self.control)),
+                           seed=self.seed), specimen
+
+
+class LabTest(Protocol):
+    name: ClassVar[str]
+    Params: ClassVar[type[BaseModel]]
+    outputs: ClassVar[tuple[str, ...]]
+    shape: ClassVar[str]
+
+    def run(self, ctx: TestContext, params: BaseModel) -> TestResult: ...
+
+
+# ---------------------------------------------------------------------------------------------
+# shared machinery for tests loaded between two platens
+
+
+def add_platens(model: Model, specimen_width_m: float, extra_walls: Walls | None = None) -> None:
+    """Put a bottom and a top platen (frictionless walls) touching the specimen.
+
+    Walls 0 and 1 are the bottom and top platens; ``extra_walls`` are appended after them.
+    """
+    p = model.particles
+    ybot = float(np.min(p.y - p.radius))
+    ytop = float(np.max(p.y + p.radius))
+    xmin = float(np.min(p.x - p.radius))
+    xmax = float(np.max(p.x + p.radius))
+    ext = 1.0 * specimen_width_m
+    p0 = [(xmin - ext, ybot), (xmax + ext, ytop)]
+    p1 = [(xmax + ext, ybot), (xmin - ext, ytop)]
+    normals = [(0.0, 1.0), (0.0, -1.0)]
+    if extra_walls is not None:
+        for k in range(len(extra_walls)):
+            p0.append((extra_walls.x0[k], extra_walls.y0[k]))
+            p1.append((extra_walls.x1[k], extra_walls.y1[k]))
+            normals.append((extra_walls.nx[k], extra_walls.ny[k]))
+    model.walls = Walls.create(p0, p1, normals)
+    model.__post_init__()  # new walls: fresh wall arrays and a rebuild
+
+
+def platen_gap_m(model: Model) -> float:
+    return float(model.walls.y0[1] - model.walls.y0[0])
+
+
+def platen_forces_n(model: Model) -> tuple[float, float]:
+    return model.walls.normal_force_n(0), model.walls.normal_force_n(1)
+
+
+def set_platen_speed(model: Model, closing_speed_m_s: float) -> None:
+    model.walls.vy[0] = 0.5 * closing_speed_m_s
+    model.walls.vy[1] = -0.5 * closing_speed_m_s
+
+
+def side_gauges(model: Model, band_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """Particles within ``band_m`` of the left and right free sides (lateral-strain gauges).
+
+    Only particles held by at least two intact bonds count: an unbonded floater at the surface
+    is pushed out by its neighbours and would read as spurious dilation.
+    """
+    p = model.particles
+    c = model.contacts
+    n = c.count
+    intact = c.bond_state[:n] == BOND_INTACT
+    nb = np.bincount(c.i[:n][intact], minlength=len(p)) + np.bincount(c.j[:n][intact], minlength=len(p))
+    held = nb >= 2 if model.material.bonded else np.ones(len(p), dtype=bool)
+    left = p.x - p.radius
+    right = p.x + p.radius
+    lo = left[held].min()
+    hi = right[held].max()
+    return (np.nonzero(held & (left <= lo + band_m))[0],
+            np.nonzero(held & (right >= hi - band_m))[0])
+
+
+def gauge_width_m(model: Model, left: np.ndarray, right: np.ndarray) -> float:
+    p = model.particles
+    return float(np.mean(p.x[right] + p.radius[right]) - np.mean(p.x[left] - p.radius[left]))
+
+
+def crack_counts(model: Model) -> tuple[int, int]:
+    m = np.asarray(model.cracks.mode, dtype=np.int64)
+    return int((m == 1).sum()), int((m == 2).sum())
+
+
+def moduli_at_half_peak(axial_strain, axial_stress_mpa, lateral_strain=None) -> dict[str, float]:
+    """E and nu at 50 % of the peak as in Dang et al. 2021 eqs. (2)–(3), plus tangent moduli.
+
+    ``young_gpa`` = sigma_50 / eps_50 (the paper's secant modulus from the origin),
+    ``tangent_young_gpa`` = the slope of a straight line fitted between 40 % and 60 % of the
+    peak (ISRM's tangent modulus), ``poisson`` = -eps_lat,50 / eps_ax,50.
+    """
+    eps = np.asarray(axial_strain, dtype=float)
+    sig = np.asarray(axial_stress_mpa, dtype=float)
+    k = int(np.argmax(sig))
+    peak = float(sig[k])
+    pre_e, pre_s = eps[: k + 1], sig[: k + 1]
+    half = 0.5 * peak
+    idx = int(np.searchsorted(pre_s >= half, True))  # first point at or above half the peak
+    idx = min(max(idx, 1), len(pre_s) - 1)
+    # linear interpolation of the strain at exactly half the peak
+    s0, s1 = pre_s[idx - 1], pre_s[idx]
+    w = 0.0 if s1 == s0 else (half - s0) / (s1 - s0)
+    eps50 = float(pre_e[idx - 1] + w * (pre_e[idx] - pre_e[idx - 1]))
+    out = {"peak_stress_mpa": peak, "peak_axial_strain": float(eps[k]),
+           "young_gpa": half / eps50 / 1e3 if eps50 > 0 else math.nan,
+           "secant_young_gpa": peak / float(eps[k]) / 1e3 if eps[k] > 0 else math.nan}
+    band = (pre_s >= 0.4 * peak) & (pre_s <= 0.6 * peak)
+    if band.sum() >= 2:
+        slope = np.polyfit(pre_e[band], pre_s[band], 1)[0]
+        out["tangent_young_gpa"] = float(slope / 1e3)
+    else:
+        out["tangent_young_gpa"] = math.nan
+    if lateral_strain is not None:
+        lat = np.asarray(lateral_strain, dtype=float)[: k + 1]
+        lat50 = float(lat[idx - 1] + w * (lat[idx] - lat[idx - 1]))
+        out["poisson"] = -lat50 / eps50 if eps50 > 0 else math.nan
+        if band.sum() >= 2:
+            out["tangent_poisson"] = float(-np.polyfit(pre_e[band], lat[band], 1)[0])
+        else:
+            out["tangent_poisson"] = math.nan
+    return out
+
+
+@dataclass
+class LoadingRecord:
+    """Histories recorded while platens load a specimen."""
+
+    columns: dict[str, list] = field(default_factory=dict)
+
+    def add(self, **values) -> None:
+        for k, v in values.items():
+            self.columns.setdefault(k, []).append(float(v))
+
+    def arrays(self, prefix: str = "") -> dict[str, np.ndarray]:
+        return {prefix + k: np.asarray(v) for k, v in self.columns.items()}
+
+
+def quasi_static_checks(record: LoadingRecord, peak_index: int) -> tuple[dict[str, float], list[str]]:
+    """Platen force balance and kinetic/strain energy before the peak (notes-performance §5.5).
+
+    Values are taken at the measurement closest to 50 % of the peak and as the maximum over the
+    pre-peak part above 20 % of the peak (the start-up transient is excluded).
+    """
+    stress = np.asarray(record.columns["axial_stress_mpa"])
+    top = np.asarray(record.columns["top_force_n"])
+    bot = np.asarray(record.columns["bottom_force_n"])
+    ke = np.asarray(record.columns["kinetic_energy_j"])
+    se = np.asarray(record.columns["strain_energy_j"])
+    peak = stress[peak_index]
+    pre = np.arange(peak_index + 1)
+    loaded = pre[stress[pre] >= 0.2 * peak]
+    if len(loaded) == 0:
+        loaded = pre
+    i50 = loaded[np.argmin(np.abs(stress[loaded] - 0.5 * peak))]
+    mean_force = 0.5 * (top + bot)
+    imbalance = np.abs(top - bot) / np.maximum(mean_force, 1e-300)
+    energy = ke / np.maximum(se, 1e-300)
+    checks = {
+        "force_imbalance_at_half_peak": float(imbalance[i50]),
+        "force_imbalance_max_prepeak": float(imbalance[loaded].max()),
+        "kinetic_to_strain_energy_at_half_peak": float(energy[i50]),
+        "kinetic_to_strain_energy_max_prepeak": float(energy[loaded].max()),
+    }
+    warnings = []
+    if checks["force_imbalance_at_half_peak"] > 0.02:
+        warnings.append(
+            f"loading may be too fast: platen forces differ by "
+            f"{100 * checks['force_imbalance_at_half_peak']:.1f} % at half the peak (limit 2 %)")
+    if checks["kinetic_to_strain_energy_at_half_peak"] > 1e-2:
+        warnings.append(
+            f"loading may be too fast: kinetic/strain energy "
+            f"{checks['kinetic_to_strain_energy_at_half_peak']:.2e} at half the peak (limit 1e-2)")
+    return checks, warnings
+
+
+def load_between_platens(model: Model, params: LabTestParams, test_name: str,
+                         progress: Progress, stress_area_m2: float,
+                         lateral: Callable[[Model], float] | None = None,
+                         servo_update: Callable[[Model], None] | None = None,
+                         stress_offset_mpa: float = 0.0) -> tuple[LoadingRecord, list[Frame]]:
+    """Close the platens at ``params.platen_velocity_m_s`` until the post-peak stop rule fires.
+
+    Records, per measurement: axial strain (from the platen gap), axial stress (mean platen
+    force over ``stress_area_m2``), lateral strain (from ``lateral``), crack counts, energies and
+    both platen forces. Frames are taken at the start, the peak and the end. ``stress_offset_mpa`` is subtracted from the stop rule (deviator for triaxial).
+    """
+    record = LoadingRecord()
+    frames: list[Frame] = []
+    gap0 = platen_gap_m(model)
+    if params.frames:
+        frames.append(Frame.capture(model, "start", 0.0))
+    peak = -math.inf
+    peak_frame: Frame | None = None
+    steps_done = 0
+    while True:
+        # velocity ramp (PFC practice, avoids a start-up shock wave)
+        ramp = 1.0 if params.ramp_steps == 0 else min(1.0, (steps_done + 1) / params.ramp_steps)
+        set_platen_speed(model, ramp * params.platen_velocity_m_s)
+        if servo_update is not None:
+            servo_update(model)
+        model.advance(params.chunk_steps)
+        steps_done += params.chunk_steps
+        bot, top = platen_forces_n(model)
+        stress = 0.5 * (top + bot) / stress_area_m2 / 1e6
+        strain = (gap0 - platen_gap_m(model)) / gap0
+        nt, ns = crack_counts(model)
+        row = dict(axial_strain=strain, axial_stress_mpa=stress, top_force_n=top,
+                   bottom_force_n=bot, n_cracks_tensile=nt, n_cracks_shear=ns,
+                   kinetic_energy_j=model.kinetic_energy_j(),
+                   strain_energy_j=model.strain_energy_j(), step=model.step, time_s=model.time_s)
+        if lateral is not None:
+            row["lateral_strain"] = lateral(model)
+        record.add(**row)
+        progress.update(test_name, strain, stress)
+        if stress > peak:
+            peak = stress
+            if params.frames >= 3:
+                peak_frame = Frame.capture(model, "peak", strain)
+        dev = stress - stress_offset_mpa
+        dev_peak = peak - stress_offset_mpa
+        # a drop only counts as post-peak once the material has cracked: start-up transients
+        # of the first contacts (a disk touches a platen at one particle) are not failure
+        failed = (nt + ns) > 0 or not model.material.bonded
+        if failed and dev_peak > 0 and dev < params.stop_post_peak_fraction * dev_peak and strain > 0:
+            break
+        if strain >= params.max_axial_strain:
+            break
+    if peak_frame is not None:
+        frames.append(peak_frame)
+    if params.frames >= 2:
+        frames.append(Frame.capture(model, "end", record.columns["axial_strain"][-1]))
+    return record, frames
+
+
+def n_bonds(model: Model) -> int:
+    return int(np.count_nonzero(model.contacts.live("bond_state") == BOND_INTACT))

@@ -1,0 +1,62 @@
+"""Brazilian (diametral compression) test: TS = 2 P_max / (pi D t), Dang et al. 2021 eq. (4).
+
+A disk specimen is loaded between two flat frictionless platens closing at constant speed; the
+peak platen load is P_max (N per thickness t).
+"""
+from __future__ import annotations
+
+import math
+import time
+from typing import ClassVar
+
+from rocklab.labtests.base import (
+    LabTestParams,
+    TestContext,
+    TestResult,
+    add_platens,
+    load_between_platens,
+    n_bonds,
+    quasi_static_checks,
+)
+
+
+class BrazilianParams(LabTestParams):
+    """Brazilian test parameters (all of :class:`LabTestParams`)."""
+
+
+class BrazilianTest:
+    """Diametral compression of a disk."""
+
+    name: ClassVar[str] = "brazilian"
+    Params: ClassVar = BrazilianParams
+    shape: ClassVar[str] = "disk"
+    outputs: ClassVar[tuple[str, ...]] = ("tensile_strength_mpa", "peak_load_kn_per_m",
+                                           "n_cracks_tensile", "n_cracks_shear")
+
+    def run(self, ctx: TestContext, params: BrazilianParams) -> TestResult:
+        t0 = time.perf_counter()
+        model, specimen = ctx.model(params.specimen)
+        diameter = specimen.width_m
+        t = model.thickness_m
+        add_platens(model, diameter)
+        bonds0 = n_bonds(model)
+        # stress_area = D t, so "axial stress" is P/(D t); TS = (2/pi) of its peak (eq. 4)
+        record, frames = load_between_platens(model, params, self.name, ctx.progress,
+                                              diameter * t)
+        curves = record.arrays()
+        k = int(curves["axial_stress_mpa"].argmax())
+        checks, warnings = quasi_static_checks(record, k)
+        peak_load_n = float(curves["axial_stress_mpa"][k]) * 1e6 * diameter * t
+        summary = {
+            "tensile_strength_mpa": 2.0 * peak_load_n / (math.pi * diameter * t) / 1e6,
+            "peak_load_kn_per_m": peak_load_n / t / 1e3,
+            "peak_axial_strain": float(curves["axial_strain"][k]),
+            "n_cracks_tensile": float(curves["n_cracks_tensile"][-1]),
+            "n_cracks_shear": float(curves["n_cracks_shear"][-1]),
+            "n_bonds_initial": float(bonds0),
+            "n_particles": float(specimen.n_particles),
+            "timestep_s": model.timestep_s,
+        }
+        return TestResult(self.name, params.model_dump(), curves, summary,
+                          model.cracks.as_arrays(), checks, warnings, frames,
+                          dict(specimen.info), time.perf_counter() - t0, model.step)

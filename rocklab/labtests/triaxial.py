@@ -1,0 +1,179 @@
+"""Biaxial ("triaxial" in 2D) compression at several confinements, and the strength envelope.
+
+Per confinement sigma_3 (Dang et al. 2021: 5, 10, 20 MPa), a fresh model of the specimen gets
+two frictionless platens and two side walls. Stage 1: all four walls are servo-controlled to
+sigma_3 (PFC's servo, ``v = G (sigma_target - sigma)``, ``G = a A_w / (k_n N_c dt)``). Stage 2: the
+platens close at constant speed while the side walls keep sigma_3 (their area follows the
+specimen height). The peak axial stress is sigma_1. Across confinements the Mohr–Coulomb line
+gives theta and C by eqs. 5–6, reported with its residuals and a Hoek–Brown fit beside it.
+"""
+from __future__ import annotations
+
+import math
+import time
+from typing import ClassVar
+
+import numpy as np
+from pydantic import Field, field_validator
+
+from rocklab.analysis.envelope import hoek_brown_fit, mohr_coulomb_fit
+from rocklab.engine.state import Walls
+from rocklab.labtests.base import (
+    LabTestParams,
+    TestContext,
+    TestResult,
+    add_platens,
+    load_between_platens,
+    n_bonds,
+    platen_gap_m,
+    quasi_static_checks,
+)
+
+
+class TriaxialParams(LabTestParams):
+    """Triaxial parameters: the confinements and the servo."""
+
+    confining_mpa: list[float] = Field(default_factory=lambda: [5.0, 10.0, 20.0],
+                                       description="confining stresses sigma_3 [MPa]")
+    servo_gain: float = Field(0.5, gt=0, lt=1, description="servo factor a in (0, 1)")
+    servo_max_velocity_m_s: float = Field(1.0, gt=0, description="servo wall speed cap [m/s]")
+    confinement_tolerance: float = Field(0.02, gt=0, lt=0.5,
+                                         description="relative stress error accepted in stage 1")
+    max_confinement_steps: int = Field(100000, ge=1000)
+
+    @field_validator("confining_mpa")
+    @classmethod
+    def _positive(cls, v):
+        if len(v) < 1:
+            raise ValueError("needs at least one confining stress")
+        for s in v:
+            if not s > 0:
+                raise ValueError(f"confining stresses must be > 0 (got {s}); use ucs for 0")
+        if len(set(v)) != len(v):
+            raise ValueError(f"confining stresses repeat: {v}")
+        return sorted(v)
+
+
+def _stage_key(sigma3: float) -> str:
+    return f"c{sigma3:g}_".replace(".", "p")
+
+
+class TriaxialTest:
+    """Confined compression at each sigma_3, then the Mohr–Coulomb and Hoek–Brown fits."""
+
+    name: ClassVar[str] = "triaxial"
+    Params: ClassVar = TriaxialParams
+    shape: ClassVar[str] = "rectangle"
+    outputs: ClassVar[tuple[str, ...]] = ("friction_angle_deg", "cohesion_mpa", "mc_slope_k",
+                                           "mc_intercept_mpa", "hb_sigma_ci_mpa", "hb_m_i")
+
+    def run(self, ctx: TestContext, params: TriaxialParams) -> TestResult:
+        t0 = time.perf_counter()
+        curves: dict[str, np.ndarray] = {}
+        summary: dict[str, float] = {}
+        checks: dict[str, float] = {}
+        warnings: list[str] = []
+        frames = []
+        cracks = {}
+        peaks = []
+        steps = 0
+        info = {}
+        for sigma3 in params.confining_mpa:
+            key = _stage_key(sigma3)
+            record, fr, model, spec_info = self._stage(ctx, params, sigma3)
+            info = spec_info
+            arr = record.arrays()
+            k = int(arr["axial_stress_mpa"].argmax())
+            peak = float(arr["axial_stress_mpa"][k])
+            peaks.append(peak)
+            for name, values in arr.items():
+                curves[key + name] = values
+            summary[key + "sigma1_peak_mpa"] = peak
+            summary[key + "peak_axial_strain"] = float(arr["axial_strain"][k])
+            summary[key + "n_cracks_tensile"] = float(arr["n_cracks_tensile"][-1])
+            summary[key + "n_cracks_shear"] = float(arr["n_cracks_shear"][-1])
+            c, w = quasi_static_checks(record, k)
+            checks.update({key + n: v for n, v in c.items()})
+            warnings += [f"sigma3 = {sigma3:g} MPa: {m}" for m in w]
+            for f in fr:
+                f.label = f"{key}{f.label}"
+            frames += fr
+            cracks = {n: v for n, v in model.cracks.as_arrays().items()}  # last stage's log
+            steps += model.step
+        s3 = np.asarray(params.confining_mpa, dtype=float)
+        s1 = np.asarray(peaks)
+        curves["envelope_sigma3_mpa"] = s3
+        curves["envelope_sigma1_mpa"] = s1
+        if len(s3) >= 2:
+            mc = mohr_coulomb_fit(s3, s1)
+            hb = hoek_brown_fit(s3, s1)
+            summary.update(friction_angle_deg=mc["friction_angle_deg"],
+                           cohesion_mpa=mc["cohesion_mpa"], mc_slope_k=mc["slope_k"],
+                           mc_intercept_mpa=mc["intercept_mpa"],
+                           mc_rms_residual_mpa=mc["rms_residual_mpa"],
+                           hb_sigma_ci_mpa=hb["sigma_ci_mpa"], hb_m_i=hb["m_i"],
+                           hb_rms_residual_mpa=hb["rms_residual_mpa"])
+            curves["envelope_mc_residual_mpa"] = np.asarray(mc["residuals_mpa"])
+            curves["envelope_hb_residual_mpa"] = np.asarray(hb["residuals_mpa"])
+        else:
+            for k in self.outputs:
+                summary[k] = math.nan
+            warnings.append("one confinement only: no envelope (theta, C) can be fitted")
+        return TestResult(self.name, params.model_dump(), curves, summary, cracks, checks,
+                          warnings, frames, info, time.perf_counter() - t0, steps)
+
+    def _stage(self, ctx: TestContext, params: TriaxialParams, sigma3_mpa: float):
+        model, specimen = ctx.model(params.specimen)
+        t = model.thickness_m
+        p = model.particles
+        xmin = float(np.min(p.x - p.radius))
+        xmax = float(np.max(p.x + p.radius))
+        ybot = float(np.min(p.y - p.radius))
+        ytop = float(np.max(p.y + p.radius))
+        h = ytop - ybot
+        sides = Walls.create([(xmax, ybot - h), (xmin, ytop + h)],
+                             [(xmax, ytop + h), (xmin, ybot - h)], [(-1.0, 0.0), (1.0, 0.0)])
+        add_platens(model, specimen.width_m, extra_walls=sides)
+        walls = model.walls
+        target = sigma3_mpa * 1e6
+        walls.servo[:] = 1
+        walls.servo_target_pa[:] = target
+        walls.servo_gain[:] = params.servo_gain
+        walls.servo_vmax_m_s[:] = params.servo_max_velocity_m_s
+
+        def width():
+            return float(walls.x0[2] - walls.x0[3])
+
+        def update_areas(m=None):
+            walls.servo_area_m2[0:2] = width() * t
+            walls.servo_area_m2[2:4] = platen_gap_m(model) * t
+
+        # stage 1: isotropic confinement
+        done = 0
+        settled = 0
+        while done < params.max_confinement_steps:
+            update_areas()
+            model.advance(params.chunk_steps)
+            done += params.chunk_steps
+            sig = np.array([walls.normal_force_n(k) for k in range(4)]) / walls.servo_area_m2
+            if np.max(np.abs(sig - target)) / target < params.confinement_tolerance:
+                settled += 1
+                if settled >= 4:
+                    break
+            else:
+                settled = 0
+        else:
+            raise RuntimeError(
+                f"triaxial: confinement {sigma3_mpa} MPa not reached within "
+                f"{params.max_confinement_steps} steps (stresses {sig / 1e6} MPa)")
+        # stage 2: platens at constant speed, side walls servo
+        walls.servo[0:2] = 0
+        w0 = width()
+
+        def lateral(m):
+            return (w0 - width()) / w0
+
+        record, frames = load_between_platens(
+            model, params, f"{self.name} {sigma3_mpa:g} MPa", ctx.progress, w0 * t,
+            lateral=lateral, servo_update=update_areas, stress_offset_mpa=sigma3_mpa)
+        return record, frames, model, dict(specimen.info, n_bonds_initial=n_bonds(model))
