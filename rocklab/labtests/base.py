@@ -96,6 +96,8 @@ class TestResult:
     frames : list[Frame]
     """
 
+    __test__ = False  # not a pytest class
+
     test: str
     params: dict
     curves: dict[str, np.ndarray] = field(default_factory=dict)
@@ -121,6 +123,8 @@ class _NoProgress:
 @dataclass
 class TestContext:
     """What a lab test may use: specimens, material, controls, seed and progress display."""
+
+    __test__ = False  # not a pytest class
 
     specimens: dict[str, SpecimenSpec]
     material: Any  # MaterialParams

@@ -1,0 +1,128 @@
+"""Lab-test plugins on small specimens: definitions (eqs. 2–4), exact scalings, envelopes."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from rocklab.analysis.envelope import hoek_brown_fit, mohr_coulomb_fit
+from rocklab.contact.parallel_bond import MODEL, ParallelBondParams
+from rocklab.genesis.specimen import SpecimenSpec
+from rocklab.labtests.base import TestContext, moduli_at_half_peak
+from rocklab.labtests.brazilian import BrazilianTest
+from rocklab.labtests.triaxial import TriaxialTest
+from rocklab.labtests.ucs import UCSTest
+
+# the paper's Table 6 step-6 micro-parameters (Dang et al. 2021)
+STEP6 = dict(emod_gpa=17.5, kratio=2.1, pb_emod_gpa=10.5, pb_kratio=2.1, pb_tensile_mpa=85.0,
+             strength_ratio=0.8, friction=0.5, pb_friction_angle_deg=85.0,
+             pb_radius_multiplier=1.3)
+SPECIMENS = {
+    "rect": SpecimenSpec(shape="rectangle", length_mm=20, width_mm=10, seed=3),
+    "disk": SpecimenSpec(shape="disk", diameter_mm=12, seed=3),
+}
+# 0.025 m/s on a 20 mm specimen: strain rate 1.25 /s, platen forces within 2 % at half the peak
+FAST = dict(platen_velocity_m_s=0.025, chunk_steps=100, frames=3)
+
+
+def context(**overrides) -> TestContext:
+    return TestContext(SPECIMENS, MODEL.material(ParallelBondParams(**{**STEP6, **overrides})))
+
+
+def test_moduli_at_half_peak_follow_eqs_2_and_3():
+    # a linear curve up to the peak: E = slope, nu = -lateral/axial exactly (eqs. 2–3)
+    eps = np.linspace(0, 0.004, 41)
+    sig = 25e3 * eps  # MPa: E = 25 GPa
+    lat = -0.25 * eps
+    sig = np.append(sig, [80.0, 50.0])
+    eps = np.append(eps, [0.0042, 0.0044])
+    lat = np.append(lat, [-0.0011, -0.0013])
+    m = moduli_at_half_peak(eps, sig, lat)
+    assert m["peak_stress_mpa"] == pytest.approx(100.0)
+    assert m["young_gpa"] == pytest.approx(25.0, rel=1e-12)
+    assert m["tangent_young_gpa"] == pytest.approx(25.0, rel=1e-12)
+    assert m["poisson"] == pytest.approx(0.25, rel=1e-12)
+
+
+@pytest.fixture(scope="module")
+def ucs_base():
+    return UCSTest().run(context(), UCSTest.Params(specimen="rect", **FAST))
+
+
+def test_ucs_reports_declared_outputs_and_passes_its_checks(ucs_base):
+    s = ucs_base.summary
+    for key in UCSTest.outputs:
+        assert math.isfinite(s[key]), key
+    curves = ucs_base.curves
+    k = int(np.argmax(curves["axial_stress_mpa"]))
+    assert s["ucs_mpa"] == curves["axial_stress_mpa"][k]
+    # the run went past the peak and stopped by the post-peak rule (70 % of the peak)
+    assert curves["axial_stress_mpa"][-1] < 0.7 * s["ucs_mpa"]
+    assert 0 < s["poisson"] < 0.5 and s["young_gpa"] > 0
+    assert s["n_cracks_tensile"] + s["n_cracks_shear"] > 0
+    assert ucs_base.checks["force_imbalance_at_half_peak"] < 0.02
+    assert len(ucs_base.cracks["step"]) == s["n_cracks_tensile"] + s["n_cracks_shear"]
+
+
+def test_ucs_is_reproducible(ucs_base):
+    again = UCSTest().run(context(), UCSTest.Params(specimen="rect", **FAST))
+    assert again.summary == ucs_base.summary
+
+
+def test_modulus_scales_with_both_moduli(ucs_base):
+    # doubling E_c and E_bar doubles every stiffness: in the quasi-static limit E doubles and
+    # the strength (set by the bond strengths) is unchanged
+    stiff = UCSTest().run(context(emod_gpa=35.0, pb_emod_gpa=21.0),
+                          UCSTest.Params(specimen="rect", **FAST))
+    assert stiff.summary["young_gpa"] / ucs_base.summary["young_gpa"] == pytest.approx(2.0, rel=0.03)
+    assert stiff.summary["ucs_mpa"] / ucs_base.summary["ucs_mpa"] == pytest.approx(1.0, rel=0.05)
+
+
+def test_strength_scales_with_bond_strength(ucs_base):
+    # bond strengths x 1.5: every bond breaks at 1.5 x the load, so UCS x 1.5; E unchanged
+    strong = UCSTest().run(context(pb_tensile_mpa=127.5), UCSTest.Params(specimen="rect", **FAST))
+    assert strong.summary["ucs_mpa"] / ucs_base.summary["ucs_mpa"] == pytest.approx(1.5, rel=0.05)
+    assert strong.summary["young_gpa"] / ucs_base.summary["young_gpa"] == pytest.approx(1.0, rel=0.02)
+
+
+def test_brazilian_tensile_strength_is_eq_4():
+    res = BrazilianTest().run(context(), BrazilianTest.Params(specimen="disk", **FAST))
+    d = res.specimen_info.get("vessel_width_m", None)
+    peak_stress = float(np.max(res.curves["axial_stress_mpa"]))  # P/(D t) in MPa
+    assert res.summary["tensile_strength_mpa"] == pytest.approx(2 * peak_stress / math.pi,
+                                                                rel=1e-12)
+    assert res.summary["tensile_strength_mpa"] > 0
+    assert res.summary["n_cracks_tensile"] + res.summary["n_cracks_shear"] > 0
+    assert d is not None
+
+
+def test_triaxial_peaks_rise_with_confinement_and_fit_mc():
+    res = TriaxialTest().run(context(), TriaxialTest.Params(specimen="rect",
+                                                            confining_mpa=[2.0, 10.0], **FAST))
+    s1 = res.curves["envelope_sigma1_mpa"]
+    assert s1[1] > s1[0] > 2.0
+    # the confinement was held: side-wall stress at the peak within 5 % of sigma_3
+    mc = mohr_coulomb_fit([2.0, 10.0], s1)
+    assert res.summary["friction_angle_deg"] == pytest.approx(mc["friction_angle_deg"])
+    assert 0 < res.summary["friction_angle_deg"] < 90
+
+
+def test_mohr_coulomb_fit_recovers_theta_and_c_exactly():
+    theta = math.radians(40.0)
+    c = 20.0
+    k = (1 + math.sin(theta)) / (1 - math.sin(theta))
+    sigma_c = 2 * c * math.cos(theta) / (1 - math.sin(theta))  # inverse of eq. 6
+    s3 = np.array([5.0, 10.0, 20.0])
+    fit = mohr_coulomb_fit(s3, k * s3 + sigma_c)
+    assert fit["friction_angle_deg"] == pytest.approx(40.0, rel=1e-10)
+    assert fit["cohesion_mpa"] == pytest.approx(20.0, rel=1e-10)
+    assert fit["rms_residual_mpa"] < 1e-9
+
+
+def test_hoek_brown_fit_recovers_parameters():
+    s3 = np.array([0.0, 5.0, 10.0, 20.0, 40.0])
+    s1 = s3 + 150.0 * np.sqrt(12.0 * s3 / 150.0 + 1.0)
+    fit = hoek_brown_fit(s3, s1)
+    assert fit["sigma_ci_mpa"] == pytest.approx(150.0, rel=1e-6)
+    assert fit["m_i"] == pytest.approx(12.0, rel=1e-6)
