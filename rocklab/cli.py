@@ -211,6 +211,106 @@ def plot(result: Path = typer.Argument(...), out_dir: Optional[Path] = typer.Opt
     out.print(f"wrote {len(files)} figures to {(out_dir or result.parent / 'figures')}")
 
 
+@app.command()
+def calibrate(
+    dataset: Path = typer.Argument(..., help="measured data set (folder or dataset.yaml)"),
+    out_dir: Optional[Path] = typer.Option(None, "--out", help="writes material.yaml, calibration.json"),
+    seeds: int = typer.Option(3, "--seeds", min=1, help="packing seeds averaged per evaluation"),
+    fidelity: str = typer.Option("fast", "--fidelity", help="tiny | fast | standard | paper"),
+    max_iterations: int = typer.Option(8, "--max-iterations", min=1),
+    tolerance: float = typer.Option(5.0, "--tolerance", help="target error [%]"),
+    workers: int = typer.Option(0, "--workers", help="parallel processes (0: one per core)"),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="dask scheduler address"),
+    force: bool = typer.Option(False, "--force"),
+):
+    """Find micro-parameters whose simulated UCS, TS, E, nu, theta and C match DATASET."""
+    import os
+
+    from rocklab.analysis.calibration import (FIDELITY, Calibrator, comparison_rows,
+                                              iteration_table, material_spec)
+    from rocklab.data.dataset import DatasetError, load_dataset
+    from rocklab.runner import jsonable
+    from rocklab.spec.loader import dump_yaml
+
+    if fidelity not in FIDELITY:
+        _bad_input(f"--fidelity: must be one of {', '.join(FIDELITY)} (got {fidelity!r})")
+    try:
+        ds = load_dataset(dataset)
+    except DatasetError as exc:
+        _bad_input(str(exc))
+    targets = {k: v for k, v in ds.properties.as_dict().items() if v is not None}
+    if not targets:
+        _bad_input(f"{dataset}: the data set holds no summary properties to calibrate to")
+    if out_dir is not None and (out_dir / "calibration.json").exists() and not force:
+        _bad_input(f"{out_dir / 'calibration.json'} exists; use --force to overwrite it")
+    confining = sorted({float(s.confining_mpa) for s in ds.specimens
+                        if s.test == "triaxial" and s.confining_mpa}) or [5.0, 10.0, 20.0]
+    executor, closer = _executor(workers, scheduler)
+    try:
+        cal = Calibrator(targets, seeds=tuple(range(1, seeds + 1)), fidelity=fidelity,
+                         confining_mpa=confining, tolerance_percent=tolerance,
+                         max_iterations=max_iterations, executor=executor,
+                         log=lambda m: err.print(m, highlight=False))
+        result = cal.run()
+    finally:
+        closer()
+    table = Table(title="calibration iterations (cf. Dang et al. 2021 Table 6)")
+    it = iteration_table(result)
+    for col in it.columns:
+        table.add_column(col, justify="right")
+    for _, row in it.iterrows():
+        table.add_row(*[f"{v:.4g}" for v in row.values])
+    out.print(table)
+    comp = Table(title=f"measured vs calibrated ({fidelity} fidelity, {seeds} seeds; cf. Table 7)")
+    for col in ("property", "measured", "simulated", "seed std", "error %"):
+        comp.add_column(col, justify="right")
+    rows = comparison_rows(result)
+    for r in rows:
+        comp.add_row(r["property"], f"{r['measured']:.4g}", f"{r['simulated']:.4g}",
+                     f"{r['seed_std']:.3g}", f"{r['error_percent']:.2f}")
+    out.print(comp)
+    out.print(f"simulated tests used: {result.n_simulated_tests}; converged: {result.converged}")
+    if out_dir is not None:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        spec = material_spec(result.final.params, f"{ds.name}-calibrated", fidelity, str(dataset))
+        (out_dir / "material.yaml").write_text(dump_yaml(spec))
+        doc = {"dataset": str(dataset), "targets": targets, "fidelity": fidelity,
+               "seeds": list(result.seeds), "converged": result.converged,
+               "n_simulated_tests": result.n_simulated_tests,
+               "final_params": result.final.params, "final_properties": result.final.mean,
+               "seed_spread": result.final.spread, "comparison": rows,
+               "reachability": result.reachability,
+               "iterations": it.to_dict(orient="records")}
+        (out_dir / "calibration.json").write_text(__import__("json").dumps(jsonable(doc), indent=2))
+        out.print(f"wrote {out_dir / 'material.yaml'} and {out_dir / 'calibration.json'}")
+    if not result.converged:
+        raise typer.Exit(1)
+
+
+def _executor(workers: int, scheduler: Optional[str]):
+    """A dask executor: the given scheduler, or a LocalCluster of single-threaded workers."""
+    import os
+
+    if workers == 1 and scheduler is None:
+        return None, (lambda: None)
+    from dask.distributed import Client, LocalCluster
+
+    if scheduler:
+        client = Client(scheduler)
+        return client.get_executor(), client.close
+    n = workers or max(1, os.cpu_count() or 1)
+    os.environ["NUMBA_NUM_THREADS"] = "1"  # numba threads x workers must not exceed the cores
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                           dashboard_address=None)
+    client = Client(cluster)
+
+    def close():
+        client.close()
+        cluster.close()
+
+    return client.get_executor(), close
+
+
 def main() -> None:  # pragma: no cover
     app()
 
