@@ -1,0 +1,88 @@
+"""The rocklab CLI: run, show, plot, export, schema, plugins; exit codes and no-overwrite."""
+from __future__ import annotations
+
+import json
+
+import h5py
+from typer.testing import CliRunner
+
+from rocklab.cli import app
+
+runner = CliRunner()
+
+SPEC = """\
+schema_version: 1
+name: cli-test
+specimens:
+  rect: {shape: rectangle, length_mm: 16, width_mm: 8, seed: 2}
+  disk: {shape: disk, diameter_mm: 10, seed: 2}
+material:
+  model: parallel_bond
+  emod_gpa: 17.5
+  kratio: 2.1
+  pb_emod_gpa: 10.5
+  pb_kratio: 2.1
+  pb_tensile_mpa: 85.0
+  strength_ratio: 0.8
+  friction: 0.5
+  pb_friction_angle_deg: 45.0
+  pb_radius_multiplier: 1.0
+tests:
+  - {test: ucs, specimen: rect, platen_velocity_m_s: 0.02, chunk_steps: 100}
+  - {test: brazilian, specimen: disk, platen_velocity_m_s: 0.02, chunk_steps: 100}
+measured:
+  dataset: DATASET
+"""
+
+
+def _spec(tmp_path, dataset):
+    p = tmp_path / "spec.yaml"
+    p.write_text(SPEC.replace("DATASET", str(dataset)))
+    return p
+
+
+def test_run_writes_result_and_summary_then_refuses_to_overwrite(tmp_path):
+    from rocklab.data.reference import barun_dataset_path
+
+    spec = _spec(tmp_path, barun_dataset_path())
+    out = tmp_path / "out"
+    res = runner.invoke(app, ["run", str(spec), "--out", str(out), "--quiet"])
+    assert res.exit_code == 0, res.output
+    summary = json.loads((out / "summary.json").read_text())
+    for key in ("ucs_mpa", "tensile_strength_mpa", "young_gpa", "poisson"):
+        assert summary[key] > 0
+    assert summary["comparison"][0]["property"] == "ucs_mpa"
+    assert summary["comparison"][0]["measured"] == 159.65  # Dang et al. 2021 Table 1
+    assert "force_imbalance_at_half_peak" in summary["tests"][0]["checks"]
+    assert "error %" in res.output
+    with h5py.File(out / "result.h5") as f:
+        assert f.attrs["status"] == "complete"
+        assert "rect" in f["specimens"] and "disk" in f["specimens"]
+    again = runner.invoke(app, ["run", str(spec), "--out", str(out), "--quiet"])
+    assert again.exit_code == 2 and "--force" in again.output
+    shown = runner.invoke(app, ["show", str(out / "result.h5")])
+    assert shown.exit_code == 0 and "ucs_mpa" in shown.output
+    plotted = runner.invoke(app, ["plot", str(out / "result.h5"), "--out", str(tmp_path / "fig")])
+    assert plotted.exit_code == 0 and list((tmp_path / "fig").glob("*.png"))
+    vtk = runner.invoke(app, ["export", "vtk", str(out / "result.h5"), "--out", str(tmp_path / "vtk")])
+    assert vtk.exit_code == 0 and list((tmp_path / "vtk").glob("*.pvd"))
+
+
+def test_bad_spec_exits_2_naming_file_line_and_field(tmp_path):
+    p = tmp_path / "bad.yaml"
+    p.write_text(SPEC.replace("DATASET", "x").replace("platen_velocity_m_s: 0.02, chunk_steps: 100}\n  - {test: brazilian",
+                                                       "platen_velocity_m_s: -1, chunk_steps: 100}\n  - {test: brazilian"))
+    res = runner.invoke(app, ["run", str(p), "--out", str(tmp_path / "o"), "--quiet"])
+    assert res.exit_code == 2
+    assert "tests[0].ucs.platen_velocity_m_s" in res.output and "bad.yaml:18" in res.output
+    missing = runner.invoke(app, ["run", str(tmp_path / "nope.yaml"), "--out", str(tmp_path / "o")])
+    assert missing.exit_code == 2 and "nope.yaml" in missing.output
+
+
+def test_schema_and_plugins_list_the_builtins():
+    res = runner.invoke(app, ["schema"])
+    assert res.exit_code == 0 and "triaxial" in res.output
+    res = runner.invoke(app, ["plugins"])
+    assert res.exit_code == 0
+    for name in ("ucs", "brazilian", "triaxial", "parallel_bond", "anova"):
+        assert name in res.output
