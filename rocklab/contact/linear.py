@@ -66,6 +66,21 @@ def linear_force(overlap_m, shear_increment_m, shear_force_n, kn_n_m, ks_n_m, fr
     return fn, fs, False
 
 
+@njit(inline="always", cache=True)
+def rolling_moment(normal_force_n, rotation_increment_rad, moment_nm, kr_nm_rad, mu_r_reff_m):
+    """Rolling-resistance moment on piece 2 (PFC ``rrlinear``): incremental, capped.
+
+    ``M <- M - k_r d(theta)``, ``|M| <= mu_r R_eff F_n``; zero out of contact.
+    """
+    if normal_force_n <= 0.0:
+        return 0.0
+    m = moment_nm - kr_nm_rad * rotation_increment_rad
+    cap = mu_r_reff_m * normal_force_n
+    if math.fabs(m) > cap:
+        m = math.copysign(cap, m)
+    return m
+
+
 class LinearParams(BaseModel):
     """Parameters of the linear contact model, in the paper's units (Table 2/4)."""
 
@@ -74,6 +89,8 @@ class LinearParams(BaseModel):
     emod_gpa: float = Field(gt=0, description="effective modulus E_c [GPa]")
     kratio: float = Field(gt=0, description="normal-to-shear stiffness ratio k_n/k_s [-]")
     friction: float = Field(ge=0, description="friction coefficient mu [-]")
+    rolling_friction: float = Field(0.0, ge=0, le=2.0,
+                                    description="rolling-resistance coefficient mu_r [-]")
 
 
 class LinearModel:
@@ -98,6 +115,7 @@ class LinearModel:
             pb_friction_angle_deg=0.0,
             pb_radius_multiplier=1.0,
             pb_moment_factor=1.0,
+            rolling_friction=params.rolling_friction,
         )
 
 

@@ -20,6 +20,12 @@ Bond Model"; see ``design/notes-pbm-and-yade.md`` §1.2–1.4). Disks have out-o
   (PFC's ``pbShearStrength``); ``c = K_sigma * sigma_c`` is the paper's strength ratio.
   A broken bond carries nothing; the contact reverts to the linear law.
 
+Extensions (all off by default), used by the discrepancy analysis: per-bond strengths drawn
+from a normal or Weibull distribution of given coefficient of variation (heterogeneity,
+P&C 2004 §3.2); rolling resistance on the linear part (grain interlock, PFC ``rrlinear``); and a
+fraction of the bondable pairs left unbonded as open microcracks whose apertures close under
+load (crack closure, the concave-up toe of the stress–strain curve; Walsh 1965).
+
 Closed forms for a lone bond (t = 1): tensile capacity ``2 R_bar sigma_c``, shear capacity
 ``2 R_bar c + |N| tan(phi)`` (bond in compression), bending capacity ``(2/3) R_bar^2 sigma_c/beta``.
 """
@@ -99,11 +105,21 @@ class ParallelBondParams(BaseModel):
         "uniform", description="per-bond strength distribution ('uniform' = every bond the mean)")
     strength_cov: float = Field(0.0, ge=0, lt=1.0,
                                 description="coefficient of variation of bond strengths [-]")
+    rolling_friction: float = Field(
+        0.0, ge=0, le=2.0, description="rolling-resistance coefficient mu_r (0: off) [-]")
+    crack_fraction: float = Field(
+        0.0, ge=0, lt=0.9,
+        description="fraction of bondable pairs left as open microcracks (0: off) [-]")
+    crack_closure_strain: float = Field(
+        0.0, ge=0, lt=0.05,
+        description="largest microcrack aperture over R1+R2: apertures uniform in [0, this] [-]")
 
     @model_validator(mode="after")
     def _spread_needs_distribution(self):
         if self.strength_cov > 0 and self.strength_distribution == "uniform":
             raise ValueError("strength_cov > 0 needs strength_distribution 'normal' or 'weibull'")
+        if (self.crack_fraction > 0) != (self.crack_closure_strain > 0):
+            raise ValueError("crack_fraction and crack_closure_strain are set together (both > 0)")
         return self
 
 
@@ -132,6 +148,9 @@ class ParallelBondModel:
             pb_moment_factor=params.pb_moment_factor,
             strength_distribution=params.strength_distribution,
             strength_cov=params.strength_cov,
+            rolling_friction=params.rolling_friction,
+            crack_fraction=params.crack_fraction,
+            crack_closure_strain=params.crack_closure_strain,
         )
 
 

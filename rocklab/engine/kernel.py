@@ -17,6 +17,11 @@ Formulation
   (``rocklab.contact.parallel_bond``) act in parallel. The force on ``j`` is
   ``(F_n - N_bar) n + (F_s + F_s_bar) t``; ``i`` gets the opposite. Moments: ``-l_j F_s_tot + M_bar``
   on ``j`` and ``-l_i F_s_tot - M_bar`` on ``i``.
+* Optional extensions (off by default): a per-contact reference gap ``rgap <= 0`` (an
+  initially open microcrack that carries force only once closed) and PFC's ``rrlinear``
+  rolling resistance on the linear part, ``M_r <- M_r - k_r d(theta)``, ``k_r = k_s R_eff^2``,
+  ``|M_r| <= mu_r R_eff F_n`` with ``R_eff = R_i R_j / (R_i + R_j)`` (PFC manual, "Rolling
+  Resistance Linear Model"; Iwashita & Oda 1998).
 * Walls: one-sided segments, normal force ``k_n,w * overlap`` with ``k_n,w = 2 t E`` (frictionless).
 * Motion: leap-frog (PFC's velocity-Verlet with half-step velocities) with Cundall's local
   non-viscous damping per degree of freedom, ``F_d = -alpha |F| sign(v)`` (P&C 2004 eq. 11).
@@ -35,7 +40,7 @@ import math
 import numpy as np
 from numba import njit
 
-from rocklab.contact.linear import disk_disk_normal_stiffness, linear_force
+from rocklab.contact.linear import disk_disk_normal_stiffness, linear_force, rolling_moment
 from rocklab.contact.parallel_bond import BOND_INTACT, bond_failure, bond_update
 
 # no 'nnan'/'ninf': the blow-up check needs isnan to survive (numba issue #2919)
@@ -149,7 +154,7 @@ def candidate_keys(x, y, r, skin, capacity):
 
 @njit(cache=True)
 def rebuild(x, y, r, mass, inertia,
-            c_i, c_j, c_fs, c_bs, c_bfn, c_bfs, c_bm, c_bsig, c_bcoh, c_brbar,
+            c_i, c_j, c_fs, c_bs, c_bfn, c_bfs, c_bm, c_bsig, c_bcoh, c_brbar, c_rgap, c_mr,
             w_x0, w_y0, w_x1, w_y1, w_nx, w_ny, w_active, wc_p, wc_w,
             ref_x, ref_y, ref_wx, ref_wy, counters, clock, prm):
     """Rebuild the candidate lists, carry history over, re-estimate the timestep."""
@@ -204,6 +209,8 @@ def rebuild(x, y, r, mass, inertia,
     o_bsig = np.zeros(m)
     o_bcoh = np.zeros(m)
     o_brbar = np.zeros(m)
+    o_rgap = np.zeros(m)
+    o_mr = np.zeros(m)
     big = np.iinfo(np.int64).max
     a = 0
     b = 0
@@ -223,6 +230,8 @@ def rebuild(x, y, r, mass, inertia,
                 o_bsig[out] = c_bsig[a]
                 o_bcoh[out] = c_bcoh[a]
                 o_brbar[out] = c_brbar[a]
+                o_rgap[out] = c_rgap[a]
+                o_mr[out] = c_mr[a]
                 out += 1
             if ko == kn:
                 b += 1
@@ -242,6 +251,8 @@ def rebuild(x, y, r, mass, inertia,
     c_bsig[:out] = o_bsig[:out]
     c_bcoh[:out] = o_bcoh[:out]
     c_brbar[:out] = o_brbar[:out]
+    c_rgap[:out] = o_rgap[:out]
+    c_mr[:out] = o_mr[:out]
     counters[C_NCONTACTS] = out
     counters[C_NWALLCONTACTS] = nwc
     counters[C_NEED_REBUILD] = 0
@@ -309,7 +320,7 @@ def critical_timestep(x, y, r, mass, inertia, c_i, c_j, c_bs, c_brbar, nc, wc_p,
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def advance(nsteps, x, y, r, mass, inertia, vx, vy, w, rot, fx, fy, mz, fixed,
-            c_i, c_j, c_fs, c_bs, c_bfn, c_bfs, c_bm, c_bsig, c_bcoh, c_brbar,
+            c_i, c_j, c_fs, c_bs, c_bfn, c_bfs, c_bm, c_bsig, c_bcoh, c_brbar, c_rgap, c_mr,
             w_x0, w_y0, w_x1, w_y1, w_nx, w_ny, w_vx, w_vy, w_fx, w_fy, w_nc,
             w_servo, w_target, w_area, w_gain, w_vmax, w_active,
             wc_p, wc_w, ref_x, ref_y, ref_wx, ref_wy,
@@ -337,11 +348,12 @@ def advance(nsteps, x, y, r, mass, inertia, vx, vy, w, rot, fx, fy, mz, fixed,
     pb_inv_kratio = prm.pb_inv_kratio
     tanphi = prm.pb_tan_friction
     beta = prm.pb_moment_factor
+    mu_roll = prm.rolling_friction
     hist_cap = wall_hist.shape[0]
     for s in range(max(nsteps, 1)):
         if counters[C_NEED_REBUILD] != 0:
             st = rebuild(x, y, r, mass, inertia,
-                         c_i, c_j, c_fs, c_bs, c_bfn, c_bfs, c_bm, c_bsig, c_bcoh, c_brbar,
+                         c_i, c_j, c_fs, c_bs, c_bfn, c_bfs, c_bm, c_bsig, c_bcoh, c_brbar, c_rgap, c_mr,
                          w_x0, w_y0, w_x1, w_y1, w_nx, w_ny, w_active, wc_p, wc_w,
                          ref_x, ref_y, ref_wx, ref_wy, counters, clock, prm)
             if st != OK:
@@ -374,6 +386,7 @@ def advance(nsteps, x, y, r, mass, inertia, vx, vy, w, rot, fx, fy, mz, fixed,
             bonded = c_bs[c] == BOND_INTACT
             if not bonded and d2 >= rsum * rsum:
                 c_fs[c] = 0.0
+                c_mr[c] = 0.0
                 continue
             d = math.sqrt(d2)
             invd = 1.0 / d
@@ -389,11 +402,18 @@ def advance(nsteps, x, y, r, mass, inertia, vx, vy, w, rot, fx, fy, mz, fixed,
             rmin = ri if ri < rj else rj
             inv_l = 1.0 / rsum
             kn = 2.0 * t * emod * rmin * inv_l
-            fn, fs, _slip = linear_force(overlap, vs * dt, c_fs[c], kn, kn * inv_kratio, mu)
+            # an open microcrack (reference gap rgap < 0) touches only once closed by -rgap
+            fn, fs, _slip = linear_force(overlap + c_rgap[c], vs * dt, c_fs[c], kn,
+                                         kn * inv_kratio, mu)
             c_fs[c] = fs
             fn_tot = fn
             fs_tot = fs
             mom = 0.0
+            if mu_roll > 0.0:
+                reff = ri * rj * inv_l
+                c_mr[c] = rolling_moment(fn, (w[j] - w[i]) * dt, c_mr[c],
+                                         kn * inv_kratio * reff * reff, mu_roll * reff)
+                mom = c_mr[c]
             if bonded:
                 rbar = c_brbar[c]
                 area = 2.0 * rbar * t
@@ -427,7 +447,7 @@ def advance(nsteps, x, y, r, mass, inertia, vx, vy, w, rot, fx, fy, mz, fixed,
                     c_bm[c] = bm
                     fn_tot -= bfn
                     fs_tot += bfs
-                    mom = bm
+                    mom += bm
             fcx = fn_tot * nx - fs_tot * ny
             fcy = fn_tot * ny + fs_tot * nx
             fx[j] += fcx

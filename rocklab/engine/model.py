@@ -117,6 +117,7 @@ class Model:
             timestep_safety=float(c.timestep_safety),
             fixed_timestep_s=float(c.fixed_timestep_s),
             velocity_limit_m_s=float(c.velocity_limit_m_s),
+            rolling_friction=float(m.rolling_friction),
         )
 
     # -- time stepping ---------------------------------------------------------------------
@@ -217,6 +218,7 @@ class Model:
             p.fx, p.fy, p.moment, p.fixed,
             c.i, c.j, c.shear_force, c.bond_state, c.bond_normal_force, c.bond_shear_force,
             c.bond_moment, c.bond_tensile_pa, c.bond_cohesion_pa, c.bond_radius_m,
+            c.reference_gap_m, c.rolling_moment,
             w.x0, w.y0, w.x1, w.y1, w.nx, w.ny, w.vx, w.vy, w.fx, w.fy, w.n_contacts,
             w.servo, w.servo_target_pa, w.servo_area_m2, w.servo_gain, w.servo_vmax_m_s, w.active,
             wc.particle, wc.wall, self._ref_x, self._ref_y, self._ref_wx, self._ref_wy,
@@ -281,6 +283,9 @@ class Model:
         # one draw per bond scales both strengths, keeping K_sigma = c/sigma_c per bond
         c.bond_cohesion_pa[idx] = mat.pb_cohesion_pa * factor
         self._events = None
+        # the bonds add stiffness: the critical timestep must be re-estimated with them
+        self.request_rebuild()
+        self.prepare()
         return nb
 
     # -- observables -----------------------------------------------------------------------

@@ -47,6 +47,7 @@ class KernelParams(NamedTuple):
     timestep_safety: float
     fixed_timestep_s: float
     velocity_limit_m_s: float
+    rolling_friction: float
 
 
 @dataclass(frozen=True)
@@ -68,6 +69,9 @@ class MaterialParams:
     pb_moment_factor: float
     strength_distribution: str = "uniform"
     strength_cov: float = 0.0
+    rolling_friction: float = 0.0
+    crack_fraction: float = 0.0
+    crack_closure_strain: float = 0.0
 
     @classmethod
     def from_values(cls, **kw) -> "MaterialParams":
@@ -218,6 +222,8 @@ class Contacts:
     bond_normal_force, bond_shear_force, bond_moment : bond force [N] (tension +) and moment [N m]
     bond_tensile_pa, bond_cohesion_pa : per-bond strengths [Pa]
     bond_radius_m : R_bar [m]
+    reference_gap_m : PFC's reference gap g_r (<= 0: an open microcrack of aperture -g_r) [m]
+    rolling_moment : rolling-resistance moment [N m] (history)
     """
 
     i: np.ndarray
@@ -230,10 +236,13 @@ class Contacts:
     bond_tensile_pa: np.ndarray
     bond_cohesion_pa: np.ndarray
     bond_radius_m: np.ndarray
+    reference_gap_m: np.ndarray
+    rolling_moment: np.ndarray
     count: int = 0
 
     FIELDS = ("i", "j", "shear_force", "bond_state", "bond_normal_force", "bond_shear_force",
-              "bond_moment", "bond_tensile_pa", "bond_cohesion_pa", "bond_radius_m")
+              "bond_moment", "bond_tensile_pa", "bond_cohesion_pa", "bond_radius_m",
+              "reference_gap_m", "rolling_moment")
 
     @classmethod
     def allocate(cls, capacity: int) -> "Contacts":
@@ -243,7 +252,8 @@ class Contacts:
             shear_force=_f64(capacity), bond_state=np.zeros(capacity, dtype=np.int8),
             bond_normal_force=_f64(capacity), bond_shear_force=_f64(capacity),
             bond_moment=_f64(capacity), bond_tensile_pa=_f64(capacity),
-            bond_cohesion_pa=_f64(capacity), bond_radius_m=_f64(capacity), count=0,
+            bond_cohesion_pa=_f64(capacity), bond_radius_m=_f64(capacity),
+            reference_gap_m=_f64(capacity), rolling_moment=_f64(capacity), count=0,
         )
 
     @property

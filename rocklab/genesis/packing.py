@@ -8,8 +8,9 @@ Steps, each reproducible from the specimen's seed:
 3. radius expansion to full size in small stages, each relaxed frictionlessly inside rigid
    vessel walls;
 4. servo of the vessel walls to the isotropic installation stress ``sigma_0`` (PFC's servo);
-5. floaters (fewer than 3 contacts) are counted and left unbonded (see the code comment for why
-   neither growing nor removing them is done);
+5. floaters (fewer than 3 contacts) are counted and kept: they get the bonds their few
+   contacts qualify for, like every other particle (see the code comment for why neither
+   growing nor removing them is done);
 6. the pairs with a gap below the installation gap are recorded: bonds are installed on them
    when a material is applied (:func:`rocklab.genesis.specimen.build_model`), after which the
    vessel is gone and the specimen relaxes into its locked-in state.
@@ -204,8 +205,9 @@ def pack_rectangle(width_m: float, height_m: float, r_min_m: float, r_max_m: flo
     walls.servo_gain[:] = 0.3
     walls.servo_vmax_m_s[:] = 0.2
     steps += _servo_to_stress(model, installation_stress_pa, stress_tolerance, max_servo_steps)
-    # floaters (fewer than 3 contacts within the installation gap) are counted and kept as
-    # unbonded particles. Measured on 1,300-disk packings at 0.1 MPa: ~10 % are rattlers;
+    servo_converged = bool(model.servo_converged)
+    # floaters (fewer than 3 contacts within the installation gap) are counted and kept, with
+    # the bonds their contacts qualify for. Measured on 1,300-disk packings at 0.1 MPa: ~10 % are rattlers;
     # growing them by 1 % raised the vessel stress from 0.1 to 6 MPa, and removing them raised
     # the porosity from 0.17 to 0.24 (and cascades: removing one frees its neighbours)
     gap_tol = installation_gap_ratio * float(np.mean(radii))
@@ -220,6 +222,7 @@ def pack_rectangle(width_m: float, height_m: float, r_min_m: float, r_max_m: flo
         "x": xs, "y": ys, "radius": rs, "vessel_width_m": w, "vessel_height_m": h,
         "wall_stresses_pa": sig, "porosity": 1.0 - solid / (w * h),
         "n_floaters": n_floaters, "steps": steps,
+        "installation_stress_converged": servo_converged,
     }
 
 
@@ -232,6 +235,7 @@ def _set_radii(particles: Particles, radii: np.ndarray, density: float, thicknes
 def _servo_to_stress(model: Model, target_pa: float, tolerance: float, max_steps: int) -> int:
     steps = 0
     settled = 0
+    model.servo_converged = False
     while steps < max_steps:
         update_servo_areas(model.walls, model.thickness_m)
         model.advance(200)
@@ -241,6 +245,7 @@ def _servo_to_stress(model: Model, target_pa: float, tolerance: float, max_steps
         if err < tolerance and model.unbalanced_force_ratio() < 2e-2:
             settled += 1
             if settled >= 3:
+                model.servo_converged = True
                 break
         else:
             settled = 0

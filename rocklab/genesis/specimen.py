@@ -188,10 +188,27 @@ def build_model(specimen: Specimen, material: MaterialParams, control: RunContro
     particles = Particles.create(specimen.x, specimen.y, specimen.radius, s.density_kg_m3,
                                  s.thickness_m)
     model = Model(particles, Walls.empty(), material, control, s.thickness_m)
-    if material.bonded and len(specimen.bond_pairs):
-        model.install_bonds(0.0, np.random.default_rng(seed), pairs=specimen.bond_pairs)
+    rng = np.random.default_rng(seed)
+    pairs = specimen.bond_pairs
+    cracks = np.zeros((0, 2), dtype=np.int64)
+    if material.crack_fraction > 0 and len(pairs):
+        # open microcracks: a random subset of the bondable pairs stays unbonded, with an
+        # aperture uniform in [0, crack_closure_strain * (R1 + R2)] (a negative reference gap)
+        pick = rng.random(len(pairs)) < material.crack_fraction
+        cracks, pairs = pairs[pick], pairs[~pick]
+    if material.bonded and len(pairs):
+        model.install_bonds(0.0, rng, pairs=pairs)
     else:
         model.prepare()
+    if len(cracks):
+        c = model.contacts
+        n = len(particles)
+        keys = c.i[: c.count] * n + c.j[: c.count]
+        idx = np.searchsorted(keys, cracks[:, 0] * n + cracks[:, 1])
+        r = particles.radius
+        aperture = rng.random(len(cracks)) * material.crack_closure_strain * (
+            r[cracks[:, 0]] + r[cracks[:, 1]])
+        c.reference_gap_m[idx] = -aperture
     if relax_steps > 0:
         relax(model, relax_steps, ratio=1e-3)
     return model

@@ -57,7 +57,11 @@ def test_unknown_plugin_lists_the_available_ones(tmp_path):
     p = write(tmp_path, BASE.replace("test: brazilian", "test: brazillian"))
     with pytest.raises(SpecError) as exc:
         load_run_spec(p)
-    assert "unknown lab test 'brazillian'; available: brazilian, triaxial, ucs" in str(exc.value)
+    from rocklab import plugins
+
+    names = ", ".join(plugins.labtests.names())  # built-ins plus any installed plugin
+    assert "brazilian" in names and "ucs" in names
+    assert f"unknown lab test 'brazillian'; available: {names}" in str(exc.value)
 
 
 def test_unknown_key_and_wrong_specimen_shape(tmp_path):

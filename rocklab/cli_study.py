@@ -1,0 +1,141 @@
+"""``rocklab study``: run parameter studies (designs of run specs) resumably on dask.
+
+Mounted by ``rocklab/cli.py`` as ``app.add_typer(study_app, name="study")``::
+
+    rocklab study run STUDY.yaml --out DIR [--scheduler ADDR] [--workers N] [--quiet]
+    rocklab study resume DIR [--scheduler ADDR] [--workers N] [--quiet] [--retry-failed]
+    rocklab study status DIR [--json]
+
+``--workers 0`` runs in this process, one run after another (debugging). Without
+``--scheduler``/``--workers`` a local cluster with one single-threaded worker per core is used.
+
+Exit codes: 0 every run finished ok; 1 the study finished but some runs failed (their errors
+are in DIR/runs/<run_id>.json and DIR/results.csv); 2 bad input (study spec, folder, options);
+130 interrupted (continue with ``rocklab study resume DIR``).
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Optional
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+study_app = typer.Typer(no_args_is_help=True,
+                        help="Parameter studies: designs of run specs, run resumably on dask.")
+
+err = Console(stderr=True)
+out = Console()
+
+
+def _bad_input(message: str) -> None:
+    err.print(f"[bold red]error:[/] {message}", highlight=False, markup=True)
+    raise typer.Exit(2)
+
+
+def _check_workers(workers: Optional[int]) -> None:
+    if workers is not None and workers < 0:
+        _bad_input(f"--workers must be >= 0 (got {workers})")
+
+
+def _report(report) -> None:
+    table = Table(title=f"study {report.root}")
+    for col in ("planned", "ok", "failed", "pending", "run now", "workers", "wall s"):
+        table.add_column(col, justify="right")
+    table.add_row(str(report.planned), str(report.ok), str(report.failed), str(report.pending),
+                  str(len(report.executed)), str(report.n_workers or "in-process"),
+                  f"{report.wall_s:.1f}")
+    out.print(table)
+    out.print(f"results: {Path(report.root) / 'results.csv'}")
+    if report.failed:
+        err.print(f"[yellow]{report.failed} run(s) failed[/]: see `rocklab study status "
+                  f"{report.root}`", highlight=False)
+        raise typer.Exit(1)
+
+
+def _execute(fn, root, **kw) -> None:
+    from rocklab.spec.loader import SpecError
+    from rocklab.study.store import StudyStoreError
+
+    try:
+        report = fn(**kw)
+    except SpecError as exc:
+        _bad_input(str(exc))
+    except StudyStoreError as exc:
+        _bad_input(str(exc))
+    except KeyboardInterrupt:
+        err.print(f"interrupted: finished runs are kept; continue with "
+                  f"`rocklab study resume {root}`", highlight=False)
+        raise typer.Exit(130)
+    _report(report)
+
+
+@study_app.command("run")
+def run_cmd(
+    study_file: Path = typer.Argument(..., help="study spec (YAML)"),
+    out_dir: Path = typer.Option(..., "--out", help="new folder for the study store"),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler",
+                                            help="address of an existing dask scheduler"),
+    workers: Optional[int] = typer.Option(None, "--workers",
+                                          help="local worker processes (default: one per "
+                                               "core); 0 = in this process"),
+    quiet: bool = typer.Option(False, "--quiet", help="no progress bar"),
+):
+    """Check STUDY_FILE completely, then execute every run into DIR."""
+    from rocklab.study.runner import run_study
+
+    _check_workers(workers)
+    _execute(run_study, out_dir, study=study_file, out=out_dir, scheduler=scheduler,
+             workers=workers, quiet=quiet, console=err)
+
+
+@study_app.command("resume")
+def resume_cmd(
+    study_dir: Path = typer.Argument(..., help="study folder (made by `rocklab study run`)"),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler",
+                                            help="address of an existing dask scheduler"),
+    workers: Optional[int] = typer.Option(None, "--workers",
+                                          help="local worker processes; 0 = in this process"),
+    quiet: bool = typer.Option(False, "--quiet", help="no progress bar"),
+    retry_failed: bool = typer.Option(False, "--retry-failed",
+                                      help="also re-run the runs recorded as failed"),
+):
+    """Continue a study: execute only the runs that have no record yet."""
+    from rocklab.study.runner import resume_study
+
+    _check_workers(workers)
+    _execute(resume_study, study_dir, out=study_dir, scheduler=scheduler, workers=workers,
+             quiet=quiet, retry_failed=retry_failed, console=err)
+
+
+@study_app.command("status")
+def status_cmd(
+    study_dir: Path = typer.Argument(..., help="study folder"),
+    as_json: bool = typer.Option(False, "--json", help="print the status as JSON"),
+):
+    """Counts of planned, finished, failed and pending runs (rebuilds results.csv)."""
+    from rocklab.study.runner import study_status
+    from rocklab.study.store import StudyStoreError
+
+    try:
+        st = study_status(study_dir)
+    except StudyStoreError as exc:
+        _bad_input(str(exc))
+    if as_json:
+        typer.echo(json.dumps(st, indent=1))
+        return
+    table = Table(title=f"study {st['study']} ({st['root']})")
+    for col in ("planned", "ok", "failed", "pending", "running", "run time s"):
+        table.add_column(col, justify="right")
+    table.add_row(str(st["planned"]), str(st["ok"]), str(st["failed"]), str(st["pending"]),
+                  "yes" if st["running"] else "no", f"{st['wall_s_total']:.1f}")
+    out.print(table)
+    if st["failed_runs"]:
+        ft = Table(title="failed runs")
+        ft.add_column("run_id")
+        ft.add_column("error")
+        for k, v in st["failed_runs"].items():
+            ft.add_row(k, str(v))
+        out.print(ft)
