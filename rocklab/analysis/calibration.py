@@ -248,19 +248,24 @@ class Calibrator:
         slopes = {"kratio": 0.5, "strength_ratio": 0.5, "pb_friction_angle_deg": 0.3}
         n_tests = 0
         best: Evaluation | None = None
+        best_worst = math.inf
         converged = False
+        # targets the model family cannot reach are still pursued, but do not hold up
+        # convergence: the search stops once every reachable target is within tolerance
+        unreachable = {n["target"] for n in notes if not n["reachable"]}
+        self.unreachable = unreachable
         for it in range(self.max_iterations):
             ev = self.evaluate(params)
             n_tests += ev.n_tests
             history.append(ev)
             err = {k: 100 * abs(ev.mean[k] - v) / abs(v) for k, v in self.targets.items()
                    if k in ev.mean}
-            worst = max(err.values()) if err else 0.0
+            required = [e for k, e in err.items() if k not in unreachable] or list(err.values())
+            worst = max(required) if required else 0.0
             self.log(f"iteration {it + 1}: " + ", ".join(f"{k} {ev.mean[k]:.4g} ({e:.1f} %)"
                                                           for k, e in err.items()))
-            if best is None or worst < max(100 * abs(best.mean[k] - v) / abs(v)
-                                           for k, v in self.targets.items() if k in best.mean):
-                best = ev
+            if best is None or worst < best_worst:
+                best, best_worst = ev, worst
             if worst <= self.tolerance_percent:
                 converged = True
                 break
