@@ -21,6 +21,11 @@ app = typer.Typer(add_completion=False, no_args_is_help=True,
 app.add_typer(analyze_app, name="analyze", help="ANOVA and regression on any tidy table.")
 export_app = typer.Typer(no_args_is_help=True, help="Export results for other tools.")
 app.add_typer(export_app, name="export")
+from rocklab.cli_study import study_app  # noqa: E402
+from rocklab.cli_validate import validate_app  # noqa: E402
+
+app.add_typer(study_app, name="study", help="Run and resume studies (designs on Dask).")
+app.add_typer(validate_app, name="validate", help="Cross-checks against YADE and the paper.")
 
 err = Console(stderr=True)
 out = Console()

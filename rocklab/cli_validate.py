@@ -14,6 +14,7 @@ Exit codes: 0 every check within its tolerance; 1 at least one check failed (or 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Optional
 
 import typer
 
@@ -27,8 +28,9 @@ def yade(
     out: Path = typer.Option(Path("validation/yade"), "--out", help="output folder"),
     keep_raw: bool = typer.Option(False, "--keep-raw",
                                   help="keep the YADE inputs/outputs/logs in OUT/raw"),
-    yade_workers: int = typer.Option(1, "--yade-workers", min=1,
-                                     help="YADE processes run at once (each single-threaded)"),
+    yade_workers: Optional[int] = typer.Option(None, "--yade-workers", min=1,
+                                               help="YADE processes run at once, each single-threaded "
+                                                    "(default: min(2, CPUs))"),
 ):
     """Run rocklab and YADE on identical specimens and compare (issue 4)."""
     from rocklab import validation_yade as V

@@ -77,7 +77,7 @@ SIZES: dict[str, dict[str, Any]] = {
         "bonded_w_mm": 8.0, "bonded_h_mm": 16.0, "hex_ncol": 12, "hex_nrow": 20,
     },
     "full": {
-        "assembly_n_packings": 5, "assembly_w_mm": 10.0, "assembly_h_mm": 20.0,
+        "assembly_n_packings": 12, "assembly_w_mm": 8.0, "assembly_h_mm": 16.0,
         "bonded_w_mm": 16.0, "bonded_h_mm": 32.0, "hex_ncol": 24, "hex_nrow": 40,
     },
 }
@@ -144,6 +144,7 @@ class YadeJobs:
     def __init__(self, workdir: Path, workers: int = 1, threads: int = 1):
         self.workdir = Path(workdir)
         self.threads = threads
+        self.workers = max(1, workers)
         self.pool = cf.ThreadPoolExecutor(max_workers=max(1, workers))
 
     def submit(self, name: str, spec: dict) -> cf.Future:
@@ -156,17 +157,16 @@ class YadeJobs:
 # ============================================================================ helpers
 def _row(case: str, quantity: str, rocklab: float, yade: float | None, closed_form: float | None,
          tol: float | None, *, closed_tol: float | None = None, kind: str = "rel",
-         note: str = "") -> dict:
+         note: str = "", diff: float | None = None) -> dict:
     """One results row.
 
     ``difference_percent`` compares rocklab with YADE (with the closed form if there is no YADE
-    value). ``kind``: ``rel`` (|diff| <= tol), ``lower``/``upper`` (rocklab >= / <= the YADE bound
-    within tol), ``abs_deg`` (absolute difference in degrees, tol in degrees but still reported
-    as percent of the YADE value). ``closed_tol``: also require rocklab vs closed form within it.
+    value), unless ``diff`` gives it explicitly (curve metrics). ``kind``: ``rel``
+    (|diff| <= tol), ``lower``/``upper`` (rocklab >= / <= the YADE bound within tol).
+    ``closed_tol``: also require rocklab vs closed form within it.
     """
     ref = yade if yade is not None else closed_form
-    diff = None
-    if ref is not None and rocklab is not None and np.isfinite(ref) and ref != 0:
+    if diff is None and ref is not None and rocklab is not None and np.isfinite(ref) and ref != 0:
         diff = 100.0 * (rocklab - ref) / abs(ref)
     dcf = None
     if closed_form is not None and rocklab is not None and closed_form != 0:
@@ -440,6 +440,11 @@ ASM_EPS_CONFINED = 1e-3
 ASM_EPS_BIAXIAL = 0.05
 SERVO_ALPHA = 0.5
 SERVO_VMAX = 0.5
+PERTURB_M = 1e-12  # chaos control: random displacement of every particle [m]
+N_CHAOS_REPLICAS = 16
+CHAOS_K = 3.0
+BIAX_TOL = {"q_peak": 5.0, "q_end": 5.0, "q_curve": 5.0, "phi_peak": 4.0, "ev_curve": 10.0,
+            "sxx_end": 2.0, "q_avg": 5.0, "ev_avg": 10.0}
 
 
 def assembly_specimen(size: dict, seed: int):
@@ -489,8 +494,12 @@ def assembly_spec(sp, mode: str, dt: float) -> dict:
     }
 
 
-def assembly_rocklab(spec: dict) -> dict:
-    """The assembly_compression spec in rocklab (walls = long one-sided segments)."""
+def assembly_rocklab(spec: dict, perturb_seed: int | None = None) -> dict:
+    """The assembly_compression spec in rocklab (walls = long one-sided segments).
+
+    ``perturb_seed``: displace every particle by a random ~1e-12 m (the chaos control: the same
+    engine started from a round-off-perturbed copy of the packing).
+    """
     from rocklab.engine.model import Model
     from rocklab.engine.state import Particles, RunControl
     from rocklab.genesis.packing import vessel_walls
@@ -500,6 +509,10 @@ def assembly_rocklab(spec: dict) -> dict:
     load = spec["loading"]
     dt = spec["dt_s"]
     parts = Particles.create(p["x"], p["y"], p["r"], spec["density_kg_m3"], T)
+    if perturb_seed is not None:
+        rng = np.random.default_rng(perturb_seed)
+        parts.x += rng.normal(0.0, PERTURB_M, len(parts))
+        parts.y += rng.normal(0.0, PERTURB_M, len(parts))
     W0, H0 = wl["x_right_m"] - wl["x_left_m"], wl["y_top_m"] - wl["y_bottom_m"]
     walls = vessel_walls(W0, H0)  # bottom, top, right, left; segments 2x longer than the box
     for k in range(4):
@@ -581,7 +594,39 @@ def _interp(h, key, grid):
     return np.interp(grid, ea, np.asarray(h[key]))
 
 
-def _asm_compare(confined: list[tuple], biaxial: list[tuple]) -> tuple[list[dict], dict]:
+def _curves(hists: list[dict], grid: np.ndarray) -> dict:
+    return {"q": np.array([_interp(h, "q_Pa", grid) for h in hists]),
+            "ev": np.array([_interp(h, "eps_v", grid) for h in hists]),
+            "sxx": np.array([_interp(h, "sig_xx_Pa", grid) for h in hists]),
+            "syy": np.array([_interp(h, "sig_yy_Pa", grid) for h in hists]),
+            "cn": np.array([_interp(h, "coordination", grid) for h in hists])}
+
+
+def _biax_stats(c: dict, grid: np.ndarray) -> dict:
+    end = grid >= 0.04
+    win = grid >= 0.005
+    s1, s3 = c["syy"], c["sxx"]
+    phi = np.degrees(np.arcsin(np.clip((s1 - s3) / (s1 + s3), -1, 1))).max(axis=1)
+    return {"q_peak": c["q"].max(axis=1), "q_end": c["q"][:, end].mean(axis=1), "phi_peak": phi,
+            "q_avg": c["q"][:, win].mean(axis=1), "ev_avg": c["ev"][:, win].mean(axis=1),
+            "sxx_end": c["sxx"][:, end].mean(axis=1), "q_mean": c["q"].mean(0), "ev_mean": c["ev"].mean(0),
+            "win": win}
+
+
+def _biax_metrics(a: dict, b: dict) -> dict:
+    """Differences [%] of ensemble A against ensemble B (signed for scalars)."""
+    out = {}
+    for k in ("q_peak", "q_end", "phi_peak", "sxx_end", "q_avg", "ev_avg"):
+        out[k] = 100.0 * (a[k].mean() - b[k].mean()) / abs(b[k].mean())
+    w = b["win"]
+    out["q_curve"] = 100.0 * np.abs(a["q_mean"] - b["q_mean"])[w].mean() / np.abs(b["q_mean"][w]).mean()
+    out["ev_curve"] = 100.0 * np.abs(a["ev_mean"] - b["ev_mean"]).max() / np.abs(b["ev_mean"]).max()
+    return out
+
+
+def _asm_compare(confined: list[tuple], biaxial: list[tuple], replicas: list[list[dict]]
+                 ) -> tuple[list[dict], dict]:
+    """Rows of case 2. ``replicas[m][k]``: rocklab history of packing k, perturbation m."""
     rows = []
     for seed, rk, yo in confined:
         case = f"2 assembly/confined seed {seed}"
@@ -594,55 +639,67 @@ def _asm_compare(confined: list[tuple], biaxial: list[tuple]) -> tuple[list[dict
         rows.append(_row(case, "sig_yy at start of loading [Pa]", rh["sig_yy_Pa"][0],
                          yh["sig_yy_Pa"][0], None, 2.0, note="same initial state (genesis)"))
     grid = np.linspace(0.0, ASM_EPS_BIAXIAL, 101)
-    cur = {"grid": grid}
-    for code in ("rocklab", "yade"):
-        hs = [rk["history"] if code == "rocklab" else yo["history"] for _, rk, yo in biaxial]
-        cur[code] = {"q": np.array([_interp(h, "q_Pa", grid) for h in hs]),
-                     "ev": np.array([_interp(h, "eps_v", grid) for h in hs]),
-                     "sxx": np.array([_interp(h, "sig_xx_Pa", grid) for h in hs]),
-                     "syy": np.array([_interp(h, "sig_yy_Pa", grid) for h in hs]),
-                     "cn": np.array([_interp(h, "coordination", grid) for h in hs])}
+    cur = {"grid": grid,
+           "rocklab": _curves([rk["history"] for _, rk, _ in biaxial], grid),
+           "yade": _curves([yo["history"] for _, _, yo in biaxial], grid),
+           "replicas": [_curves(rep, grid) for rep in replicas]}
+    R, Y = _biax_stats(cur["rocklab"], grid), _biax_stats(cur["yade"], grid)
+    d = _biax_metrics(R, Y)
+    # chaos band: CHAOS_K x the RMS of the same metric between every pair of rocklab ensembles
+    # (the unperturbed one and the perturbed copies): the spread two realisations of this
+    # ensemble show with identical equations, i.e. the null distribution of the YADE difference
+    ens = [R] + [_biax_stats(rep, grid) for rep in cur["replicas"]]
+    chaos = {k: [] for k in d}
+    for a in range(len(ens)):
+        for b in range(a + 1, len(ens)):
+            dm = _biax_metrics(ens[a], ens[b])
+            for k in d:
+                chaos[k].append(abs(dm[k]))
+    cmax = {k: (CHAOS_K * float(np.sqrt(np.mean(np.square(v)))) if v else 0.0) for k, v in chaos.items()}
     n = len(biaxial)
     case = f"2 assembly/biaxial ensemble of {n}"
-    R, Y = cur["rocklab"], cur["yade"]
-    win = grid >= 0.005
 
-    def phi_peak(c):
-        out = []
-        for k in range(n):
-            s1, s3 = c["syy"][k], c["sxx"][k]
-            ph = np.degrees(np.arcsin(np.clip((s1 - s3) / (s1 + s3), -1, 1)))
-            out.append(ph.max())
-        return np.array(out)
+    def tol(k):
+        return max(BIAX_TOL[k], cmax[k])
 
-    qpk_r, qpk_y = R["q"].max(axis=1), Y["q"].max(axis=1)
-    rows.append(_row(case, "peak deviator q, ensemble mean [Pa]", qpk_r.mean(), qpk_y.mean(), None, 5.0,
-                     note=f"per packing rocklab {np.round(qpk_r / 1e3, 1).tolist()} kPa, YADE "
-                          f"{np.round(qpk_y / 1e3, 1).tolist()} kPa"))
-    end = grid >= 0.04
-    qe_r, qe_y = R["q"][:, end].mean(axis=1), Y["q"][:, end].mean(axis=1)
-    rows.append(_row(case, "deviator q at eps_a 4-5 %, ensemble mean [Pa]", qe_r.mean(), qe_y.mean(),
-                     None, 5.0, note=f"per packing rocklab {np.round(qe_r / 1e3, 1).tolist()}, YADE "
-                                     f"{np.round(qe_y / 1e3, 1).tolist()} kPa"))
-    dq = np.abs(R["q"].mean(0) - Y["q"].mean(0))[win].mean()
-    qm = Y["q"].mean(0)[win].mean()
-    rows.append(_row(case, "ensemble-mean q curve, mean |difference| / mean q [-]",
-                     1.0 + dq / qm, 1.0, None, 5.0,
-                     note="eps_a 0.5-5 %; rocklab column = 1 + mean|dq|/mean q"))
-    pr, py = phi_peak(R), phi_peak(Y)
-    rows.append(_row(case, "peak friction angle, ensemble mean [deg]", pr.mean(), py.mean(), None, 4.0,
-                     note=f"4 % ~ 1 deg; per packing rocklab {np.round(pr, 1).tolist()}, YADE "
-                          f"{np.round(py, 1).tolist()}"))
-    evr, evy = R["ev"][:, -1], Y["ev"][:, -1]
-    rng_ = np.abs(Y["ev"].mean(0)).max()
-    dev = np.abs(R["ev"].mean(0) - Y["ev"].mean(0)).max()
-    rows.append(_row(case, "ensemble-mean eps_v curve, max |difference| / max |eps_v| [-]",
-                     1.0 + dev / rng_, 1.0, None, 10.0,
-                     note=f"eps_v at 5 % per packing rocklab {np.round(100 * evr, 2).tolist()} %, YADE "
-                          f"{np.round(100 * evy, 2).tolist()} % (compression +)"))
-    rows.append(_row(case, "sig_xx (servo) at eps_a 4-5 %, ensemble mean [Pa]",
-                     R["sxx"][:, end].mean(), Y["sxx"][:, end].mean(), None, 2.0,
-                     note="same PFC servo law, gain 0.5; target 0.1 MPa"))
+    def tnote(k):
+        return (f"tol = max({BIAX_TOL[k]:g} %, chaos band {cmax[k]:.2f} %); chaos band = {CHAOS_K:g} x RMS "
+                f"of this difference between every pair of {len(replicas) + 1} rocklab ensembles (the "
+                f"packings as given and {len(replicas)} copies perturbed by {PERTURB_M:g} m)")
+
+    def per(x, scale=1e-3, nd=1):
+        return np.round(x * scale, nd).tolist()
+
+    rows.append(_row(case, "peak deviator q, ensemble mean [Pa]", R["q_peak"].mean(), Y["q_peak"].mean(),
+                     None, tol("q_peak"), note=tnote("q_peak") + f"; per packing rocklab "
+                     f"{per(R['q_peak'])} kPa, YADE {per(Y['q_peak'])} kPa"))
+    rows.append(_row(case, "deviator q at eps_a 4-5 %, ensemble mean [Pa]", R["q_end"].mean(),
+                     Y["q_end"].mean(), None, tol("q_end"), note=tnote("q_end") + f"; per packing "
+                     f"rocklab {per(R['q_end'])}, YADE {per(Y['q_end'])} kPa"))
+    rows.append(_row(case, "deviator q averaged over eps_a 0.5-5 %, ensemble mean [Pa]", R["q_avg"].mean(),
+                     Y["q_avg"].mean(), None, tol("q_avg"), note=tnote("q_avg") + f"; per packing rocklab "
+                     f"{per(R['q_avg'])}, YADE {per(Y['q_avg'])} kPa"))
+    rows.append(_row(case, "eps_v averaged over eps_a 0.5-5 %, ensemble mean", R["ev_avg"].mean(),
+                     Y["ev_avg"].mean(), None, tol("ev_avg"), note=tnote("ev_avg") + " (compression +)"))
+    w = Y["win"]
+    rows.append(_row(case, "ensemble-mean q curve eps_a 0.5-5 %: mean |dq| / mean q (diff column) [Pa]",
+                     R["q_mean"][w].mean(), Y["q_mean"][w].mean(), None, tol("q_curve"),
+                     diff=d["q_curve"], note=tnote("q_curve") + "; rocklab/YADE columns: curve means"))
+    rows.append(_row(case, "peak friction angle, ensemble mean [deg]", R["phi_peak"].mean(),
+                     Y["phi_peak"].mean(), None, tol("phi_peak"),
+                     note=tnote("phi_peak") + f" (4 % ~ 1 deg); per packing rocklab "
+                     f"{per(R['phi_peak'], 1.0)}, YADE {per(Y['phi_peak'], 1.0)}"))
+    rows.append(_row(case, "ensemble-mean eps_v curve: max |d eps_v| / max |eps_v| (diff column)",
+                     R["ev_mean"][-1], Y["ev_mean"][-1], None, tol("ev_curve"), diff=d["ev_curve"],
+                     note=tnote("ev_curve") + "; rocklab/YADE columns: eps_v at 5 % (compression +); "
+                     f"per packing rocklab {per(cur['rocklab']['ev'][:, -1], 100, 2)} %, YADE "
+                     f"{per(cur['yade']['ev'][:, -1], 100, 2)} %"))
+    rows.append(_row(case, "sig_xx (servo) at eps_a 4-5 %, ensemble mean [Pa]", R["sxx_end"].mean(),
+                     Y["sxx_end"].mean(), None, tol("sxx_end"),
+                     note=tnote("sxx_end") + "; same PFC servo law (gain 0.5, target 0.1 MPa): the "
+                     "proportional servo lags by v_wall/G, so sig_xx follows the dilatancy rate"))
+    cur["chaos_max_percent"] = cmax
+    cur["metrics_percent"] = d
     return rows, cur
 
 
@@ -826,7 +883,7 @@ def _nu(h):
 
 # ============================================================================ orchestration
 def run_all(sizes: str = "ci", out_dir: str | Path = "validation/yade", *, keep_raw: bool = False,
-            yade_workers: int = 1, figures: bool = True, log: Callable[[str], None] | None = None
+            yade_workers: int | None = None, figures: bool = True, log: Callable[[str], None] | None = None
             ) -> list[dict]:
     """Run cases 1-3 in both codes, compare, write results.csv / results.md / figures.
 
@@ -841,6 +898,8 @@ def run_all(sizes: str = "ci", out_dir: str | Path = "validation/yade", *, keep_
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     raw = out_dir / "raw" if keep_raw else Path(tempfile.mkdtemp(prefix="rocklab_yade_"))
+    if yade_workers is None:
+        yade_workers = max(1, min(2, os.cpu_count() or 1))
     jobs = YadeJobs(raw, workers=yade_workers)
     t_all = time.time()
     timings: dict[str, float] = {}
@@ -850,9 +909,6 @@ def run_all(sizes: str = "ci", out_dir: str | Path = "validation/yade", *, keep_
         specs: dict[str, dict] = {}
         for name in TP_LOADS:
             specs[f"tp_{name}"] = two_particle_spec(name)
-        for key in list(specs):
-            fut[key] = jobs.submit(key, specs[key])
-        log(f"[yade] submitted two-particle jobs ({time.time() - t_all:.0f} s)")
 
         # bonded specimens (genesis is rocklab's)
         bsp = bonded_specimen(size)
@@ -890,9 +946,6 @@ def run_all(sizes: str = "ci", out_dir: str | Path = "validation/yade", *, keep_
                                          label="genesis specimen, symmetric (lumped springs)")
         specs["bond_only_yadedamp"] = dict(specs["bond_only"], damping_mode="yade",
                                            label="bond_only with YADE's native (2nd-order) damping")
-        for key in ("bond_only", "bond_only_yadedamp", "hex", "bilinear", "symmetric"):
-            fut[key] = jobs.submit(key, specs[key])
-        log(f"[yade] submitted bonded jobs ({time.time() - t_all:.0f} s)")
 
         # assemblies
         asm = []
@@ -902,9 +955,14 @@ def run_all(sizes: str = "ci", out_dir: str | Path = "validation/yade", *, keep_
             for mode in ("confined", "biaxial"):
                 key = f"asm_{mode}_{k + 1}"
                 specs[key] = assembly_spec(sp, mode, dt)
-                fut[key] = jobs.submit(key, specs[key])
             asm.append(k + 1)
-        log(f"[yade] submitted assembly jobs ({time.time() - t_all:.0f} s)")
+        # longest jobs first (biaxial, then the Python-heavy bonded mappings)
+        order = ([f"asm_biaxial_{k}" for k in asm] + ["bilinear", "bond_only", "symmetric", "hex",
+                 "bond_only_yadedamp"] + [f"asm_confined_{k}" for k in asm] + [f"tp_{n}" for n in TP_LOADS])
+        assert sorted(order) == sorted(specs)
+        for key in order:
+            fut[key] = jobs.submit(key, specs[key])
+        log(f"[yade] submitted {len(order)} jobs to {jobs.workers} worker(s) ({time.time() - t_all:.0f} s)")
 
         # ---------------- rocklab runs (main process), then collect YADE
         rk: dict[str, dict] = {}
@@ -926,6 +984,10 @@ def run_all(sizes: str = "ci", out_dir: str | Path = "validation/yade", *, keep_
             for mode in ("confined", "biaxial"):
                 key = f"asm_{mode}_{k}"
                 rk[key] = assembly_rocklab(specs[key])
+        for m in range(N_CHAOS_REPLICAS):
+            for k in asm:
+                rk[f"asm_biaxial_{k}_rep{m}"] = assembly_rocklab(specs[f"asm_biaxial_{k}"],
+                                                                 perturb_seed=1000 * m + k)
         timings["rocklab assembly"] = time.time() - t
         log(f"[rocklab] assemblies done ({timings['rocklab assembly']:.0f} s)")
         t = time.time()
@@ -944,11 +1006,14 @@ def run_all(sizes: str = "ci", out_dir: str | Path = "validation/yade", *, keep_
                             rk["tp_bending_beta1"] if name == "bending" else None)
     confined = [(k, rk[f"asm_confined_{k}"], yo[f"asm_confined_{k}"]) for k in asm]
     biaxial = [(k, rk[f"asm_biaxial_{k}"], yo[f"asm_biaxial_{k}"]) for k in asm]
-    r2, curves = _asm_compare(confined, biaxial)
+    replicas = [[rk[f"asm_biaxial_{k}_rep{m}"]["history"] for k in asm] for m in range(N_CHAOS_REPLICAS)]
+    r2, curves = _asm_compare(confined, biaxial, replicas)
     rows += r2
     brows, bnotes = _bonded_compare(rk, yo, specs, size, ghosts)
     rows += brows
     meta = {"sizes": sizes, "wall_s": time.time() - t_all, "timings_s": timings, "bonded": bnotes,
+            "biaxial_metrics_percent": curves["metrics_percent"],
+            "biaxial_chaos_max_percent": curves["chaos_max_percent"],
             "yade_version": yo["tp_tension"].get("yade_version"), "n_rows": len(rows),
             "n_failed": sum(not r["passed"] for r in rows)}
     write_results(rows, out_dir, meta)
@@ -1112,6 +1177,11 @@ def make_figures(out_dir: Path, specs, rk, yo, curves, asm) -> None:
     # ---- case 2 biaxial
     g = 100 * curves["grid"]
     fig, ax = plt.subplots(1, 3, figsize=(15, 4))
+    for m, rep in enumerate(curves.get("replicas", [])):
+        lab = "rocklab, perturbed copies (mean)" if m == 0 else None
+        ax[0].plot(g, rep["q"].mean(0) / 1e3, color="0.6", lw=0.8, label=lab)
+        ax[1].plot(g, 100 * rep["ev"].mean(0), color="0.6", lw=0.8, label=lab)
+        ax[2].plot(g, rep["cn"].mean(0), color="0.6", lw=0.8, label=lab)
     for code, col in (("rocklab", "C0"), ("yade", "C1")):
         c = curves[code]
         for k in range(c["q"].shape[0]):

@@ -10,6 +10,7 @@ import hashlib
 import json
 import math
 import os
+import uuid
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
@@ -84,7 +85,8 @@ class Specimen:
     def save(self, path: Path) -> None:
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_suffix(".tmp")
+        # a unique temporary name: several workers may pack the same specimen at once
+        tmp = path.with_name(f"{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
         with h5py.File(tmp, "w") as f:
             f.attrs["spec"] = self.spec.model_dump_json()
             f.attrs["key"] = self.spec.key()
@@ -200,6 +202,15 @@ def build_model(specimen: Specimen, material: MaterialParams, control: RunContro
         model.install_bonds(0.0, rng, pairs=pairs)
     else:
         model.prepare()
+    # locked-in forces follow the installation stress, not the material: genesis packed with
+    # E_pack, so each overlap u0 gets the reference gap that makes k_n(E) (u0 + g_r) equal the
+    # packing force k_n(E_pack) u0 (PFC packs with the material itself and gets sigma_0 either
+    # way; this keeps the exact stiffness scaling of the calibration true)
+    c = model.contacts
+    _, _, _, _, _, overlap = model.contact_geometry()
+    touching = overlap > 0
+    c.reference_gap_m[: c.count][touching] = -(1.0 - s.packing_emod_gpa * 1e9 / material.emod_pa) \
+        * overlap[touching]
     if len(cracks):
         c = model.contacts
         n = len(particles)

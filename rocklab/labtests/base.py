@@ -38,6 +38,11 @@ class LabTestParams(BaseModel):
     stop_post_peak_fraction: float = Field(
         0.7, gt=0, lt=1, description="stop once the load falls below this fraction of the peak")
     max_axial_strain: float = Field(0.05, gt=0, lt=0.5, description="hard stop strain [-]")
+    post_peak_strain_factor: float = Field(
+        2.0, gt=1.0,
+        description="also stop once the strain reaches this multiple of the peak strain with "
+                    "the load below the peak (confined specimens soften too little to reach the "
+                    "fraction rule)")
     chunk_steps: int = Field(250, ge=10, le=100000, description="steps between measurements")
     frames: int = Field(4, ge=0, le=50, description="particle-state frames kept in the result")
 
@@ -331,6 +336,7 @@ def load_between_platens(model: Model, params: LabTestParams, test_name: str,
     if params.frames:
         frames.append(Frame.capture(model, "start", 0.0))
     peak = -math.inf
+    peak_strain = 0.0
     peak_frame: Frame | None = None
     steps_done = 0
     while True:
@@ -355,6 +361,7 @@ def load_between_platens(model: Model, params: LabTestParams, test_name: str,
         progress.update(test_name, strain, stress)
         if stress > peak:
             peak = stress
+            peak_strain = strain
             if params.frames >= 3:
                 peak_frame = Frame.capture(model, "peak", strain)
         dev = stress - stress_offset_mpa
@@ -363,6 +370,8 @@ def load_between_platens(model: Model, params: LabTestParams, test_name: str,
         # of the first contacts (a disk touches a platen at one particle) are not failure
         failed = (nt + ns) > 0 or not model.material.bonded
         if failed and dev_peak > 0 and dev < params.stop_post_peak_fraction * dev_peak and strain > 0:
+            break
+        if failed and stress < peak and strain >= params.post_peak_strain_factor * peak_strain > 0:
             break
         if strain >= params.max_axial_strain:
             break

@@ -437,7 +437,7 @@ def _open_client(scheduler: str | None, workers: int | None):
     with dask.config.set({"distributed.nanny.pre-spawn-environ": environ,
                           "distributed.scheduler.allowed-failures": 0}):
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=logging.ERROR,
+                               dashboard_address=":0", silence_logs=logging.ERROR,
                                env={"NUMBA_NUM_THREADS": "1"})
     client = Client(cluster)
     try:

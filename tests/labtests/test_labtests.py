@@ -70,13 +70,19 @@ def test_ucs_is_reproducible(ucs_base):
     assert again.summary == ucs_base.summary
 
 
-def test_modulus_scales_with_both_moduli(ucs_base):
-    # doubling E_c and E_bar doubles every stiffness: in the quasi-static limit E doubles and
-    # the strength (set by the bond strengths) is unchanged
+def test_modulus_scales_exactly_with_both_moduli(ucs_base):
+    # doubling E_c and E_bar doubles every stiffness and divides the timestep by sqrt(2); with
+    # the platen speed divided by sqrt(2) too, every step sees the same forces and half the
+    # displacements (dynamic similarity), so E doubles and UCS is unchanged. Not to round-off:
+    # contacts that close, and rotations, depend on absolute displacements, which are halved
+    # (geometric non-linearity at peak strains of ~0.3 %). Measured on this 326-disk specimen:
+    # E ratio 2.007 (bound 1 %); UCS ratio 0.983, the peak following the crack sequence, which
+    # the geometric difference perturbs (bound 3 %)
+    fast = dict(FAST, platen_velocity_m_s=FAST["platen_velocity_m_s"] / math.sqrt(2.0))
     stiff = UCSTest().run(context(emod_gpa=35.0, pb_emod_gpa=21.0),
-                          UCSTest.Params(specimen="rect", **FAST))
-    assert stiff.summary["young_gpa"] / ucs_base.summary["young_gpa"] == pytest.approx(2.0, rel=0.03)
-    assert stiff.summary["ucs_mpa"] / ucs_base.summary["ucs_mpa"] == pytest.approx(1.0, rel=0.05)
+                          UCSTest.Params(specimen="rect", **fast))
+    assert stiff.summary["young_gpa"] / ucs_base.summary["young_gpa"] == pytest.approx(2.0, rel=0.01)
+    assert stiff.summary["ucs_mpa"] / ucs_base.summary["ucs_mpa"] == pytest.approx(1.0, rel=0.03)
 
 
 def test_strength_scales_with_bond_strength(ucs_base):

@@ -1,0 +1,231 @@
+"""Synthetic "measured" data sets with a hidden effect, for testing the diagnosis.
+
+Two families (notes §3.7):
+
+* closed form, seeded noise: pre-peak curves with an exponential closure toe
+  (:func:`toe_curve`, :func:`toe_dataset`), Hoek–Brown-curved or straight Mohr–Coulomb peak
+  envelopes (:func:`envelope_dataset`), replicate peaks with a given CoV
+  (:func:`scatter_dataset`); a zero effect gives the null data set;
+* the engine itself with an extension switched on at a known parameter
+  (:func:`engine_dataset`; tiny specimens are enough for tests).
+
+Every generator writes with :func:`rocklab.data.dataset.write_dataset` and returns the loaded
+:class:`~rocklab.data.dataset.LabDataset`.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+import pandas as pd
+
+from rocklab.data.dataset import LabDataset, write_dataset
+
+__all__ = ["toe_curve", "toe_dataset", "hoek_brown_sigma1", "envelope_dataset",
+           "scatter_dataset", "engine_dataset", "simulate_specimens"]
+
+
+# --------------------------------------------------------------------------------------------
+# closed-form rock behaviour
+# --------------------------------------------------------------------------------------------
+def toe_curve(eps_c: float = 0.0, sigma_c_mpa: float = 10.0, young_gpa: float = 40.0,
+              ucs_mpa: float = 100.0, noise_strain: float = 5e-6, n_points: int = 120,
+              seed: int = 0, stress_noise_mpa: float = 0.0) -> pd.DataFrame:
+    """A UCS curve up to the peak: closure toe + linear elastic + crack growth near the peak.
+
+    ``eps = sigma/E + eps_c (1 - exp(-sigma/sigma_c)) + eps_p(sigma)`` with a crack-growth term
+    ``eps_p = 0.4 (sigma_ci/E) ((sigma - sigma_ci)/(ucs - sigma_ci))^2`` above
+    ``sigma_ci = 0.6 ucs`` (outside the 0–50 % part the closure check uses), Gaussian strain
+    noise ``noise_strain`` (and optional load-cell noise). Rows whose strain would not increase
+    (noise larger than a step) are dropped, so the curve passes the loader's checks.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``axial_strain``, ``axial_stress_mpa``; the last row is the peak.
+    """
+    rng = np.random.default_rng(seed)
+    E = young_gpa * 1e3
+    sig = np.linspace(ucs_mpa / n_points, ucs_mpa, n_points)
+    sci = 0.6 * ucs_mpa
+    plastic = np.where(sig > sci, 0.4 * sci / E * ((sig - sci) / (ucs_mpa - sci)) ** 2, 0.0)
+    eps = sig / E + eps_c * (1 - np.exp(-sig / sigma_c_mpa)) + plastic
+    eps = eps + rng.normal(0.0, noise_strain, eps.size)
+    out_sig = sig + (rng.normal(0.0, stress_noise_mpa, sig.size) if stress_noise_mpa else 0.0)
+    out_sig[-1] = max(out_sig[-1], out_sig.max() + 1e-9)  # the last row stays the peak
+    keep = [0]
+    for i in range(1, eps.size):
+        if eps[i] > eps[keep[-1]] and eps[i] > 0:
+            keep.append(i)
+    if eps[0] <= 0:
+        keep = keep[1:]
+    keep = np.asarray(keep)
+    return pd.DataFrame({"axial_strain": eps[keep], "axial_stress_mpa": out_sig[keep]})
+
+
+def toe_dataset(folder: str | Path, eps_c: float = 0.0, n_specimens: int = 3, seed: int = 0,
+                sigma_c_mpa: float = 10.0, young_gpa: float = 40.0, ucs_mpa: float = 100.0,
+                ucs_cov: float = 0.0, noise_strain: float = 5e-6, n_points: int = 120,
+                name: str = "synthetic-toe", overwrite: bool = True) -> LabDataset:
+    """UCS specimens whose curves carry a closure toe ``eps_c`` (0: the null data set)."""
+    rng = np.random.default_rng(seed)
+    specimens, curves = [], {}
+    for k in range(n_specimens):
+        u = ucs_mpa * (1 + ucs_cov * rng.standard_normal()) if ucs_cov else ucs_mpa
+        df = toe_curve(eps_c, sigma_c_mpa, young_gpa, u, noise_strain, n_points,
+                       seed=int(rng.integers(1 << 31)))
+        sid = f"U{k + 1}"
+        specimens.append({"id": sid, "test": "ucs", "curve": f"ucs_{sid}.csv",
+                          "peak_stress_mpa": float(df["axial_stress_mpa"].max())})
+        curves[sid] = df
+    ds = LabDataset.model_validate({
+        "name": name, "rock": "synthetic",
+        "source": f"rocklab.analysis.synthetic.toe_dataset(eps_c={eps_c:g}, seed={seed})",
+        "properties": {"ucs_mpa": ucs_mpa, "young_gpa": young_gpa},
+        "specimens": specimens})
+    return write_dataset(ds, folder, curves, overwrite=overwrite)
+
+
+def hoek_brown_sigma1(sigma3, sigma_ci_mpa: float, m_i: float) -> np.ndarray:
+    """Intact Hoek–Brown: ``sigma1 = sigma3 + sigma_ci sqrt(m_i sigma3/sigma_ci + 1)``."""
+    s3 = np.asarray(sigma3, dtype=float)
+    return s3 + sigma_ci_mpa * np.sqrt(m_i * s3 / sigma_ci_mpa + 1.0)
+
+
+def envelope_dataset(folder: str | Path, sigma_ci_mpa: float = 100.0, m_i: float | None = 15.0,
+                     confinements: Sequence[float] = (0, 5, 10, 20, 30, 40),
+                     replicates: int = 3, cov: float = 0.03, seed: int = 0,
+                     friction_angle_deg: float = 40.0, name: str = "synthetic-envelope",
+                     overwrite: bool = True) -> LabDataset:
+    """Replicate peaks on a Hoek–Brown envelope (``m_i``) or, with ``m_i=None``, on the straight
+    Mohr–Coulomb line through ``sigma_ci`` with ``friction_angle_deg`` (the null data set).
+    Peaks get a multiplicative Gaussian scatter ``cov``."""
+    rng = np.random.default_rng(seed)
+    specimens = []
+    for s3 in confinements:
+        if m_i is None:
+            phi = math.radians(friction_angle_deg)
+            q = (1 + math.sin(phi)) / (1 - math.sin(phi))
+            mean = sigma_ci_mpa + q * s3
+        else:
+            mean = float(hoek_brown_sigma1(s3, sigma_ci_mpa, m_i))
+        for r in range(replicates):
+            peak = mean * (1 + cov * rng.standard_normal())
+            sid = f"{'U' if s3 == 0 else 'T'}{s3:g}{chr(97 + r)}".replace(".", "p")
+            spec: dict[str, Any] = {"id": sid, "test": "ucs" if s3 == 0 else "triaxial",
+                                    "peak_stress_mpa": float(peak)}
+            if s3:
+                spec["confining_mpa"] = float(s3)
+            specimens.append(spec)
+    ds = LabDataset.model_validate({
+        "name": name, "rock": "synthetic",
+        "source": f"rocklab.analysis.synthetic.envelope_dataset(m_i={m_i}, seed={seed})",
+        "properties": {"ucs_mpa": sigma_ci_mpa}, "specimens": specimens})
+    return write_dataset(ds, folder, overwrite=overwrite)
+
+
+def scatter_dataset(folder: str | Path, ucs_mpa: float = 100.0, ucs_cov: float = 0.1,
+                    tensile_mpa: float | None = 10.0, tensile_cov: float | None = None,
+                    n: int = 6, seed: int = 0, name: str = "synthetic-scatter",
+                    overwrite: bool = True) -> LabDataset:
+    """Replicate UCS (and Brazilian TS) values with a given CoV (log-normal, seeded)."""
+    rng = np.random.default_rng(seed)
+    tcov = ucs_cov if tensile_cov is None else tensile_cov
+    specimens = []
+    for k in range(n):
+        u = ucs_mpa * math.exp(ucs_cov * rng.standard_normal() - ucs_cov ** 2 / 2)
+        specimens.append({"id": f"U{k + 1}", "test": "ucs", "peak_stress_mpa": u})
+    if tensile_mpa is not None:
+        for k in range(n):
+            t = tensile_mpa * math.exp(tcov * rng.standard_normal() - tcov ** 2 / 2)
+            specimens.append({"id": f"B{k + 1}", "test": "brazilian", "tensile_strength_mpa": t})
+    props = {"ucs_mpa": ucs_mpa}
+    if tensile_mpa is not None:
+        props["tensile_strength_mpa"] = tensile_mpa
+    ds = LabDataset.model_validate({
+        "name": name, "rock": "synthetic",
+        "source": f"rocklab.analysis.synthetic.scatter_dataset(cov={ucs_cov:g}, seed={seed})",
+        "properties": props, "specimens": specimens})
+    return write_dataset(ds, folder, overwrite=overwrite)
+
+
+# --------------------------------------------------------------------------------------------
+# the engine as the "lab"
+# --------------------------------------------------------------------------------------------
+def simulate_specimens(params: dict[str, float], seeds: Sequence[int], fidelity: str = "tiny",
+                       tests: Sequence[str] = ("ucs",), confining_mpa: Sequence[float] = (),
+                       executor=None) -> list[dict[str, Any]]:
+    """Run the lab programme once per packing seed (see
+    :func:`rocklab.analysis.diagnosis.simulate_seed`)."""
+    from rocklab.analysis.diagnosis import simulate_seed
+
+    args = [(dict(params), int(s), fidelity, tuple(tests), tuple(confining_mpa)) for s in seeds]
+    if executor is None:
+        return [simulate_seed(*a) for a in args]
+    return list(executor.map(simulate_seed, *zip(*args)))
+
+
+def engine_dataset(folder: str | Path, params: dict[str, float], seeds: Sequence[int] = (101, 102, 103),
+                   fidelity: str = "tiny", tests: Sequence[str] = ("ucs",),
+                   confining_mpa: Sequence[float] = (), noise_strain: float = 0.0,
+                   noise_seed: int = 0, name: str = "synthetic-engine", curves: bool = True,
+                   overwrite: bool = True, executor=None) -> LabDataset:
+    """A data set measured on the engine itself: one replicate specimen per packing seed.
+
+    ``params`` are :class:`~rocklab.contact.parallel_bond.ParallelBondParams` fields; switch an
+    extension on there (``crack_fraction``/``crack_closure_strain``, ``rolling_friction``,
+    ``strength_distribution``/``strength_cov``) to hide an effect. UCS specimens get their
+    curves (with optional Gaussian strain noise), triaxial and Brazilian specimens their peak
+    values. Summary properties are the means (UCS, TS, E).
+    """
+    from rocklab.analysis.calibration import FIDELITY
+
+    w, h, d = FIDELITY[fidelity]
+    runs = simulate_specimens(params, seeds, fidelity, tests, confining_mpa, executor)
+    rng = np.random.default_rng(noise_seed)
+    specimens, curve_data = [], {}
+    props: dict[str, float] = {}
+    ucs_vals, ts_vals, e_vals = [], [], []
+    for r in runs:
+        s = r["seed"]
+        if "ucs" in r:
+            sid = f"U{s}"
+            eps = np.asarray(r["ucs"]["strain"], float)
+            sig = np.asarray(r["ucs"]["stress"], float)
+            spec = {"id": sid, "test": "ucs", "length_mm": h, "width_mm": w,
+                    "peak_stress_mpa": float(sig.max())}
+            if curves:
+                if noise_strain:
+                    eps = eps + rng.normal(0, noise_strain, eps.size)
+                keep = eps > 0
+                keep &= np.concatenate([[True], np.diff(np.maximum.accumulate(np.where(keep, eps, -1))) > 0])
+                eps, sig = eps[keep], sig[keep]
+                spec["curve"] = f"ucs_{sid}.csv"
+                spec["peak_stress_mpa"] = float(sig.max())
+                curve_data[sid] = pd.DataFrame({"axial_strain": eps, "axial_stress_mpa": sig})
+            specimens.append(spec)
+            ucs_vals.append(spec["peak_stress_mpa"])
+            e_vals.append(r["ucs"]["young_gpa"])
+        if "tensile_strength_mpa" in r:
+            specimens.append({"id": f"B{s}", "test": "brazilian", "diameter_mm": d,
+                              "tensile_strength_mpa": r["tensile_strength_mpa"]})
+            ts_vals.append(r["tensile_strength_mpa"])
+        for s3, peak in r.get("triaxial", {}).items():
+            specimens.append({"id": f"T{s3:g}s{s}".replace(".", "p"), "test": "triaxial",
+                              "confining_mpa": float(s3), "length_mm": h, "width_mm": w,
+                              "peak_stress_mpa": float(peak)})
+    if ucs_vals:
+        props["ucs_mpa"] = float(np.mean(ucs_vals))
+        props["young_gpa"] = float(np.mean(e_vals))
+    if ts_vals:
+        props["tensile_strength_mpa"] = float(np.mean(ts_vals))
+    ext = {k: v for k, v in params.items()
+           if k in ("crack_fraction", "crack_closure_strain", "rolling_friction",
+                    "strength_distribution", "strength_cov")}
+    ds = LabDataset.model_validate({
+        "name": name, "rock": "synthetic",
+        "source": f"rocklab engine, {fidelity} fidelity, seeds {list(seeds)}, extensions {ext}",
+        "properties": props, "specimens": specimens})
+    return write_dataset(ds, folder, curve_data, overwrite=overwrite)

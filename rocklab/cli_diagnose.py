@@ -1,0 +1,91 @@
+"""``rocklab diagnose``: name the bonded-particle-model deficiency behind a misfit.
+
+Register with ``app.command()(diagnose)`` in :mod:`rocklab.cli`. Exit codes as for every
+command: 0 ok (findings or not), 1 the run failed, 2 bad input.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+err = Console(stderr=True)
+out = Console()
+
+
+def _bad_input(message: str) -> None:
+    err.print(f"[bold red]error:[/] {message}", highlight=False, markup=True)
+    raise typer.Exit(2)
+
+
+def _failed(message: str) -> None:
+    err.print(f"[bold red]run failed:[/] {message}", highlight=False)
+    raise typer.Exit(1)
+
+
+def diagnose(
+    dataset: Path = typer.Argument(..., help="measured data set (folder or dataset.yaml)"),
+    material: Optional[Path] = typer.Option(
+        None, "--material", help="run-spec YAML whose material: is the base model (else calibrate)"),
+    extend: bool = typer.Option(False, "--extend",
+                                help="switch on the extension of each finding, fit it, report the gain"),
+    fidelity: str = typer.Option("fast", "--fidelity", help="tiny | fast | standard | paper"),
+    out_dir: Optional[Path] = typer.Option(None, "--out", help="writes findings.json, report.md, figures"),
+    seeds: Optional[int] = typer.Option(None, "--seeds", min=2, help="packing seeds (simulated replicates)"),
+    rescale: bool = typer.Option(True, "--rescale/--no-rescale",
+                                 help="apply the exact E/strength scalings to a given material first"),
+    alpha: float = typer.Option(0.01, "--alpha", help="significance level of each check"),
+    force: bool = typer.Option(False, "--force", help="overwrite an existing output"),
+):
+    """Compare DATASET with the simulated base model; report which known deficiency shows."""
+    from rocklab.analysis.calibration import FIDELITY
+    from rocklab.analysis.diagnosis import diagnose as run_diagnosis
+    from rocklab.data.dataset import DatasetError, load_dataset
+    from rocklab.engine.model import EngineInstability, ParameterError
+    from rocklab.spec.loader import SpecError
+
+    if fidelity not in FIDELITY:
+        _bad_input(f"--fidelity: must be one of {', '.join(FIDELITY)} (got {fidelity!r})")
+    if not 0 < alpha < 0.5:
+        _bad_input(f"--alpha: must be in (0, 0.5) (got {alpha})")
+    try:
+        ds = load_dataset(dataset)
+    except DatasetError as exc:
+        _bad_input(str(exc))
+    if out_dir is not None and (out_dir / "findings.json").exists() and not force:
+        _bad_input(f"{out_dir / 'findings.json'} exists; use --force to overwrite it")
+    mat = None
+    if material is not None:
+        from rocklab.analysis.diagnosis import material_from_spec
+
+        if not material.is_file():
+            _bad_input(f"--material: {material}: file not found")
+        try:
+            mat = material_from_spec(material)
+        except (SpecError, ValueError) as exc:
+            _bad_input(f"--material: {exc}")
+    try:
+        diag = run_diagnosis(ds, mat, fidelity=fidelity, seeds=seeds, extend=extend,
+                             rescale=rescale, alpha=alpha,
+                             log=lambda m: err.print(m, highlight=False))
+    except ValueError as exc:
+        _bad_input(str(exc))
+    except (EngineInstability, ParameterError, RuntimeError) as exc:
+        _failed(str(exc))
+    if material is not None:
+        diag.material_source = f"material of {material}"
+    table = Table(title=f"diagnosis of {ds.name} ({fidelity} fidelity, seeds {diag.seeds})")
+    for col in ("effect", "result", "evidence / reason"):
+        table.add_column(col)
+    label = {True: "[bold red]FOUND[/]", False: "not found", None: "[yellow]not testable[/]"}
+    for r in diag.results:
+        table.add_row(r.effect, label[r.detected], r.reason)
+    out.print(table)
+    for e in diag.extensions:
+        out.print(f"extension for {e['effect']}: {e['parameters']}; {e['verdict']}")
+    if out_dir is not None:
+        files = diag.write(out_dir)
+        out.print(f"wrote {', '.join(str(f) for f in files)}")

@@ -1,0 +1,94 @@
+"""Engine-based diagnosis at tiny fidelity: the engine itself is the "lab" (notes §3.7).
+
+The measured data sets come from the engine at other packing seeds than the diagnosis uses;
+one with nothing switched on (null), one with open microcracks switched on at a known
+crack_closure_strain (hidden crack closure). About 2 minutes on two cores.
+"""
+from __future__ import annotations
+
+import json
+
+import pytest
+import typer
+from typer.testing import CliRunner
+
+from rocklab.analysis.diagnosis import diagnose
+from rocklab.analysis.synthetic import engine_dataset
+from rocklab.cli_diagnose import diagnose as diagnose_cmd
+from rocklab.spec.loader import dump_yaml
+
+BASE = dict(emod_gpa=20.0, kratio=2.0, pb_emod_gpa=12.0, pb_kratio=2.0, pb_tensile_mpa=60.0,
+            strength_ratio=1.0, friction=0.5, pb_friction_angle_deg=30.0,
+            pb_radius_multiplier=1.0)
+HIDDEN_CCS = 0.004  # crack_closure_strain of the hidden effect (crack_fraction 0.1)
+
+
+@pytest.fixture(scope="module")
+def null_set(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("null")
+    return engine_dataset(folder, BASE, seeds=range(101, 106), fidelity="tiny",
+                          tests=("ucs", "brazilian", "triaxial"), confining_mpa=(8.0, 16.0, 32.0))
+
+
+@pytest.fixture(scope="module")
+def toe_set(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("toe")
+    return engine_dataset(folder, dict(BASE, crack_fraction=0.1, crack_closure_strain=HIDDEN_CCS),
+                          seeds=range(101, 107), fidelity="tiny", tests=("ucs",))
+
+
+def test_null_engine_data_gives_no_finding(null_set, tmp_path):
+    d = diagnose(null_set, BASE, fidelity="tiny", seeds=5, rescale=False)
+    status = {r.effect: r.detected for r in d.results}
+    assert d.findings == [], [r.reason for r in d.findings]
+    # every check could be run on these data (curves, 4 confinements up to ~0.5 UCS, replicates)
+    assert status == {"crack_closure": False, "envelope_curvature": False,
+                      "strength_scatter": False, "strength_ratio": False}, \
+        [r.reason for r in d.results]
+    d.write(tmp_path)
+    doc = json.loads((tmp_path / "findings.json").read_text())
+    assert doc["findings"] == [] and doc["fidelity"] == "tiny"
+    assert sorted(doc["checked"]) == sorted(status)
+    assert "tiny" in (tmp_path / "report.md").read_text()
+    for fig in ("curves.png", "envelope.png", "replicate_spread.png"):
+        assert (tmp_path / fig).stat().st_size > 0
+
+
+def test_hidden_crack_closure_is_found_and_its_extension_recovered(toe_set, tmp_path):
+    d = diagnose(toe_set, BASE, fidelity="tiny", seeds=6, extend=True)
+    assert [r.effect for r in d.findings] == ["crack_closure"]
+    ev = d.findings[0].evidence
+    assert ev["n_detected"] >= 5 and ev["median_delta_bic"] > 10
+    (ext,) = d.extensions
+    ccs = ext["parameters"]["crack_closure_strain"]
+    # stated tolerance: within a factor 2 of the hidden value (the curve misfit is flat around
+    # the optimum at tiny fidelity with three fitted curves; see validation/diagnosis)
+    assert HIDDEN_CCS / 2 <= ccs <= HIDDEN_CCS * 2
+    assert ext["fit"]["rms_after"] < ext["fit"]["rms_before"]
+    assert ext["held_out_gain"] > 0 and ext["held_out"]["delta_bic"] > 10
+    assert "survives" in ext["verdict"]
+
+
+def test_cli_diagnose_writes_findings_and_exits_0(toe_set, tmp_path):
+    spec = tmp_path / "material.yaml"
+    spec.write_text(dump_yaml({"material": {"model": "parallel_bond", **BASE}}))
+    app = typer.Typer()
+    app.command()(diagnose_cmd)
+    app.command("noop")(lambda: None)
+    runner = CliRunner()
+    out = tmp_path / "out"
+    res = runner.invoke(app, ["diagnose", str(toe_set.manifest_path.parent), "--material", str(spec),
+                              "--fidelity", "tiny", "--seeds", "4", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    doc = json.loads((out / "findings.json").read_text())
+    assert [f["effect"] for f in doc["findings"]] == ["crack_closure"]
+    f = doc["findings"][0]
+    assert {"effect", "evidence", "where", "cause", "extension"} <= set(f)
+    # an existing output is not overwritten; bad input exits 2
+    res = runner.invoke(app, ["diagnose", str(toe_set.manifest_path.parent), "--material", str(spec),
+                              "--fidelity", "tiny", "--out", str(out)])
+    assert res.exit_code == 2
+    res = runner.invoke(app, ["diagnose", str(tmp_path / "nowhere"), "--fidelity", "tiny"])
+    assert res.exit_code == 2
+    res = runner.invoke(app, ["diagnose", str(toe_set.manifest_path.parent), "--fidelity", "huge"])
+    assert res.exit_code == 2

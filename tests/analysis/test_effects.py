@@ -1,0 +1,215 @@
+"""Closed-form checks of rocklab.analysis.effects and the synthetic generators (fast)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from rocklab.analysis.diagnosis import MeasuredView, SimulatedSet, run_effects
+from rocklab.analysis.effects import (crack_closure_test, envelope_curvature_test, fit_closure,
+                                      strength_ratio_test, strength_scatter_test)
+from rocklab.analysis.synthetic import (envelope_dataset, hoek_brown_sigma1, scatter_dataset,
+                                        toe_curve, toe_dataset)
+from rocklab.data.dataset import DatasetError, load_dataset
+
+LINEAR = toe_curve(0.0, 10.0, 40.0, 100.0, 0.0, 200, seed=0)  # the model's toe-free curve
+
+
+def _closure(eps_c, noise=10e-6, seed=1, **kw):
+    df = toe_curve(eps_c, 10.0, 40.0, 100.0, noise, 120, seed=seed)
+    return crack_closure_test(df.axial_strain, df.axial_stress_mpa, LINEAR.axial_strain,
+                              LINEAR.axial_stress_mpa, **kw)
+
+
+# ---- crack closure ----------------------------------------------------------------------------
+def test_closure_law_fit_recovers_the_toe_of_the_notes_experiment():
+    # notes §3.8: sigma 1-100 MPa, E = 60 GPa, sigma_c = 15 MPa, 3 µε noise, eps_c = 1e-4
+    rng = np.random.default_rng(0)
+    sig = np.linspace(1, 100, 120)
+    eps = sig / 60e3 + 1e-4 * (1 - np.exp(-sig / 15)) + rng.normal(0, 3e-6, sig.size)
+    f = fit_closure(sig, eps)
+    assert f["eps_c"] == pytest.approx(1e-4, rel=0.15)
+    assert f["sigma_c_mpa"] == pytest.approx(15, rel=0.3)
+    assert f["p_value"] < 1e-20 and f["delta_bic"] > 100
+    null = fit_closure(sig, sig / 60e3 + rng.normal(0, 3e-6, sig.size))
+    assert null["delta_bic"] < 10
+
+
+def test_closure_detected_well_above_and_not_well_below_the_threshold():
+    # validation/diagnosis/sensitivity.md: at 10 µε noise the threshold is eps_c ~ 1e-4
+    for seed in range(5):
+        assert _closure(4e-4, seed=seed).detected is True
+        assert _closure(5e-6, seed=seed).detected is False
+        assert _closure(0.0, seed=seed).detected is False
+
+
+def test_closure_null_false_positive_rate_at_most_5_percent():
+    hits = sum(bool(_closure(0.0, seed=100 + s).detected) for s in range(40))
+    assert hits <= 2
+
+
+def test_closure_effect_size_recovered_within_25_percent():
+    r = _closure(2e-4, noise=3e-6, seed=3)
+    assert r.detected
+    assert r.evidence["eps_c"] == pytest.approx(2e-4, rel=0.25)
+    # a toe makes E_s50 < E_t50 (notes §4.1)
+    assert r.evidence["secant_over_tangent_measured"] < 0.95
+
+
+def test_closure_not_testable_with_too_few_points():
+    df = toe_curve(2e-4, 10.0, 40.0, 100.0, 5e-6, 12, seed=0)
+    r = crack_closure_test(df.axial_strain, df.axial_stress_mpa)
+    assert r.detected is None
+    assert "curve points" in r.reason and "need >= 10" in r.reason
+
+
+def test_closure_not_testable_when_the_toe_region_is_not_sampled():
+    df = toe_curve(2e-4, 10.0, 40.0, 100.0, 5e-6, 200, seed=0)
+    keep = df.axial_stress_mpa > 20  # the curve starts at 20 % of the peak
+    r = crack_closure_test(df.axial_strain[keep], df.axial_stress_mpa[keep])
+    assert r.detected is None and "toe region" in r.reason
+
+
+def test_closure_a_toe_the_model_shares_is_not_a_finding():
+    df = toe_curve(2e-4, 10.0, 40.0, 100.0, 5e-6, 120, seed=4)
+    model = toe_curve(2e-4, 10.0, 40.0, 100.0, 0.0, 200, seed=0)
+    alone = crack_closure_test(df.axial_strain, df.axial_stress_mpa)
+    assert alone.detected is True
+    r = crack_closure_test(df.axial_strain, df.axial_stress_mpa, model.axial_strain,
+                           model.axial_stress_mpa)
+    assert r.detected is False
+
+
+# ---- envelope curvature --------------------------------------------------------------------------
+def _peaks(m_i, top=0.6, cov=0.03, seed=0, reps=3, levels=6):
+    rng = np.random.default_rng(seed)
+    s3 = np.repeat(np.linspace(0, top * 100, levels), reps)
+    mean = hoek_brown_sigma1(s3, 100.0, m_i) if m_i else 100 + 4.6 * s3
+    return s3, mean * (1 + cov * rng.standard_normal(s3.size))
+
+
+def test_envelope_curvature_detected_for_hoek_brown_and_not_for_a_line():
+    sim3 = np.repeat(np.linspace(0, 60, 6), 5)
+    sim1 = 100 + 4.6 * sim3
+    for seed in range(4):
+        s3, s1 = _peaks(30, seed=seed)
+        r = envelope_curvature_test(s3, s1, sim3, sim1)
+        assert r.detected is True, r.reason
+        assert r.evidence["residual"]["quadratic_coef"] < 0
+        assert r.evidence["delta_bic_hb_vs_mc"] > 0
+        # Dang's symptom: |misfit of the model's straight line| grows with sigma3
+        assert r.evidence["spearman_abs_residual_vs_sigma3"]["rho"] > 0
+        s3, s1 = _peaks(0, seed=seed)
+        assert envelope_curvature_test(s3, s1, sim3, sim1).detected is False
+
+
+def test_envelope_not_testable_with_small_range_or_few_confinements():
+    s3, s1 = _peaks(30, top=0.15)
+    r = envelope_curvature_test(s3, s1)
+    assert r.detected is None and "range too small" in r.reason and "0.15" in r.reason
+    s3, s1 = _peaks(30, levels=2)
+    r = envelope_curvature_test(s3, s1)
+    assert r.detected is None and "2 distinct confinement" in r.reason
+
+
+# ---- strength scatter ------------------------------------------------------------------------
+def _groups(cov, n, seed, mean=100.0, k=2):
+    rng = np.random.default_rng(seed)
+    return {g: list(mean * np.exp(cov * rng.standard_normal(n))) for g in range(k)}
+
+
+def test_scatter_detected_when_replicates_spread_more_than_seeds():
+    r = strength_scatter_test(_groups(0.20, 6, 1), _groups(0.04, 6, 2, mean=80))
+    assert r.detected is True
+    assert r.evidence["cov_ratio"] > 2.5 and r.evidence["p_value"] < 0.01
+    assert "levene" in r.evidence and "bartlett" in r.evidence
+    r = strength_scatter_test(_groups(0.04, 6, 3), _groups(0.04, 6, 4, mean=80))
+    assert r.detected is False
+
+
+def test_scatter_not_testable_with_two_replicates():
+    r = strength_scatter_test(_groups(0.2, 2, 1), _groups(0.04, 6, 2))
+    assert r.detected is None and "replicate" in r.reason
+
+
+# ---- strength ratio --------------------------------------------------------------------------
+def test_strength_ratio_against_the_reachable_range():
+    # Table 5 of Dang et al. 2021 gives UCS/TS 11.2-30.4 and theta 17.9-47.1 deg
+    assert strength_ratio_test(160.0, 4.0).detected is True  # ratio 40
+    assert strength_ratio_test(160.0, 10.0).detected is False  # ratio 16
+    r = strength_ratio_test(159.65, 7.84, friction_angle_deg=53.77)  # Barun dolomite
+    assert r.detected is True and "friction angle" in r.reason
+    assert r.evidence["ucs_over_ts"]["p_value"] is None  # summary values: deterministic
+    # replicates give a one-sided t test against the range edge
+    rng = np.random.default_rng(0)
+    u = 160 * np.exp(0.05 * rng.standard_normal(5))
+    t = 4 * np.exp(0.05 * rng.standard_normal(5))
+    r = strength_ratio_test(u, t)
+    assert r.detected is True and r.evidence["ucs_over_ts"]["p_value"] < 0.01
+    # what the calibrated model itself reaches is reachable
+    assert strength_ratio_test(160.0, 4.0, simulated_ratio=[39.0, 41.0]).detected is False
+    assert strength_ratio_test(160.0, None).detected is None
+
+
+# ---- the orchestration on closed-form data: exactly the hidden effect -----------------------
+def _fake_sim(curve_eps_c=0.0, seeds=6, cov=0.04, seed=0, conf=(), ts=10.0):
+    rng = np.random.default_rng(seed)
+    runs = []
+    for s in range(seeds):
+        df = toe_curve(curve_eps_c, 10.0, 40.0, 100.0, 0.0, 200, seed=0)
+        k = math.exp(cov * rng.standard_normal())
+        r = {"seed": s + 1,
+             "ucs": {"strain": (df.axial_strain * k).tolist(), "stress": (df.axial_stress_mpa * k).tolist(),
+                     "ucs_mpa": 100 * k, "young_gpa": 40.0, "poisson": 0.2},
+             "tensile_strength_mpa": ts * math.exp(cov * rng.standard_normal())}
+        if conf:
+            r["triaxial"] = {c: (100 + 4.6 * c) * math.exp(cov * rng.standard_normal()) for c in conf}
+        runs.append(r)
+    return SimulatedSet({}, runs, "closed-form")
+
+
+def test_run_effects_names_exactly_the_hidden_toe(tmp_path):
+    ds = toe_dataset(tmp_path / "toe", eps_c=3e-4, n_specimens=4, seed=1, ucs_cov=0.03)
+    found = {r.effect: r.detected for r in run_effects(MeasuredView.from_dataset(ds), _fake_sim())}
+    assert found["crack_closure"] is True
+    assert [e for e, d in found.items() if d] == ["crack_closure"]
+    null = toe_dataset(tmp_path / "null", eps_c=0.0, n_specimens=4, seed=2, ucs_cov=0.03)
+    found = {r.effect: r.detected for r in run_effects(MeasuredView.from_dataset(null), _fake_sim())}
+    assert not any(found.values())
+    assert found["envelope_curvature"] is None  # no confinement at all: not testable
+
+
+def test_run_effects_names_exactly_the_hidden_curvature(tmp_path):
+    conf = (12.0, 24.0, 36.0, 48.0, 60.0)
+    ds = envelope_dataset(tmp_path / "hb", 100.0, 25.0, (0,) + conf, replicates=3, cov=0.03, seed=1)
+    res = {r.effect: r for r in run_effects(MeasuredView.from_dataset(ds), _fake_sim(conf=conf))}
+    assert res["envelope_curvature"].detected is True
+    assert [e for e, r in res.items() if r.detected] == ["envelope_curvature"]
+    assert res["crack_closure"].detected is None  # peaks only: no curves
+    lin = envelope_dataset(tmp_path / "mc", 100.0, None, (0,) + conf, replicates=3, cov=0.03,
+                           seed=2, friction_angle_deg=40.0)
+    res = {r.effect: r for r in run_effects(MeasuredView.from_dataset(lin), _fake_sim(conf=conf))}
+    assert not any(r.detected for r in res.values())
+
+
+def test_run_effects_names_exactly_the_hidden_scatter(tmp_path):
+    ds = scatter_dataset(tmp_path / "sc", 100.0, 0.25, 10.0, n=6, seed=1)
+    res = {r.effect: r.detected for r in run_effects(MeasuredView.from_dataset(ds), _fake_sim())}
+    assert [e for e, d in res.items() if d] == ["strength_scatter"]
+    ds = scatter_dataset(tmp_path / "sc0", 100.0, 0.04, 10.0, n=6, seed=2)
+    res = {r.effect: r.detected for r in run_effects(MeasuredView.from_dataset(ds), _fake_sim())}
+    assert not any(res.values())
+
+
+# ---- bad input --------------------------------------------------------------------------------
+def test_malformed_curve_is_a_dataset_error_naming_file_row_and_column(tmp_path):
+    toe_dataset(tmp_path / "bad", eps_c=1e-4, n_specimens=1, seed=0)
+    f = tmp_path / "bad" / "ucs_U1.csv"
+    lines = f.read_text().splitlines()
+    lines[3] = lines[3].split(",")[0] + ",abc"
+    f.write_text("\n".join(lines) + "\n")
+    with pytest.raises(DatasetError) as exc:
+        load_dataset(tmp_path / "bad")
+    e = exc.value
+    assert e.row == 3 and e.column == "axial_stress_mpa" and "ucs_U1.csv" in str(e)
