@@ -70,16 +70,19 @@ def bond_update(normal_increment_m, shear_increment_m, rotation_increment_rad,
 
 
 @njit(inline="always", cache=True)
-def bond_failure(normal_force_n, shear_force_n, moment_nm, rbar_m, area_m2, inertia_m4,
+def bond_failure(normal_force_n, shear_force_n, moment_nm, inv_area_m2, rbar_over_inertia_m3,
                  tensile_strength_pa, cohesion_pa, tan_friction, moment_factor):
-    """Failure mode of a bond: 0 intact, 1 tensile, 2 shear (PFC ``pbSMax``/``pbShearStrength``)."""
-    sigma_axial = normal_force_n / area_m2
-    sigma = sigma_axial + moment_factor * math.fabs(moment_nm) * rbar_m / inertia_m4
+    """Failure mode of a bond: 0 intact, 1 tensile, 2 shear (PFC ``pbSMax``/``pbShearStrength``).
+
+    Takes ``1/A_bar`` and ``R_bar/I_bar`` (reciprocals: the hot loop saves two divisions).
+    """
+    sigma_axial = normal_force_n * inv_area_m2
+    sigma = sigma_axial + moment_factor * math.fabs(moment_nm) * rbar_over_inertia_m3
     if sigma >= tensile_strength_pa:
         return BOND_BROKEN_TENSION
     if sigma_axial > tensile_strength_pa:
         sigma_axial = tensile_strength_pa
-    tau = math.fabs(shear_force_n) / area_m2
+    tau = math.fabs(shear_force_n) * inv_area_m2
     # sigma_axial is tension-positive, so compression raises the shear strength
     if tau >= cohesion_pa - sigma_axial * tan_friction:
         return BOND_BROKEN_SHEAR

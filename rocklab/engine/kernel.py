@@ -337,6 +337,7 @@ def advance(nsteps, x, y, r, mass, inertia, vx, vy, w, rot, fx, fy, mz, fixed,
     n = len(x)
     nw = len(w_x0)
     t = prm.thickness_m
+    inv_t = 1.0 / t
     alpha = prm.damping
     half_skin2 = 0.25 * prm.skin_m * prm.skin_m
     vlim2 = prm.velocity_limit_m_s * prm.velocity_limit_m_s
@@ -350,6 +351,7 @@ def advance(nsteps, x, y, r, mass, inertia, vx, vy, w, rot, fx, fy, mz, fixed,
     beta = prm.pb_moment_factor
     mu_roll = prm.rolling_friction
     hist_cap = wall_hist.shape[0]
+    w_inv_l2 = np.empty(nw)
     for s in range(max(nsteps, 1)):
         if counters[C_NEED_REBUILD] != 0:
             st = rebuild(x, y, r, mass, inertia,
@@ -416,13 +418,16 @@ def advance(nsteps, x, y, r, mass, inertia, vx, vy, w, rot, fx, fy, mz, fixed,
                 mom = c_mr[c]
             if bonded:
                 rbar = c_brbar[c]
+                inv_rbar = 1.0 / rbar
                 area = 2.0 * rbar * t
                 inert = (2.0 / 3.0) * rbar * rbar * rbar * t
                 knb = pb_emod * inv_l
                 bfn, bfs, bm = bond_update(vn * dt, vs * dt, (w[j] - w[i]) * dt,
                                            c_bfn[c], c_bfs[c], c_bm[c],
                                            knb * area, knb * pb_inv_kratio * area, knb * inert)
-                mode = bond_failure(bfn, bfs, bm, rbar, area, inert,
+                # 1/A = 1/(2 R t) and R/I = 3/(2 R^2 t), from one division
+                mode = bond_failure(bfn, bfs, bm, 0.5 * inv_rbar * inv_t,
+                                    1.5 * inv_rbar * inv_rbar * inv_t,
                                     c_bsig[c], c_bcoh[c], tanphi, beta)
                 if mode != 0:
                     if nev < len(ev_step):
@@ -458,6 +463,10 @@ def advance(nsteps, x, y, r, mass, inertia, vx, vy, w, rot, fx, fy, mz, fixed,
             mz[i] += -mom - li * fs_tot
         counters[C_NEVENTS] = nev
         # ---- ball-wall contacts (frictionless, one-sided)
+        for k in range(nw):
+            ex = w_x1[k] - w_x0[k]
+            ey = w_y1[k] - w_y0[k]
+            w_inv_l2[k] = 1.0 / (ex * ex + ey * ey)
         nwc = counters[C_NWALLCONTACTS]
         for k in range(nwc):
             p = wc_p[k]
@@ -466,7 +475,7 @@ def advance(nsteps, x, y, r, mass, inertia, vx, vy, w, rot, fx, fy, mz, fixed,
             ey = w_y1[q] - w_y0[q]
             rx = x[p] - w_x0[q]
             ry = y[p] - w_y0[q]
-            sproj = (rx * ex + ry * ey) / (ex * ex + ey * ey)
+            sproj = (rx * ex + ry * ey) * w_inv_l2[q]
             if sproj < 0.0 or sproj > 1.0:
                 continue
             ov = r[p] - (rx * w_nx[q] + ry * w_ny[q])
@@ -485,6 +494,7 @@ def advance(nsteps, x, y, r, mass, inertia, vx, vy, w, rot, fx, fy, mz, fixed,
             vxp = vx[p]
             vyp = vy[p]
             wp = w[p]
+            dt_m = dt / mass[p]
             if (fl & 1) == 0:
                 f = fx[p]
                 fd = alpha * math.fabs(f)
@@ -492,7 +502,7 @@ def advance(nsteps, x, y, r, mass, inertia, vx, vy, w, rot, fx, fy, mz, fixed,
                     f -= fd
                 elif vxp < 0.0:
                     f += fd
-                vxp += f * dt / mass[p]
+                vxp += f * dt_m
                 vx[p] = vxp
             if (fl & 2) == 0:
                 f = fy[p]
@@ -501,7 +511,7 @@ def advance(nsteps, x, y, r, mass, inertia, vx, vy, w, rot, fx, fy, mz, fixed,
                     f -= fd
                 elif vyp < 0.0:
                     f += fd
-                vyp += f * dt / mass[p]
+                vyp += f * dt_m
                 vy[p] = vyp
             if (fl & 4) == 0:
                 f = mz[p]
