@@ -26,6 +26,9 @@ from rocklab.cli_validate import validate_app  # noqa: E402
 
 app.add_typer(study_app, name="study", help="Run and resume studies (designs on Dask).")
 app.add_typer(validate_app, name="validate", help="Cross-checks against YADE and the paper.")
+from rocklab.cli_diagnose import diagnose  # noqa: E402
+
+app.command(help="What the simulation gets wrong against measured data, why, and the fix.")(diagnose)
 
 err = Console(stderr=True)
 out = Console()
