@@ -1,0 +1,72 @@
+"""Compare rocklab's L32 study with the paper's PFC2D results (Dang et al. 2021, Table 5).
+
+Reads ``validation/l32/study/results.csv`` (written by ``rocklab study run
+specs/study_l32_paper.yaml --out validation/l32/study``; design row k is the paper's run k) and
+writes ``validation/l32/comparison.md`` and ``comparison.json``: per response the Spearman rank
+correlation and the median relative difference with Table 5, and whether ANOVA on our results
+finds the paper's significant factors. Works on a partial study (the runs finished so far).
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from scipy.stats import spearmanr
+
+from rocklab.analysis.anova import AnovaAnalysis
+from rocklab.data.reference import paper_table
+
+HERE = Path(__file__).resolve().parent
+FACTORS = ["Ec_GPa", "Ec_bond_GPa", "kn_ks", "kn_ks_bond", "sigma_c_bond_MPa", "K_sigma", "mu",
+           "phi_bond_deg", "lambda"]
+PAIRS = {"ucs_mpa": "UCS_MPa", "tensile_strength_mpa": "TS_MPa", "young_gpa": "E_GPa",
+         "poisson": "nu", "friction_angle_deg": "theta_deg", "cohesion_mpa": "C_MPa"}
+
+
+def main() -> None:
+    ours = pd.read_csv(HERE / "study" / "results.csv")
+    ours = ours[ours["status"] == "ok"].sort_values("design_row")
+    paper = paper_table("table5")
+    merged = paper.merge(ours, left_on="run", right_on="design_row", suffixes=("", "_ours"))
+    doc = {"n_runs_done": int(len(merged)), "n_runs_total": 32, "responses": {}}
+    if len(merged) >= 3:
+        for ours_col, paper_col in PAIRS.items():
+            a = merged[ours_col].to_numpy(float)
+            b = merged[paper_col].to_numpy(float)
+            ok = np.isfinite(a) & np.isfinite(b)
+            rho, p = spearmanr(a[ok], b[ok]) if ok.sum() >= 3 else (np.nan, np.nan)
+            rel = (a[ok] - b[ok]) / b[ok]
+            doc["responses"][ours_col] = {"spearman_rho": float(rho), "spearman_p": float(p),
+                                          "median_relative_difference": float(np.median(rel)),
+                                          "n": int(ok.sum())}
+    if len(merged) == 32:
+        table = merged[FACTORS + list(PAIRS)].rename(columns={k: k for k in PAIRS})
+        ours_anova = AnovaAnalysis().run(table, AnovaAnalysis.Params(factors=FACTORS,
+                                                                     responses=list(PAIRS)))
+        paper_anova = AnovaAnalysis().run(
+            paper[FACTORS + list(PAIRS.values())],
+            AnovaAnalysis.Params(factors=FACTORS, responses=list(PAIRS.values())))
+        for ours_col, paper_col in PAIRS.items():
+            sig = lambda res, r: sorted(f for f, v in res["responses"][r]["factors"].items()
+                                        if v["significant"])
+            doc["responses"].setdefault(ours_col, {})
+            doc["responses"][ours_col]["significant_ours"] = sig(ours_anova, ours_col)
+            doc["responses"][ours_col]["significant_paper"] = sig(paper_anova, paper_col)
+    (HERE / "comparison.json").write_text(json.dumps(doc, indent=2))
+    lines = ["# rocklab's engine on the paper's L32(4^9) design vs PFC2D (Dang et al. 2021 Table 5)",
+             "", f"Runs finished: {doc['n_runs_done']} of 32.", "",
+             "| response | Spearman rho | median (ours - PFC)/PFC | significant factors (ours) | (paper data) |",
+             "|---|---|---|---|---|"]
+    for r, v in doc["responses"].items():
+        lines.append(f"| {r} | {v.get('spearman_rho', float('nan')):.2f} | "
+                     f"{100 * v.get('median_relative_difference', float('nan')):+.1f} % | "
+                     f"{', '.join(v.get('significant_ours', [])) or '—'} | "
+                     f"{', '.join(v.get('significant_paper', [])) or '—'} |")
+    (HERE / "comparison.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
