@@ -1,10 +1,14 @@
-# Barun dolomite with the paper's own calibrated micro-parameters: Dang et al. 2021, Table 6,
-# step 6 (PFC2D), on the paper's geometry (Table 3). Compare the printed table with Table 7.
+# Barun dolomite with rocklab's own calibrated micro-parameters (the main job).
+# Source: rocklab calibrate rocklab/data/datasets/barun_dolomite --fidelity fast --seeds 3
+# (validation/calibration/barun_fast/): UCS and E matched within 1 %, nu within 6 % (k_n/k_s at
+# its lower bound 1), theta within 9 % (phi_bar at 89 deg); TS and C not reachable by the
+# parallel bond (UCS/TS tops out near 15 against the measured 20.4). The paper's own step-6
+# parameters are in specs/barun_dolomite_paper_step6.yaml.
 schema_version: 1
 name: barun-dolomite
-description: "Dang et al. 2021 Table 6 step 6 micro-parameters; UCS, Brazilian, triaxial 5/10/20 MPa"
+description: "rocklab-calibrated parallel bond; UCS, Brazilian, triaxial 5/10/20 MPa on the paper's geometry"
 specimens:
-  rect:                       # Table 3: UCS and triaxial specimens
+  rect:                       # Dang et al. 2021 Table 3: UCS and triaxial specimens
     shape: rectangle
     length_mm: 80
     width_mm: 40
@@ -21,15 +25,15 @@ specimens:
     seed: 1
 material:
   model: parallel_bond
-  emod_gpa: 17.5              # E_c
-  kratio: 2.1                 # k_n/k_s
-  pb_emod_gpa: 10.5           # E_bar
-  pb_kratio: 2.1              # kn_bar/ks_bar
-  pb_tensile_mpa: 85.0        # sigma_c_bar
-  strength_ratio: 0.8         # K_sigma = c_bar/sigma_c_bar
-  friction: 0.5               # mu
-  pb_friction_angle_deg: 85.0 # phi_bar
-  pb_radius_multiplier: 1.3   # lambda
+  emod_gpa: 23.8961
+  kratio: 1
+  pb_emod_gpa: 14.3377
+  pb_kratio: 1
+  pb_tensile_mpa: 343.092
+  strength_ratio: 5
+  friction: 0.5
+  pb_friction_angle_deg: 89
+  pb_radius_multiplier: 1
 tests:
   - {test: ucs, specimen: rect}
   - {test: brazilian, specimen: disk}
