@@ -137,13 +137,25 @@ def update_servo_areas(walls: Walls, thickness_m: float) -> None:
     walls.servo_area_m2[2:4] = height * thickness_m
 
 
-def vessel_stresses_pa(model: Model) -> np.ndarray:
-    """Compressive stress on the four vessel walls [Pa] (bottom, top, right, left)."""
+def vessel_stresses_pa(model: Model, averaged: bool = True) -> np.ndarray:
+    """Compressive stress on the four vessel walls [Pa] (bottom, top, right, left).
+
+    With ``averaged`` the wall forces are averaged over the steps of the last ``advance`` call
+    that recorded them: at 0.1 MPa on a stiff frictionless packing the instantaneous wall force
+    fluctuates by several per cent from step to step.
+    """
     walls = model.walls
     width, height = vessel_size(walls)
     t = model.thickness_m
     areas = np.array([width, width, height, height]) * t
-    return np.array([walls.normal_force_n(k) for k in range(4)]) / areas
+    hist = model.last_wall_history
+    if averaged and hist.shape[0] > 0:
+        fx = hist[:, :4, 0].mean(axis=0)
+        fy = hist[:, :4, 1].mean(axis=0)
+        force = -(fx * walls.nx[:4] + fy * walls.ny[:4])
+    else:
+        force = np.array([walls.normal_force_n(k) for k in range(4)])
+    return force / areas
 
 
 def relax(model: Model, max_steps: int, ratio: float = 1e-3, chunk: int = 200) -> int:
@@ -238,10 +250,13 @@ def _servo_to_stress(model: Model, target_pa: float, tolerance: float, max_steps
     model.servo_converged = False
     while steps < max_steps:
         update_servo_areas(model.walls, model.thickness_m)
-        model.advance(200)
+        model.advance(200, record_walls=True)
         steps += 200
         sig = vessel_stresses_pa(model)
-        err = np.max(np.abs(sig - target_pa)) / target_pa
+        # the installation stress is an isotropic pressure (PFC's "material pressure", the mean
+        # of the wall stresses): a frictionless packing at 0.1 MPa keeps a few per cent of
+        # stress anisotropy between the walls and creeps (micrometres) while it does
+        err = abs(float(np.mean(sig)) - target_pa) / target_pa
         if err < tolerance and model.unbalanced_force_ratio() < 2e-2:
             settled += 1
             if settled >= 3:

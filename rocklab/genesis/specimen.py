@@ -23,7 +23,7 @@ from rocklab.engine.model import Model, validate_material
 from rocklab.engine.state import MaterialParams, Particles, RunControl, Walls
 from rocklab.genesis.packing import pack_rectangle, relax
 
-GENESIS_VERSION = 1
+GENESIS_VERSION = 2
 
 
 class SpecimenSpec(BaseModel):
