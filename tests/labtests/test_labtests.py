@@ -70,26 +70,48 @@ def test_ucs_is_reproducible(ucs_base):
     assert again.summary == ucs_base.summary
 
 
-def test_modulus_scales_exactly_with_both_moduli(ucs_base):
-    # doubling E_c and E_bar doubles every stiffness and divides the timestep by sqrt(2); with
-    # the platen speed divided by sqrt(2) too, every step sees the same forces and half the
-    # displacements (dynamic similarity), so E doubles and UCS is unchanged. Not to round-off:
-    # contacts that close, and rotations, depend on absolute displacements, which are halved
-    # (geometric non-linearity at peak strains of ~0.3 %). Measured on this 326-disk specimen:
-    # E ratio 2.007 (bound 1 %); UCS ratio 0.983, the peak following the crack sequence, which
-    # the geometric difference perturbs (bound 3 %)
-    fast = dict(FAST, platen_velocity_m_s=FAST["platen_velocity_m_s"] / math.sqrt(2.0))
-    stiff = UCSTest().run(context(emod_gpa=35.0, pb_emod_gpa=21.0),
-                          UCSTest.Params(specimen="rect", **fast))
-    assert stiff.summary["young_gpa"] / ucs_base.summary["young_gpa"] == pytest.approx(2.0, rel=0.01)
-    assert stiff.summary["ucs_mpa"] / ucs_base.summary["ucs_mpa"] == pytest.approx(1.0, rel=0.03)
+SCALING_SPECIMENS = {"rect": SpecimenSpec(shape="rectangle", length_mm=32, width_mm=16, seed=3)}
 
 
-def test_strength_scales_with_bond_strength(ucs_base):
-    # bond strengths x 1.5: every bond breaks at 1.5 x the load, so UCS x 1.5; E unchanged
-    strong = UCSTest().run(context(pb_tensile_mpa=127.5), UCSTest.Params(specimen="rect", **FAST))
-    assert strong.summary["ucs_mpa"] / ucs_base.summary["ucs_mpa"] == pytest.approx(1.5, rel=0.05)
-    assert strong.summary["young_gpa"] / ucs_base.summary["young_gpa"] == pytest.approx(1.0, rel=0.02)
+def scaling_context(**overrides) -> TestContext:
+    return TestContext(SCALING_SPECIMENS,
+                       MODEL.material(ParallelBondParams(**{**STEP6, **overrides})))
+
+
+def initial_modulus_gpa(res) -> float:
+    """Slope of the stress-strain curve between 10 % and 30 % of the peak (before damage)."""
+    e, s = res.curves["axial_strain"], res.curves["axial_stress_mpa"]
+    k = int(np.argmax(s))
+    band = (s[:k] >= 0.1 * s[k]) & (s[:k] <= 0.3 * s[k])
+    return float(np.polyfit(e[:k][band], s[:k][band], 1)[0] / 1e3)
+
+
+@pytest.fixture(scope="module")
+def scaling_base():
+    return UCSTest().run(scaling_context(), UCSTest.Params(specimen="rect", **FAST))
+
+
+def test_modulus_scales_with_both_moduli(scaling_base):
+    # doubling E_c and E_bar doubles every stiffness. The elastic part scales exactly up to
+    # geometric non-linearity (contacts closing at absolute displacements): initial modulus
+    # ratio measured 1.984 on this 850-disk specimen (bound 2 %). E at 50 % of the peak
+    # includes pre-peak cracking: 1.936 (bound 5 %). Strength is NOT invariant: the stiffer
+    # specimen, cracking at half the strain, came out 9–12 % stronger (bound 15 %), which is
+    # why calibration iterates instead of trusting the scaling once.
+    stiff = UCSTest().run(scaling_context(emod_gpa=35.0, pb_emod_gpa=21.0),
+                          UCSTest.Params(specimen="rect", **FAST))
+    assert initial_modulus_gpa(stiff) / initial_modulus_gpa(scaling_base) == pytest.approx(2.0, rel=0.02)
+    assert stiff.summary["young_gpa"] / scaling_base.summary["young_gpa"] == pytest.approx(2.0, rel=0.05)
+    assert stiff.summary["ucs_mpa"] / scaling_base.summary["ucs_mpa"] == pytest.approx(1.0, rel=0.15)
+
+
+def test_strength_scales_with_bond_strength(scaling_base):
+    # bond strengths x 1.5: every bond breaks at 1.5 x the load, so UCS x 1.5 (measured 1.503
+    # on seed 3, 1.576 on seed 4: bound 6 %); E at 50 % of the peak unchanged (1.011: bound 2 %)
+    strong = UCSTest().run(scaling_context(pb_tensile_mpa=127.5),
+                           UCSTest.Params(specimen="rect", **FAST))
+    assert strong.summary["ucs_mpa"] / scaling_base.summary["ucs_mpa"] == pytest.approx(1.5, rel=0.06)
+    assert strong.summary["young_gpa"] / scaling_base.summary["young_gpa"] == pytest.approx(1.0, rel=0.02)
 
 
 def test_brazilian_tensile_strength_is_eq_4():

@@ -141,9 +141,9 @@ def assemblies():
                       'steps': 20000, 'sample_every': 500})
     dump('assembly_confined.json', d)
     d = dict(common, label='200 disks, biaxial compression, lateral servo 0.1 MPa',
-             loading={'mode': 'biaxial', 'top_velocity_m_s': -0.05, 'bottom_velocity_m_s': 0.05,
-                      'confining_stress_Pa': 1e5, 'servo_alpha': 0.5, 'servo_max_velocity_m_s': 0.02,
-                      'steps': 60000, 'sample_every': 1000})
+             loading={'mode': 'biaxial', 'top_velocity_m_s': -0.025, 'bottom_velocity_m_s': 0.025,
+                      'confining_stress_Pa': 1e5, 'servo_alpha': 0.5, 'servo_max_velocity_m_s': 0.5,
+                      'steps': 100000, 'sample_every': 1000})
     dump('assembly_biaxial.json', d)
 
 

@@ -21,8 +21,15 @@ Common top-level fields
   density_kg_m3   particle density [kg/m3]                        (default 2650)
   thickness_m     out-of-plane thickness t of the disks [m]      (default 1.0)
   damping         local non-viscous (Cundall) damping alpha        (default 0.7; two_particle: 0)
+  damping_mode    "yade" (default: NewtonIntegrator's 2nd-order form, sign of the predicted
+                  mid-step velocity) | "pfc" (PFC/rocklab: F_d = -alpha |F| sign(v) per DOF, applied
+                  by a PyRunner before a damping-free NewtonIntegrator; assembly and bonded cases)
   label           free text, copied to the output
   particles       {"x": [...], "y": [...], "r": [...]}   [m]  (rows are ids 0..n-1)
+  avoid_granular_ratcheting  Ig2_Sphere_Sphere_ScGeom(6D) flag (default true = YADE's default).
+                  true: relative shear velocity (v2 - v1) (R1+R2)/d + w2 x (-R2 n) - w1 x (R1 n);
+                  false: v2 - v1 + w x (contact point - centre) with lever arms R - u/2, which is
+                  PFC's (and rocklab's) contact kinematics -- use false to compare with rocklab
 
 case "two_particle"   (2 particles, kinematic control, CohFrict bond with bond_only mapping)
   bond: kn_bond_N_m (= kn_bar*A_bar), ks_bond_N_m (= ks_bar*A_bar), kr_bond_Nm_rad (= kn_bar*I_bar),
@@ -54,6 +61,9 @@ case "two_particle"   (2 particles, kinematic control, CohFrict bond with bond_o
 
 case "assembly_compression"  (unbonded, linear + Coulomb, radius-independent stiffness)
   contact: kn_N_m, ks_N_m, friction (mu = tan phi)          particle-particle
+           stiffness_rule "constant" (default: kn_N_m, ks_N_m for every pair) | "pfc_deformability"
+           (emod_Pa, kratio: kn = 2 t E min(R1,R2)/(R1+R2), ks = kn/kratio per pair, exactly rocklab's
+           linear law; one YADE material per distinct radius + MatchMaker over all radius pairs)
   walls:   kn_N_m, ks_N_m, friction (default 0)            particle-wall (4 infinite walls)
            x_left_m, x_right_m, y_bottom_m, y_top_m        initial wall positions
                                                            (default: particle extents, touching)
@@ -162,6 +172,44 @@ def linfit(xs, ys, lo, hi):
     return float(a), float(b)
 
 
+def agr_flag(spec):
+    """Ig2_Sphere_Sphere_ScGeom(6D).avoidGranularRatcheting (YADE default True)."""
+    return bool(spec.get('avoid_granular_ratcheting', True))
+
+
+def damping_setup(spec, pids, default):
+    """Local damping: ``(NewtonIntegrator damping, extra engines)``.
+
+    damping_mode "yade" (default): YADE's NewtonIntegrator.cundallDamp2nd,
+    a <- a (1 - alpha sign(a (v + a dt/2))). "pfc": PFC's / rocklab's F_d = -alpha |F| sign(v) per
+    DOF (x, y, rotation z; sign(0) = 0), added in a PyRunner right before a NewtonIntegrator with
+    damping 0 (Python cost ~6 us per particle per step).
+    """
+    alpha = float(spec.get('damping', default))
+    mode = spec.get('damping_mode', 'yade')
+    if mode not in ('yade', 'pfc'):
+        raise InputError('damping_mode must be yade|pfc')
+    if mode == 'yade' or alpha == 0.0:
+        return alpha, []
+    dyn = [(i, O.bodies[i].state) for i in pids]
+
+    def damp():
+        F = O.forces
+        # read every force first: in 2023.02a, reading O.forces.f() after an addF() in the same
+        # step returned 0 for the other bodies (unsynced container), so reads and writes are split
+        ft = [(F.f(i), F.t(i)) for i, _ in dyn]
+        for (i, s), (f, tq) in zip(dyn, ft):
+            v = s.vel
+            fx = -alpha * abs(f[0]) if v[0] > 0 else (alpha * abs(f[0]) if v[0] < 0 else 0.0)
+            fy = -alpha * abs(f[1]) if v[1] > 0 else (alpha * abs(f[1]) if v[1] < 0 else 0.0)
+            w = s.angVel[2]
+            mz = -alpha * abs(tq[2]) if w > 0 else (alpha * abs(tq[2]) if w < 0 else 0.0)
+            F.addF(i, Vector3(fx, fy, 0.0))
+            F.addT(i, Vector3(0.0, 0.0, mz))
+    _HOOKS['damp'] = damp
+    return 0.0, [PyRunner(iterPeriod=1, initRun=True, command='_HOOKS["damp"]()')]
+
+
 def columns(rows, keys):
     return {k: [row[k] for row in rows] for k in keys}
 
@@ -200,7 +248,7 @@ def run_two_particle(spec):
     t0 = np.array([-n0[1], n0[0]])
     gap0 = d0 - r[0] - r[1]
     fdet = 1.0 + max(0.0, gap0) / (r[0] + r[1]) * 1.01 + 1e-9
-    ig = Ig2_Sphere_Sphere_ScGeom6D(interactionDetectionFactor=fdet)
+    ig = Ig2_Sphere_Sphere_ScGeom6D(interactionDetectionFactor=fdet, avoidGranularRatcheting=agr_flag(spec))
     ip = Ip2_CohFrictMat_CohFrictMat_CohFrictPhys(setCohesionNow=False, setCohesionOnNewContacts=True)
     law = Law2_ScGeom6D_CohFrictPhys_CohesionMoment(useIncrementalForm=True, always_use_moment_law=False)
     O.engines = [ForceResetter(),
@@ -442,7 +490,17 @@ def run_assembly(spec):
     dt = float(req(spec, 'dt_s'))
     alpha_d = float(spec.get('damping', 0.7))
     c = req(spec, 'contact')
-    KN, KS, MU = float(req(c, 'kn_N_m', 'contact')), float(req(c, 'ks_N_m', 'contact')), float(c.get('friction', 0.0))
+    rule = c.get('stiffness_rule', 'constant')
+    if rule not in ('constant', 'pfc_deformability'):
+        raise InputError('contact.stiffness_rule must be constant|pfc_deformability')
+    MU = float(c.get('friction', 0.0))
+    if rule == 'constant':
+        KN, KS = float(req(c, 'kn_N_m', 'contact')), float(req(c, 'ks_N_m', 'contact'))
+    else:   # rocklab / PFC deformability method: kn = 2 t E min(R1,R2)/(R1+R2), ks = kn/kratio
+        EC = float(req(c, 'emod_Pa', 'contact'))
+        KR = float(req(c, 'kratio', 'contact'))
+        KN = EC * float(spec.get('thickness_m', 1.0))    # equal-radius value (only a default)
+        KS = KN / KR
     wl = spec.get('walls', {})
     KW = float(wl.get('kn_N_m', KN))
     KWS = float(wl.get('ks_N_m', KW * KS / KN))
@@ -468,15 +526,34 @@ def run_assembly(spec):
 
     O.reset()
     O.dt = dt
-    pm = O.materials.append(FrictMat(young=1.0, poisson=1.0, frictionAngle=math.atan(MU), density=rho))
     wm = O.materials.append(FrictMat(young=1.0, poisson=1.0, frictionAngle=math.atan(MUW), density=0.0))
-    pids = [add_disk(x[k], y[k], r[k], pm, rho, t) for k in range(n)]
+    if rule == 'constant':
+        pm = O.materials.append(FrictMat(young=1.0, poisson=1.0, frictionAngle=math.atan(MU), density=rho))
+        pids = [add_disk(x[k], y[k], r[k], pm, rho, t) for k in range(n)]
+        m_kn, m_ks = [(pm, pm, KN), (pm, wm, KW)], [(pm, pm, KS), (pm, wm, KWS)]
+        m_fa = [(pm, pm, math.atan(MU)), (pm, wm, math.atan(MUW))]
+    else:
+        # one material per distinct radius; MatchMaker holds the exact per-pair value of every
+        # radius pair (YADE looks the pair up once, when the interaction's phys is created)
+        radii = sorted(set(float(v) for v in r))
+        mid = {rr: O.materials.append(FrictMat(young=1.0, poisson=1.0, frictionAngle=math.atan(MU), density=rho))
+               for rr in radii}
+        pids = [add_disk(x[k], y[k], r[k], mid[float(r[k])], rho, t) for k in range(n)]
+        m_kn, m_ks, m_fa = [], [], []
+        for a_i, ra in enumerate(radii):
+            for rb in radii[a_i:]:
+                kn_ab = 2.0 * t * EC * min(ra, rb) / (ra + rb)
+                m_kn.append((mid[ra], mid[rb], kn_ab))
+                m_ks.append((mid[ra], mid[rb], kn_ab / KR))
+            m_kn.append((mid[ra], wm, KW))
+            m_ks.append((mid[ra], wm, KWS))
+            m_fa.append((mid[ra], wm, math.atan(MUW)))
     ids = make_walls(xl, xr, yb, yt, wm)
     wset = set(ids.values())
     ip = Ip2_FrictMat_FrictMat_FrictPhys(
-        kn=MatchMaker(matches=[(pm, pm, KN), (pm, wm, KW)], algo='val', val=KN),
-        ks=MatchMaker(matches=[(pm, pm, KS), (pm, wm, KWS)], algo='val', val=KS),
-        frictAngle=MatchMaker(matches=[(pm, pm, math.atan(MU)), (pm, wm, math.atan(MUW))], algo='val', val=math.atan(MU)))
+        kn=MatchMaker(matches=m_kn, algo='val', val=KN),
+        ks=MatchMaker(matches=m_ks, algo='val', val=KS),
+        frictAngle=MatchMaker(matches=m_fa, algo='val', val=math.atan(MU)))
     st = {'servo': [], 'target': 0.0, 'phase': 'none', 'W0': xr - xl, 'H0': yt - yb,
           'alpha': s_alpha, 'vmax': s_vmax}
     rows = []
@@ -504,10 +581,12 @@ def run_assembly(spec):
     _HOOKS['sample'] = sample
     O.engines = [ForceResetter(),
                  InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Wall_Aabb()]),
-                 InteractionLoop([Ig2_Sphere_Sphere_ScGeom(), Ig2_Wall_Sphere_ScGeom()], [ip],
+                 InteractionLoop([Ig2_Sphere_Sphere_ScGeom(avoidGranularRatcheting=agr_flag(spec)),
+                                  Ig2_Wall_Sphere_ScGeom()], [ip],
                                  [Law2_ScGeom_FrictPhys_CundallStrack()]),
-                 PyRunner(iterPeriod=1, initRun=True, command='_HOOKS["sample"](); _HOOKS["servo"]()'),
-                 NewtonIntegrator(damping=alpha_d)]
+                 PyRunner(iterPeriod=1, initRun=True, command='_HOOKS["sample"](); _HOOKS["servo"]()')]
+    alpha_d, extra = damping_setup(spec, pids, 0.7)
+    O.engines = O.engines + extra + [NewtonIntegrator(damping=alpha_d)]
     t_start = time.time()
     cons = spec.get('consolidation')
     cons_out = None
@@ -556,7 +635,9 @@ def run_assembly(spec):
             sl, _ = linfit(ea, [rw['sig_yy_Pa'] for rw in rows], 0.25, 1.0)
             summary['constrained_modulus_fit_Pa'] = sl
     notes = ['walls are infinite YADE Walls (planes); stresses = wall force / (current wall distance * t)',
-             'radius-independent kn, ks via MatchMaker(algo=val); friction via frictAngle MatchMaker',
+             ('radius-independent kn, ks via MatchMaker(algo=val)' if rule == 'constant' else
+              'rocklab/PFC deformability stiffness kn = 2 t E min(R1,R2)/(R1+R2), ks = kn/kratio, exact per '
+              'radius pair via one material per distinct radius and MatchMaker') + '; friction via frictAngle MatchMaker',
              'servo: PFC formula per wall, Nc = wall contacts with overlap > 0 (min 1), executed in a '
              'PyRunner after the force computation, velocity used by the next position update']
     return {'summary': summary, 'history': columns(rows, keys), 'notes': notes, 'wallclock_s': wall}
@@ -634,7 +715,7 @@ def run_bonded(spec):
     # largest gap among listed bonds -> detection factors for bond creation
     gaps = [math.hypot(x[a] - x[b], y[a] - y[b]) - r[a] - r[b] for a, b in zip(bi, bj)]
     fdet = 1.0 + max(0.0, max(gaps)) / (2 * float(np.min(r))) * 1.01 + 1e-9
-    ig = Ig2_Sphere_Sphere_ScGeom6D(interactionDetectionFactor=fdet)
+    ig = Ig2_Sphere_Sphere_ScGeom6D(interactionDetectionFactor=fdet, avoidGranularRatcheting=agr_flag(spec))
     bo = Bo1_Sphere_Aabb(aabbEnlargeFactor=fdet)
     ip = Ip2_CohFrictMat_CohFrictMat_CohFrictPhys(setCohesionNow=False, setCohesionOnNewContacts=True)
     ipw = Ip2_FrictMat_FrictMat_FrictPhys(kn=MatchMaker(algo='val', val=KW), ks=MatchMaker(algo='val', val=KWS),
@@ -645,8 +726,9 @@ def run_bonded(spec):
                  PyRunner(iterPeriod=1, initRun=True, command='_HOOKS["pre"]()'),
                  InteractionLoop([ig, Ig2_Wall_Sphere_ScGeom()], [ip, ipw],
                                  [law, Law2_ScGeom_FrictPhys_CundallStrack()]),
-                 PyRunner(iterPeriod=1, initRun=True, command='_HOOKS["sample"]()'),
-                 NewtonIntegrator(damping=alpha_d)]
+                 PyRunner(iterPeriod=1, initRun=True, command='_HOOKS["sample"]()')]
+    alpha_d, extra = damping_setup(spec, pids, 0.7)
+    O.engines = O.engines + extra + [NewtonIntegrator(damping=alpha_d)]
     PH, GE, U0 = [], [], []
     u0_in = per_item(B['u0_m'], nb, 'bonds.u0_m') if 'u0_m' in B else None
     u0_dev = 0.0
