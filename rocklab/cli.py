@@ -232,7 +232,6 @@ def calibrate(
     force: bool = typer.Option(False, "--force"),
 ):
     """Find micro-parameters whose simulated UCS, TS, E, nu, theta and C match DATASET."""
-    import os
 
     from rocklab.analysis.calibration import (FIDELITY, Calibrator, comparison_rows,
                                               iteration_table, material_spec)

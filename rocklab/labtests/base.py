@@ -382,5 +382,22 @@ def load_between_platens(model: Model, params: LabTestParams, test_name: str,
     return record, frames
 
 
+def finish_result(test: str, params: BaseModel, model: Model, specimen: Specimen,
+                  curves: dict, summary: dict, checks: dict, warnings: list, frames: list,
+                  started_s: float, bonds_initial: int) -> TestResult:
+    """The :class:`TestResult` of a single-stage test, with the entries every test reports
+    (final crack counts by mode, initial bonds, particles, timestep) added to ``summary``."""
+    import time
+
+    summary = dict(summary)
+    summary.setdefault("n_cracks_tensile", float(curves["n_cracks_tensile"][-1]))
+    summary.setdefault("n_cracks_shear", float(curves["n_cracks_shear"][-1]))
+    summary.update(n_bonds_initial=float(bonds_initial), n_particles=float(specimen.n_particles),
+                   timestep_s=model.timestep_s)
+    return TestResult(test, params.model_dump(), curves, summary, model.cracks.as_arrays(),
+                      checks, warnings, frames, dict(specimen.info),
+                      time.perf_counter() - started_s, model.step)
+
+
 def n_bonds(model: Model) -> int:
     return int(np.count_nonzero(model.contacts.live("bond_state") == BOND_INTACT))

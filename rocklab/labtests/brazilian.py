@@ -14,6 +14,7 @@ from rocklab.labtests.base import (
     TestContext,
     TestResult,
     add_platens,
+    finish_result,
     load_between_platens,
     n_bonds,
     quasi_static_checks,
@@ -51,12 +52,6 @@ class BrazilianTest:
             "tensile_strength_mpa": 2.0 * peak_load_n / (math.pi * diameter * t) / 1e6,
             "peak_load_kn_per_m": peak_load_n / t / 1e3,
             "peak_axial_strain": float(curves["axial_strain"][k]),
-            "n_cracks_tensile": float(curves["n_cracks_tensile"][-1]),
-            "n_cracks_shear": float(curves["n_cracks_shear"][-1]),
-            "n_bonds_initial": float(bonds0),
-            "n_particles": float(specimen.n_particles),
-            "timestep_s": model.timestep_s,
         }
-        return TestResult(self.name, params.model_dump(), curves, summary,
-                          model.cracks.as_arrays(), checks, warnings, frames,
-                          dict(specimen.info), time.perf_counter() - t0, model.step)
+        return finish_result(self.name, params, model, specimen, curves, summary, checks,
+                             warnings, frames, t0, bonds0)

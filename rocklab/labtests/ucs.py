@@ -16,6 +16,7 @@ from rocklab.labtests.base import (
     TestContext,
     TestResult,
     add_platens,
+    finish_result,
     gauge_width_m,
     load_between_platens,
     moduli_at_half_peak,
@@ -69,12 +70,6 @@ class UCSTest:
             "secant_young_gpa": mod["secant_young_gpa"],
             "tangent_poisson": mod["tangent_poisson"],
             "peak_axial_strain": mod["peak_axial_strain"],
-            "n_cracks_tensile": float(curves["n_cracks_tensile"][-1]),
-            "n_cracks_shear": float(curves["n_cracks_shear"][-1]),
-            "n_bonds_initial": float(bonds0),
-            "n_particles": float(specimen.n_particles),
-            "timestep_s": model.timestep_s,
         }
-        return TestResult(self.name, params.model_dump(), curves, summary,
-                          model.cracks.as_arrays(), checks, warnings, frames,
-                          dict(specimen.info), time.perf_counter() - t0, model.step)
+        return finish_result(self.name, params, model, specimen, curves, summary, checks,
+                             warnings, frames, t0, bonds0)

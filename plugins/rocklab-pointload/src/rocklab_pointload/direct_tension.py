@@ -44,6 +44,7 @@ from rocklab.labtests.base import (
     TestContext,
     TestResult,
     crack_counts,
+    finish_result,
     moduli_at_half_peak,
     n_bonds,
     quasi_static_checks,
@@ -162,19 +163,13 @@ class DirectTensionTest:
             "peak_force_kn_per_m": peak_force_n / t / 1e3,
             "peak_axial_strain": mod["peak_axial_strain"],
             "tensile_young_gpa": mod["young_gpa"],
-            "n_cracks_tensile": float(curves["n_cracks_tensile"][-1]),
-            "n_cracks_shear": float(curves["n_cracks_shear"][-1]),
             "fracture_position": position,
             "gauge_length_mm": gauge * 1e3,
             "section_width_mm": width * 1e3,
             "n_grip_particles": float(len(top) + len(bottom)),
-            "n_bonds_initial": float(bonds0),
-            "n_particles": float(specimen.n_particles),
-            "timestep_s": model.timestep_s,
         }
-        return TestResult(self.name, params.model_dump(), curves, summary,
-                          model.cracks.as_arrays(), checks, warnings, frames,
-                          dict(specimen.info), time.perf_counter() - t0, model.step)
+        return finish_result(self.name, params, model, specimen, curves, summary, checks,
+                             warnings, frames, t0, bonds0)
 
 
 def _separation(model: Model, top: np.ndarray, bottom: np.ndarray) -> float:
