@@ -1,0 +1,244 @@
+"""Where the engine's time goes (one core). Prints one JSON object per section.
+
+Usage::
+
+    python benchmarks/profile_engine.py [--steps 2000] [--rounds 5] [--sections a,b,c,d]
+
+Sections (all timings are thread CPU time per step, median and min over ``--rounds``
+interleaved rounds, each round on a fresh copy of the same warmed-up model, so background load
+on a shared machine affects every case alike):
+
+a. ``loading``: the paper specimen (80 x 40 mm, Table 6 step 6) relaxed and then (1) left
+   static, (2) loaded by particle platens as in engine_throughput.py, (3) between two walls
+   that do not move, (4) between two walls closing at 0.05 m/s as in ucs_paper_specimen.py;
+   with the number of neighbour rebuilds per run.
+b. ``rebuild``: cost of one neighbour rebuild (forced rebuild + 1 step minus 1 step) and of the
+   candidate search alone (``kernel.candidate_keys``), for the paper specimen and the 10k
+   YADE packing.
+c. ``python``: Python-side overhead per ``Model.advance`` call (advance(1) x 1000 against
+   advance(1000)).
+d. ``variants``: the 10k YADE packing (file order and Morton order) and the paper specimen
+   in its UCS configuration, stepped by the engine's ``kernel.advance`` and by the experimental
+   copies of :mod:`kernel_variants` (one proposed change each, plus phase-skipping copies for
+   a breakdown of the step).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import bench_common as B  # noqa: E402
+import kernel_variants as V  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from rocklab.engine import kernel as K  # noqa: E402
+
+
+def cpu_time(fn) -> float:
+    c0 = time.thread_time()
+    fn()
+    return time.thread_time() - c0
+
+
+def interleaved(cases: dict, steps: int, rounds: int, ref: str | None = None) -> dict:
+    """cases: name -> (snapshot, stepper(model, n)). Returns per-case stats of ms/step.
+
+    Every round runs every case once, in a shuffled order (fixed seed), each on a fresh copy
+    of its snapshot. With ``ref``, the per-round ratio case/ref is also reported (its median
+    is robust to slow drifts of the machine's speed).
+    """
+    rng = np.random.default_rng(1)
+    names = list(cases)
+    res = {k: [] for k in cases}
+    reb = {k: [] for k in cases}
+    for name, (snap, stepper) in cases.items():  # compile / warm
+        stepper(B.clone(snap), 5)
+    for _ in range(rounds):
+        for name in rng.permutation(names):
+            snap, stepper = cases[name]
+            m = B.clone(snap)
+            r0 = m.n_rebuilds
+            t = cpu_time(lambda: stepper(m, steps))
+            res[name].append(1e3 * t / steps)
+            reb[name].append(m.n_rebuilds - r0)
+    out = {}
+    for k, v in res.items():
+        out[k] = {"ms_per_step_median": float(np.median(v)), "ms_per_step_min": float(np.min(v)),
+                  "n_rebuilds_per_run": sorted(set(reb[k]))}
+        if ref is not None:
+            ratio = np.array(v) / np.array(res[ref])
+            out[k]["paired_ratio_vs_ref_median"] = float(np.median(ratio))
+            out[k]["paired_ratio_vs_ref_iqr"] = [float(np.percentile(ratio, 25)),
+                                                 float(np.percentile(ratio, 75))]
+    return out
+
+
+def engine_step(m, n):
+    m.advance(n)
+
+
+def variant_step(fn):
+    return lambda m, n: V.call(m, fn, n)
+
+
+def section_loading(steps, rounds):
+    import ucs_paper_specimen as U
+
+    base, _ = B.paper_model(strong=False)
+    base.advance(100)
+    static = B.clone(base)
+    plat = B.clone(base)
+    B.set_particle_platens(plat, 1.6 * float(np.mean(plat.particles.radius)), steps)
+    plat.advance(100)
+    ucs, _ = U.build(0.05)
+    ucs.advance(100)
+    ucs_still = B.clone(ucs)
+    ucs_still.walls.vy[:] = 0.0
+    cases = {"static_no_walls": (static, engine_step),
+             "particle_platens_0.2pct_per_run": (plat, engine_step),
+             "two_walls_static": (ucs_still, engine_step),
+             "two_walls_0.05m_s": (ucs, engine_step)}
+    out = interleaved(cases, steps, rounds, ref="static_no_walls")
+    for k, (snap, _) in cases.items():
+        out[k]["n_contacts"] = snap.contacts.count
+        out[k]["n_wall_contacts"] = snap.wall_contacts.count
+        out[k]["ns_per_contact_update"] = 1e6 * out[k]["ms_per_step_median"] / snap.contacts.count
+    return {"section": "loading", "case": "paper specimen 80x40 mm, 5273 disks", "steps": steps,
+            "rounds": rounds, "results": out}
+
+
+def rebuild_cost(model, reps=7):
+    m = B.clone(model)
+    m.advance(1)
+    t_re, t_pl, t_ck = [], [], []
+    p = m.particles
+    skin = m.kernel_params().skin_m
+    for _ in range(reps):
+        m.request_rebuild()
+        t_re.append(cpu_time(lambda: m.advance(1)))
+        t_pl.append(cpu_time(lambda: m.advance(1)))
+        t_ck.append(cpu_time(lambda: K.candidate_keys(p.x, p.y, p.radius, skin, m.contacts.capacity)))
+    return {"ms_per_rebuild": 1e3 * (float(np.median(t_re)) - float(np.median(t_pl))),
+            "ms_one_step": 1e3 * float(np.median(t_pl)),
+            "ms_candidate_keys": 1e3 * float(np.median(t_ck)),
+            "rebuild_in_steps": float((np.median(t_re) - np.median(t_pl)) / np.median(t_pl)),
+            "n_particles": len(p), "n_contacts": m.contacts.count}
+
+
+def packing(order):
+    x, y, r = B.read_packing(B.YADE_PACKING)
+    if order == "morton":
+        x, y, r = B.morton_sorted(x, y, r)
+    m, _ = B.packing_model(x, y, r, B.material(strong=True))
+    return m
+
+
+def section_rebuild():
+    paper, _ = B.paper_model(strong=False)
+    out = {"paper_specimen": rebuild_cost(paper)}
+    for order in ("file", "morton"):
+        m = packing(order)
+        m.advance(100)
+        out[f"yade_packing_{order}"] = rebuild_cost(m)
+    return {"section": "rebuild", "results": out}
+
+
+def section_python():
+    paper, _ = B.paper_model(strong=False)
+    paper.advance(100)
+    n = 1000
+    res = {"one_call_1000_steps": [], "1000_calls_1_step": [], "10_calls_100_steps": []}
+    for _ in range(3):
+        m = B.clone(paper)
+        res["one_call_1000_steps"].append(cpu_time(lambda: m.advance(n)))
+        m = B.clone(paper)
+        res["1000_calls_1_step"].append(cpu_time(lambda: [m.advance(1) for _ in range(n)]))
+        m = B.clone(paper)
+        res["10_calls_100_steps"].append(cpu_time(lambda: [m.advance(100) for _ in range(10)]))
+    med = {k: float(np.median(v)) for k, v in res.items()}
+    return {"section": "python", "case": "paper specimen, static",
+            "ms_total_median": {k: 1e3 * v for k, v in med.items()},
+            "us_overhead_per_advance_call":
+                1e6 * (med["1000_calls_1_step"] - med["one_call_1000_steps"]) / (n - 1)}
+
+
+VARIANTS = {
+    "engine": None,
+    "copy_of_engine": {},
+    "branchless_linear": {"branchless_linear": True},
+    "branchless_damp": {"branchless_damp": True},
+    "branchless_linear+damp": {"branchless_linear": True, "branchless_damp": True},
+    "bond_recip": {"bond_recip": True},
+    "inv_mass": {"inv_mass": True},
+    "branchless_linear+damp+inv_mass": {"branchless_linear": True, "branchless_damp": True,
+                                        "inv_mass": True},
+    "precomp_recips": {"precomp_recips": True},
+    "branchless_linear+damp+inv_mass+precomp": {"branchless_linear": True,
+                                                "branchless_damp": True, "inv_mass": True,
+                                                "precomp_recips": True},
+    "fastmath_all(measure only)": {"fast_all": True},
+    "phase:no_contact_loop": {"no_contacts": True},
+    "phase:no_integration": {"no_integration": True},
+}
+
+
+def section_variants(steps, rounds):
+    import ucs_paper_specimen as U
+
+    models = {}
+    for order in ("file", "morton"):
+        m = packing(order)
+        B.set_particle_platens(m, 2e-3, 2000)
+        m.advance(100)
+        models[f"yade_packing_{order}"] = m
+    ucs, _ = U.build(0.05)
+    ucs.advance(100)
+    models["paper_specimen_ucs_walls"] = ucs
+    out = {}
+    for name, snap in models.items():
+        cases = {}
+        skipped = {}
+        for vname, kw in VARIANTS.items():
+            if kw is None:
+                cases[vname] = (snap, engine_step)
+                continue
+            try:
+                cases[vname] = (snap, variant_step(V.make_advance(**kw)))
+            except V.PatchFailed as e:
+                skipped[vname] = str(e)
+        res = interleaved(cases, steps, rounds, ref="copy_of_engine")
+        for vname, why in skipped.items():
+            res[vname] = {"not_applicable": why}
+        for vname in cases:
+            res[vname]["ns_per_contact_update"] = (1e6 * res[vname]["ms_per_step_median"]
+                                                   / snap.contacts.count)
+        out[name] = {"n_particles": len(snap.particles), "n_contacts": snap.contacts.count,
+                     "results": res}
+    return {"section": "variants", "steps": steps, "rounds": rounds, "results": out}
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--steps", type=int, default=2000)
+    ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--sections", default="a,b,c,d")
+    a = ap.parse_args(argv)
+    secs = a.sections.split(",")
+    print(json.dumps({"machine": B.machine_info()}), flush=True)
+    if "a" in secs:
+        print(json.dumps(section_loading(a.steps, a.rounds)), flush=True)
+    if "b" in secs:
+        print(json.dumps(section_rebuild()), flush=True)
+    if "c" in secs:
+        print(json.dumps(section_python()), flush=True)
+    if "d" in secs:
+        print(json.dumps(section_variants(a.steps, a.rounds)), flush=True)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,78 @@
+#!/usr/bin/env bash
+# Run every engine benchmark and keep the raw JSON under benchmarks/results/ (see README.md).
+#
+#   bash benchmarks/run_all.sh            # all (about 12-15 min on an idle 2-core box)
+#   ONLY="throughput yade" bash benchmarks/run_all.sh
+#   MAX_LOAD=1.5 WAIT_S=600 bash ...      # wait (up to WAIT_S) for the 1-min load average
+#                                         # to fall below MAX_LOAD before each group
+set -euo pipefail
+HERE="$(cd "$(dirname "$0")" && pwd)"
+OUT="${OUT:-$HERE/results}"
+mkdir -p "$OUT"
+export NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-/tmp/nb_bench}"
+export ROCKLAB_CACHE_DIR="${ROCKLAB_CACHE_DIR:-/tmp/rocklab_bench_cache}"
+PACK="${PACK:-/work/shared/bench/pack2d_N10000.txt}"
+ONLY="${ONLY:-throughput yade scaling ucs profile}"
+MAX_LOAD="${MAX_LOAD:-100}"
+WAIT_S="${WAIT_S:-0}"
+PY="${PYTHON:-python}"
+
+wait_quiet() {
+  local t0=$SECONDS
+  while :; do
+    local l; l=$(cut -d' ' -f1 /proc/loadavg)
+    if awk -v l="$l" -v m="$MAX_LOAD" 'BEGIN{exit !(l < m)}'; then break; fi
+    if (( SECONDS - t0 >= WAIT_S )); then echo "load $l still >= $MAX_LOAD after ${WAIT_S}s; running anyway" >&2; break; fi
+    sleep 10
+  done
+  echo "[$(date +%T)] load: $(cat /proc/loadavg)" >&2
+}
+
+has() { [[ " $ONLY " == *" $1 "* ]]; }
+
+if has throughput; then
+  wait_quiet
+  $PY "$HERE/engine_throughput.py" --steps 2000 --repeats 5 --json > "$OUT/throughput_paper_1proc.json"
+  $PY "$HERE/engine_throughput.py" --packing "$PACK" --steps 2000 --repeats 5 --json > "$OUT/throughput_pack10k_file_1proc.json"
+  BENCH_ORDER=morton $PY "$HERE/engine_throughput.py" --packing "$PACK" --steps 2000 --repeats 5 --json > "$OUT/throughput_pack10k_morton_1proc.json"
+  wait_quiet
+  $PY "$HERE/engine_throughput.py" --steps 2000 --repeats 5 --threads 2 --json > "$OUT/throughput_paper_2proc.json"
+  $PY "$HERE/engine_throughput.py" --packing "$PACK" --steps 2000 --repeats 5 --threads 2 --json > "$OUT/throughput_pack10k_file_2proc.json"
+fi
+
+if has yade && command -v yade >/dev/null; then
+  # YADE baseline, same packing, right after rocklab (run from a scratch copy: the script
+  # regenerates the packing only if the file is missing)
+  wait_quiet
+  tmp=$(mktemp -d); cp "$(dirname "$PACK")/yade_bench2d.py" "$PACK" "$tmp/"
+  for i in 1 2 3; do
+    (cd "$tmp" && yade -j1 -n -x yade_bench2d.py 2>&1 | grep -E "^RESULT") >> "$OUT/yade_cohfrict_1thread.txt"
+  done
+  for i in 1 2 3; do
+    BENCH_ORDER=morton $PY "$HERE/engine_throughput.py" --packing "$PACK" --steps 2000 --repeats 1 --json >> "$OUT/throughput_pack10k_morton_next_to_yade.jsonl"
+    $PY "$HERE/engine_throughput.py" --packing "$PACK" --steps 2000 --repeats 1 --json >> "$OUT/throughput_pack10k_file_next_to_yade.jsonl"
+  done
+  rm -rf "$tmp"
+fi
+
+if has scaling; then
+  wait_quiet
+  $PY "$HERE/engine_scaling.py" --repeats 3 > "$OUT/scaling_morton.jsonl"
+  $PY "$HERE/engine_scaling.py" --repeats 3 --order file --sizes 1000,10000,100000 > "$OUT/scaling_file.jsonl"
+  $PY "$HERE/engine_scaling.py" --repeats 3 --generator genesis --sizes 1000 > "$OUT/scaling_genesis_1k.jsonl"
+fi
+
+if has ucs; then
+  for i in 1 2 3; do
+    wait_quiet
+    $PY "$HERE/ucs_paper_specimen.py" --curve "$OUT/ucs_curve_$i.csv" > "$OUT/ucs_$i.json"
+  done
+fi
+
+if has profile; then
+  wait_quiet
+  $PY "$HERE/profile_engine.py" --sections a,b,c --steps 1000 --rounds 9 > "$OUT/profile_abc.jsonl"
+  wait_quiet
+  $PY "$HERE/profile_engine.py" --sections d --steps 500 --rounds 9 > "$OUT/profile_variants.jsonl"
+fi
+echo "done: $OUT" >&2
