@@ -36,8 +36,10 @@ from rocklab.engine.model import Model  # noqa: E402
 from rocklab.engine.state import MaterialParams, Particles, RunControl, Walls  # noqa: E402
 
 #: the YADE baseline's packing (10,000 disks, ``x y r`` rows in metres)
-YADE_PACKING = Path(os.environ.get("ROCKLAB_BENCH_PACKING",
-                                   "/work/shared/bench/pack2d_N10000.txt"))
+# the shared reference folder lies beside the repository (../shared from its root)
+YADE_PACKING = Path(os.environ.get(
+    "ROCKLAB_BENCH_PACKING",
+    Path(__file__).resolve().parents[2] / "shared" / "bench" / "pack2d_N10000.txt"))
 #: periodic cell of that packing (yade_bench2d.py: W = sqrt(N pi rMean^2 (1+fuzz^2/3)/0.55/2), H = 2W)
 YADE_CELL_W = math.sqrt(10000 * math.pi * 1e-3**2 * (1 + 0.25**2 / 3) / 0.55 / 2.0)
 YADE_CELL_H = 2.0 * YADE_CELL_W

@@ -8,7 +8,7 @@ Usage::
 Packings (``--generator``):
 
 * ``tile`` (default): square windows cut from the periodic YADE packing
-  (/work/shared/bench/pack2d_N10000.txt) tiled by whole periodic cells, so every N has the same
+  (../shared/bench/pack2d_N10000.txt) tiled by whole periodic cells, so every N has the same
   radius distribution (0.93-1.55 mm), packing fraction (0.847) and bonds per disk (~2.29); no
   seams, no overlaps beyond those of the packing itself, ready in well under a second even at
   1e5. Particles are Morton-ordered by default (as rocklab genesis orders them).

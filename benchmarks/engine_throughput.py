@@ -9,7 +9,7 @@ Usage::
   Table 6 step-6 parallel-bond material (85 MPa bonds), bonded and relaxed by
   :func:`rocklab.genesis.specimen.build_model`, loaded by two particle platens (the bottom and
   top rows, centres within 1.6 mean radii of the extreme centres, velocity-prescribed);
-* with ``--packing FILE`` (``x y r`` rows in metres, e.g. /work/shared/bench/pack2d_N10000.txt):
+* with ``--packing FILE`` (``x y r`` rows in metres, e.g. ../shared/bench/pack2d_N10000.txt):
   mirrors yade_bench2d.py: every pair closer than 1.05 (R1+R2) is bonded (explicit pairs passed
   to ``Model.install_bonds``), Verlet skin 1.2 x the largest bondable gap (0.05 x 2 R_max) so that
   every such pair is a neighbour candidate, platens = particles within 2 mm of the lowest /
