@@ -11,7 +11,6 @@ from pathlib import Path
 from typing import Optional
 
 import typer
-from rich.console import Console
 from rich.table import Table
 
 from rocklab.cli_analyze import analyze_app
@@ -30,18 +29,9 @@ from rocklab.cli_diagnose import diagnose  # noqa: E402
 
 app.command(help="What the simulation gets wrong against measured data, why, and the fix.")(diagnose)
 
-err = Console(stderr=True)
-out = Console()
-
-
-def _bad_input(message: str) -> None:
-    err.print(f"[bold red]error:[/] {message}", highlight=False, markup=True)
-    raise typer.Exit(2)
-
-
-def _failed(message: str) -> None:
-    err.print(f"[bold red]run failed:[/] {message}", highlight=False)
-    raise typer.Exit(1)
+from rocklab.cli_common import bad_input as _bad_input  # noqa: E402
+from rocklab.cli_common import err, out  # noqa: E402
+from rocklab.cli_common import failed as _failed  # noqa: E402
 
 
 class _RichProgress:

@@ -9,21 +9,11 @@ from pathlib import Path
 from typing import Optional
 
 import typer
-from rich.console import Console
 from rich.table import Table
 
-err = Console(stderr=True)
-out = Console()
-
-
-def _bad_input(message: str) -> None:
-    err.print(f"[bold red]error:[/] {message}", highlight=False, markup=True)
-    raise typer.Exit(2)
-
-
-def _failed(message: str) -> None:
-    err.print(f"[bold red]run failed:[/] {message}", highlight=False)
-    raise typer.Exit(1)
+from rocklab.cli_common import bad_input as _bad_input  # noqa: E402
+from rocklab.cli_common import err, out  # noqa: E402
+from rocklab.cli_common import failed as _failed  # noqa: E402
 
 
 def diagnose(
