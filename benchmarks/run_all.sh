@@ -11,7 +11,7 @@ OUT="${OUT:-$HERE/results}"
 mkdir -p "$OUT"
 export NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-/tmp/nb_bench}"
 export ROCKLAB_CACHE_DIR="${ROCKLAB_CACHE_DIR:-/tmp/rocklab_bench_cache}"
-PACK="${PACK:-../shared/bench/pack2d_N10000.txt}"
+PACK="${PACK:-/work/shared/bench/pack2d_N10000.txt}"
 ONLY="${ONLY:-throughput yade scaling ucs profile}"
 MAX_LOAD="${MAX_LOAD:-100}"
 WAIT_S="${WAIT_S:-0}"
@@ -45,6 +45,9 @@ if has yade && command -v yade >/dev/null; then
   # regenerates the packing only if the file is missing)
   wait_quiet
   tmp=$(mktemp -d); cp "$(dirname "$PACK")/yade_bench2d.py" "$PACK" "$tmp/"
+  : > "$OUT/yade_cohfrict_1thread.txt"
+  : > "$OUT/throughput_pack10k_morton_next_to_yade.jsonl"
+  : > "$OUT/throughput_pack10k_file_next_to_yade.jsonl"
   for i in 1 2 3; do
     (cd "$tmp" && yade -j1 -n -x yade_bench2d.py 2>&1 | grep -E "^RESULT") >> "$OUT/yade_cohfrict_1thread.txt"
   done
