@@ -319,6 +319,25 @@ def quasi_static_checks(record: LoadingRecord, peak_index: int) -> tuple[dict[st
     return checks, warnings
 
 
+def has_failed(model: Model) -> bool:
+    """Whether the material has cracked (always true for an unbonded one).
+
+    A load drop only counts as post-peak once it has: start-up transients of the first contacts
+    (a disk touches a platen at one particle) are not failure.
+    """
+    return len(model.cracks) > 0 or not model.material.bonded
+
+
+def stop_rule_met(model: Model, params: LabTestParams, load: float, peak_load: float,
+                  strain: float) -> bool:
+    """The shared stop rule: the load fell below ``stop_post_peak_fraction`` of its peak after
+    cracking, or the strain reached ``max_axial_strain``."""
+    if strain >= params.max_axial_strain:
+        return True
+    return (has_failed(model) and peak_load > 0 and strain > 0
+            and load < params.stop_post_peak_fraction * peak_load)
+
+
 def load_between_platens(model: Model, params: LabTestParams, test_name: str,
                          progress: Progress, stress_area_m2: float,
                          lateral: Callable[[Model], float] | None = None,
@@ -366,14 +385,10 @@ def load_between_platens(model: Model, params: LabTestParams, test_name: str,
                 peak_frame = Frame.capture(model, "peak", strain)
         dev = stress - stress_offset_mpa
         dev_peak = peak - stress_offset_mpa
-        # a drop only counts as post-peak once the material has cracked: start-up transients
-        # of the first contacts (a disk touches a platen at one particle) are not failure
-        failed = (nt + ns) > 0 or not model.material.bonded
-        if failed and dev_peak > 0 and dev < params.stop_post_peak_fraction * dev_peak and strain > 0:
+        if stop_rule_met(model, params, dev, dev_peak, strain):
             break
-        if failed and stress < peak and strain >= params.post_peak_strain_factor * peak_strain > 0:
-            break
-        if strain >= params.max_axial_strain:
+        if has_failed(model) and stress < peak and \
+                strain >= params.post_peak_strain_factor * peak_strain > 0:
             break
     if peak_frame is not None:
         frames.append(peak_frame)

@@ -48,6 +48,7 @@ from rocklab.labtests.base import (
     moduli_at_half_peak,
     n_bonds,
     quasi_static_checks,
+    stop_rule_met,
 )
 
 #: ``Particles.fixed`` bit mask: x velocity, y velocity and rotation prescribed
@@ -137,10 +138,7 @@ class DirectTensionTest:
                 peak_step = model.step
                 if params.frames >= 3:
                     peak_frame = Frame.capture(model, "peak", strain)
-            failed = (nt + ns) > 0 or not model.material.bonded
-            if failed and peak > 0 and stress < params.stop_post_peak_fraction * peak and strain > 0:
-                break
-            if strain >= params.max_axial_strain:
+            if stop_rule_met(model, params, stress, peak, strain):
                 break
         if peak_frame is not None:
             frames.append(peak_frame)
