@@ -319,6 +319,115 @@ def critical_timestep(x, y, r, mass, inertia, c_i, c_j, c_bs, c_brbar, nc, wc_p,
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def ball_contacts(nc, nev, step, time, dt, x, y, r, vx, vy, w, fx, fy, mz,
+                  c_i, c_j, c_fs, c_bs, c_bfn, c_bfs, c_bm, c_bsig, c_bcoh, c_brbar, c_rgap, c_mr,
+                  ev_step, ev_time, ev_x, ev_y, ev_i, ev_j, ev_mode, ev_fn, ev_fs, ev_m, prm):
+    """Add the ball-ball contact and bond forces of one step to ``fx, fy, mz`` and log the bond
+    breaks; returns the event count.
+
+    One call per step loops over all contacts (a scalar-helper-only loop, notes-performance
+    §3.7). Full ``fastmath`` here (adding 'nnan'/'ninf') measured within noise of this flag set
+    (paired A/B, 10k Morton packing, 2026-12-13), so the NaN semantics are kept.
+    """
+    t = prm.thickness_m
+    inv_t = 1.0 / t
+    mu = prm.friction
+    emod = prm.emod_pa
+    inv_kratio = prm.inv_kratio
+    pb_emod = prm.pb_emod_pa
+    pb_inv_kratio = prm.pb_inv_kratio
+    tanphi = prm.pb_tan_friction
+    beta = prm.pb_moment_factor
+    mu_roll = prm.rolling_friction
+    for c in range(nc):
+        i = c_i[c]
+        j = c_j[c]
+        dx = x[j] - x[i]
+        dy = y[j] - y[i]
+        d2 = dx * dx + dy * dy
+        ri = r[i]
+        rj = r[j]
+        rsum = ri + rj
+        bonded = c_bs[c] == BOND_INTACT
+        if not bonded and d2 >= rsum * rsum:
+            c_fs[c] = 0.0
+            c_mr[c] = 0.0
+            continue
+        d = math.sqrt(d2)
+        invd = 1.0 / d
+        nx = dx * invd
+        ny = dy * invd
+        overlap = rsum - d
+        li = ri - 0.5 * overlap
+        lj = rj - 0.5 * overlap
+        dvx = vx[j] - vx[i]
+        dvy = vy[j] - vy[i]
+        vn = dvx * nx + dvy * ny
+        vs = -dvx * ny + dvy * nx - (li * w[i] + lj * w[j])
+        rmin = ri if ri < rj else rj
+        inv_l = 1.0 / rsum
+        kn = 2.0 * t * emod * rmin * inv_l
+        # an open microcrack (reference gap rgap < 0) touches only once closed by -rgap
+        fn, fs, _slip = linear_force(overlap + c_rgap[c], vs * dt, c_fs[c], kn,
+                                     kn * inv_kratio, mu)
+        c_fs[c] = fs
+        fn_tot = fn
+        fs_tot = fs
+        mom = 0.0
+        if mu_roll > 0.0:
+            reff = ri * rj * inv_l
+            c_mr[c] = rolling_moment(fn, (w[j] - w[i]) * dt, c_mr[c],
+                                     kn * inv_kratio * reff * reff, mu_roll * reff)
+            mom = c_mr[c]
+        if bonded:
+            rbar = c_brbar[c]
+            inv_rbar = 1.0 / rbar
+            area = 2.0 * rbar * t
+            inert = (2.0 / 3.0) * rbar * rbar * rbar * t
+            knb = pb_emod * inv_l
+            bfn, bfs, bm = bond_update(vn * dt, vs * dt, (w[j] - w[i]) * dt,
+                                       c_bfn[c], c_bfs[c], c_bm[c],
+                                       knb * area, knb * pb_inv_kratio * area, knb * inert)
+            # 1/A = 1/(2 R t) and R/I = 3/(2 R^2 t), from one division
+            mode = bond_failure(bfn, bfs, bm, 0.5 * inv_rbar * inv_t,
+                                1.5 * inv_rbar * inv_rbar * inv_t,
+                                c_bsig[c], c_bcoh[c], tanphi, beta)
+            if mode != 0:
+                if nev < len(ev_step):
+                    ev_step[nev] = step
+                    ev_time[nev] = time
+                    ev_x[nev] = x[i] + li * nx
+                    ev_y[nev] = y[i] + li * ny
+                    ev_i[nev] = i
+                    ev_j[nev] = j
+                    ev_mode[nev] = mode
+                    ev_fn[nev] = bfn
+                    ev_fs[nev] = bfs
+                    ev_m[nev] = bm
+                nev += 1
+                c_bs[c] = mode
+                c_bfn[c] = 0.0
+                c_bfs[c] = 0.0
+                c_bm[c] = 0.0
+            else:
+                c_bfn[c] = bfn
+                c_bfs[c] = bfs
+                c_bm[c] = bm
+                fn_tot -= bfn
+                fs_tot += bfs
+                mom += bm
+        fcx = fn_tot * nx - fs_tot * ny
+        fcy = fn_tot * ny + fs_tot * nx
+        fx[j] += fcx
+        fy[j] += fcy
+        fx[i] -= fcx
+        fy[i] -= fcy
+        mz[j] += mom - lj * fs_tot
+        mz[i] += -mom - li * fs_tot
+    return nev
+
+
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def advance(nsteps, x, y, r, mass, inertia, vx, vy, w, rot, fx, fy, mz, fixed,
             c_i, c_j, c_fs, c_bs, c_bfn, c_bfs, c_bm, c_bsig, c_bcoh, c_brbar, c_rgap, c_mr,
             w_x0, w_y0, w_x1, w_y1, w_nx, w_ny, w_vx, w_vy, w_fx, w_fy, w_nc,
@@ -337,21 +446,16 @@ def advance(nsteps, x, y, r, mass, inertia, vx, vy, w, rot, fx, fy, mz, fixed,
     n = len(x)
     nw = len(w_x0)
     t = prm.thickness_m
-    inv_t = 1.0 / t
     alpha = prm.damping
     half_skin2 = 0.25 * prm.skin_m * prm.skin_m
     vlim2 = prm.velocity_limit_m_s * prm.velocity_limit_m_s
     kw = 2.0 * t * prm.wall_emod_pa
-    mu = prm.friction
-    emod = prm.emod_pa
-    inv_kratio = prm.inv_kratio
-    pb_emod = prm.pb_emod_pa
-    pb_inv_kratio = prm.pb_inv_kratio
-    tanphi = prm.pb_tan_friction
-    beta = prm.pb_moment_factor
-    mu_roll = prm.rolling_friction
     hist_cap = wall_hist.shape[0]
     w_inv_l2 = np.empty(nw)
+    # dt/m and dt/I, refreshed whenever dt changes (at rebuilds): no division per particle step
+    dt_mass = np.empty(n)
+    dt_inertia = np.empty(n)
+    dt_scaled = -1.0
     for s in range(max(nsteps, 1)):
         if counters[C_NEED_REBUILD] != 0:
             st = rebuild(x, y, r, mass, inertia,
@@ -365,6 +469,11 @@ def advance(nsteps, x, y, r, mass, inertia, vx, vy, w, rot, fx, fy, mz, fixed,
         dt = clock[T_DT]
         time = clock[T_TIME]
         step = counters[C_STEP]
+        if dt != dt_scaled:
+            for p in range(n):
+                dt_mass[p] = dt / mass[p]
+                dt_inertia[p] = dt / inertia[p]
+            dt_scaled = dt
         for p in range(n):
             fx[p] = mass[p] * prm.gravity_x
             fy[p] = mass[p] * prm.gravity_y
@@ -374,93 +483,11 @@ def advance(nsteps, x, y, r, mass, inertia, vx, vy, w, rot, fx, fy, mz, fixed,
             w_fy[k] = 0.0
             w_nc[k] = 0
         # ---- ball-ball contacts and bonds
-        nc = counters[C_NCONTACTS]
-        nev = counters[C_NEVENTS]
-        for c in range(nc):
-            i = c_i[c]
-            j = c_j[c]
-            dx = x[j] - x[i]
-            dy = y[j] - y[i]
-            d2 = dx * dx + dy * dy
-            ri = r[i]
-            rj = r[j]
-            rsum = ri + rj
-            bonded = c_bs[c] == BOND_INTACT
-            if not bonded and d2 >= rsum * rsum:
-                c_fs[c] = 0.0
-                c_mr[c] = 0.0
-                continue
-            d = math.sqrt(d2)
-            invd = 1.0 / d
-            nx = dx * invd
-            ny = dy * invd
-            overlap = rsum - d
-            li = ri - 0.5 * overlap
-            lj = rj - 0.5 * overlap
-            dvx = vx[j] - vx[i]
-            dvy = vy[j] - vy[i]
-            vn = dvx * nx + dvy * ny
-            vs = -dvx * ny + dvy * nx - (li * w[i] + lj * w[j])
-            rmin = ri if ri < rj else rj
-            inv_l = 1.0 / rsum
-            kn = 2.0 * t * emod * rmin * inv_l
-            # an open microcrack (reference gap rgap < 0) touches only once closed by -rgap
-            fn, fs, _slip = linear_force(overlap + c_rgap[c], vs * dt, c_fs[c], kn,
-                                         kn * inv_kratio, mu)
-            c_fs[c] = fs
-            fn_tot = fn
-            fs_tot = fs
-            mom = 0.0
-            if mu_roll > 0.0:
-                reff = ri * rj * inv_l
-                c_mr[c] = rolling_moment(fn, (w[j] - w[i]) * dt, c_mr[c],
-                                         kn * inv_kratio * reff * reff, mu_roll * reff)
-                mom = c_mr[c]
-            if bonded:
-                rbar = c_brbar[c]
-                inv_rbar = 1.0 / rbar
-                area = 2.0 * rbar * t
-                inert = (2.0 / 3.0) * rbar * rbar * rbar * t
-                knb = pb_emod * inv_l
-                bfn, bfs, bm = bond_update(vn * dt, vs * dt, (w[j] - w[i]) * dt,
-                                           c_bfn[c], c_bfs[c], c_bm[c],
-                                           knb * area, knb * pb_inv_kratio * area, knb * inert)
-                # 1/A = 1/(2 R t) and R/I = 3/(2 R^2 t), from one division
-                mode = bond_failure(bfn, bfs, bm, 0.5 * inv_rbar * inv_t,
-                                    1.5 * inv_rbar * inv_rbar * inv_t,
-                                    c_bsig[c], c_bcoh[c], tanphi, beta)
-                if mode != 0:
-                    if nev < len(ev_step):
-                        ev_step[nev] = step
-                        ev_time[nev] = time
-                        ev_x[nev] = x[i] + li * nx
-                        ev_y[nev] = y[i] + li * ny
-                        ev_i[nev] = i
-                        ev_j[nev] = j
-                        ev_mode[nev] = mode
-                        ev_fn[nev] = bfn
-                        ev_fs[nev] = bfs
-                        ev_m[nev] = bm
-                    nev += 1
-                    c_bs[c] = mode
-                    c_bfn[c] = 0.0
-                    c_bfs[c] = 0.0
-                    c_bm[c] = 0.0
-                else:
-                    c_bfn[c] = bfn
-                    c_bfs[c] = bfs
-                    c_bm[c] = bm
-                    fn_tot -= bfn
-                    fs_tot += bfs
-                    mom += bm
-            fcx = fn_tot * nx - fs_tot * ny
-            fcy = fn_tot * ny + fs_tot * nx
-            fx[j] += fcx
-            fy[j] += fcy
-            fx[i] -= fcx
-            fy[i] -= fcy
-            mz[j] += mom - lj * fs_tot
-            mz[i] += -mom - li * fs_tot
+        nev = ball_contacts(counters[C_NCONTACTS], counters[C_NEVENTS], step, time, dt,
+                            x, y, r, vx, vy, w, fx, fy, mz,
+                            c_i, c_j, c_fs, c_bs, c_bfn, c_bfs, c_bm, c_bsig, c_bcoh, c_brbar,
+                            c_rgap, c_mr, ev_step, ev_time, ev_x, ev_y, ev_i, ev_j, ev_mode,
+                            ev_fn, ev_fs, ev_m, prm)
         counters[C_NEVENTS] = nev
         # ---- ball-wall contacts (frictionless, one-sided)
         for k in range(nw):
@@ -494,33 +521,25 @@ def advance(nsteps, x, y, r, mass, inertia, vx, vy, w, rot, fx, fy, mz, fixed,
             vxp = vx[p]
             vyp = vy[p]
             wp = w[p]
-            dt_m = dt / mass[p]
+            dt_m = dt_mass[p]
+            # F - alpha |F| sign(v) as selects: the sign of v is random, a branch mispredicts
             if (fl & 1) == 0:
                 f = fx[p]
                 fd = alpha * math.fabs(f)
-                if vxp > 0.0:
-                    f -= fd
-                elif vxp < 0.0:
-                    f += fd
+                f = (f - fd) if vxp > 0.0 else ((f + fd) if vxp < 0.0 else f)
                 vxp += f * dt_m
                 vx[p] = vxp
             if (fl & 2) == 0:
                 f = fy[p]
                 fd = alpha * math.fabs(f)
-                if vyp > 0.0:
-                    f -= fd
-                elif vyp < 0.0:
-                    f += fd
+                f = (f - fd) if vyp > 0.0 else ((f + fd) if vyp < 0.0 else f)
                 vyp += f * dt_m
                 vy[p] = vyp
             if (fl & 4) == 0:
                 f = mz[p]
                 fd = alpha * math.fabs(f)
-                if wp > 0.0:
-                    f -= fd
-                elif wp < 0.0:
-                    f += fd
-                wp += f * dt / inertia[p]
+                f = (f - fd) if wp > 0.0 else ((f + fd) if wp < 0.0 else f)
+                wp += f * dt_inertia[p]
                 w[p] = wp
             x[p] += vxp * dt
             y[p] += vyp * dt

@@ -288,3 +288,18 @@ def test_instability_from_huge_overlap_names_the_step():
     msg = str(exc.value)
     assert f"at step {m.step}" in msg
     assert "velocity above" in msg
+
+
+def test_nan_from_coincident_disks_is_reported_as_nan():
+    """Two disks at one point give d = 0, so the contact normal is 0/0. The contact loop is
+    compiled with full fastmath (no NaN semantics), so this checks that the blow-up test in the
+    integration still sees the NaN it produces."""
+    mat = valid_material(pb_emod_pa=0.0)
+    p = Particles.create([0.0, 0.0, 5 * R], [0.0, 0.0, 0.0], [R, R, R], DENSITY)
+    m = Model(p, Walls.empty(), mat, RunControl(damping=0.0))
+    with pytest.raises(EngineInstability) as exc:
+        m.advance(10)
+    msg = str(exc.value)
+    assert "NaN velocity" in msg
+    assert f"at step {m.step}" in msg
+    assert m.step == 0
