@@ -221,7 +221,12 @@ def pack_rectangle(width_m: float, height_m: float, r_min_m: float, r_max_m: flo
     # floaters (fewer than 3 contacts within the installation gap) are counted and kept, with
     # the bonds their contacts qualify for. Measured on 1,300-disk packings at 0.1 MPa: ~10 % are rattlers;
     # growing them by 1 % raised the vessel stress from 0.1 to 6 MPa, and removing them raised
-    # the porosity from 0.17 to 0.24 (and cascades: removing one frees its neighbours)
+    # the porosity from 0.17 to 0.24 (and cascades: removing one frees its neighbours).
+    # PFC-style iterative growth (each floater grown to touch its third-nearest neighbour, then
+    # the servo back to sigma_0, 12-30 passes; 20 x 10 mm, seed 1, 2026-12-13) does not converge:
+    # 36 floaters -> 7 at best -> 25-43 as relaxation at sigma_0 frees others, porosity 0.183 ->
+    # 0.176. A frictionless packing at p/E = 5e-6 sits at the isostatic point, where rattlers are
+    # intrinsic; they vanish only at a higher installation stress.
     gap_tol = installation_gap_ratio * float(np.mean(radii))
     n_floaters = int(np.count_nonzero(model.coordination(gap_tol) < 3))
     w, h = vessel_size(walls)
