@@ -10,10 +10,15 @@ using the model's exact scalings (quasi-static limit):
   through the fixed ``K_sigma``) by ``s`` multiplies UCS, TS and C by ``s`` and leaves E, nu
   and theta unchanged;
 
-and, for the dimensionless targets, secant updates in log space on the parameter that controls
-each: nu on ``k_n/k_s = kn_bar/ks_bar`` (set equal, as the paper does after Cundall 1988), the
-UCS/TS ratio on ``K_sigma``, theta on ``phi_bar``. Each evaluation averages the properties over
-several packing seeds, and the seed-to-seed spread is reported with them.
+and, for the dimensionless targets, a Newton step on a locally fitted Jacobian: the responses
+``(ln nu, ln UCS/TS, theta)`` against the parameters ``(ln k_n/k_s, ln K_sigma, phi_bar)``
+(``k_n/k_s = kn_bar/ks_bar``, set equal as the paper does after Cundall 1988). The three are
+coupled and not monotone everywhere: at ``phi_bar`` near 90 deg a tensile bond loses its shear
+strength (``c_bar - sigma tan phi_bar``), so raising ``K_sigma`` *lowers* UCS/TS there (measured at
+fast fidelity, K_sigma 1 -> 5: UCS/TS 25.8 -> 12.0). The Jacobian is therefore fitted by least
+squares to the evaluations made so far (after one finite-difference probe per parameter), not
+assumed. Each evaluation averages the properties over several packing seeds, and the
+seed-to-seed spread is reported with them.
 
 Before searching, :func:`reachability` checks each target against what the model family
 produced over a design (the paper's Table 5 by default, or a study's results) and whether the
@@ -102,6 +107,7 @@ def reachability(targets: dict[str, float], design: pd.DataFrame | None = None,
                           "why": "UCS/TS ratio " + ("within" if ok else "outside") +
                                  " the design's range (bonded disks are known to give low ratios)"})
     if all(k in targets for k in ("ucs_mpa", "friction_angle_deg", "cohesion_mpa")):
+        notes.extend(_intercept_check(targets, design, columns))
         th = math.radians(targets["friction_angle_deg"])
         c_line = targets["ucs_mpa"] * (1 - math.sin(th)) / (2 * math.cos(th))
         gap = (targets["cohesion_mpa"] - c_line) / c_line
@@ -114,6 +120,55 @@ def reachability(targets: dict[str, float], design: pd.DataFrame | None = None,
                               f"{100 * gap:+.1f} % off, so UCS, theta and C can all be met only by "
                               f"an envelope whose intercept lies below the UCS (a curved envelope)")})
     return notes
+
+
+def envelope_intercept_ratio(ucs_mpa, friction_angle_deg, cohesion_mpa):
+    """``2 C sqrt(q) / UCS`` with ``q = (1 + sin theta) / (1 - sin theta)`` [-].
+
+    The Mohr–Coulomb line ``sigma_1 = 2 C sqrt(q) + q sigma_3`` fitted to the triaxial peaks,
+    evaluated at ``sigma_3 = 0`` and divided by the measured UCS: 1 for a straight envelope
+    through the UCS, above 1 for a concave one (the line through the confined peaks passes over
+    the UCS), below 1 when the confined peaks lie low.
+    """
+    s = np.sin(np.radians(friction_angle_deg))
+    return 2.0 * np.asarray(cohesion_mpa) * np.sqrt((1 + s) / (1 - s)) / np.asarray(ucs_mpa)
+
+
+def _max_intercept_ratio(targets: dict[str, float], tolerance: float) -> tuple[float, float]:
+    """Largest and smallest intercept ratio with UCS, theta and C all within ``tolerance``."""
+    u, th, c = (targets[k] for k in ("ucs_mpa", "friction_angle_deg", "cohesion_mpa"))
+    corners = [float(envelope_intercept_ratio(u * (1 + a), th * (1 + b), c * (1 + g)))
+               for a in (-tolerance, tolerance) for b in (-tolerance, tolerance)
+               for g in (-tolerance, tolerance)]
+    return min(corners), max(corners)
+
+
+def _intercept_check(targets: dict[str, float], design: pd.DataFrame,
+                     columns: dict[str, str], tolerance: float = 0.05) -> list[dict]:
+    """Can UCS, theta and C be met together? Compares the intercept ratio the targets imply
+    with the range the design produced (its runs, whatever their micro-parameters)."""
+    cols = [columns.get(k) for k in ("ucs_mpa", "friction_angle_deg", "cohesion_mpa")]
+    if not all(c in design for c in cols):
+        return []
+    ratio = envelope_intercept_ratio(*(design[c].to_numpy(float) for c in cols))
+    ratio = ratio[np.isfinite(ratio)]
+    if len(ratio) == 0:
+        return []
+    lo, hi = float(ratio.min()), float(ratio.max())
+    need_lo, need_hi = _max_intercept_ratio(targets, tolerance)
+    measured = float(envelope_intercept_ratio(targets["ucs_mpa"], targets["friction_angle_deg"],
+                                              targets["cohesion_mpa"]))
+    ok = need_hi >= lo and need_lo <= hi
+    return [{"target": "ucs_theta_cohesion", "value": measured, "design_range": [lo, hi],
+             "required_range": [need_lo, need_hi], "reachable": bool(ok),
+             "why": (f"envelope intercept / UCS (2 C sqrt(q) / UCS): measured {measured:.3f}; "
+                     f"UCS, theta and C all within {100 * tolerance:g} % need "
+                     f"{need_lo:.3f}-{need_hi:.3f}; the design's {len(ratio)} runs gave "
+                     f"{lo:.3f}-{hi:.3f}, " + (
+                         "so the three can be met together" if ok else
+                         "so no run of this model family meets the three together: "
+                         "its confined peaks never lie that far below the line through "
+                         "the UCS"))}]
 
 
 @dataclass
@@ -245,7 +300,6 @@ class Calibrator:
                 self.log(f"not reachable: {n['why']}")
         params = dict(self.start or regression_start(self.targets))
         history: list[Evaluation] = []
-        slopes = {"kratio": 0.5, "strength_ratio": 0.5, "pb_friction_angle_deg": 0.3}
         n_tests = 0
         best: Evaluation | None = None
         best_worst = math.inf
@@ -253,6 +307,9 @@ class Calibrator:
         # targets the model family cannot reach are still pursued, but do not hold up
         # convergence: the search stops once every reachable target is within tolerance
         unreachable = {n["target"] for n in notes if not n["reachable"]}
+        if "ucs_theta_cohesion" in unreachable:
+            # UCS and theta are matched on their own; C is the one the envelope cannot follow
+            unreachable.add("cohesion_mpa")
         self.unreachable = unreachable
         for it in range(self.max_iterations):
             ev = self.evaluate(params)
@@ -269,29 +326,80 @@ class Calibrator:
             if worst <= self.tolerance_percent:
                 converged = True
                 break
-            params = self._update(params, ev, history, slopes)
+            params = self._update(params, ev, history)
         return CalibrationResult(self.targets, best, history, notes, n_tests, converged,
                                  self.fidelity, self.seeds)
 
-    def _secant(self, name: str, response: str, history: list[Evaluation], slopes: dict,
-                log_param: bool, log_response: bool) -> float:
-        """New value of ``name`` so that ``response`` hits its target (secant, log space)."""
-        cur = history[-1]
-        x = cur.params[name]
-        y = cur.mean[response]
-        target = self.targets_derived()[response]
-        fx = (lambda v: math.log(v)) if log_param else (lambda v: v)
-        fy = (lambda v: math.log(max(v, 1e-12))) if log_response else (lambda v: v)
-        if len(history) >= 2:
-            prev = history[-2]
-            dx = fx(x) - fx(prev.params[name])
-            dy = fy(y) - fy(prev.mean[response])
-            if abs(dx) > 1e-9 and dy / dx * slopes[name] > 0:  # keep the known sign
-                slopes[name] = dy / dx
-        step = (fy(target) - fy(y)) / slopes[name]
-        step = max(min(step, 0.7), -0.7) if log_param else max(min(step, 25.0), -25.0)
-        new = fx(x) + step
-        return math.exp(new) if log_param else new
+    #: dimensionless parameters (name, log-scaled, bounds, probe step, largest step)
+    SHAPE_PARAMS = (("kratio", True, (1.0, 8.0), math.log(1.5), 0.7),
+                    ("strength_ratio", True, (0.2, 5.0), math.log(1.5), 0.7),
+                    ("pb_friction_angle_deg", False, (0.0, 89.0), -10.0, 25.0))
+    #: the response each one mainly controls (name, log-scaled)
+    SHAPE_RESPONSES = {"kratio": ("poisson", True), "strength_ratio": ("ucs_over_ts", True),
+                       "pb_friction_angle_deg": ("friction_angle_deg", False)}
+
+    def _shape_step(self, params: dict, history: list[Evaluation]) -> dict:
+        """Newton step on the dimensionless parameters with a least-squares Jacobian.
+
+        The first evaluations probe one parameter at a time (finite differences); afterwards the
+        Jacobian is the least-squares fit of the response changes on the parameter changes over
+        the evaluations so far, relative to the best one, which stays the base point.
+        """
+        t = self.targets_derived()
+        active = [(n, lg, b, probe, lim) for n, lg, b, probe, lim in self.SHAPE_PARAMS
+                  if self.SHAPE_RESPONSES[n][0] in t
+                  and all(math.isfinite(e.mean.get(self.SHAPE_RESPONSES[n][0], math.nan))
+                          for e in history)]
+        if not active:
+            return {}
+
+        def zvec(ev):
+            return np.array([math.log(ev.params[n]) if lg else ev.params[n]
+                             for n, lg, *_ in active])
+
+        def yvec(ev):
+            out = []
+            for n, *_ in active:
+                r, lg = self.SHAPE_RESPONSES[n]
+                v = ev.mean[r]
+                out.append(math.log(max(v, 1e-12)) if lg else v)
+            return np.array(out)
+
+        target = np.array([math.log(t[self.SHAPE_RESPONSES[n][0]])
+                           if self.SHAPE_RESPONSES[n][1] else t[self.SHAPE_RESPONSES[n][0]]
+                           for n, *_ in active])
+        base = min(history, key=lambda e: self._shape_miss(e, active, target, yvec))
+        z0, y0 = zvec(base), yvec(base)
+        # probes: while some parameter has not been varied yet, vary it alone from the base
+        dz_all = np.array([zvec(e) - z0 for e in history])
+        for k, (n, lg, bounds, probe, lim) in enumerate(active):
+            if not np.any(np.abs(dz_all[:, k]) > 1e-9):
+                z = z0.copy()
+                lo, hi = (math.log(b) if lg else b for b in bounds)
+                z[k] = z[k] + probe if lo <= z[k] + probe <= hi else z[k] - probe
+                return self._to_params(active, z)
+        dz = np.array([zvec(e) - z0 for e in history if e is not base])
+        dy = np.array([yvec(e) - y0 for e in history if e is not base])
+        jac_t, *_ = np.linalg.lstsq(dz, dy, rcond=None)  # dy ~ dz @ jac_t
+        jac = jac_t.T
+        step, *_ = np.linalg.lstsq(jac, target - y0, rcond=None)
+        limits = np.array([lim for *_, lim in active])
+        scale = np.max(np.abs(step) / limits)
+        if scale > 1.0:
+            step = step / scale
+        return self._to_params(active, z0 + step)
+
+    @staticmethod
+    def _shape_miss(ev, active, target, yvec) -> float:
+        return float(np.max(np.abs(yvec(ev) - target) / np.maximum(np.abs(target), 0.05)))
+
+    @staticmethod
+    def _to_params(active, z) -> dict:
+        out = {}
+        for (n, lg, (lo, hi), *_), v in zip(active, z):
+            v = math.exp(v) if lg else float(v)
+            out[n] = min(max(v, lo), hi)
+        return out
 
     def targets_derived(self) -> dict[str, float]:
         t = dict(self.targets)
@@ -299,8 +407,7 @@ class Calibrator:
             t["ucs_over_ts"] = t["ucs_mpa"] / t["tensile_strength_mpa"]
         return t
 
-    def _update(self, params: dict, ev: Evaluation, history: list[Evaluation],
-                slopes: dict) -> dict:
+    def _update(self, params: dict, ev: Evaluation, history: list[Evaluation]) -> dict:
         p = dict(params)
         for e in history:
             if "ucs_mpa" in e.mean and "tensile_strength_mpa" in e.mean:
@@ -315,19 +422,11 @@ class Calibrator:
             p["pb_tensile_mpa"] *= t["ucs_mpa"] / ev.mean["ucs_mpa"]
         elif "tensile_strength_mpa" in t and "tensile_strength_mpa" in ev.mean:
             p["pb_tensile_mpa"] *= t["tensile_strength_mpa"] / ev.mean["tensile_strength_mpa"]
-        # secant updates for the dimensionless targets
-        if "poisson" in t and "poisson" in ev.mean:
-            k = self._secant("kratio", "poisson", history, slopes, True, True)
-            p["kratio"] = p["pb_kratio"] = min(max(k, 1.0), 8.0)
-        if "ucs_over_ts" in ev.mean:
-            # a larger K_sigma (shear stronger) raises UCS more than TS
-            ks = self._secant("strength_ratio", "ucs_over_ts", history, slopes, True, True)
-            p["strength_ratio"] = min(max(ks, 0.2), 5.0)
-        if "friction_angle_deg" in t and "friction_angle_deg" in ev.mean and \
-                math.isfinite(ev.mean["friction_angle_deg"]):
-            phi = self._secant("pb_friction_angle_deg", "friction_angle_deg", history, slopes,
-                               False, False)
-            p["pb_friction_angle_deg"] = min(max(phi, 0.0), 89.0)
+        # the dimensionless targets: Newton step on a fitted Jacobian (class docstring)
+        shape = self._shape_step(params, history)
+        p.update(shape)
+        if "kratio" in shape:
+            p["pb_kratio"] = shape["kratio"]
         return p
 
 

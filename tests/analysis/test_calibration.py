@@ -56,3 +56,60 @@ def test_regression_start_inverts_eqs_11_and_13():
     lam = p["pb_radius_multiplier"]
     assert 2.12 * p["pb_tensile_mpa"] + 141.15 * lam - 127.85 == pytest.approx(159.65)
     assert 0.56 * p["emod_gpa"] + 1.0 * p["pb_emod_gpa"] + 23.32 * lam - 21.90 == pytest.approx(24.16)
+
+
+def test_reachability_ucs_theta_and_cohesion_cannot_be_met_together_for_barun():
+    # Dang et al. 2021: Table 1 (measured) against all 32 PFC2D runs of Table 5
+    from rocklab.analysis.calibration import envelope_intercept_ratio
+    from rocklab.data.reference import paper_table
+
+    targets = {"ucs_mpa": 159.65, "friction_angle_deg": 53.77, "cohesion_mpa": 21.52}
+    note = {n["target"]: n for n in reachability(targets)}["ucs_theta_cohesion"]
+    t5 = paper_table("table5")
+    ratios = envelope_intercept_ratio(t5["UCS_MPa"], t5["theta_deg"], t5["C_MPa"])
+    assert note["design_range"] == pytest.approx([ratios.min(), ratios.max()])
+    # 2 C sqrt(q) / UCS of the measured triplet, by hand: q = (1 + sin 53.77)/(1 - sin 53.77)
+    s = math.sin(math.radians(53.77))
+    assert note["value"] == pytest.approx(2 * 21.52 * math.sqrt((1 + s) / (1 - s)) / 159.65)
+    assert note["value"] < 0.83
+    # within 5 % on all three needs a ratio of at most ~0.99; Table 5 never goes below ~1.0
+    assert note["required_range"][1] < ratios.min()
+    assert note["reachable"] is False
+
+
+def test_reachability_accepts_a_triplet_on_the_designs_envelope():
+    from rocklab.data.reference import paper_table
+
+    t5 = paper_table("table5")
+    row = t5.iloc[5]
+    targets = {"ucs_mpa": float(row["UCS_MPa"]), "friction_angle_deg": float(row["theta_deg"]),
+               "cohesion_mpa": float(row["C_MPa"])}
+    note = {n["target"]: n for n in reachability(targets)}["ucs_theta_cohesion"]
+    assert note["reachable"] is True
+
+
+def test_shape_step_solves_coupled_dimensionless_targets_with_a_negative_slope(monkeypatch):
+    """A closed-form stand-in for the simulator: nu, UCS/TS and theta depend on all three shape
+    parameters, and UCS/TS *falls* as K_sigma rises (as at phi_bar near 90 deg)."""
+    from rocklab.analysis.calibration import Evaluation
+
+    def fake(params):
+        lk, lks, phi = (math.log(params["kratio"]), math.log(params["strength_ratio"]),
+                        params["pb_friction_angle_deg"])
+        nu = 0.12 * math.exp(0.45 * lk - 0.05 * lks)
+        ratio = 30.0 * math.exp(-0.45 * lks + 0.1 * lk - 0.004 * (phi - 40))
+        theta = 20.0 + 0.4 * phi + 3.0 * lks
+        ucs = params["pb_tensile_mpa"] * 2.0
+        young = params["emod_gpa"] * 0.9
+        mean = {"ucs_mpa": ucs, "tensile_strength_mpa": ucs / ratio, "young_gpa": young,
+                "poisson": nu, "friction_angle_deg": theta}
+        return Evaluation(dict(params), mean, {k: 0.0 for k in mean}, [mean], 1, 0.0)
+
+    targets = {"ucs_mpa": 150.0, "tensile_strength_mpa": 150.0 / 20.4, "young_gpa": 24.0,
+               "poisson": 0.238, "friction_angle_deg": 50.0}
+    cal = Calibrator(targets, max_iterations=12, log=lambda m: None)
+    monkeypatch.setattr(cal, "evaluate", fake)
+    res = cal.run()
+    assert res.converged, res.errors_percent()
+    assert max(res.errors_percent().values()) <= 5.0
+    assert res.final.params["strength_ratio"] > 1.0  # the ratio had to fall from 30 to 20.4
