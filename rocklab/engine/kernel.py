@@ -515,47 +515,53 @@ def advance(nsteps, x, y, r, mass, inertia, vx, vy, w, rot, fx, fy, mz, fixed,
             w_fy[q] -= f * w_ny[q]
             w_nc[q] += 1
         # ---- integrate particles (leap-frog, local damping)
-        maxd2 = 0.0
+        # no branch and no early exit in this loop, so LLVM vectorises it: fixed degrees of
+        # freedom, the damping sign, the blow-up test and the rebuild test are all selects or
+        # integer counts; a blown-up particle is looked for only after the loop
+        nbad = 0
+        nfar = 0
         for p in range(n):
             fl = fixed[p]
             vxp = vx[p]
             vyp = vy[p]
             wp = w[p]
             dt_m = dt_mass[p]
-            # F - alpha |F| sign(v) as selects: the sign of v is random, a branch mispredicts
-            if (fl & 1) == 0:
-                f = fx[p]
-                fd = alpha * math.fabs(f)
-                f = (f - fd) if vxp > 0.0 else ((f + fd) if vxp < 0.0 else f)
-                vxp += f * dt_m
-                vx[p] = vxp
-            if (fl & 2) == 0:
-                f = fy[p]
-                fd = alpha * math.fabs(f)
-                f = (f - fd) if vyp > 0.0 else ((f + fd) if vyp < 0.0 else f)
-                vyp += f * dt_m
-                vy[p] = vyp
-            if (fl & 4) == 0:
-                f = mz[p]
-                fd = alpha * math.fabs(f)
-                f = (f - fd) if wp > 0.0 else ((f + fd) if wp < 0.0 else f)
-                wp += f * dt_inertia[p]
-                w[p] = wp
-            x[p] += vxp * dt
-            y[p] += vyp * dt
+            f = fx[p]
+            fd = alpha * math.fabs(f)
+            f = (f - fd) if vxp > 0.0 else ((f + fd) if vxp < 0.0 else f)
+            vxp = (vxp + f * dt_m) if (fl & 1) == 0 else vxp
+            f = fy[p]
+            fd = alpha * math.fabs(f)
+            f = (f - fd) if vyp > 0.0 else ((f + fd) if vyp < 0.0 else f)
+            vyp = (vyp + f * dt_m) if (fl & 2) == 0 else vyp
+            f = mz[p]
+            fd = alpha * math.fabs(f)
+            f = (f - fd) if wp > 0.0 else ((f + fd) if wp < 0.0 else f)
+            wp = (wp + f * dt_inertia[p]) if (fl & 4) == 0 else wp
+            vx[p] = vxp
+            vy[p] = vyp
+            w[p] = wp
+            xp = x[p] + vxp * dt
+            yp = y[p] + vyp * dt
+            x[p] = xp
+            y[p] = yp
             rot[p] += wp * dt
             sp2 = vxp * vxp + vyp * vyp
-            if not (sp2 <= vlim2):
-                counters[C_BAD_PARTICLE] = p
-                counters[C_STEP] = step
-                if math.isnan(sp2) or math.isnan(wp):
-                    return BLOWUP_NAN, s
-                return BLOWUP_VELOCITY, s
-            ddx = x[p] - ref_x[p]
-            ddy = y[p] - ref_y[p]
-            dd2 = ddx * ddx + ddy * ddy
-            if dd2 > maxd2:
-                maxd2 = dd2
+            # false for NaN too: a NaN velocity counts as bad
+            nbad += 0 if (sp2 <= vlim2 and wp == wp) else 1
+            ddx = xp - ref_x[p]
+            ddy = yp - ref_y[p]
+            nfar += 1 if ddx * ddx + ddy * ddy > half_skin2 else 0
+        if nbad > 0:
+            for p in range(n):
+                sp2 = vx[p] * vx[p] + vy[p] * vy[p]
+                if not (sp2 <= vlim2 and w[p] == w[p]):
+                    counters[C_BAD_PARTICLE] = p
+                    counters[C_STEP] = step
+                    if math.isnan(sp2) or math.isnan(w[p]):
+                        return BLOWUP_NAN, s
+                    return BLOWUP_VELOCITY, s
+        maxd2 = 0.0
         # ---- walls: servo, motion, history
         for k in range(nw):
             if w_servo[k] != 0:
@@ -585,6 +591,6 @@ def advance(nsteps, x, y, r, mass, inertia, vx, vy, w, rot, fx, fy, mz, fixed,
                 wall_hist[s, k, 3] = w_y0[k]
         clock[T_TIME] = time + dt
         counters[C_STEP] = step + 1
-        if maxd2 > half_skin2:
+        if nfar > 0 or maxd2 > half_skin2:
             counters[C_NEED_REBUILD] = 1
     return OK, nsteps
