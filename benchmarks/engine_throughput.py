@@ -3,7 +3,7 @@
 Usage::
 
     python benchmarks/engine_throughput.py [--packing FILE] [--steps N] [--threads K] \
-        [--repeats R] --json
+        [--repeats R] [--order morton|file] --json
 
 * without ``--packing``: the paper's 80 x 40 mm specimen (rocklab genesis, cached) with the
   Table 6 step-6 parallel-bond material (85 MPa bonds), bonded and relaxed by
@@ -14,8 +14,10 @@ Usage::
   to ``Model.install_bonds``), Verlet skin 1.2 x the largest bondable gap (0.05 x 2 R_max) so that
   every such pair is a neighbour candidate, platens = particles within 2 mm of the lowest /
   highest centre (YADE's ``2*rMean``), density 2650, bond strengths 1 TPa so nothing breaks.
-  ``BENCH_ORDER=morton`` re-orders the particles along a Morton curve first (default: file order,
-  YADE's ``cloud`` order).
+  ``--order morton`` (the default) re-orders the particles along a Morton curve first, as
+  rocklab's genesis orders every specimen it makes (``rocklab.genesis.packing.morton_order``);
+  ``--order file`` keeps the file's order (YADE's ``cloud`` order). The ``BENCH_ORDER``
+  environment variable, if set, gives the default.
 
 In both cases the top platen moves down so that the timed steps add 0.2 % axial strain, damping
 is 0.7, and the timestep is the engine's automatic one (0.8 of critical).
@@ -45,6 +47,7 @@ from __future__ import annotations
 import argparse
 import json
 import multiprocessing as mp
+import os
 import sys
 import time
 from pathlib import Path
@@ -57,7 +60,7 @@ import numpy as np  # noqa: E402
 WARMUP_STEPS = 100
 
 
-def build(packing: str | None, steps: int) -> tuple:
+def build(packing: str | None, steps: int, order: str = "morton") -> tuple:
     t0 = time.perf_counter()
     if packing is None:
         model, info = B.paper_model(strong=False)
@@ -66,10 +69,7 @@ def build(packing: str | None, steps: int) -> tuple:
         case = {"case": "paper_specimen_80x40mm", "material": "Table6 step6 parallel bond",
                 "specimen_width_m": spec.width_m, "specimen_height_m": spec.height_m}
     else:
-        import os
-
         x, y, r = B.read_packing(packing)
-        order = os.environ.get("BENCH_ORDER", "file")
         if order == "morton":
             x, y, r = B.morton_sorted(x, y, r)
         model, info = B.packing_model(x, y, r, B.material(strong=True))
@@ -138,6 +138,9 @@ def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--packing", default=None, help="x y r file [m]; default: paper specimen")
     ap.add_argument("--steps", type=int, default=2000)
+    ap.add_argument("--order", choices=("morton", "file"),
+                    default=os.environ.get("BENCH_ORDER", "morton"),
+                    help="particle order of a --packing file (default: morton, as genesis)")
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--json", action="store_true", help="print one JSON object")
@@ -146,7 +149,7 @@ def main(argv=None) -> dict:
         ap.error("--steps, --threads and --repeats must be >= 1")
 
     machine = B.machine_info()
-    model, case = build(a.packing, a.steps)
+    model, case = build(a.packing, a.steps, a.order)
     snapshot = B.clone(model)
     del model
 
