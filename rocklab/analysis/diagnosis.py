@@ -92,6 +92,12 @@ class SimulatedSet:
     def seeds(self) -> list[int]:
         return [r["seed"] for r in self.runs]
 
+    @property
+    def n_tests(self) -> int:
+        """Simulated lab tests (a triaxial test counts once per confinement, as in calibration)."""
+        return sum(("ucs" in r) + ("tensile_strength_mpa" in r) + len(r.get("triaxial", {}))
+                   for r in self.runs)
+
     def ucs_curves(self) -> list[tuple[np.ndarray, np.ndarray]]:
         return [(np.asarray(r["ucs"]["strain"]), np.asarray(r["ucs"]["stress"]))
                 for r in self.runs if "ucs" in r]
@@ -144,6 +150,10 @@ class SimulatedSet:
         return np.asarray(out, float)
 
 
+_TESTS_SIMULATED = [0]
+"""Running count of the lab tests :func:`_simulate` ran in this process (read by diagnose)."""
+
+
 def _simulate(params: dict, seeds: Sequence[int], fidelity: str, tests: tuple[str, ...],
               confining: tuple[float, ...], executor=None) -> SimulatedSet:
     t0 = time.perf_counter()
@@ -152,7 +162,9 @@ def _simulate(params: dict, seeds: Sequence[int], fidelity: str, tests: tuple[st
         runs = [simulate_seed(*a) for a in args]
     else:
         runs = list(executor.map(simulate_seed, *zip(*args)))
-    return SimulatedSet(dict(params), runs, fidelity, time.perf_counter() - t0)
+    sim = SimulatedSet(dict(params), runs, fidelity, time.perf_counter() - t0)
+    _TESTS_SIMULATED[0] += sim.n_tests
+    return sim
 
 
 # --------------------------------------------------------------------------------------------
@@ -650,6 +662,7 @@ class Diagnosis:
     calibration: dict | None = None
     wall_s: float = 0.0
     notes: list[str] = field(default_factory=list)
+    n_simulated_tests: int = 0
 
     @property
     def findings(self) -> list[EffectResult]:
@@ -673,7 +686,7 @@ class Diagnosis:
                                      "evidence": r.as_dict()["evidence"]} for r in self.results},
                "simulated_summary": _sim_summary(self.simulated),
                "extensions": self.extensions, "notes": self.notes,
-               "wall_s": self.wall_s}
+               "wall_s": self.wall_s, "n_simulated_tests": self.n_simulated_tests}
         if self.calibration is not None:
             doc["calibration"] = self.calibration
         return fx._jsonable(doc)
@@ -734,6 +747,7 @@ def diagnose(dataset, material: dict | str | Path | None = None, *, fidelity: st
     from rocklab.data.dataset import LabDataset, load_dataset
 
     t0 = time.perf_counter()
+    n0 = _TESTS_SIMULATED[0]
     if fidelity not in FIDELITY:
         raise ValueError(f"fidelity must be one of {', '.join(FIDELITY)} (got {fidelity!r})")
     ds = dataset if isinstance(dataset, LabDataset) else load_dataset(dataset)
@@ -757,7 +771,8 @@ def diagnose(dataset, material: dict | str | Path | None = None, *, fidelity: st
         res = cal.run()
         params = dict(res.final.params)
         source = f"calibrated ({fidelity}, {len(res.history)} iterations, converged={res.converged})"
-        calibration = {"converged": res.converged, "errors_percent": res.errors_percent(),
+        calibration = {"converged": res.converged, "iterations": len(res.history),
+                       "errors_percent": res.errors_percent(),
                        "n_simulated_tests": res.n_simulated_tests, "reachability": res.reachability}
         rescale = False
     elif isinstance(material, dict):
@@ -792,6 +807,8 @@ def diagnose(dataset, material: dict | str | Path | None = None, *, fidelity: st
             log("extension: rolling friction ...")
             diag.extensions.append(_extend_interlock(*args, effects_found=found))
     diag.wall_s = time.perf_counter() - t0
+    diag.n_simulated_tests = (_TESTS_SIMULATED[0] - n0
+                              + (calibration["n_simulated_tests"] if calibration else 0))
     return diag
 
 
@@ -811,7 +828,9 @@ def report_markdown(d: Diagnosis, figures: Sequence[str] = ()) -> str:
     L = [f"# Diagnosis of `{d.dataset}`", "",
          f"Produced by `rocklab diagnose` at **{d.fidelity}** fidelity with packing seeds "
          f"{d.seeds} ({len(d.seeds)} simulated replicates per test); material: "
-         f"{d.material_source}. Wall time {d.wall_s:.0f} s.", ""]
+         f"{d.material_source}. {d.n_simulated_tests} simulated lab tests"
+         + (" (calibration included)" if d.calibration else "")
+         + f", wall time {d.wall_s:.0f} s.", ""]
     if d.fidelity in ("tiny", "fast"):
         L += [f"> {d.fidelity} fidelity uses small specimens: the simulated seed-to-seed spread "
               "and curve shapes are those of that size, not of the lab specimen. Confirm findings "

@@ -5,7 +5,8 @@ Two families (notes §3.7):
 * closed form, seeded noise: pre-peak curves with an exponential closure toe
   (:func:`toe_curve`, :func:`toe_dataset`), Hoek–Brown-curved or straight Mohr–Coulomb peak
   envelopes (:func:`envelope_dataset`), replicate peaks with a given CoV
-  (:func:`scatter_dataset`); a zero effect gives the null data set;
+  (:func:`scatter_dataset`), curves and peaks together (:func:`programme_dataset`); a zero
+  effect gives the null data set;
 * the engine itself with an extension switched on at a known parameter
   (:func:`engine_dataset`; tiny specimens are enough for tests).
 
@@ -24,7 +25,7 @@ import pandas as pd
 from rocklab.data.dataset import LabDataset, write_dataset
 
 __all__ = ["toe_curve", "toe_dataset", "hoek_brown_sigma1", "envelope_dataset",
-           "scatter_dataset", "engine_dataset", "simulate_specimens"]
+           "scatter_dataset", "programme_dataset", "engine_dataset", "simulate_specimens"]
 
 
 # --------------------------------------------------------------------------------------------
@@ -149,6 +150,55 @@ def scatter_dataset(folder: str | Path, ucs_mpa: float = 100.0, ucs_cov: float =
         "source": f"rocklab.analysis.synthetic.scatter_dataset(cov={ucs_cov:g}, seed={seed})",
         "properties": props, "specimens": specimens})
     return write_dataset(ds, folder, overwrite=overwrite)
+
+
+def programme_dataset(folder: str | Path, eps_c: float = 3e-4, m_i: float | None = 15.0,
+                      sigma_ci_mpa: float = 100.0, young_gpa: float = 40.0, n_curves: int = 3,
+                      confinements: Sequence[float] = (10.0, 20.0, 35.0, 50.0),
+                      replicates: int = 3, cov: float = 0.03, tensile_mpa: float | None = None,
+                      n_tensile: int = 3, seed: int = 0, sigma_c_mpa: float = 10.0,
+                      noise_strain: float = 5e-6, n_points: int = 120,
+                      name: str = "synthetic-programme", overwrite: bool = True) -> LabDataset:
+    """A whole lab programme in closed form: ``n_curves`` UCS curves with a closure toe
+    ``eps_c`` (as :func:`toe_dataset`) and ``replicates`` triaxial peaks per confinement on a
+    Hoek–Brown envelope ``m_i`` (``None``: the straight line of :func:`envelope_dataset`),
+    optionally ``n_tensile`` Brazilian values around ``tensile_mpa``. The UCS peaks lie on the
+    same envelope at sigma3 = 0; every peak carries a multiplicative Gaussian scatter ``cov``.
+
+    The default (3 curves + 12 triaxial peaks) is the size of the hidden-effect data sets the
+    diagnosis is tested and timed on (``benchmarks/diagnose_fast.py``).
+    """
+    rng = np.random.default_rng(seed)
+    specimens: list[dict[str, Any]] = []
+    curves = {}
+    for k in range(n_curves):
+        u = sigma_ci_mpa * (1 + cov * rng.standard_normal())
+        df = toe_curve(eps_c, sigma_c_mpa, young_gpa, u, noise_strain, n_points,
+                       seed=int(rng.integers(1 << 31)))
+        sid = f"U{k + 1}"
+        specimens.append({"id": sid, "test": "ucs", "curve": f"ucs_{sid}.csv",
+                          "peak_stress_mpa": float(df["axial_stress_mpa"].max())})
+        curves[sid] = df
+    phi = math.radians(40.0)
+    q = (1 + math.sin(phi)) / (1 - math.sin(phi))
+    for s3 in confinements:
+        mean = sigma_ci_mpa + q * s3 if m_i is None else float(hoek_brown_sigma1(s3, sigma_ci_mpa, m_i))
+        for r in range(replicates):
+            specimens.append({"id": f"T{s3:g}{chr(97 + r)}".replace(".", "p"), "test": "triaxial",
+                              "confining_mpa": float(s3),
+                              "peak_stress_mpa": float(mean * (1 + cov * rng.standard_normal()))})
+    props: dict[str, float] = {"ucs_mpa": sigma_ci_mpa, "young_gpa": young_gpa}
+    if tensile_mpa is not None:
+        props["tensile_strength_mpa"] = tensile_mpa
+        for k in range(n_tensile):
+            specimens.append({"id": f"B{k + 1}", "test": "brazilian",
+                              "tensile_strength_mpa": tensile_mpa * (1 + cov * rng.standard_normal())})
+    ds = LabDataset.model_validate({
+        "name": name, "rock": "synthetic",
+        "source": f"rocklab.analysis.synthetic.programme_dataset(eps_c={eps_c:g}, m_i={m_i}, "
+                  f"seed={seed})",
+        "properties": props, "specimens": specimens})
+    return write_dataset(ds, folder, curves, overwrite=overwrite)
 
 
 # --------------------------------------------------------------------------------------------

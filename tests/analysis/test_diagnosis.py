@@ -49,7 +49,10 @@ def test_null_engine_data_gives_no_finding(null_set, tmp_path):
     doc = json.loads((tmp_path / "findings.json").read_text())
     assert doc["findings"] == [] and doc["fidelity"] == "tiny"
     assert sorted(doc["checked"]) == sorted(status)
-    assert "tiny" in (tmp_path / "report.md").read_text()
+    # 5 seeds x (UCS + Brazilian + 3 triaxial confinements), no calibration
+    assert doc["n_simulated_tests"] == d.n_simulated_tests == 25
+    report = (tmp_path / "report.md").read_text()
+    assert "**tiny** fidelity" in report and "25 simulated lab tests" in report
     for fig in ("curves.png", "envelope.png", "replicate_spread.png"):
         assert (tmp_path / fig).stat().st_size > 0
 
