@@ -3,10 +3,18 @@
 A specimen is geometry only (positions, radii, bondable pairs): the same specimen serves every
 material of a study, and is generated once per spec and seed and then read from the cache
 (``ROCKLAB_CACHE_DIR``, default ``~/.cache/rocklab``).
+
+The cache key covers everything that decides the generated numbers: the spec, the genesis
+version, the code genesis runs (:func:`genesis_fingerprint`) and the CPU numba compiles for. A
+cache filled by other code or on another kind of CPU is therefore never read back as if this
+code had produced it, so a result does not depend on what happened to be cached.
 """
 from __future__ import annotations
 
+import ast
+import functools
 import hashlib
+import importlib.util
 import json
 import math
 import os
@@ -24,6 +32,47 @@ from rocklab.engine.state import MaterialParams, Particles, RunControl, Walls
 from rocklab.genesis.packing import pack_rectangle, relax
 
 GENESIS_VERSION = 2
+
+#: modules whose code decides a generated specimen (genesis packs with the engine itself; the
+#: contact laws are inlined into the kernel, whose fastmath flags let LLVM reorder across them)
+GENESIS_MODULES = ("rocklab.genesis.packing", "rocklab.genesis.specimen", "rocklab.engine.kernel",
+                   "rocklab.engine.model", "rocklab.engine.state", "rocklab.contact.linear",
+                   "rocklab.contact.parallel_bond")
+
+
+def _code_only(source: str) -> str:
+    """The syntax tree of ``source`` without comments, docstrings and line numbers."""
+    tree = ast.parse(source)
+    for node in ast.walk(tree):
+        body = getattr(node, "body", None)
+        if (isinstance(body, list) and body and isinstance(body[0], ast.Expr)
+                and isinstance(body[0].value, ast.Constant) and isinstance(body[0].value.value, str)):
+            node.body = body[1:] or [ast.Pass()]
+    return ast.dump(tree)
+
+
+@functools.lru_cache(maxsize=1)
+def genesis_fingerprint() -> str:
+    """Hash of the code genesis runs (:data:`GENESIS_MODULES`, comments and docstrings ignored),
+    the numba version and the CPU numba compiles for (``fastmath`` lets LLVM contract and
+    re-associate per CPU, so another CPU may give other bits)."""
+    import numba
+    from numba.core import config
+
+    h = hashlib.sha256()
+    for name in GENESIS_MODULES:
+        origin = importlib.util.find_spec(name).origin
+        h.update(name.encode())
+        h.update(_code_only(Path(origin).read_text(encoding="utf-8")).encode())
+    try:
+        from llvmlite import binding as llvm
+
+        cpu = config.CPU_NAME or llvm.get_host_cpu_name()
+        features = config.CPU_FEATURES or llvm.get_host_cpu_features().flatten()
+    except Exception:  # pragma: no cover - llvmlite always has these
+        cpu, features = "unknown", ""
+    h.update(f"numba {numba.__version__} cpu {cpu} {features}".encode())
+    return h.hexdigest()[:16]
 
 
 class SpecimenSpec(BaseModel):
@@ -60,8 +109,9 @@ class SpecimenSpec(BaseModel):
         return self
 
     def key(self) -> str:
-        """Hash of the spec (plus the genesis version): the cache key."""
-        blob = json.dumps({"v": GENESIS_VERSION, **self.model_dump()}, sort_keys=True)
+        """Hash of the spec, the genesis version and :func:`genesis_fingerprint`: the cache key."""
+        blob = json.dumps({"v": GENESIS_VERSION, "code": genesis_fingerprint(),
+                           **self.model_dump()}, sort_keys=True)
         return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 

@@ -135,6 +135,22 @@ def test_cache_returns_the_same_specimen_without_regenerating(monkeypatch, tmp_p
     assert second.info == first.info
 
 
+def test_cache_key_covers_the_code_that_generates_the_specimen(monkeypatch):
+    # a cache filled by other genesis/engine code (or on another CPU) must not be read back
+    spec = SpecimenSpec(**RECT, seed=3)
+    key = spec.key()
+    assert key == SpecimenSpec(**RECT, seed=3).key()
+    monkeypatch.setattr(specimen_mod, "genesis_fingerprint", lambda: "other-code")
+    assert spec.key() != key
+    # comments, docstrings and layout do not count; a changed operation does
+    code = specimen_mod._code_only
+    base = "def f(m, f_, dt):\n    return f_ * dt / m\n"
+    assert code(base) == code('"""doc"""\n# note\ndef f(m, f_, dt):\n    """doc"""\n'
+                              "    return (f_ * dt / m)  # the same\n")
+    assert code(base) != code("def f(m, f_, dt):\n    return f_ * (dt / m)\n")
+    assert set(specimen_mod.GENESIS_MODULES) >= {"rocklab.genesis.packing", "rocklab.engine.kernel"}
+
+
 def test_disk_specimen_is_inside_its_diameter():
     spec = SpecimenSpec(shape="disk", diameter_mm=12.0, r_min_mm=0.3, seed=1)
     s = generate_specimen(spec)
