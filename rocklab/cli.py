@@ -220,6 +220,9 @@ def calibrate(
     workers: int = typer.Option(0, "--workers", help="parallel processes (0: one per core)"),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", help="dask scheduler address"),
     force: bool = typer.Option(False, "--force"),
+    start: Optional[Path] = typer.Option(
+        None, "--start", help="run or material spec whose parallel-bond material starts the "
+                              "search (default: the inverse of the paper's regressions)"),
 ):
     """Find micro-parameters whose simulated UCS, TS, E, nu, theta and C match DATASET."""
 
@@ -242,9 +245,18 @@ def calibrate(
         _bad_input(f"{out_dir / 'calibration.json'} exists; use --force to overwrite it")
     confining = sorted({float(s.confining_mpa) for s in ds.specimens
                         if s.test == "triaxial" and s.confining_mpa}) or [5.0, 10.0, 20.0]
+    start_params = None
+    if start is not None:
+        from rocklab.analysis.diagnosis import material_from_spec
+
+        try:
+            start_params = material_from_spec(start)
+        except Exception as exc:  # a spec error names file, field and value
+            _bad_input(f"--start {start}: {exc}")
     executor, closer = _executor(workers, scheduler)
     try:
         cal = Calibrator(targets, seeds=tuple(range(1, seeds + 1)), fidelity=fidelity,
+                         start=start_params,
                          confining_mpa=confining, tolerance_percent=tolerance,
                          max_iterations=max_iterations, executor=executor,
                          log=lambda m: err.print(m, highlight=False))

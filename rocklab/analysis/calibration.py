@@ -171,6 +171,17 @@ def _intercept_check(targets: dict[str, float], design: pd.DataFrame,
                          "the UCS"))}]
 
 
+def _plausible(ev) -> bool:
+    """A result the search may build on: finite, positive strengths and modulus, and a
+    Poisson ratio inside the 2D isotropic bounds (0, 1); a collapsed or unstable test gives
+    neither."""
+    m = ev.mean
+    for k in ("ucs_mpa", "tensile_strength_mpa", "young_gpa"):
+        if k in m and not (math.isfinite(m[k]) and m[k] > 0):
+            return False
+    return "poisson" not in m or (math.isfinite(m["poisson"]) and 0.0 < m["poisson"] < 1.0)
+
+
 @dataclass
 class Evaluation:
     """Simulated properties of one parameter set, averaged over packing seeds."""
@@ -181,6 +192,8 @@ class Evaluation:
     per_seed: list[dict[str, float]]
     n_tests: int
     wall_s: float
+    #: worst error [%] over the required targets (inf if implausible); set by the search
+    score: float = math.inf
 
 
 @dataclass
@@ -306,11 +319,14 @@ class Calibrator:
         converged = False
         # targets the model family cannot reach are still pursued, but do not hold up
         # convergence: the search stops once every reachable target is within tolerance
-        unreachable = {n["target"] for n in notes if not n["reachable"]}
-        if "ucs_theta_cohesion" in unreachable:
+        # only the joint check is a hard limit: a design's range (Table 5: phi_bar <= 60 deg)
+        # is not the model family's, and the search may leave it (the paper's step 6 has 85 deg)
+        unreachable = set()
+        if any(n["target"] == "ucs_theta_cohesion" and not n["reachable"] for n in notes):
             # UCS and theta are matched on their own; C is the one the envelope cannot follow
             unreachable.add("cohesion_mpa")
         self.unreachable = unreachable
+        self._radius = 1.0
         for it in range(self.max_iterations):
             ev = self.evaluate(params)
             n_tests += ev.n_tests
@@ -318,22 +334,27 @@ class Calibrator:
             err = {k: 100 * abs(ev.mean[k] - v) / abs(v) for k, v in self.targets.items()
                    if k in ev.mean}
             required = [e for k, e in err.items() if k not in unreachable] or list(err.values())
-            worst = max(required) if required else 0.0
+            worst = max(required) if required and _plausible(ev) else math.inf
+            ev.score = worst
             self.log(f"iteration {it + 1}: " + ", ".join(f"{k} {ev.mean[k]:.4g} ({e:.1f} %)"
-                                                          for k, e in err.items()))
+                                                          for k, e in err.items())
+                     + ("" if _plausible(ev) else " [implausible: not used]"))
             if best is None or worst < best_worst:
                 best, best_worst = ev, worst
+            elif len(history) > 1:
+                # a worse trial: shrink the trust region around the best point
+                self._radius *= 0.5
             if worst <= self.tolerance_percent:
                 converged = True
                 break
-            params = self._update(params, ev, history)
+            params = self._update(best, history)
         return CalibrationResult(self.targets, best, history, notes, n_tests, converged,
                                  self.fidelity, self.seeds)
 
     #: dimensionless parameters (name, log-scaled, bounds, probe step, largest step)
-    SHAPE_PARAMS = (("kratio", True, (1.0, 8.0), math.log(1.5), 0.7),
-                    ("strength_ratio", True, (0.2, 5.0), math.log(1.5), 0.7),
-                    ("pb_friction_angle_deg", False, (0.0, 89.0), -10.0, 25.0))
+    SHAPE_PARAMS = (("kratio", True, (1.0, 8.0), math.log(1.25), 0.35),
+                    ("strength_ratio", True, (0.2, 5.0), math.log(1.25), 0.35),
+                    ("pb_friction_angle_deg", False, (0.0, 89.0), -8.0, 12.0))
     #: the response each one mainly controls (name, log-scaled)
     SHAPE_RESPONSES = {"kratio": ("poisson", True), "strength_ratio": ("ucs_over_ts", True),
                        "pb_friction_angle_deg": ("friction_angle_deg", False)}
@@ -368,7 +389,8 @@ class Calibrator:
         target = np.array([math.log(t[self.SHAPE_RESPONSES[n][0]])
                            if self.SHAPE_RESPONSES[n][1] else t[self.SHAPE_RESPONSES[n][0]]
                            for n, *_ in active])
-        base = min(history, key=lambda e: self._shape_miss(e, active, target, yvec))
+        history = [e for e in history if _plausible(e)]
+        base = min(history, key=lambda e: e.score)
         z0, y0 = zvec(base), yvec(base)
         # probes: while some parameter has not been varied yet, vary it alone from the base
         dz_all = np.array([zvec(e) - z0 for e in history])
@@ -383,15 +405,11 @@ class Calibrator:
         jac_t, *_ = np.linalg.lstsq(dz, dy, rcond=None)  # dy ~ dz @ jac_t
         jac = jac_t.T
         step, *_ = np.linalg.lstsq(jac, target - y0, rcond=None)
-        limits = np.array([lim for *_, lim in active])
+        limits = np.array([lim for *_, lim in active]) * getattr(self, "_radius", 1.0)
         scale = np.max(np.abs(step) / limits)
         if scale > 1.0:
             step = step / scale
         return self._to_params(active, z0 + step)
-
-    @staticmethod
-    def _shape_miss(ev, active, target, yvec) -> float:
-        return float(np.max(np.abs(yvec(ev) - target) / np.maximum(np.abs(target), 0.05)))
 
     @staticmethod
     def _to_params(active, z) -> dict:
@@ -407,7 +425,9 @@ class Calibrator:
             t["ucs_over_ts"] = t["ucs_mpa"] / t["tensile_strength_mpa"]
         return t
 
-    def _update(self, params: dict, ev: Evaluation, history: list[Evaluation]) -> dict:
+    def _update(self, ev: Evaluation, history: list[Evaluation]) -> dict:
+        """Next trial, always made from the best evaluation ``ev`` so far (a trust region)."""
+        params = ev.params
         p = dict(params)
         for e in history:
             if "ucs_mpa" in e.mean and "tensile_strength_mpa" in e.mean:

@@ -54,6 +54,30 @@ def main() -> None:
             doc["responses"].setdefault(ours_col, {})
             doc["responses"][ours_col]["significant_ours"] = sig(ours_anova, ours_col)
             doc["responses"][ours_col]["significant_paper"] = sig(paper_anova, paper_col)
+    # what separates the two engines beyond the offsets: the strength ratio and the envelope
+    from rocklab.analysis.calibration import envelope_intercept_ratio
+
+    ratio_ours = merged["ucs_mpa"] / merged["tensile_strength_mpa"]
+    ratio_pfc = merged["UCS_MPa"] / merged["TS_MPa"]
+    icpt_ours = envelope_intercept_ratio(merged["ucs_mpa"], merged["friction_angle_deg"],
+                                         merged["cohesion_mpa"])
+    icpt_pfc = envelope_intercept_ratio(merged["UCS_MPa"], merged["theta_deg"], merged["C_MPa"])
+    doc["structure"] = {
+        "ucs_over_ts": {"ours": [float(ratio_ours.min()), float(ratio_ours.median()),
+                                 float(ratio_ours.max())],
+                        "pfc": [float(ratio_pfc.min()), float(ratio_pfc.median()),
+                                float(ratio_pfc.max())]},
+        "envelope_intercept_over_ucs": {
+            "ours": [float(np.nanmin(icpt_ours)), float(np.nanmedian(icpt_ours)),
+                     float(np.nanmax(icpt_ours))],
+            "pfc": [float(np.nanmin(icpt_pfc)), float(np.nanmedian(icpt_pfc)),
+                    float(np.nanmax(icpt_pfc))]},
+    }
+    # cost: worker-seconds per run, and the elapsed time of the two workers
+    doc["cost"] = {"run_wall_s_sum": float(ours["wall_s"].sum()),
+                   "run_wall_s_median": float(ours["wall_s"].median()),
+                   "run_wall_s_max": float(ours["wall_s"].max()),
+                   "lab_tests": int(5 * len(ours))}
     (HERE / "comparison.json").write_text(json.dumps(doc, indent=2))
     lines = ["# rocklab's engine on the paper's L32(4^9) design vs PFC2D (Dang et al. 2021 Table 5)",
              "", f"Runs finished: {doc['n_runs_done']} of 32.", "",
@@ -64,6 +88,17 @@ def main() -> None:
                      f"{100 * v.get('median_relative_difference', float('nan')):+.1f} % | "
                      f"{', '.join(v.get('significant_ours', [])) or '—'} | "
                      f"{', '.join(v.get('significant_paper', [])) or '—'} |")
+    st = doc["structure"]
+    lines += ["", "Structure (min / median / max over the runs):", "",
+              "| quantity | rocklab | PFC2D (Table 5) |", "|---|---|---|"]
+    for key, label in (("ucs_over_ts", "UCS/TS"),
+                       ("envelope_intercept_over_ucs", "2 C sqrt(q) / UCS (MC intercept over UCS)")):
+        lines.append(f"| {label} | " + " / ".join(f"{v:.2f}" for v in st[key]["ours"]) + " | "
+                     + " / ".join(f"{v:.2f}" for v in st[key]["pfc"]) + " |")
+    c = doc["cost"]
+    lines += ["", f"Cost: {c['lab_tests']} lab tests; per run (UCS + Brazilian + triaxial at "
+              f"5/10/20 MPa, paper geometry) median {c['run_wall_s_median']:.0f} s, max "
+              f"{c['run_wall_s_max']:.0f} s, sum {c['run_wall_s_sum'] / 3600:.2f} worker-hours."]
     (HERE / "comparison.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 
