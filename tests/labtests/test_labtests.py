@@ -95,14 +95,16 @@ def test_modulus_scales_with_both_moduli(scaling_base):
     # doubling E_c and E_bar doubles every stiffness. The elastic part scales exactly up to
     # geometric non-linearity (contacts closing at absolute displacements): initial modulus
     # ratio measured 1.984 on this 850-disk specimen (bound 2 %). E at 50 % of the peak
-    # includes pre-peak cracking: 1.936 (bound 5 %). Strength is NOT invariant: the stiffer
-    # specimen, cracking at half the strain, came out 9–12 % stronger (bound 15 %), which is
-    # why calibration iterates instead of trusting the scaling once.
+    # includes pre-peak cracking: 1.936 (bound 5 %). Strength is invariant only up to the
+    # chaotic crack sequence: the stiffer specimen cracks at half the strain and its UCS ratio
+    # was 1.174 / 0.963 / 0.986 / 1.009 on seeds 3-6 (kernel of 994ab9c, 2026-12-13; E0 ratio
+    # 1.957-1.989, E50 1.919-1.992), so the bound is the seed band, 20 %. That is why
+    # calibration iterates instead of trusting the scaling once.
     stiff = UCSTest().run(scaling_context(emod_gpa=35.0, pb_emod_gpa=21.0),
                           UCSTest.Params(specimen="rect", **FAST))
     assert initial_modulus_gpa(stiff) / initial_modulus_gpa(scaling_base) == pytest.approx(2.0, rel=0.02)
     assert stiff.summary["young_gpa"] / scaling_base.summary["young_gpa"] == pytest.approx(2.0, rel=0.05)
-    assert stiff.summary["ucs_mpa"] / scaling_base.summary["ucs_mpa"] == pytest.approx(1.0, rel=0.15)
+    assert stiff.summary["ucs_mpa"] / scaling_base.summary["ucs_mpa"] == pytest.approx(1.0, rel=0.20)
 
 
 def test_strength_scales_with_bond_strength(scaling_base):
