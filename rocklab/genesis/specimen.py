@@ -12,6 +12,7 @@ code had produced it, so a result does not depend on what happened to be cached.
 from __future__ import annotations
 
 import ast
+import dataclasses
 import functools
 import hashlib
 import importlib.util
@@ -237,6 +238,12 @@ def build_model(specimen: Specimen, material: MaterialParams, control: RunContro
     validate_material(material)
     control = control or RunControl()
     s = specimen.spec
+    # the bondable pairs reach the installation gap: the neighbour skin must too (PFC bonds
+    # only existing contacts, so its contact detection covers g_i the same way)
+    gap_m = s.installation_gap_ratio * float(np.mean(specimen.radius))
+    skin_m = control.skin_m if control.skin_m > 0 else 0.2 * float(specimen.radius.min())
+    if skin_m < 1.1 * gap_m:
+        control = dataclasses.replace(control, skin_m=1.1 * gap_m)
     particles = Particles.create(specimen.x, specimen.y, specimen.radius, s.density_kg_m3,
                                  s.thickness_m)
     model = Model(particles, Walls.empty(), material, control, s.thickness_m)

@@ -319,3 +319,15 @@ def test_nan_from_coincident_disks_is_reported_as_nan():
     assert "NaN velocity" in msg
     assert f"at step {m.step}" in msg
     assert m.step == 0
+
+
+def test_installation_gap_beyond_the_default_skin_bonds_every_bondable_pair():
+    # 0.3 R_mean = 0.12 mm is twice the default skin (0.2 R_min = 0.06 mm): build_model widens
+    # the skin so every pair genesis recorded as bondable gets its bond
+    from rocklab.genesis.specimen import build_model
+
+    spec = SpecimenSpec(shape="rectangle", installation_gap_ratio=0.3, seed=2, **RECT)
+    sp = get_specimen(spec)
+    model = build_model(sp, valid_material(), relax_steps=0)
+    assert model.n_bonds_intact() == len(sp.bond_pairs)
+    assert len(sp.bond_pairs) > 2.0 * len(sp.x)  # mean coordination above 4 at this gap
