@@ -77,19 +77,22 @@ CAUSES = {
 """Accepted cause of each effect (notes §2)."""
 
 EXTENSIONS = {
-    "crack_closure": {"parameters": ["crack_fraction", "crack_closure_strain"],
-                      "text": "open microcracks: ParallelBondParams.crack_fraction and "
-                              "crack_closure_strain (closure springs that carry load after "
+    "crack_closure": {"contact_model": "pb_microcracks",
+                      "parameters": ["crack_fraction", "crack_closure_strain"],
+                      "text": "open microcracks: contact model pb_microcracks (crack_fraction, "
+                              "crack_closure_strain: closure springs that carry load after "
                               "their gap closes)"},
-    "envelope_curvature": {"parameters": ["rolling_friction"],
-                           "text": "grain interlock: ParallelBondParams.rolling_friction (PFC "
-                                   "rrlinear rolling resistance)"},
-    "strength_scatter": {"parameters": ["strength_distribution", "strength_cov"],
-                         "text": "heterogeneity: ParallelBondParams.strength_distribution="
-                                 "'weibull' with strength_cov"},
-    "strength_ratio": {"parameters": ["rolling_friction"],
-                       "text": "grain interlock: ParallelBondParams.rolling_friction (clumps, "
-                               "flat joints or an interaction range are the stronger fixes)"},
+    "envelope_curvature": {"contact_model": "pb_rolling", "parameters": ["rolling_friction"],
+                           "text": "grain interlock: contact model pb_rolling (rolling_friction, "
+                                   "PFC rrlinear rolling resistance)"},
+    "strength_scatter": {"contact_model": "pb_weibull",
+                         "parameters": ["strength_distribution", "strength_cov"],
+                         "text": "heterogeneity: contact model pb_weibull (Weibull bond "
+                                 "strengths with strength_cov)"},
+    "strength_ratio": {"contact_model": "pb_rolling", "parameters": ["rolling_friction"],
+                       "text": "grain interlock: contact model pb_rolling (rolling_friction; "
+                               "clumps, flat joints or an interaction range are the stronger "
+                               "fixes)"},
 }
 """Model extension that addresses each effect."""
 
