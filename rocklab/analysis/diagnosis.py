@@ -575,7 +575,10 @@ def _extend_interlock(meas, params, seeds, fidelity, tests, conf, executor, log,
             return 0.0
         return math.log((meas.ucs.mean() / meas.ts.mean()) / (u.mean() / t.mean())) ** 2
 
-    use_env = "envelope_curvature" in effects_found and meas.sigma3.size > 0
+    # the envelope is what rolling friction changes most (its slope, the friction angle), so it
+    # is fitted whenever the data hold peaks at >= 2 confinements: a strength_ratio finding can
+    # be the friction angle alone, which the UCS/TS term cannot see
+    use_env = np.unique(meas.sigma3).size >= 2
 
     def objective(mu: float) -> float:
         sim = simulate(mu)

@@ -121,6 +121,10 @@ def main(reps: int = 40) -> str:
           "gives the p-value; with summary values only the comparison is deterministic.", "",
           f"(run time {time.time() - t0:.0f} s)", ""]
     text = "\n".join(L)
+    # the engine section written by interlock_tiny.py is kept
+    old = (HERE / "sensitivity.md").read_text() if (HERE / "sensitivity.md").exists() else ""
+    if "## grain interlock" in old:
+        text += "\n" + old[old.find("## grain interlock"):]
     (HERE / "sensitivity.md").write_text(text)
     return text
 
