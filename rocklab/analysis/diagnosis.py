@@ -321,7 +321,9 @@ def run_effects(meas: MeasuredView, sim: SimulatedSet, alpha: float = 0.01,
     sim_ratio = None
     u, t = sim.ucs_values(), sim.ts_values()
     if u.size and t.size:
-        sim_ratio = u[: min(u.size, t.size)] / t[: min(u.size, t.size)]
+        # the ratio of the means: a mean of per-seed ratios is biased high when TS scatters
+        # (Jensen; 15.1 against 8.0 on a tiny-fidelity data set with 40 % TS scatter)
+        sim_ratio = float(u.mean() / t.mean())
     sf = sim.friction_angles()
     dr = design_ranges or {}
     out.append(fx.strength_ratio_test(meas.ucs if meas.ucs.size else None,
@@ -677,6 +679,7 @@ class Diagnosis:
             findings.append({"effect": r.effect, "evidence": r.as_dict()["evidence"],
                              "where": r.where, "reason": r.reason, "cause": fx.CAUSES[r.effect],
                              "extension": fx.EXTENSIONS[r.effect]["text"],
+                             "extension_contact_model": fx.EXTENSIONS[r.effect]["contact_model"],
                              "extension_parameters": fx.EXTENSIONS[r.effect]["parameters"]})
         doc = {"findings": findings,
                "checked": [r.effect for r in self.results if r.detected is False],
