@@ -66,21 +66,33 @@ def toe_curve(eps_c: float = 0.0, sigma_c_mpa: float = 10.0, young_gpa: float = 
     return pd.DataFrame({"axial_strain": eps[keep], "axial_stress_mpa": out_sig[keep]})
 
 
-def toe_dataset(folder: str | Path, eps_c: float = 0.0, n_specimens: int = 3, seed: int = 0,
-                sigma_c_mpa: float = 10.0, young_gpa: float = 40.0, ucs_mpa: float = 100.0,
-                ucs_cov: float = 0.0, noise_strain: float = 5e-6, n_points: int = 120,
-                name: str = "synthetic-toe", overwrite: bool = True) -> LabDataset:
-    """UCS specimens whose curves carry a closure toe ``eps_c`` (0: the null data set)."""
-    rng = np.random.default_rng(seed)
-    specimens, curves = [], {}
-    for k in range(n_specimens):
-        u = ucs_mpa * (1 + ucs_cov * rng.standard_normal()) if ucs_cov else ucs_mpa
+def _toe_specimens(rng, n: int, draw_ucs, eps_c: float, sigma_c_mpa: float, young_gpa: float,
+                   noise_strain: float, n_points: int) -> tuple[list[dict[str, Any]], dict]:
+    """``n`` UCS specimens ``U1..Un`` with closure-toe curves (:func:`toe_curve`); each peak
+    from ``draw_ucs()`` [MPa], each curve's noise from its own seed drawn from ``rng``."""
+    specimens: list[dict[str, Any]] = []
+    curves = {}
+    for k in range(n):
+        u = draw_ucs()
         df = toe_curve(eps_c, sigma_c_mpa, young_gpa, u, noise_strain, n_points,
                        seed=int(rng.integers(1 << 31)))
         sid = f"U{k + 1}"
         specimens.append({"id": sid, "test": "ucs", "curve": f"ucs_{sid}.csv",
                           "peak_stress_mpa": float(df["axial_stress_mpa"].max())})
         curves[sid] = df
+    return specimens, curves
+
+
+def toe_dataset(folder: str | Path, eps_c: float = 0.0, n_specimens: int = 3, seed: int = 0,
+                sigma_c_mpa: float = 10.0, young_gpa: float = 40.0, ucs_mpa: float = 100.0,
+                ucs_cov: float = 0.0, noise_strain: float = 5e-6, n_points: int = 120,
+                name: str = "synthetic-toe", overwrite: bool = True) -> LabDataset:
+    """UCS specimens whose curves carry a closure toe ``eps_c`` (0: the null data set)."""
+    rng = np.random.default_rng(seed)
+    specimens, curves = _toe_specimens(
+        rng, n_specimens,
+        lambda: ucs_mpa * (1 + ucs_cov * rng.standard_normal()) if ucs_cov else ucs_mpa,
+        eps_c, sigma_c_mpa, young_gpa, noise_strain, n_points)
     ds = LabDataset.model_validate({
         "name": name, "rock": "synthetic",
         "source": f"rocklab.analysis.synthetic.toe_dataset(eps_c={eps_c:g}, seed={seed})",
@@ -169,16 +181,9 @@ def programme_dataset(folder: str | Path, eps_c: float = 3e-4, m_i: float | None
     diagnosis is tested and timed on (``benchmarks/diagnose_fast.py``).
     """
     rng = np.random.default_rng(seed)
-    specimens: list[dict[str, Any]] = []
-    curves = {}
-    for k in range(n_curves):
-        u = sigma_ci_mpa * (1 + cov * rng.standard_normal())
-        df = toe_curve(eps_c, sigma_c_mpa, young_gpa, u, noise_strain, n_points,
-                       seed=int(rng.integers(1 << 31)))
-        sid = f"U{k + 1}"
-        specimens.append({"id": sid, "test": "ucs", "curve": f"ucs_{sid}.csv",
-                          "peak_stress_mpa": float(df["axial_stress_mpa"].max())})
-        curves[sid] = df
+    specimens, curves = _toe_specimens(
+        rng, n_curves, lambda: sigma_ci_mpa * (1 + cov * rng.standard_normal()),
+        eps_c, sigma_c_mpa, young_gpa, noise_strain, n_points)
     phi = math.radians(40.0)
     q = (1 + math.sin(phi)) / (1 - math.sin(phi))
     for s3 in confinements:
