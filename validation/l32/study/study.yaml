@@ -170,4 +170,4 @@ base:
     seed: 1
     velocity_limit_m_s: 200.0
   measured:
-    dataset: /work/main/rocklab/data/datasets/barun_dolomite
+    dataset: rocklab/data/datasets/barun_dolomite
