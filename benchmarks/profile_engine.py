@@ -2,7 +2,7 @@
 
 Usage::
 
-    python benchmarks/profile_engine.py [--steps 2000] [--rounds 5] [--sections a,b,c,d]
+    python benchmarks/profile_engine.py [--steps 2000] [--rounds 5] [--sections a,b,c]
 
 Sections (all timings are thread CPU time per step, median and min over ``--rounds``
 interleaved rounds, each round on a fresh copy of the same warmed-up model, so background load
@@ -17,10 +17,10 @@ b. ``rebuild``: cost of one neighbour rebuild (forced rebuild + 1 step minus 1 s
    YADE packing.
 c. ``python``: Python-side overhead per ``Model.advance`` call (advance(1) x 1000 against
    advance(1000)).
-d. ``variants``: the 10k YADE packing (file order and Morton order) and the paper specimen
-   in its UCS configuration, stepped by the engine's ``kernel.advance`` and by the experimental
-   copies of :mod:`kernel_variants` (one proposed change each, plus phase-skipping copies for
-   a breakdown of the step).
+The section ``variants`` (experimental kernel copies from ``kernel_variants.py``) measured the
+proposals of results.md §5-6 against the kernel of 47e978b-e1ddf26. Those proposals are now in
+the engine or were rejected (results.md, "Update" section), and the patches no longer applied
+to the restructured kernel, so the harness was removed (it is in git history, e1ddf26).
 """
 from __future__ import annotations
 
@@ -32,7 +32,6 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import bench_common as B  # noqa: E402
-import kernel_variants as V  # noqa: E402
 
 import numpy as np  # noqa: E402
 
@@ -80,10 +79,6 @@ def interleaved(cases: dict, steps: int, rounds: int, ref: str | None = None) ->
 
 def engine_step(m, n):
     m.advance(n)
-
-
-def variant_step(fn):
-    return lambda m, n: V.call(m, fn, n)
 
 
 def section_loading(steps, rounds):
@@ -167,66 +162,11 @@ def section_python():
                 1e6 * (med["1000_calls_1_step"] - med["one_call_1000_steps"]) / (n - 1)}
 
 
-VARIANTS = {
-    "engine": None,
-    "copy_of_engine": {},
-    "branchless_linear": {"branchless_linear": True},
-    "branchless_damp": {"branchless_damp": True},
-    "branchless_linear+damp": {"branchless_linear": True, "branchless_damp": True},
-    "bond_recip": {"bond_recip": True},
-    "inv_mass": {"inv_mass": True},
-    "branchless_linear+damp+inv_mass": {"branchless_linear": True, "branchless_damp": True,
-                                        "inv_mass": True},
-    "precomp_recips": {"precomp_recips": True},
-    "branchless_linear+damp+inv_mass+precomp": {"branchless_linear": True,
-                                                "branchless_damp": True, "inv_mass": True,
-                                                "precomp_recips": True},
-    "fastmath_all(measure only)": {"fast_all": True},
-    "phase:no_contact_loop": {"no_contacts": True},
-    "phase:no_integration": {"no_integration": True},
-}
-
-
-def section_variants(steps, rounds):
-    import ucs_paper_specimen as U
-
-    models = {}
-    for order in ("file", "morton"):
-        m = packing(order)
-        B.set_particle_platens(m, 2e-3, 2000)
-        m.advance(100)
-        models[f"yade_packing_{order}"] = m
-    ucs, _ = U.build(0.05)
-    ucs.advance(100)
-    models["paper_specimen_ucs_walls"] = ucs
-    out = {}
-    for name, snap in models.items():
-        cases = {}
-        skipped = {}
-        for vname, kw in VARIANTS.items():
-            if kw is None:
-                cases[vname] = (snap, engine_step)
-                continue
-            try:
-                cases[vname] = (snap, variant_step(V.make_advance(**kw)))
-            except V.PatchFailed as e:
-                skipped[vname] = str(e)
-        res = interleaved(cases, steps, rounds, ref="copy_of_engine")
-        for vname, why in skipped.items():
-            res[vname] = {"not_applicable": why}
-        for vname in cases:
-            res[vname]["ns_per_contact_update"] = (1e6 * res[vname]["ms_per_step_median"]
-                                                   / snap.contacts.count)
-        out[name] = {"n_particles": len(snap.particles), "n_contacts": snap.contacts.count,
-                     "results": res}
-    return {"section": "variants", "steps": steps, "rounds": rounds, "results": out}
-
-
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--steps", type=int, default=2000)
     ap.add_argument("--rounds", type=int, default=5)
-    ap.add_argument("--sections", default="a,b,c,d")
+    ap.add_argument("--sections", default="a,b,c")
     a = ap.parse_args(argv)
     secs = a.sections.split(",")
     print(json.dumps({"machine": B.machine_info()}), flush=True)
@@ -236,8 +176,6 @@ def main(argv=None):
         print(json.dumps(section_rebuild()), flush=True)
     if "c" in secs:
         print(json.dumps(section_python()), flush=True)
-    if "d" in secs:
-        print(json.dumps(section_variants(a.steps, a.rounds)), flush=True)
 
 
 if __name__ == "__main__":
