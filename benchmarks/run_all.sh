@@ -33,11 +33,11 @@ has() { [[ " $ONLY " == *" $1 "* ]]; }
 if has throughput; then
   wait_quiet
   $PY "$HERE/engine_throughput.py" --steps 2000 --repeats 5 --json > "$OUT/throughput_paper_1proc.json"
-  $PY "$HERE/engine_throughput.py" --packing "$PACK" --steps 2000 --repeats 5 --json > "$OUT/throughput_pack10k_file_1proc.json"
-  BENCH_ORDER=morton $PY "$HERE/engine_throughput.py" --packing "$PACK" --steps 2000 --repeats 5 --json > "$OUT/throughput_pack10k_morton_1proc.json"
+  $PY "$HERE/engine_throughput.py" --packing "$PACK" --order file --steps 2000 --repeats 5 --json > "$OUT/throughput_pack10k_file_1proc.json"
+  $PY "$HERE/engine_throughput.py" --packing "$PACK" --order morton --steps 2000 --repeats 5 --json > "$OUT/throughput_pack10k_morton_1proc.json"
   wait_quiet
   $PY "$HERE/engine_throughput.py" --steps 2000 --repeats 5 --threads 2 --json > "$OUT/throughput_paper_2proc.json"
-  $PY "$HERE/engine_throughput.py" --packing "$PACK" --steps 2000 --repeats 5 --threads 2 --json > "$OUT/throughput_pack10k_file_2proc.json"
+  $PY "$HERE/engine_throughput.py" --packing "$PACK" --order file --steps 2000 --repeats 5 --threads 2 --json > "$OUT/throughput_pack10k_file_2proc.json"
 fi
 
 if has yade && command -v yade >/dev/null; then
@@ -52,7 +52,7 @@ if has yade && command -v yade >/dev/null; then
     (cd "$tmp" && yade -j1 -n -x yade_bench2d.py 2>&1 | grep -E "^RESULT") >> "$OUT/yade_cohfrict_1thread.txt"
   done
   for i in 1 2 3; do
-    BENCH_ORDER=morton $PY "$HERE/engine_throughput.py" --packing "$PACK" --steps 2000 --repeats 1 --json >> "$OUT/throughput_pack10k_morton_next_to_yade.jsonl"
+    $PY "$HERE/engine_throughput.py" --packing "$PACK" --order morton --steps 2000 --repeats 1 --json >> "$OUT/throughput_pack10k_morton_next_to_yade.jsonl"
     $PY "$HERE/engine_throughput.py" --packing "$PACK" --steps 2000 --repeats 1 --json >> "$OUT/throughput_pack10k_file_next_to_yade.jsonl"
   done
   rm -rf "$tmp"
@@ -75,7 +75,5 @@ fi
 if has profile; then
   wait_quiet
   $PY "$HERE/profile_engine.py" --sections a,b,c --steps 1000 --rounds 9 > "$OUT/profile_abc.jsonl"
-  wait_quiet
-  $PY "$HERE/profile_engine.py" --sections d --steps 500 --rounds 9 > "$OUT/profile_variants.jsonl"
 fi
 echo "done: $OUT" >&2
