@@ -53,7 +53,7 @@ if has yade && command -v yade >/dev/null; then
   done
   for i in 1 2 3; do
     $PY "$HERE/engine_throughput.py" --packing "$PACK" --order morton --steps 2000 --repeats 1 --json >> "$OUT/throughput_pack10k_morton_next_to_yade.jsonl"
-    $PY "$HERE/engine_throughput.py" --packing "$PACK" --steps 2000 --repeats 1 --json >> "$OUT/throughput_pack10k_file_next_to_yade.jsonl"
+    $PY "$HERE/engine_throughput.py" --packing "$PACK" --order file --steps 2000 --repeats 1 --json >> "$OUT/throughput_pack10k_file_next_to_yade.jsonl"
   done
   rm -rf "$tmp"
 fi
