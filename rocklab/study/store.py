@@ -40,6 +40,30 @@ RUN_SCHEMA = "rocklab.study.run/1"
 PLAN_SCHEMA = "rocklab.study.plan/1"
 
 
+def _relative_path(path: str, root: Path) -> str:
+    """``path`` relative to ``root`` if it is an absolute file path (else unchanged)."""
+    return os.path.relpath(path, root) if path and Path(path).is_absolute() else path
+
+
+def _relative_datasets(data, root: Path):
+    """``data`` with every ``measured.dataset`` path made relative to the study folder ``root``.
+
+    The study folder then names no path of the machine it was made on, and a moved or cloned
+    folder keeps pointing at the same data set beside it (the path is informative for a study:
+    its runs do not read the data set).
+    """
+    if isinstance(data, dict):
+        out = {k: _relative_datasets(v, root) for k, v in data.items()}
+        measured = out.get("measured")
+        if isinstance(measured, dict) and isinstance(measured.get("dataset"), str) and \
+                Path(measured["dataset"]).is_absolute():
+            out["measured"] = dict(measured, dataset=_relative_path(measured["dataset"], root))
+        return out
+    if isinstance(data, list):
+        return [_relative_datasets(v, root) for v in data]
+    return data
+
+
 class StudyStoreError(ValueError):
     """The folder is not a study store, or is inconsistent."""
 
@@ -140,23 +164,25 @@ class StudyStore:
         store.root.mkdir(parents=True, exist_ok=True)
         store.runs_dir.mkdir(exist_ok=True)
         store.attempts_dir.mkdir(exist_ok=True)
+        root = store.root.resolve()
         plan = {
             "schema": PLAN_SCHEMA,
             "study": resolved.spec.name,
-            "source": resolved.source,
-            "base_source": resolved.base_source,
+            "source": _relative_path(resolved.source, root),
+            "base_source": _relative_path(resolved.base_source, root),
             "created_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
             "factors": resolved.factors,
             "responses": resolved.responses,
             "mapping": resolved.mapping,
             "seeds": resolved.seeds,
-            "runs": [r.as_dict() for r in resolved.runs],
+            "runs": [_relative_datasets(r.as_dict(), root) for r in resolved.runs],
         }
         # the plan first: a folder with study.yaml always has its plan
         atomic_write_text(store.plan_path, json.dumps(_jsonable(plan), indent=1))
-        header = (f"# resolved copy of {resolved.source} (base: {resolved.base_source}),\n"
+        header = (f"# resolved copy of {plan['source']} (base: {plan['base_source']}),\n"
                   f"# written by rocklab; `rocklab study resume {store.root}` reads it.\n")
-        atomic_write_text(store.study_path, header + dump_yaml(resolved.resolved_dict()))
+        atomic_write_text(store.study_path,
+                          header + dump_yaml(_relative_datasets(resolved.resolved_dict(), root)))
         store._plan = plan
         store.rebuild_table()
         return store

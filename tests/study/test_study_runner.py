@@ -468,3 +468,26 @@ def test_the_l32_paper_study_is_table4_levels_on_table5_rows():
     assert r2["specimens"]["rect"]["length_mm"] == 80 and s.base_source.endswith(
         "barun_dolomite_paper_step6.yaml")
     assert [t["test"] for t in r2["tests"]] == ["ucs", "brazilian", "triaxial"]
+
+
+def test_the_study_folder_names_its_data_set_relative_to_itself(tmp_path):
+    # the L32 base spec carries `measured: dataset:` (relative to specs/); the study folder's
+    # plan and resolved copy hold it relative to the folder, never as this machine's path
+    from rocklab.study.store import StudyStore
+
+    folder = tmp_path / "deep" / "l32"
+    StudyStore.create(folder, load_study(L32))
+    plan = json.loads((folder / "plan.json").read_text())
+    datasets = {r["spec"]["measured"]["dataset"] for r in plan["runs"]}
+    assert len(datasets) == 1
+    (rel,) = datasets
+    assert not Path(rel).is_absolute()
+    assert (folder / rel / "dataset.yaml").is_file()
+    text = (folder / "study.yaml").read_text()
+    # nor absolute spec-file paths in the header, nor an absolute dataset anywhere
+    assert "copy of /" not in text and "(base: /" not in text
+    assert not any(line.split("dataset:")[1].strip().startswith("/")
+                   for line in text.splitlines() if "dataset:" in line)
+    assert not Path(plan["source"]).is_absolute() and not Path(plan["base_source"]).is_absolute()
+    # the folder still resolves for `study resume`
+    assert len(load_study(folder / "study.yaml").runs) == 32
