@@ -1,4 +1,4 @@
-# resolved copy of specs/study_l32_paper.yaml (base: specs/barun_dolomite_paper_step6.yaml),
+# resolved copy of ../../../specs/study_l32_paper.yaml (base: ../../../specs/barun_dolomite_paper_step6.yaml),
 # written by rocklab; `rocklab study resume validation/l32/study` reads it.
 schema_version: 1
 name: l32-paper
@@ -170,4 +170,4 @@ base:
     seed: 1
     velocity_limit_m_s: 200.0
   measured:
-    dataset: rocklab/data/datasets/barun_dolomite
+    dataset: ../../../rocklab/data/datasets/barun_dolomite
