@@ -118,7 +118,7 @@ for k in (1, 2, 3):
               f"{c['tensile']}/{c['shear']} | {d['n_rebuilds']} | {d['machine']['loadavg_at_start'][0]:.1f} |")
 
 print("\n## Profile\n")
-for f in ("profile_abc.jsonl", "profile_variants.jsonl"):
+for f in ("profile_abc.jsonl",):
     for d in lines(f):
         if "machine" in d:
             print(f"\n`{f}`: engine {d['machine']['engine']}, load at start {d['machine']['loadavg_at_start'][0]:.1f}\n")
@@ -139,17 +139,3 @@ for f in ("profile_abc.jsonl", "profile_variants.jsonl"):
         elif sec == "python":
             print(f"\nPython overhead per Model.advance call: {d['us_overhead_per_advance_call']:.0f} us "
                   f"({d['ms_total_median']})\n")
-        elif sec == "variants":
-            for name, mod in d["results"].items():
-                print(f"\n{name} ({mod['n_particles']} disks / {mod['n_contacts']} contacts), "
-                      f"{d['steps']} steps x {d['rounds']} rounds, CPU time\n")
-                print("| variant | ms/step median | min | paired vs copy (median) | IQR |")
-                print("|---|---|---|---|---|")
-                for v, r in mod["results"].items():
-                    if "not_applicable" in r:
-                        print(f"| {v} | n/a: {r['not_applicable']} | | | |")
-                        continue
-                    q = r["paired_ratio_vs_ref_iqr"]
-                    print(f"| {v} | {r['ms_per_step_median']:.3f} | {r['ms_per_step_min']:.3f} | "
-                          f"{100 * (r['paired_ratio_vs_ref_median'] - 1):+.1f} % | "
-                          f"{100 * (q[0] - 1):+.1f} .. {100 * (q[1] - 1):+.1f} % |")

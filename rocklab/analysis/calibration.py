@@ -359,7 +359,7 @@ class Calibrator:
     SHAPE_RESPONSES = {"kratio": ("poisson", True), "strength_ratio": ("ucs_over_ts", True),
                        "pb_friction_angle_deg": ("friction_angle_deg", False)}
 
-    def _shape_step(self, params: dict, history: list[Evaluation]) -> dict:
+    def _shape_step(self, history: list[Evaluation]) -> dict:
         """Newton step on the dimensionless parameters with a least-squares Jacobian.
 
         The first evaluations probe one parameter at a time (finite differences); afterwards the
@@ -443,7 +443,7 @@ class Calibrator:
         elif "tensile_strength_mpa" in t and "tensile_strength_mpa" in ev.mean:
             p["pb_tensile_mpa"] *= t["tensile_strength_mpa"] / ev.mean["tensile_strength_mpa"]
         # the dimensionless targets: Newton step on a fitted Jacobian (class docstring)
-        shape = self._shape_step(params, history)
+        shape = self._shape_step(history)
         p.update(shape)
         if "kratio" in shape:
             p["pb_kratio"] = shape["kratio"]

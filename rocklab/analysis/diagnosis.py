@@ -398,6 +398,21 @@ def _gain(n: int, rss_before: float, rss_after: float, k_added: int, k_base: int
             "delta_bic": fx.bic_gaussian(rss_before, n, k_base) - fx.bic_gaussian(rss_after, n, k_base + k_added)}
 
 
+def _memoised(digits: int):
+    """Decorator: call a one-parameter simulation once per value (rounded to ``digits``), since
+    the 1-D searches come back to the same points and each evaluation is a set of lab tests."""
+    def wrap(fn: Callable[[float], "SimulatedSet"]) -> Callable[[float], "SimulatedSet"]:
+        cache: dict[float, SimulatedSet] = {}
+
+        def call(value: float) -> SimulatedSet:
+            key = round(value, digits)
+            if key not in cache:
+                cache[key] = fn(value)
+            return cache[key]
+        return call
+    return wrap
+
+
 def _search(objective: Callable[[float], float], lo: float, hi: float, log: bool, maxiter: int,
             grid: Sequence[float] | None = None) -> tuple[float, list[dict]]:
     """Bounded 1-D search (Brent, in log space if asked); returns the best x and the trail."""
@@ -449,16 +464,13 @@ def _extend_closure(meas, params, seeds, fidelity, tests, conf, executor, log) -
     else:
         fit, held = curves, []
     ucs_only = ("ucs",)
-    cache: dict[float, SimulatedSet] = {}
 
+    @_memoised(12)
     def simulate(ccs: float) -> SimulatedSet:
-        key = round(ccs, 12)
-        if key not in cache:
-            p = dict(params)
-            if ccs > 0:
-                p.update(crack_fraction=CLOSURE_CRACK_FRACTION, crack_closure_strain=ccs)
-            cache[key] = _simulate(p, seeds, fidelity, ucs_only, (), executor)
-        return cache[key]
+        p = dict(params)
+        if ccs > 0:
+            p.update(crack_fraction=CLOSURE_CRACK_FRACTION, crack_closure_strain=ccs)
+        return _simulate(p, seeds, fidelity, ucs_only, (), executor)
 
     def objective(ccs: float) -> float:
         rss, n, _ = _curve_rss(fit, simulate(ccs))
@@ -493,16 +505,12 @@ def _extend_scatter(meas, params, seeds, fidelity, tests, conf, executor, log) -
     groups = {k: v for k, v in meas.groups.items() if len(v) >= 3}
     keys = sorted(groups, key=lambda k: -len(groups[k]))
     fit_keys, held_keys = keys[:1], keys[1:]
-    cache: dict[float, SimulatedSet] = {}
-
+    @_memoised(6)
     def simulate(cov: float) -> SimulatedSet:
-        key = round(cov, 6)
-        if key not in cache:
-            p = dict(params)
-            if cov > 0:
-                p.update(strength_distribution="weibull", strength_cov=cov)
-            cache[key] = _simulate(p, seeds, fidelity, tests, conf, executor)
-        return cache[key]
+        p = dict(params)
+        if cov > 0:
+            p.update(strength_distribution="weibull", strength_cov=cov)
+        return _simulate(p, seeds, fidelity, tests, conf, executor)
 
     def logsd(vals) -> float:
         v = np.log(np.asarray(vals, float))
@@ -549,18 +557,15 @@ def _extend_interlock(meas, params, seeds, fidelity, tests, conf, executor, log,
                       effects_found: list[str]) -> dict:
     """rolling_friction against the envelope (fit: all but the highest confinement; held out:
     the highest) and the UCS/TS ratio."""
-    cache: dict[float, SimulatedSet] = {}
     levels = np.unique(meas.sigma3)
     hold = float(levels[-1]) if levels.size >= 3 else None
 
+    @_memoised(6)
     def simulate(mu: float) -> SimulatedSet:
-        key = round(mu, 6)
-        if key not in cache:
-            p = dict(params, rolling_friction=mu)
-            first = _simulate(p, seeds, fidelity, ("ucs",), (), executor)
-            p = _rescale(p, meas, first)  # exact strength/stiffness re-scaling to the UCS and E
-            cache[key] = _simulate(p, seeds, fidelity, tests, conf, executor)
-        return cache[key]
+        p = dict(params, rolling_friction=mu)
+        first = _simulate(p, seeds, fidelity, ("ucs",), (), executor)
+        p = _rescale(p, meas, first)  # exact strength/stiffness re-scaling to the UCS and E
+        return _simulate(p, seeds, fidelity, tests, conf, executor)
 
     def env_rss(sim: SimulatedSet, held: bool) -> tuple[float, int]:
         t3, t1 = sim.peaks()

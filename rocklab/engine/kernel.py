@@ -318,6 +318,12 @@ def critical_timestep(x, y, r, mass, inertia, c_i, c_j, c_bs, c_brbar, nc, wc_p,
     return dt
 
 
+@njit(inline="always", cache=True)
+def velocity_ok(vx, vy, w, vlim2):
+    """Speed within the limit and a finite spin (false for NaN, as ``<=`` and ``==`` are)."""
+    return vx * vx + vy * vy <= vlim2 and w == w
+
+
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def ball_contacts(nc, nev, step, time, dt, x, y, r, vx, vy, w, fx, fy, mz,
                   c_i, c_j, c_fs, c_bs, c_bfn, c_bfs, c_bm, c_bsig, c_bcoh, c_brbar, c_rgap, c_mr,
@@ -546,22 +552,18 @@ def advance(nsteps, x, y, r, mass, inertia, vx, vy, w, rot, fx, fy, mz, fixed,
             x[p] = xp
             y[p] = yp
             rot[p] += wp * dt
-            sp2 = vxp * vxp + vyp * vyp
-            # false for NaN too: a NaN velocity counts as bad
-            nbad += 0 if (sp2 <= vlim2 and wp == wp) else 1
+            nbad += 0 if velocity_ok(vxp, vyp, wp, vlim2) else 1
             ddx = xp - ref_x[p]
             ddy = yp - ref_y[p]
             nfar += 1 if ddx * ddx + ddy * ddy > half_skin2 else 0
         if nbad > 0:
             for p in range(n):
-                sp2 = vx[p] * vx[p] + vy[p] * vy[p]
-                if not (sp2 <= vlim2 and w[p] == w[p]):
+                if not velocity_ok(vx[p], vy[p], w[p], vlim2):
                     counters[C_BAD_PARTICLE] = p
                     counters[C_STEP] = step
-                    if math.isnan(sp2) or math.isnan(w[p]):
+                    if math.isnan(vx[p] * vx[p] + vy[p] * vy[p]) or math.isnan(w[p]):
                         return BLOWUP_NAN, s
                     return BLOWUP_VELOCITY, s
-        maxd2 = 0.0
         # ---- walls: servo, motion, history
         for k in range(nw):
             if w_servo[k] != 0:
@@ -581,9 +583,7 @@ def advance(nsteps, x, y, r, mass, inertia, vx, vy, w, rot, fx, fy, mz, fixed,
             w_y1[k] += w_vy[k] * dt
             ddx = w_x0[k] - ref_wx[k]
             ddy = w_y0[k] - ref_wy[k]
-            dd2 = ddx * ddx + ddy * ddy
-            if dd2 > maxd2:
-                maxd2 = dd2
+            nfar += 1 if ddx * ddx + ddy * ddy > half_skin2 else 0
             if s < hist_cap:
                 wall_hist[s, k, 0] = w_fx[k]
                 wall_hist[s, k, 1] = w_fy[k]
@@ -591,6 +591,6 @@ def advance(nsteps, x, y, r, mass, inertia, vx, vy, w, rot, fx, fy, mz, fixed,
                 wall_hist[s, k, 3] = w_y0[k]
         clock[T_TIME] = time + dt
         counters[C_STEP] = step + 1
-        if nfar > 0 or maxd2 > half_skin2:
+        if nfar > 0:
             counters[C_NEED_REBUILD] = 1
     return OK, nsteps
