@@ -415,7 +415,13 @@ def _memoised(digits: int):
 
 def _search(objective: Callable[[float], float], lo: float, hi: float, log: bool, maxiter: int,
             grid: Sequence[float] | None = None) -> tuple[float, list[dict]]:
-    """Bounded 1-D search (Brent, in log space if asked); returns the best x and the trail."""
+    """Bounded 1-D search (Brent, in log space if asked); returns the best x and the trail.
+
+    With a ``grid`` every grid value is evaluated and then the minimum is refined once: to the
+    vertex of the parabola through it and its two neighbours, or, at an end of the grid, to the
+    midpoint towards its neighbour (one more evaluation; the grid alone left the interlock fit
+    a whole grid step from the hidden value, 0.15 for 0.4, see test_diagnosis_interlock).
+    """
     from scipy.optimize import minimize_scalar
 
     trail: list[dict] = []
@@ -427,8 +433,19 @@ def _search(objective: Callable[[float], float], lo: float, hi: float, log: bool
         return v
 
     if grid is not None:
-        for x in grid:
-            f(math.log(x) if log else x)
+        zs = [math.log(x) if log else x for x in grid]
+        vs = [f(z) for z in zs]
+        k = int(np.argmin(vs))
+        if len(zs) >= 3:
+            if 0 < k < len(zs) - 1:
+                (a, fa), (b, fb), (c, fc) = (zs[k - 1], vs[k - 1]), (zs[k], vs[k]), (zs[k + 1], vs[k + 1])
+                den = (b - a) * (fb - fc) - (b - c) * (fb - fa)
+                num = (b - a) ** 2 * (fb - fc) - (b - c) ** 2 * (fb - fa)
+                z = b - 0.5 * num / den if den != 0 else b
+                z = min(max(z, a + 0.1 * (b - a)), c - 0.1 * (c - b))  # strictly inside (a, c)
+            else:
+                z = 0.5 * (zs[k] + zs[1 if k == 0 else k - 1])
+            f(z)
     else:
         a, b = (math.log(lo), math.log(hi)) if log else (lo, hi)
         minimize_scalar(f, bounds=(a, b), method="bounded",
@@ -532,7 +549,7 @@ def _extend_scatter(meas, params, seeds, fidelity, tests, conf, executor, log) -
     fa, _ = misfit(after, fit_keys)
     out = {"effect": "strength_scatter",
            "parameters": {"strength_distribution": "weibull", "strength_cov": best},
-           "searched": "strength_cov on a grid 0–0.8 (Weibull bond strengths); bond strengths "
+           "searched": "strength_cov on a grid 0–0.8 refined once (Weibull bond strengths); bond strengths "
                        "re-scaled to the measured mean by the exact strength scaling",
            "fit_on": [f"{k[0]}@{k[1]:g}" for k in fit_keys], "trail": trail,
            "objective": "squared log ratio of measured to simulated CoV",
@@ -598,8 +615,9 @@ def _extend_interlock(meas, params, seeds, fidelity, tests, conf, executor, log,
     out: dict[str, Any] = {"effect": "+".join(e for e in ("envelope_curvature", "strength_ratio")
                                              if e in effects_found),
                            "parameters": {"rolling_friction": best},
-                           "searched": "rolling_friction on a grid 0–0.8; moduli and bond "
-                                       "strengths re-scaled to E and UCS at each value",
+                           "searched": "rolling_friction on a grid 0–0.8 refined once around its "
+                                       "minimum; moduli and bond strengths re-scaled to E and "
+                                       "UCS at each value",
                            "trail": trail, "params_after": after.params}
     if use_env:
         rb, nb = env_rss(before, False)

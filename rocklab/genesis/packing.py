@@ -3,14 +3,15 @@
 Steps, each reproducible from the specimen's seed:
 
 1. radii drawn uniformly in ``[R_min, R_max]`` until the solid area reaches ``(1 - n) A`` of the
-   vessel (``n`` the target porosity);
+   vessel (``n`` the target porosity); the vessel is the rectangle, or for a disk specimen a
+   regular 32-gon of walls circumscribed about it (PFC's cylindrical vessel);
 2. random placement at half the radii without overlap (random sequential addition);
 3. radius expansion to full size in small stages, each relaxed frictionlessly inside rigid
    vessel walls;
 4. servo of the vessel walls to the isotropic installation stress ``sigma_0`` (PFC's servo);
-5. floaters (fewer than 3 contacts) are counted and kept: they get the bonds their few
-   contacts qualify for, like every other particle (see the code comment for why neither
-   growing nor removing them is done);
+5. floaters (fewer than 3 contacts within the installation gap, vessel walls included) are
+   re-seated exactly on a disk tangent to three neighbours in their cage, without dynamics, so
+   the installed stress is untouched (:mod:`rocklab.genesis.floaters`);
 6. the pairs with a gap below the installation gap are recorded: bonds are installed on them
    when a material is applied (:func:`rocklab.genesis.specimen.build_model`), after which the
    vessel is gone and the specimen relaxes into its locked-in state.
@@ -27,11 +28,13 @@ from numba import njit
 
 from rocklab.engine.model import Model
 from rocklab.engine.state import MaterialParams, Particles, RunControl, Walls
+from rocklab.genesis.floaters import WallBoundary, remove_or_reseat_floaters
 
 
 @njit(cache=True)
-def _place_random(width, height, radii, seed_values, max_tries):
-    """Random sequential addition of disks (no overlap) in [0, W] x [0, H]."""
+def _place_random(width, height, radii, seed_values, max_tries, circle_radius=0.0):
+    """Random sequential addition of disks (no overlap) in [0, W] x [0, H]; with
+    ``circle_radius`` > 0 only inside the circle of that radius centred in the rectangle."""
     n = len(radii)
     rmax = radii.max()
     cell = 2.0 * rmax
@@ -51,6 +54,11 @@ def _place_random(width, height, radii, seed_values, max_tries):
             px = r + (width - 2 * r) * seed_values[k % len(seed_values), 0]
             py = r + (height - 2 * r) * seed_values[k % len(seed_values), 1]
             k += 1
+            if circle_radius > 0.0:
+                ox = px - 0.5 * width
+                oy = py - 0.5 * height
+                if ox * ox + oy * oy > (circle_radius - r) * (circle_radius - r):
+                    continue
             cx = min(int(px / cell), ncx - 1)
             cy = min(int(py / cell), ncy - 1)
             clash = False
@@ -158,6 +166,67 @@ def vessel_stresses_pa(model: Model, averaged: bool = True) -> np.ndarray:
     return force / areas
 
 
+def clipped_disk_area(x, y, r, x0: float, y0: float, x1: float, y1: float) -> np.ndarray:
+    """Area of each disk inside the rectangle ``[x0, x1] x [y0, y1]`` [m^2 per m].
+
+    Disks wholly inside get ``pi r^2``; the area of a disk cut by the window is the integral of
+    its clipped chord, ``int r cos(t) |[y - r cos t, y + r cos t] n [y0, y1]| dt`` over
+    ``x + r sin t`` in ``[x0, x1]``, by 200-point Gauss-Legendre quadrature in ``t`` (which
+    removes the square-root end points of the chord; the kinks where a chord meets ``y0`` or
+    ``y1`` leave an error below 1e-5 of the disk's area).
+    """
+    x, y, r = (np.asarray(v, float) for v in (x, y, r))
+    area = np.where((x - r >= x0) & (x + r <= x1) & (y - r >= y0) & (y + r <= y1),
+                    math.pi * r**2, 0.0)
+    cut = np.flatnonzero((area == 0.0) & (x + r > x0) & (x - r < x1) & (y + r > y0)
+                         & (y - r < y1))
+    if len(cut):
+        xc, yc, rc = x[cut, None], y[cut, None], r[cut, None]
+        ta = np.arcsin(np.clip((x0 - xc) / rc, -1.0, 1.0))
+        tb = np.arcsin(np.clip((x1 - xc) / rc, -1.0, 1.0))
+        nodes, weights = np.polynomial.legendre.leggauss(200)
+        theta = 0.5 * (ta + tb) + 0.5 * (tb - ta) * nodes[None, :]
+        half = rc * np.cos(theta)
+        chord = np.clip(np.minimum(yc + half, y1) - np.maximum(yc - half, y0), 0.0, None)
+        area[cut] = np.sum(0.5 * (tb - ta) * weights[None, :] * half * chord, axis=1)
+    return area
+
+
+def bulk_porosity(x, y, r, width_m: float, height_m: float, margin_m: float) -> float:
+    """Porosity of the window ``margin_m`` inside the vessel ``[0, W] x [0, H]`` [-].
+
+    A flat wall cannot be tiled by disks: the first layer against it is looser than the bulk
+    (the whole-vessel porosity exceeds the bulk's by about 0.019 on 20 x 10 mm packings, 0.009
+    on 40 x 20 mm and 0.005 on the paper's 80 x 40 mm, in proportion to perimeter / area). The
+    material's porosity is the bulk's, measured like PFC's measurement regions away from the
+    walls, with the exact area of the disks cut by the window (:func:`clipped_disk_area`).
+    """
+    x0, y0, x1, y1 = margin_m, margin_m, width_m - margin_m, height_m - margin_m
+    solid = float(np.sum(clipped_disk_area(x, y, r, x0, y0, x1, y1)))
+    return 1.0 - solid / ((x1 - x0) * (y1 - y0))
+
+
+def bulk_porosity_circle(x, y, r, cx: float, cy: float, window_radius_m: float) -> float:
+    """Porosity inside the circle of ``window_radius_m`` about ``(cx, cy)`` [-], with the exact
+    area of each disk inside it (the lens of two circles; the disk specimen's
+    :func:`bulk_porosity`)."""
+    x, y, r = (np.asarray(v, float) for v in (x, y, r))
+    big = window_radius_m
+    d = np.hypot(x - cx, y - cy)
+    area = np.where(d + r <= big, math.pi * r**2, 0.0)
+    cut = np.flatnonzero((d + r > big) & (d < big + r))
+    if len(cut):
+        dc, rc = d[cut], r[cut]
+        # lens area of circles (big, rc) at distance dc (e.g. Weisstein, "Circle-Circle
+        # Intersection", MathWorld, eq. 14)
+        a1 = rc**2 * np.arccos(np.clip((dc**2 + rc**2 - big**2) / (2 * dc * rc), -1, 1))
+        a2 = big**2 * np.arccos(np.clip((dc**2 + big**2 - rc**2) / (2 * dc * big), -1, 1))
+        a3 = 0.5 * np.sqrt(np.clip((-dc + rc + big) * (dc + rc - big) * (dc - rc + big)
+                                   * (dc + rc + big), 0, None))
+        area[cut] = a1 + a2 - a3
+    return 1.0 - float(np.sum(area)) / (math.pi * big**2)
+
+
 def relax(model: Model, max_steps: int, ratio: float = 1e-3, chunk: int = 200) -> int:
     """Step until the unbalanced-force ratio is below ``ratio``; returns steps taken."""
     steps = 0
@@ -180,13 +249,153 @@ def pack_rectangle(width_m: float, height_m: float, r_min_m: float, r_max_m: flo
     -------
     dict
         ``x, y, radius`` (m, Morton ordered), ``vessel_width_m``, ``vessel_height_m``,
-        ``wall_stresses_pa`` (4,), ``porosity``, ``n_removed_floaters``, ``steps``.
+        ``wall_stresses_pa`` (4,), ``porosity`` (the bulk's, :func:`bulk_porosity`),
+        ``vessel_porosity`` (solid over the whole vessel), ``n_floaters_packed`` (before
+        elimination), ``n_floaters_reseated``, ``n_floaters_removed`` (those no admissible
+        disk fits), ``n_floaters`` (left), ``steps``.
     """
+    model, radii, steps = _pack(vessel_walls(width_m, height_m), width_m, height_m, 0.0,
+                                r_min_m, r_max_m, porosity, width_m * height_m, density_kg_m3,
+                                installation_stress_pa, packing_emod_pa, seed, thickness_m,
+                                stress_tolerance, max_servo_steps, update_servo_areas,
+                                vessel_stresses_pa)
+    walls, particles = model.walls, model.particles
+    # floaters (fewer than 3 contacts within the installation gap, the vessel walls included)
+    # are re-seated tangent to three neighbours in their cages (rocklab.genesis.floaters):
+    # growing them dynamically and servoing back to sigma_0 does not converge (20 x 10 mm,
+    # seed 1, 2026-12-13: 36 floaters -> 7 at best -> 25-43 over 12-30 passes), because every
+    # cycle at sigma_0 frees others; the exact re-seating adds only zero-force contacts.
+    gap_tol = installation_gap_ratio * float(np.mean(radii))
+    x0 = float(walls.x0[3])
+    y0 = float(walls.y0[0])
+    w, h = vessel_size(walls)
+    sig = vessel_stresses_pa(model)
+    xs, ys, rs, floaters = remove_or_reseat_floaters(
+        particles.x - x0, particles.y - y0, particles.radius, gap_tol,
+        WallBoundary.box(0.0, 0.0, w, h), r_min_m, r_max_m)
+    solid = float(np.sum(math.pi * rs**2))
+    return {
+        "x": xs, "y": ys, "radius": rs, "vessel_width_m": w, "vessel_height_m": h,
+        "wall_stresses_pa": sig,
+        "porosity": bulk_porosity(xs, ys, rs, w, h, 2.0 * r_max_m),
+        "vessel_porosity": 1.0 - solid / (w * h),
+        "n_floaters_packed": floaters["n_initial"], "n_floaters_reseated": floaters["n_reseated"],
+        "n_floaters_removed": floaters["n_removed"], "n_floaters": floaters["n_left"],
+        "steps": steps,
+        "installation_stress_converged": bool(getattr(model, "servo_converged", False)),
+    }
+
+
+#: facets of the polygonal vessel of a disk specimen: a 32-gon circumscribed about the disk
+#: departs from the circle by at most 1 - cos(pi / 32) = 0.48 % of its radius (0.1 mm on the
+#: Brazilian D = 40 mm, a quarter of a mean particle radius)
+DISK_VESSEL_FACETS = 32
+DISK_SERVO_GAIN = 0.8
+
+
+def disk_vessel_walls(radius_m: float, facets: int = DISK_VESSEL_FACETS) -> Walls:
+    """A regular polygon of ``facets`` walls circumscribed about the circle of ``radius_m``
+    centred at ``(radius_m, radius_m)``; each facet reaches half a facet past its corners so
+    the facets still close the vessel when the servo moves them apart."""
+    half = radius_m * math.tan(math.pi / facets)
+    p0, p1, normals = [], [], []
+    for k in range(facets):
+        phi = 2 * math.pi * k / facets
+        ox, oy = math.cos(phi), math.sin(phi)  # outward normal of facet k
+        mx, my = radius_m + radius_m * ox, radius_m + radius_m * oy
+        tx, ty = -oy, ox
+        p0.append((mx - 2 * half * tx, my - 2 * half * ty))
+        p1.append((mx + 2 * half * tx, my + 2 * half * ty))
+        normals.append((-ox, -oy))
+    return Walls.create(p0, p1, normals)
+
+
+def disk_vessel_apothems(walls: Walls, radius_m: float) -> np.ndarray:
+    """Distance of each facet from the vessel's centre ``(radius_m, radius_m)`` [m]."""
+    return walls.nx * (radius_m - walls.x0) + walls.ny * (radius_m - walls.y0)
+
+
+def pack_disk(diameter_m: float, r_min_m: float, r_max_m: float, porosity: float,
+              density_kg_m3: float, installation_stress_pa: float, packing_emod_pa: float,
+              seed: int, thickness_m: float = 1.0, stress_tolerance: float = 0.03,
+              installation_gap_ratio: float = 1e-3, max_servo_steps: int = 300000) -> dict:
+    """Pack a disk specimen in a polygonal vessel (PFC's cylindrical vessel, in 2D).
+
+    The facets carry one or two contacts each on small disks, so the servo settles slowly
+    (12 mm disks, seeds 1-3: 116,000-182,000 steps, against under 60,000 for a rectangle).
+
+    The same steps as :func:`pack_rectangle`, with placement inside the circle and a vessel of
+    :data:`DISK_VESSEL_FACETS` servo-controlled facets, so the rim is a packed wall surface
+    rather than a cut through a bigger packing.
+
+    Returns
+    -------
+    dict
+        As :func:`pack_rectangle`, with ``vessel_diameter_m`` (twice the mean facet distance
+        from the centre) and ``vessel_apothem_range_m`` (nearest and farthest facet) instead
+        of width and height; ``x, y`` put the centre at ``(vessel_diameter_m / 2,
+        vessel_diameter_m / 2)``; ``wall_stresses_pa`` is the mean, least and largest facet
+        stress.
+    """
+    rad = 0.5 * diameter_m
+    facets = DISK_VESSEL_FACETS
+    facet_length = 2 * rad * math.tan(math.pi / facets)
+
+    def refresh_areas(walls: Walls, t: float) -> None:
+        a = float(np.mean(disk_vessel_apothems(walls, rad)))
+        walls.servo_area_m2[:] = 2 * a * math.tan(math.pi / facets) * t
+
+    def stresses(model: Model) -> np.ndarray:
+        hist = model.last_wall_history
+        w = model.walls
+        if hist.shape[0] > 0:
+            force = -(hist[:, :, 0].mean(axis=0) * w.nx + hist[:, :, 1].mean(axis=0) * w.ny)
+        else:
+            force = np.array([w.normal_force_n(k) for k in range(len(w))])
+        return force / w.servo_area_m2
+
+    area = 0.5 * facets * rad * facet_length  # the polygon's area
+    model, radii, steps = _pack(disk_vessel_walls(rad, facets), diameter_m, diameter_m, rad,
+                                r_min_m, r_max_m, porosity, area, density_kg_m3,
+                                installation_stress_pa, packing_emod_pa, seed, thickness_m,
+                                stress_tolerance, max_servo_steps, refresh_areas, stresses,
+                                servo_gain=DISK_SERVO_GAIN)
+    walls, particles = model.walls, model.particles
+    sig = stresses(model)
+    apothem = disk_vessel_apothems(walls, rad)
+    a_mean = float(np.mean(apothem))
+    gap_tol = installation_gap_ratio * float(np.mean(radii))
+    # the same exact floater re-seating as the rectangle's, against the facets
+    shift = rad - a_mean  # centre the specimen in [0, 2 a_mean]^2
+    xs, ys, rs, floaters = remove_or_reseat_floaters(
+        particles.x - shift, particles.y - shift, particles.radius, gap_tol,
+        WallBoundary.from_walls(walls, shift, shift), r_min_m, r_max_m)
+    solid = float(np.sum(math.pi * rs**2))
+    poly_area = float(np.sum(apothem**2)) * math.tan(math.pi / facets)
+    return {
+        "x": xs, "y": ys, "radius": rs, "vessel_diameter_m": 2 * a_mean,
+        # the facets servo one by one, so the polygon is not quite regular
+        "vessel_apothem_range_m": [float(apothem.min()), float(apothem.max())],
+        "wall_stresses_pa": np.array([sig.mean(), sig.min(), sig.max()]),
+        "porosity": bulk_porosity_circle(xs, ys, rs, a_mean, a_mean, a_mean - 2.0 * r_max_m),
+        "vessel_porosity": 1.0 - solid / poly_area,
+        "n_floaters_packed": floaters["n_initial"], "n_floaters_reseated": floaters["n_reseated"],
+        "n_floaters_removed": floaters["n_removed"], "n_floaters": floaters["n_left"],
+        "steps": steps,
+        "installation_stress_converged": bool(getattr(model, "servo_converged", False)),
+    }
+
+
+def _pack(walls: Walls, width_m: float, height_m: float, circle_radius_m: float,
+          r_min_m: float, r_max_m: float, porosity: float, vessel_area_m2: float,
+          density_kg_m3: float, installation_stress_pa: float, packing_emod_pa: float,
+          seed: int, thickness_m: float, stress_tolerance: float, max_servo_steps: int,
+          refresh_areas, stresses, servo_gain: float = 0.3) -> tuple[Model, np.ndarray, int]:
+    """Steps 1-4 of the module docstring in ``walls``; returns the model, radii and steps."""
     rng = np.random.default_rng(seed)
-    area = width_m * height_m
-    radii = draw_radii(rng, (1.0 - porosity) * area, r_min_m, r_max_m)
+    radii = draw_radii(rng, (1.0 - porosity) * vessel_area_m2, r_min_m, r_max_m)
     uniform = rng.random((len(radii) * 200, 2))
-    x, y, placed = _place_random(width_m, height_m, 0.5 * radii, uniform, 200)
+    x, y, placed = _place_random(width_m, height_m, 0.5 * radii, uniform, 200, circle_radius_m)
     if placed < len(radii):
         raise RuntimeError(
             f"genesis: placed only {placed} of {len(radii)} particles at half size; porosity "
@@ -194,7 +403,6 @@ def pack_rectangle(width_m: float, height_m: float, r_min_m: float, r_max_m: flo
     order = morton_order(x, y, 2 * r_max_m)
     x, y, radii = x[order], y[order], radii[order]
     particles = Particles.create(x, y, 0.5 * radii, density_kg_m3, thickness_m)
-    walls = vessel_walls(width_m, height_m)
     mat = MaterialParams.from_values(
         emod_pa=packing_emod_pa, kratio=1.0, friction=0.0, pb_emod_pa=0.0, pb_kratio=1.0,
         pb_tensile_pa=0.0, pb_cohesion_pa=0.0, pb_friction_angle_deg=0.0,
@@ -203,6 +411,8 @@ def pack_rectangle(width_m: float, height_m: float, r_min_m: float, r_max_m: flo
                                                     velocity_limit_m_s=1e4), thickness_m)
     steps = 0
     # radius expansion: half to full size in 40 stages (overlaps stay below ~2 % of R)
+    # (measured on 20 x 10 mm, seeds 1-4: 120 stages, 600 steps per stage or damping 0.2 move
+    # the mean bulk porosity by under 0.004, within the seed scatter)
     stages = 40
     for k in range(1, stages + 1):
         scale = 0.5 * 2.0 ** (k / stages)
@@ -214,33 +424,11 @@ def pack_rectangle(width_m: float, height_m: float, r_min_m: float, r_max_m: flo
     # servo the vessel to the installation stress
     walls.servo[:] = 1
     walls.servo_target_pa[:] = installation_stress_pa
-    walls.servo_gain[:] = 0.3
+    walls.servo_gain[:] = servo_gain
     walls.servo_vmax_m_s[:] = 0.2
-    steps += _servo_to_stress(model, installation_stress_pa, stress_tolerance, max_servo_steps)
-    servo_converged = bool(model.servo_converged)
-    # floaters (fewer than 3 contacts within the installation gap) are counted and kept, with
-    # the bonds their contacts qualify for. Measured on 1,300-disk packings at 0.1 MPa: ~10 % are rattlers;
-    # growing them by 1 % raised the vessel stress from 0.1 to 6 MPa, and removing them raised
-    # the porosity from 0.17 to 0.24 (and cascades: removing one frees its neighbours).
-    # PFC-style iterative growth (each floater grown to touch its third-nearest neighbour, then
-    # the servo back to sigma_0, 12-30 passes; 20 x 10 mm, seed 1, 2026-12-13) does not converge:
-    # 36 floaters -> 7 at best -> 25-43 as relaxation at sigma_0 frees others, porosity 0.183 ->
-    # 0.176. A frictionless packing at p/E = 5e-6 sits at the isostatic point, where rattlers are
-    # intrinsic; they vanish only at a higher installation stress.
-    gap_tol = installation_gap_ratio * float(np.mean(radii))
-    n_floaters = int(np.count_nonzero(model.coordination(gap_tol) < 3))
-    w, h = vessel_size(walls)
-    sig = vessel_stresses_pa(model)
-    x0 = float(walls.x0[3])
-    y0 = float(walls.y0[0])
-    xs, ys, rs = particles.x - x0, particles.y - y0, particles.radius.copy()
-    solid = float(np.sum(math.pi * rs**2))
-    return {
-        "x": xs, "y": ys, "radius": rs, "vessel_width_m": w, "vessel_height_m": h,
-        "wall_stresses_pa": sig, "porosity": 1.0 - solid / (w * h),
-        "n_floaters": n_floaters, "steps": steps,
-        "installation_stress_converged": servo_converged,
-    }
+    steps += _servo_to_stress(model, installation_stress_pa, stress_tolerance, max_servo_steps,
+                              refresh_areas, stresses)
+    return model, radii, steps
 
 
 def _set_radii(particles: Particles, radii: np.ndarray, density: float, thickness: float) -> None:
@@ -249,15 +437,23 @@ def _set_radii(particles: Particles, radii: np.ndarray, density: float, thicknes
     particles.inertia[:] = 0.5 * particles.mass * radii**2
 
 
-def _servo_to_stress(model: Model, target_pa: float, tolerance: float, max_steps: int) -> int:
+def _servo_to_stress(model: Model, target_pa: float, tolerance: float, max_steps: int,
+                     refresh_areas=None, stresses=None) -> int:
+    """Run the wall servo until the mean wall stress is ``target_pa`` within ``tolerance``.
+
+    ``refresh_areas(walls, thickness)`` and ``stresses(model)`` default to the rectangular
+    vessel's (:func:`update_servo_areas`, :func:`vessel_stresses_pa`).
+    """
+    refresh_areas = refresh_areas or update_servo_areas
+    stresses = stresses or vessel_stresses_pa
     steps = 0
     settled = 0
     model.servo_converged = False
     while steps < max_steps:
-        update_servo_areas(model.walls, model.thickness_m)
+        refresh_areas(model.walls, model.thickness_m)
         model.advance(200, record_walls=True)
         steps += 200
-        sig = vessel_stresses_pa(model)
+        sig = stresses(model)
         # the installation stress is an isotropic pressure (PFC's "material pressure", the mean
         # of the wall stresses): a frictionless packing at 0.1 MPa keeps a few per cent of
         # stress anisotropy between the walls and creeps (micrometres) while it does

@@ -20,6 +20,7 @@ import json
 import math
 import os
 import uuid
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
@@ -30,9 +31,16 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from rocklab.engine.model import Model, validate_material
 from rocklab.engine.state import MaterialParams, Particles, RunControl, Walls
-from rocklab.genesis.packing import pack_rectangle, relax
+from rocklab.genesis.packing import pack_disk, pack_rectangle, relax
 
-GENESIS_VERSION = 2
+GENESIS_VERSION = 3
+#: how close the bulk porosity must come to the target (issue 2: "within 0.5 %", read as half a
+#: percentage point of a porosity given in per cent, 16 % +- 0.5 %)
+POROSITY_TOLERANCE = 0.005
+
+
+class GenesisWarning(UserWarning):
+    """Genesis built the specimen but missed a target of its spec."""
 
 #: modules whose code decides a generated specimen (genesis packs with the engine itself; the
 #: contact laws are inlined into the kernel, whose fastmath flags let LLVM reorder across them)
@@ -181,32 +189,48 @@ def generate_specimen(spec: SpecimenSpec) -> Specimen:
     """Run material genesis (see :mod:`rocklab.genesis.packing`) for ``spec``."""
     r_min = spec.r_min_mm * 1e-3
     r_max = r_min * spec.r_ratio
+    common = dict(r_min_m=r_min, r_max_m=r_max, porosity=spec.porosity,
+                  density_kg_m3=spec.density_kg_m3,
+                  installation_stress_pa=spec.installation_stress_mpa * 1e6,
+                  packing_emod_pa=spec.packing_emod_gpa * 1e9, seed=spec.seed,
+                  thickness_m=spec.thickness_m, installation_gap_ratio=spec.installation_gap_ratio)
     if spec.shape == "rectangle":
-        width, height = spec.width_mm * 1e-3, spec.length_mm * 1e-3
+        out = pack_rectangle(spec.width_mm * 1e-3, spec.length_mm * 1e-3, **common)
+        w, h = out["vessel_width_m"], out["vessel_height_m"]
+        # the window of the bulk porosity (2 R_max inside the walls)
+        window_area = (w - 4 * r_max) * (h - 4 * r_max)
     else:
-        width = height = spec.diameter_mm * 1e-3
-    out = pack_rectangle(width, height, r_min, r_max, spec.porosity, spec.density_kg_m3,
-                         spec.installation_stress_mpa * 1e6, spec.packing_emod_gpa * 1e9,
-                         spec.seed, spec.thickness_m,
-                         installation_gap_ratio=spec.installation_gap_ratio)
+        out = pack_disk(spec.diameter_mm * 1e-3, **common)
+        w = h = out["vessel_diameter_m"]
+        window_area = math.pi * (0.5 * w - 2 * r_max) ** 2
     x, y, r = out["x"], out["y"], out["radius"]
-    w, h = out["vessel_width_m"], out["vessel_height_m"]
     info = {k: (v.tolist() if isinstance(v, np.ndarray) and v.size <= 8 else v)
             for k, v in out.items() if k not in ("x", "y", "radius")}
     info = {k: (float(v) if isinstance(v, (np.floating,)) else v) for k, v in info.items()}
-    if spec.shape == "disk":
-        # carve the disk out of the square packing (all particles entirely inside it)
-        cx, cy, rad = 0.5 * w, 0.5 * h, 0.5 * spec.diameter_mm * 1e-3
-        inside = np.hypot(x - cx, y - cy) + r <= rad
-        x, y, r = x[inside], y[inside], r[inside]
-        info["porosity"] = 1.0 - float(np.sum(math.pi * r**2)) / (math.pi * rad**2)
-        w = h = 2 * rad
-        x, y = x - cx + rad, y - cy + rad
+    # the target porosity only sets how many disks are drawn: a frictionless packing servoed to
+    # sigma_0 jams at its own density (bulk 0.1585-0.1606 for the default size distribution on
+    # 40 x 20 mm, seeds 1-6), so a target far from it is not reached and the user is told. A
+    # small window scatters from seed to seed by about 0.05 / sqrt(N) for N disks in it
+    # (measured: 0.0038 at N ~ 260 on 20 x 10 mm, 0.0009 at N ~ 1,200 on 40 x 20 mm), so the
+    # warning allows three such deviations on top of the tolerance; porosity_target_met does not
+    n_window = max(1.0, (1.0 - info["porosity"]) * window_area / (math.pi * float(np.mean(r**2))))
+    scatter = 0.05 / math.sqrt(n_window)
+    miss = abs(info["porosity"] - spec.porosity)
+    info["porosity_sampling_scatter"] = scatter
+    info["porosity_target_met"] = bool(miss <= POROSITY_TOLERANCE)
+    if miss > POROSITY_TOLERANCE + 3 * scatter:
+        warnings.warn(
+            f"genesis: specimen field 'porosity' = {spec.porosity}: the frictionless packing at "
+            f"installation_stress_mpa = {spec.installation_stress_mpa} jams at a bulk porosity "
+            f"of {info['porosity']:.4f}, more than {POROSITY_TOLERANCE} (+ 3 x {scatter:.4f} "
+            f"sampling scatter) from the target", GenesisWarning, stacklevel=2)
     gap = spec.installation_gap_ratio * float(np.mean(r))
     pairs = bondable_pairs(x, y, r, gap)
     coord = np.bincount(pairs[:, 0], minlength=len(x)) + np.bincount(pairs[:, 1], minlength=len(x))
+    # n_floaters is PFC's criterion (N_f = 3 contacts) counted in the vessel, walls included
+    # (genesis leaves none); particles on the walls may have two bonds once the vessel is gone
     info.update(n_particles=int(len(x)), n_bond_pairs=int(len(pairs)),
-                n_floaters=int(np.count_nonzero(coord < 3)),
+                n_surface_below_three_bonds=int(np.count_nonzero(coord < 3)),
                 mean_coordination=float(2 * len(pairs) / len(x)), installation_gap_m=gap)
     return Specimen(spec, x, y, r, pairs, float(w), float(h), info)
 

@@ -18,15 +18,22 @@ from rocklab.genesis.specimen import SpecimenSpec, generate_specimen, get_specim
 
 RECT = dict(length_mm=20.0, width_mm=10.0, r_min_mm=0.3)
 
-# Jammed porosity of these packings, measured on seeds 1-8 (target porosity 0.16, sigma_0 =
-# 0.1 MPa): 0.1844, 0.1820, 0.1828, 0.1851, 0.1803, 0.1804, 0.1842, 0.1833 (mean 0.183).
-# The target porosity only sets how many disks are drawn; the frictionless packing cannot reach
-# 0.16, so the servo opens the vessel (10 x 20 mm -> ~10.2 x 20.2 mm) until the stress is 0.1 MPa
-# and the packing sits at its jammed porosity instead.
-JAMMED_POROSITY = 0.183
-POROSITY_TOL = 0.01  # issue 2
 STRESS_RTOL = 0.05  # issue 2: installation stress within 5 % (genesis servoes to 3 %)
-FLOATER_MAX_FRACTION = 0.15  # issue 2
+# issue 2: target porosity within 0.5 %, read as half a percentage point (16 % +- 0.5 %); the
+# same tolerance genesis warns at (specimen.POROSITY_TOLERANCE)
+POROSITY_ABS_TOL = 0.005
+# overlaps of a frictionless packing at 0.1 MPa with E_pack 20 GPa are about 5e-5 R (measured);
+# re-seating adds only zero-overlap contacts, so nothing may exceed a few times that
+MAX_PACKING_OVERLAP = 2e-4
+
+
+def max_overlap(s) -> float:
+    from scipy.spatial import cKDTree
+
+    pairs = cKDTree(np.column_stack([s.x, s.y])).query_pairs(2 * s.radius.max(),
+                                                             output_type="ndarray")
+    i, j = pairs[:, 0], pairs[:, 1]
+    return float(np.max(s.radius[i] + s.radius[j] - np.hypot(s.x[j] - s.x[i], s.y[j] - s.y[i])))
 
 
 @pytest.fixture(scope="module")
@@ -66,17 +73,57 @@ def test_installation_stress(spec1, specimen1):
     assert np.all(np.abs(stresses - target) <= 0.12 * target), stresses
 
 
-def test_porosity_is_the_jammed_value(spec1, specimen1):
-    info = specimen1.info
-    # the reported porosity is the packing's: solid area over the final vessel
-    solid = float(np.sum(math.pi * specimen1.radius**2))
-    assert info["porosity"] == pytest.approx(1 - solid / (specimen1.width_m * specimen1.height_m),
-                                             rel=1e-12)
-    assert abs(info["porosity"] - JAMMED_POROSITY) <= POROSITY_TOL
-    # ... and not the target: the target is not reached, the vessel grew instead
-    assert info["porosity"] > spec1.porosity + 0.01
-    assert specimen1.width_m > spec1.width_mm * 1e-3
-    assert specimen1.height_m > spec1.length_mm * 1e-3
+@pytest.fixture(scope="module")
+def specimens_40x20():
+    # 40 x 20 mm (about 1,300 disks): a bulk window big enough that its sampling scatter
+    # (seed to seed about 0.001 here, 0.003 on 20 x 10 mm) is well inside the tolerance
+    return [generate_specimen(SpecimenSpec(length_mm=40.0, width_mm=20.0, r_min_mm=0.3,
+                                           seed=seed)) for seed in (1, 2, 3)]
+
+
+def test_bulk_porosity_reaches_the_target(specimens_40x20):
+    for s in specimens_40x20:
+        info = s.info
+        assert abs(info["porosity"] - s.spec.porosity) <= POROSITY_ABS_TOL, info["porosity"]
+        assert info["porosity_target_met"] is True
+        # the whole-vessel porosity includes the looser layer against the flat walls
+        solid = float(np.sum(math.pi * s.radius**2))
+        assert info["vessel_porosity"] == pytest.approx(1 - solid / (s.width_m * s.height_m),
+                                                        rel=1e-12)
+        assert info["vessel_porosity"] > info["porosity"] + 0.003
+
+
+def test_no_floaters_and_installation_stress_kept(specimens_40x20):
+    for s in specimens_40x20:
+        info = s.info
+        n = s.n_particles
+        coord = np.bincount(s.bond_pairs[:, 0], minlength=n) + np.bincount(s.bond_pairs[:, 1],
+                                                                           minlength=n)
+        # PFC's criterion (N_f = 3 contacts, vessel walls included): none is left, although the
+        # packing had some (the 6-8 % rattlers of a frictionless packing at sigma_0)
+        gap = info["installation_gap_m"]
+        walls = ((s.x - s.radius <= gap).astype(int) + (s.x + s.radius >= s.width_m - gap)
+                 + (s.y - s.radius <= gap) + (s.y + s.radius >= s.height_m - gap))
+        assert info["n_floaters_packed"] > 0.04 * n
+        assert info["n_floaters"] == 0 and np.all(coord + walls >= 3)
+        # particles with two bonds all sit on the vessel walls (free surface after removal)
+        assert np.all(walls[coord < 3] >= 1)
+        assert info["n_surface_below_three_bonds"] == int(np.count_nonzero(coord < 3))
+        # re-seated floaters keep the radius range of the spec
+        assert np.all(s.radius >= s.spec.r_min_mm * 1e-3 * (1 - 1e-9))
+        assert np.all(s.radius <= s.spec.r_min_mm * s.spec.r_ratio * 1e-3 * (1 + 1e-9))
+        target = s.spec.installation_stress_mpa * 1e6
+        assert abs(np.mean(info["wall_stresses_pa"]) - target) <= STRESS_RTOL * target
+        assert max_overlap(s) <= MAX_PACKING_OVERLAP * np.mean(s.radius)
+
+
+def test_an_unreachable_porosity_warns_and_says_what_was_reached():
+    from rocklab.genesis.specimen import GenesisWarning
+
+    with pytest.warns(GenesisWarning, match="'porosity' = 0.24"):
+        s = generate_specimen(SpecimenSpec(**RECT, porosity=0.24, seed=1))
+    assert s.info["porosity_target_met"] is False
+    assert s.info["porosity"] < 0.2
 
 
 def test_particles_inside_the_vessel(specimen1):
@@ -96,24 +143,6 @@ def test_bond_pairs_are_the_close_pairs(specimen1):
     gap = np.hypot(s.x[j] - s.x[i], s.y[j] - s.y[i]) - s.radius[i] - s.radius[j]
     assert np.all(gap <= s.info["installation_gap_m"])
     assert s.info["n_bond_pairs"] == len(s.bond_pairs)
-
-
-def test_floaters_are_few_and_keep_only_their_qualifying_bonds(specimen1):
-    """Floaters (fewer than 3 contacts within the installation gap) are counted, not removed;
-    like every particle they get exactly the bonds the installation-gap rule gives them
-    (genesis docstring, step 5), so none has 3 or more bonds."""
-    s = specimen1
-    n = s.n_particles
-    coord = np.bincount(s.bond_pairs[:, 0], minlength=n) + np.bincount(s.bond_pairs[:, 1],
-                                                                       minlength=n)
-    floaters = coord < 3
-    assert s.info["n_floaters"] == int(floaters.sum())
-    assert s.info["n_floaters"] / n < FLOATER_MAX_FRACTION
-    # every bond pair really is within the installation gap
-    i, j = s.bond_pairs[:, 0], s.bond_pairs[:, 1]
-    gap = np.hypot(s.x[j] - s.x[i], s.y[j] - s.y[i]) - s.radius[i] - s.radius[j]
-    assert np.all(gap <= s.info["installation_gap_m"])
-    assert s.info["installation_stress_converged"] in (True, False)
 
 
 def test_cache_returns_the_same_specimen_without_regenerating(monkeypatch, tmp_path):
@@ -151,15 +180,50 @@ def test_cache_key_covers_the_code_that_generates_the_specimen(monkeypatch):
     assert set(specimen_mod.GENESIS_MODULES) >= {"rocklab.genesis.packing", "rocklab.engine.kernel"}
 
 
-def test_disk_specimen_is_inside_its_diameter():
+def test_disk_specimen_is_packed_in_its_vessel():
     spec = SpecimenSpec(shape="disk", diameter_mm=12.0, r_min_mm=0.3, seed=1)
     s = generate_specimen(spec)
-    rad = 0.5 * spec.diameter_mm * 1e-3
-    assert s.width_m == pytest.approx(2 * rad) and s.height_m == pytest.approx(2 * rad)
-    assert s.n_particles > 100
-    assert np.all(np.hypot(s.x - rad, s.y - rad) + s.radius <= rad * (1 + 1e-12))
-    # the bond pairs index the carved set
+    # the vessel (a 32-gon circumscribed about the disk) opened by ~1-2 % while the servo
+    # installed sigma_0, like the rectangle's; the specimen's diameter is the vessel's
+    assert s.width_m == s.height_m == pytest.approx(spec.diameter_mm * 1e-3, rel=0.03)
+    rad = 0.5 * s.width_m
+    assert s.n_particles > 150
+    # inside the polygon: no facet farther than its farthest one, whose corners stand
+    # 1/cos(pi/32) - 1 = 0.48 % farther out; walls are soft (overlap ~1e-4 R at 0.1 MPa): allow
+    # 1 % of R_min. The facets servo one by one, so the polygon is not regular: their spread
+    # was 1-2 % of the radius on 12 mm disks (bound 4 %)
+    nearest, farthest = s.info["vessel_apothem_range_m"]
+    assert (farthest - nearest) / rad < 0.04
+    corner = farthest / math.cos(math.pi / 32)
+    assert np.all(np.hypot(s.x - rad, s.y - rad) + s.radius <= corner + 0.01 * 0.3e-3)
     assert s.bond_pairs.max() < s.n_particles
+    # no floaters; the particles with fewer than 3 bonds all sit on the rim (vessel facets)
+    coord = np.bincount(s.bond_pairs.ravel(), minlength=s.n_particles)
+    assert s.info["n_floaters"] == 0
+    rim_distance = nearest - np.hypot(s.x - rad, s.y - rad) - s.radius
+    assert np.all(rim_distance[coord < 3] <= 0.5 * s.radius.max())
+    assert s.info["installation_stress_converged"] is True
+    mean_stress = s.info["wall_stresses_pa"][0]
+    assert abs(mean_stress - 1e5) <= STRESS_RTOL * 1e5
+    assert max_overlap(s) <= MAX_PACKING_OVERLAP * np.mean(s.radius)
+
+
+def test_brazilian_size_disk_reaches_the_target_porosity():
+    # D = 40 mm (the paper's Brazilian disk, about 2,000 particles)
+    for seed in (1, 2):
+        s = generate_specimen(SpecimenSpec(shape="disk", diameter_mm=40.0, r_min_mm=0.3,
+                                           seed=seed))
+        assert abs(s.info["porosity"] - s.spec.porosity) <= POROSITY_ABS_TOL, s.info["porosity"]
+        assert s.info["vessel_porosity"] > s.info["porosity"]
+        assert s.info["n_floaters"] == 0
+
+
+@pytest.mark.parametrize("seed", [101, 102, 105])
+def test_reseating_never_stacks_disks(seed):
+    # regression: a re-seated floater once landed on a disk outside the search reach (overlap
+    # 2 R; the Brazilian relaxation of a 10 mm disk then blew up at step 0)
+    s = generate_specimen(SpecimenSpec(shape="disk", diameter_mm=10.0, seed=seed))
+    assert max_overlap(s) <= MAX_PACKING_OVERLAP * np.mean(s.radius)
 
 
 # ----------------------------------------------------------------------------------------------

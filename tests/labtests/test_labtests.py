@@ -118,13 +118,14 @@ def test_strength_scales_with_bond_strength(scaling_base):
 
 def test_brazilian_tensile_strength_is_eq_4():
     res = BrazilianTest().run(context(), BrazilianTest.Params(specimen="disk", **FAST))
-    d = res.specimen_info.get("vessel_width_m", None)
+    d = res.specimen_info.get("vessel_diameter_m", None)
     peak_stress = float(np.max(res.curves["axial_stress_mpa"]))  # P/(D t) in MPa
     assert res.summary["tensile_strength_mpa"] == pytest.approx(2 * peak_stress / math.pi,
                                                                 rel=1e-12)
     assert res.summary["tensile_strength_mpa"] > 0
     assert res.summary["n_cracks_tensile"] + res.summary["n_cracks_shear"] > 0
-    assert d is not None
+    # the disk is packed in its own vessel, which the servo opened by 1-2 % (genesis tests)
+    assert d == pytest.approx(SPECIMENS["disk"].diameter_mm * 1e-3, rel=0.03)
 
 
 def test_triaxial_peaks_rise_with_confinement_and_fit_mc():
