@@ -81,6 +81,16 @@ def neighbour_counts(x, y, r, gap_m: float) -> np.ndarray:
     return cnt
 
 
+def _points_at_roots(qa, qb, qc, px, tx, py, ty):
+    """Both roots ``s`` of ``qa s^2 + qb s + qc = 0`` (the numerically stable pair; NaN where
+    complex) and the points ``(px + tx s, py + ty s)``, each of shape (2 m,)."""
+    disc = np.sqrt(qb**2 - 4 * qa * qc)
+    qq = -0.5 * (qb + np.copysign(disc, qb))
+    s = np.concatenate([qq / qa, qc / qq])
+    return (s, np.concatenate([px, px]) + np.concatenate([tx, tx]) * s,
+            np.concatenate([py, py]) + np.concatenate([ty, ty]) * s)
+
+
 def apollonius_circles(xs: np.ndarray, ys: np.ndarray, rs: np.ndarray) -> tuple[np.ndarray, ...]:
     """Circles externally tangent to each triple of circles (both roots of the quadratic).
 
@@ -112,12 +122,7 @@ def apollonius_circles(xs: np.ndarray, ys: np.ndarray, rs: np.ndarray) -> tuple[
         qa = p1**2 + q1**2 - 1.0
         qb = 2 * (p1 * u0 + q1 * v0 - r1)
         qc = u0**2 + v0**2 - r1**2
-        disc = np.sqrt(qb**2 - 4 * qa * qc)
-        # the numerically stable pair of roots of qa rho^2 + qb rho + qc = 0
-        qq = -0.5 * (qb + np.copysign(disc, qb))
-        rho = np.concatenate([qq / qa, qc / qq])
-        cx = np.concatenate([p0, p0]) + np.concatenate([p1, p1]) * rho
-        cy = np.concatenate([q0, q0]) + np.concatenate([q1, q1]) * rho
+        rho, cx, cy = _points_at_roots(qa, qb, qc, p0, p1, q0, q1)
     return cx, cy, rho
 
 
@@ -157,11 +162,7 @@ def wall_tangent_circles(xs: np.ndarray, ys: np.ndarray, rs: np.ndarray,
         qa = 1.0 - k1**2
         qb = 2 * (tx * ux + ty * uy - k0 * k1)
         qc = ux**2 + uy**2 - k0**2
-        disc = np.sqrt(qb**2 - 4 * qa * qc)
-        qq = -0.5 * (qb + np.copysign(disc, qb))
-        dist = np.concatenate([qq / qa, qc / qq])
-        cx = np.concatenate([px, px]) + np.concatenate([tx, tx]) * dist
-        cy = np.concatenate([py, py]) + np.concatenate([ty, ty]) * dist
+        _, cx, cy = _points_at_roots(qa, qb, qc, px, tx, py, ty)
     return cx, cy, nx * cx + ny * cy - d
 
 
