@@ -1,9 +1,11 @@
 # Barun dolomite with rocklab's own calibrated micro-parameters (the main job).
-# Source: rocklab calibrate rocklab/data/datasets/barun_dolomite --fidelity fast --seeds 3
-# (validation/calibration/barun_fast/): UCS and E matched within 1 %, nu within 6 % (k_n/k_s at
-# its lower bound 1), theta within 9 % (phi_bar at 89 deg); TS and C not reachable by the
-# parallel bond (UCS/TS tops out near 15 against the measured 20.4). The paper's own step-6
-# parameters are in specs/barun_dolomite_paper_step6.yaml.
+# Source: rocklab calibrate rocklab/data/datasets/barun_dolomite --start <the previous main job
+# spec> --fidelity fast --seeds 3, on the packings of GENESIS_VERSION 3 (floaters re-seated, disks
+# packed in a vessel): validation/calibration/barun_fast_genesis3/. At fast fidelity E is within
+# 0.5 %, nu 2.0 %, theta 7.8 %, UCS 18 %; TS (53 %) and C (53 %) are not reachable together with
+# UCS (UCS/TS and the envelope intercept, validation/calibration/README.md), and the search keeps
+# the evaluation with the smallest worst error. The paper's own step-6 parameters are in
+# specs/barun_dolomite_paper_step6.yaml.
 schema_version: 1
 name: barun-dolomite
 description: "rocklab-calibrated parallel bond; UCS, Brazilian, triaxial 5/10/20 MPa on the paper's geometry"
@@ -25,12 +27,12 @@ specimens:
     seed: 1
 material:
   model: parallel_bond
-  emod_gpa: 23.8961
-  kratio: 1
-  pb_emod_gpa: 14.3377
-  pb_kratio: 1
-  pb_tensile_mpa: 343.092
-  strength_ratio: 5
+  emod_gpa: 22.3195
+  kratio: 1.25
+  pb_emod_gpa: 13.3917
+  pb_kratio: 1.25
+  pb_tensile_mpa: 270.498
+  strength_ratio: 4
   friction: 0.5
   pb_friction_angle_deg: 89
   pb_radius_multiplier: 1
