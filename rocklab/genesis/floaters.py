@@ -20,10 +20,12 @@ Monthly* 75 (1968) 5-15, "The problem of Apollonius").
 
 The new contacts have zero overlap, so they carry no force: the stress the servo installed and
 the forces of every other contact are unchanged, and nothing needs to be cycled afterwards.
-Among the admissible disks (no overlap with any particle, inside the boundary, radius within
-``[r_low, r_high]``) the one that keeps most of the floater's current contacts and, after that,
-moves its centre least is chosen, which keeps the cascade (a neighbour losing its contact with
-the moved floater) small; passes repeat until no floater is left or none can be re-seated.
+Admissible disks overlap no particle, stay inside the boundary, have a radius within
+``[r_low, r_high]`` and overlap the floater's old disk (so it stays in its cage). Among them
+one that does not shrink the floater is preferred (P&C enlarge floaters; the solid fraction
+does not drop), then one that keeps most of the floater's current contacts, then the one that
+moves its centre least, which keeps the cascade (a neighbour losing its contact with the moved
+floater) small. Passes repeat until no floater is left or none can be re-seated.
 """
 from __future__ import annotations
 
