@@ -48,10 +48,10 @@ if has yade && command -v yade >/dev/null; then
   : > "$OUT/yade_cohfrict_1thread.txt"
   : > "$OUT/throughput_pack10k_morton_next_to_yade.jsonl"
   : > "$OUT/throughput_pack10k_file_next_to_yade.jsonl"
-  for i in 1 2 3; do
+  # interleaved, so each YADE run has a rocklab run next to it on the same host state (the
+  # host's speed drifts by up to 1.7x within minutes): compare the ratios of pairs
+  for i in 1 2 3 4; do
     (cd "$tmp" && yade -j1 -n -x yade_bench2d.py 2>&1 | grep -E "^RESULT") >> "$OUT/yade_cohfrict_1thread.txt"
-  done
-  for i in 1 2 3; do
     $PY "$HERE/engine_throughput.py" --packing "$PACK" --order morton --steps 2000 --repeats 1 --json >> "$OUT/throughput_pack10k_morton_next_to_yade.jsonl"
     $PY "$HERE/engine_throughput.py" --packing "$PACK" --order file --steps 2000 --repeats 1 --json >> "$OUT/throughput_pack10k_file_next_to_yade.jsonl"
   done
