@@ -438,7 +438,8 @@ def _search(objective: Callable[[float], float], lo: float, hi: float, log: bool
         k = int(np.argmin(vs))
         if len(zs) >= 3:
             if 0 < k < len(zs) - 1:
-                (a, fa), (b, fb), (c, fc) = (zs[k - 1], vs[k - 1]), (zs[k], vs[k]), (zs[k + 1], vs[k + 1])
+                a, b, c = zs[k - 1], zs[k], zs[k + 1]
+                fa, fb, fc = vs[k - 1], vs[k], vs[k + 1]
                 den = (b - a) * (fb - fc) - (b - c) * (fb - fa)
                 num = (b - a) ** 2 * (fb - fc) - (b - c) ** 2 * (fb - fa)
                 z = b - 0.5 * num / den if den != 0 else b
@@ -549,8 +550,9 @@ def _extend_scatter(meas, params, seeds, fidelity, tests, conf, executor, log) -
     fa, _ = misfit(after, fit_keys)
     out = {"effect": "strength_scatter",
            "parameters": {"strength_distribution": "weibull", "strength_cov": best},
-           "searched": "strength_cov on a grid 0–0.8 refined once (Weibull bond strengths); bond strengths "
-                       "re-scaled to the measured mean by the exact strength scaling",
+           "searched": "strength_cov on a grid 0–0.8 refined once (Weibull bond strengths); "
+                       "bond strengths re-scaled to the measured mean by the exact strength "
+                       "scaling",
            "fit_on": [f"{k[0]}@{k[1]:g}" for k in fit_keys], "trail": trail,
            "objective": "squared log ratio of measured to simulated CoV",
            "fit": {"misfit_before": fb, "misfit_after": fa, **_gain(max(nf, 1) * 2, fb + 1e-12, fa + 1e-12, 1)}}

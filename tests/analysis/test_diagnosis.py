@@ -95,3 +95,16 @@ def test_cli_diagnose_writes_findings_and_exits_0(toe_set, tmp_path):
     assert res.exit_code == 2
     res = runner.invoke(app, ["diagnose", str(toe_set.manifest_path.parent), "--fidelity", "huge"])
     assert res.exit_code == 2
+
+
+def test_grid_search_refines_to_the_parabola_vertex():
+    from rocklab.analysis.diagnosis import _search
+
+    # a quadratic is its own parabola: the refinement lands on its minimum exactly
+    best, trail = _search(lambda x: (x - 0.3) ** 2 + 1.0, 0.0, 1.0, False, 4,
+                          grid=(0.0, 0.15, 0.4, 0.8))
+    assert [t["x"] for t in trail[:4]] == [0.0, 0.15, 0.4, 0.8] and len(trail) == 5
+    assert best == pytest.approx(0.3, abs=1e-12)
+    # a minimum at the end of the grid: one step to the midpoint towards its neighbour
+    best, trail = _search(lambda x: x, 0.0, 1.0, False, 4, grid=(0.0, 0.15, 0.4, 0.8))
+    assert trail[-1]["x"] == pytest.approx(0.075) and best == 0.0
