@@ -152,18 +152,19 @@ def vessel_stresses_pa(model: Model, averaged: bool = True) -> np.ndarray:
     that recorded them: at 0.1 MPa on a stiff frictionless packing the instantaneous wall force
     fluctuates by several per cent from step to step.
     """
+    width, height = vessel_size(model.walls)
+    areas = np.array([width, width, height, height]) * model.thickness_m
+    return wall_normal_forces_n(model, averaged)[:4] / areas
+
+
+def wall_normal_forces_n(model: Model, averaged: bool = True) -> np.ndarray:
+    """Compressive normal force on every wall [N per m of thickness t], averaged as in
+    :func:`vessel_stresses_pa` over the last recorded ``advance`` call if asked."""
     walls = model.walls
-    width, height = vessel_size(walls)
-    t = model.thickness_m
-    areas = np.array([width, width, height, height]) * t
     hist = model.last_wall_history
     if averaged and hist.shape[0] > 0:
-        fx = hist[:, :4, 0].mean(axis=0)
-        fy = hist[:, :4, 1].mean(axis=0)
-        force = -(fx * walls.nx[:4] + fy * walls.ny[:4])
-    else:
-        force = np.array([walls.normal_force_n(k) for k in range(4)])
-    return force / areas
+        return -(hist[:, :, 0].mean(axis=0) * walls.nx + hist[:, :, 1].mean(axis=0) * walls.ny)
+    return np.array([walls.normal_force_n(k) for k in range(len(walls))])
 
 
 def clipped_disk_area(x, y, r, x0: float, y0: float, x1: float, y1: float) -> np.ndarray:
@@ -346,13 +347,7 @@ def pack_disk(diameter_m: float, r_min_m: float, r_max_m: float, porosity: float
         walls.servo_area_m2[:] = 2 * a * math.tan(math.pi / facets) * t
 
     def stresses(model: Model) -> np.ndarray:
-        hist = model.last_wall_history
-        w = model.walls
-        if hist.shape[0] > 0:
-            force = -(hist[:, :, 0].mean(axis=0) * w.nx + hist[:, :, 1].mean(axis=0) * w.ny)
-        else:
-            force = np.array([w.normal_force_n(k) for k in range(len(w))])
-        return force / w.servo_area_m2
+        return wall_normal_forces_n(model) / model.walls.servo_area_m2
 
     area = 0.5 * facets * rad * facet_length  # the polygon's area
     model, radii, steps = _pack(disk_vessel_walls(rad, facets), diameter_m, diameter_m, rad,
