@@ -197,8 +197,9 @@ def bulk_porosity(x, y, r, width_m: float, height_m: float, margin_m: float) -> 
     """Porosity of the window ``margin_m`` inside the vessel ``[0, W] x [0, H]`` [-].
 
     A flat wall cannot be tiled by disks: the first layer against it is looser than the bulk
-    (the whole-vessel porosity exceeds the bulk's by about 0.019 on 20 x 10 mm packings, 0.009
-    on 40 x 20 mm and 0.005 on the paper's 80 x 40 mm, in proportion to perimeter / area). The
+    (the whole-vessel porosity exceeds the bulk's by 0.015-0.017 on 20 x 10 mm packings,
+    0.009-0.010 on 40 x 20 mm and 0.005 on the paper's 80 x 40 mm, about in proportion to
+    perimeter / area). The
     material's porosity is the bulk's, measured like PFC's measurement regions away from the
     walls, with the exact area of the disks cut by the window (:func:`clipped_disk_area`).
     """

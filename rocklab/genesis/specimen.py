@@ -209,7 +209,9 @@ def generate_specimen(spec: SpecimenSpec) -> Specimen:
     info = {k: (float(v) if isinstance(v, (np.floating,)) else v) for k, v in info.items()}
     # the target porosity only sets how many disks are drawn: a frictionless packing servoed to
     # sigma_0 jams at its own density (bulk 0.1585-0.1606 for the default size distribution on
-    # 40 x 20 mm, seeds 1-6), so a target far from it is not reached and the user is told. A
+    # 40 x 20 mm, seeds 1-6), so a target far from it is not reached and the user is told (a
+    # much looser target leaves the walls to compact an unjammed assembly, which jams somewhat
+    # looser: 0.24 gives 0.189 on 20 x 10 mm, seed 1). A
     # small window scatters from seed to seed by about 0.05 / sqrt(N) for N disks in it
     # (measured: 0.0038 at N ~ 260 on 20 x 10 mm, 0.0009 at N ~ 1,200 on 40 x 20 mm), so the
     # warning allows three such deviations on top of the tolerance; porosity_target_met does not
