@@ -70,17 +70,28 @@ class WallBoundary:
         return cnt
 
 
+def bondable_pairs(x, y, r, gap_m: float) -> np.ndarray:
+    """Pairs (i < j) whose gap ``d - R_i - R_j`` is at most ``gap_m``, sorted."""
+    tree = cKDTree(np.column_stack([x, y]))
+    cand = tree.query_pairs(2 * float(r.max()) + gap_m, output_type="ndarray")
+    if len(cand) == 0:
+        return np.zeros((0, 2), dtype=np.int64)
+    i, j = cand[:, 0], cand[:, 1]
+    d = np.hypot(x[j] - x[i], y[j] - y[i])
+    sel = d - r[i] - r[j] <= gap_m
+    pairs = np.sort(cand[sel], axis=1).astype(np.int64)
+    order = np.lexsort((pairs[:, 1], pairs[:, 0]))
+    return pairs[order]
+
+
 def neighbour_counts(x, y, r, gap_m: float) -> np.ndarray:
     """Number of particles within ``gap_m`` (surface to surface) of each particle."""
-    tree = cKDTree(np.column_stack([x, y]))
-    pairs = tree.query_pairs(2 * float(r.max()) + gap_m, output_type="ndarray")
-    cnt = np.zeros(len(x), dtype=np.int64)
-    if len(pairs):
-        i, j = pairs[:, 0], pairs[:, 1]
-        close = np.hypot(x[j] - x[i], y[j] - y[i]) - r[i] - r[j] <= gap_m
-        np.add.at(cnt, i[close], 1)
-        np.add.at(cnt, j[close], 1)
-    return cnt
+    return np.bincount(bondable_pairs(x, y, r, gap_m).ravel(), minlength=len(x))
+
+
+def vessel_contacts(x, y, r, gap_m: float, boundary: WallBoundary) -> np.ndarray:
+    """Contacts of each particle within ``gap_m`` in the vessel: disks and walls."""
+    return neighbour_counts(x, y, r, gap_m) + boundary.wall_contacts(x, y, r, gap_m)
 
 
 def _points_at_roots(qa, qb, qc, px, tx, py, ty):
@@ -201,10 +212,7 @@ def eliminate_floaters(x, y, r, gap_m: float, boundary, r_low: float, r_high: fl
     reach = 4.0 * max(float(r.max()), r_high) + gap_m
     tol = 1e-9 * float(r.mean())
 
-    def contacts():
-        return neighbour_counts(x, y, r, gap_m) + boundary.wall_contacts(x, y, r, gap_m)
-
-    count = contacts()
+    count = vessel_contacts(x, y, r, gap_m, boundary)
     n_initial = int(np.count_nonzero(count < 3))
     n_reseated, passes, change_max = 0, 0, 0.0
     for passes in range(1, max_passes + 1):
@@ -262,7 +270,7 @@ def eliminate_floaters(x, y, r, gap_m: float, boundary, r_low: float, r_high: fl
             reseated.append(int(p))
             moved += 1
         n_reseated += moved
-        count = contacts()
+        count = vessel_contacts(x, y, r, gap_m, boundary)
         if moved == 0 or not np.any(count < 3):
             break
     report = {
@@ -272,7 +280,6 @@ def eliminate_floaters(x, y, r, gap_m: float, boundary, r_low: float, r_high: fl
         "solid_area_change": float(np.sum(r**2)) / area0 - 1.0,
     }
     return x, y, r, report
-
 
 
 def remove_or_reseat_floaters(x, y, r, gap_m: float, boundary: WallBoundary, r_low: float,
@@ -295,7 +302,7 @@ def remove_or_reseat_floaters(x, y, r, gap_m: float, boundary: WallBoundary, r_l
     for _ in range(max_rounds):
         if report["n_left"] == 0:
             break
-        short = neighbour_counts(x, y, r, gap_m) + boundary.wall_contacts(x, y, r, gap_m) < 3
+        short = vessel_contacts(x, y, r, gap_m, boundary) < 3
         report["n_removed"] += int(short.sum())
         x, y, r = x[~short], y[~short], r[~short]
         x, y, r, again = eliminate_floaters(x, y, r, gap_m, boundary, r_low, r_high)

@@ -261,30 +261,39 @@ def pack_rectangle(width_m: float, height_m: float, r_min_m: float, r_max_m: flo
                                 installation_stress_pa, packing_emod_pa, seed, thickness_m,
                                 stress_tolerance, max_servo_steps, update_servo_areas,
                                 vessel_stresses_pa)
-    walls, particles = model.walls, model.particles
-    # floaters (fewer than 3 contacts within the installation gap, the vessel walls included)
-    # are re-seated tangent to three neighbours in their cages (rocklab.genesis.floaters):
-    # growing them dynamically and servoing back to sigma_0 does not converge (20 x 10 mm,
-    # seed 1, 2026-12-13: 36 floaters -> 7 at best -> 25-43 over 12-30 passes), because every
-    # cycle at sigma_0 frees others; the exact re-seating adds only zero-force contacts.
-    gap_tol = installation_gap_ratio * float(np.mean(radii))
-    x0 = float(walls.x0[3])
-    y0 = float(walls.y0[0])
+    walls = model.walls
     w, h = vessel_size(walls)
     sig = vessel_stresses_pa(model)
-    xs, ys, rs, floaters = remove_or_reseat_floaters(
-        particles.x - x0, particles.y - y0, particles.radius, gap_tol,
-        WallBoundary.box(0.0, 0.0, w, h), r_min_m, r_max_m)
-    solid = float(np.sum(math.pi * rs**2))
+    out = _reseat_floaters(model, radii, installation_gap_ratio, float(walls.x0[3]),
+                           float(walls.y0[0]), WallBoundary.box(0.0, 0.0, w, h), r_min_m,
+                           r_max_m, steps)
+    xs, ys, rs = out["x"], out["y"], out["radius"]
     return {
-        "x": xs, "y": ys, "radius": rs, "vessel_width_m": w, "vessel_height_m": h,
-        "wall_stresses_pa": sig,
+        **out, "vessel_width_m": w, "vessel_height_m": h, "wall_stresses_pa": sig,
         "porosity": bulk_porosity(xs, ys, rs, w, h, 2.0 * r_max_m),
-        "vessel_porosity": 1.0 - solid / (w * h),
+        "vessel_porosity": 1.0 - float(np.sum(math.pi * rs**2)) / (w * h),
+    }
+
+
+def _reseat_floaters(model: Model, radii: np.ndarray, installation_gap_ratio: float,
+                     shift_x: float, shift_y: float, boundary: WallBoundary, r_min_m: float,
+                     r_max_m: float, steps: int) -> dict:
+    """Step 5 of the module docstring on the packed ``model``, in coordinates shifted by
+    ``(-shift_x, -shift_y)``; returns ``x, y, radius`` and the fields every packing reports.
+
+    Growing floaters dynamically and servoing back to sigma_0 does not converge (20 x 10 mm,
+    seed 1, 2026-12-13: 36 floaters -> 7 at best -> 25-43 over 12-30 passes), because every
+    cycle at sigma_0 frees others; the exact re-seating adds only zero-force contacts.
+    """
+    p = model.particles
+    gap_tol = installation_gap_ratio * float(np.mean(radii))
+    xs, ys, rs, floaters = remove_or_reseat_floaters(p.x - shift_x, p.y - shift_y, p.radius,
+                                                     gap_tol, boundary, r_min_m, r_max_m)
+    return {
+        "x": xs, "y": ys, "radius": rs,
         "n_floaters_packed": floaters["n_initial"], "n_floaters_reseated": floaters["n_reseated"],
         "n_floaters_removed": floaters["n_removed"], "n_floaters": floaters["n_left"],
-        "steps": steps,
-        "installation_stress_converged": bool(getattr(model, "servo_converged", False)),
+        "steps": steps, "installation_stress_converged": bool(model.servo_converged),
     }
 
 
@@ -341,44 +350,34 @@ def pack_disk(diameter_m: float, r_min_m: float, r_max_m: float, porosity: float
     """
     rad = 0.5 * diameter_m
     facets = DISK_VESSEL_FACETS
-    facet_length = 2 * rad * math.tan(math.pi / facets)
+    tan = math.tan(math.pi / facets)  # a facet of a regular N-gon of apothem a is 2 a tan(pi/N)
 
     def refresh_areas(walls: Walls, t: float) -> None:
-        a = float(np.mean(disk_vessel_apothems(walls, rad)))
-        walls.servo_area_m2[:] = 2 * a * math.tan(math.pi / facets) * t
+        walls.servo_area_m2[:] = 2 * float(np.mean(disk_vessel_apothems(walls, rad))) * tan * t
 
     def stresses(model: Model) -> np.ndarray:
         return wall_normal_forces_n(model) / model.walls.servo_area_m2
 
-    area = 0.5 * facets * rad * facet_length  # the polygon's area
     model, radii, steps = _pack(disk_vessel_walls(rad, facets), diameter_m, diameter_m, rad,
-                                r_min_m, r_max_m, porosity, area, density_kg_m3,
+                                r_min_m, r_max_m, porosity, facets * rad**2 * tan, density_kg_m3,
                                 installation_stress_pa, packing_emod_pa, seed, thickness_m,
                                 stress_tolerance, max_servo_steps, refresh_areas, stresses,
                                 servo_gain=DISK_SERVO_GAIN)
-    walls, particles = model.walls, model.particles
     sig = stresses(model)
-    apothem = disk_vessel_apothems(walls, rad)
+    apothem = disk_vessel_apothems(model.walls, rad)
     a_mean = float(np.mean(apothem))
-    gap_tol = installation_gap_ratio * float(np.mean(radii))
-    # the same exact floater re-seating as the rectangle's, against the facets
     shift = rad - a_mean  # centre the specimen in [0, 2 a_mean]^2
-    xs, ys, rs, floaters = remove_or_reseat_floaters(
-        particles.x - shift, particles.y - shift, particles.radius, gap_tol,
-        WallBoundary.from_walls(walls, shift, shift), r_min_m, r_max_m)
-    solid = float(np.sum(math.pi * rs**2))
-    poly_area = float(np.sum(apothem**2)) * math.tan(math.pi / facets)
+    out = _reseat_floaters(model, radii, installation_gap_ratio, shift, shift,
+                           WallBoundary.from_walls(model.walls, shift, shift), r_min_m, r_max_m,
+                           steps)
+    xs, ys, rs = out["x"], out["y"], out["radius"]
     return {
-        "x": xs, "y": ys, "radius": rs, "vessel_diameter_m": 2 * a_mean,
+        **out, "vessel_diameter_m": 2 * a_mean,
         # the facets servo one by one, so the polygon is not quite regular
         "vessel_apothem_range_m": [float(apothem.min()), float(apothem.max())],
         "wall_stresses_pa": np.array([sig.mean(), sig.min(), sig.max()]),
         "porosity": bulk_porosity_circle(xs, ys, rs, a_mean, a_mean, a_mean - 2.0 * r_max_m),
-        "vessel_porosity": 1.0 - solid / poly_area,
-        "n_floaters_packed": floaters["n_initial"], "n_floaters_reseated": floaters["n_reseated"],
-        "n_floaters_removed": floaters["n_removed"], "n_floaters": floaters["n_left"],
-        "steps": steps,
-        "installation_stress_converged": bool(getattr(model, "servo_converged", False)),
+        "vessel_porosity": 1.0 - float(np.sum(math.pi * rs**2)) / (float(np.sum(apothem**2)) * tan),
     }
 
 

@@ -31,6 +31,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from rocklab.engine.model import Model, validate_material
 from rocklab.engine.state import MaterialParams, Particles, RunControl, Walls
+from rocklab.genesis.floaters import bondable_pairs
 from rocklab.genesis.packing import pack_disk, pack_rectangle, relax
 
 GENESIS_VERSION = 3
@@ -235,22 +236,6 @@ def generate_specimen(spec: SpecimenSpec) -> Specimen:
                 n_surface_below_three_bonds=int(np.count_nonzero(coord < 3)),
                 mean_coordination=float(2 * len(pairs) / len(x)), installation_gap_m=gap)
     return Specimen(spec, x, y, r, pairs, float(w), float(h), info)
-
-
-def bondable_pairs(x, y, r, gap_m: float) -> np.ndarray:
-    """Pairs (i < j) whose gap ``d - R_i - R_j`` is at most ``gap_m``."""
-    from scipy.spatial import cKDTree
-
-    tree = cKDTree(np.column_stack([x, y]))
-    cand = tree.query_pairs(2 * float(r.max()) + gap_m, output_type="ndarray")
-    if len(cand) == 0:
-        return np.zeros((0, 2), dtype=np.int64)
-    i, j = cand[:, 0], cand[:, 1]
-    d = np.hypot(x[j] - x[i], y[j] - y[i])
-    sel = d - r[i] - r[j] <= gap_m
-    pairs = np.sort(cand[sel], axis=1).astype(np.int64)
-    order = np.lexsort((pairs[:, 1], pairs[:, 0]))
-    return pairs[order]
 
 
 def build_model(specimen: Specimen, material: MaterialParams, control: RunControl | None = None,
