@@ -78,14 +78,18 @@ class Programme:
         return sum(len(self.confining_mpa) if t == "triaxial" else 1 for t in self.tests)
 
 
-def specimens(fid: str | Fidelity, seed: int) -> dict:
-    """The rectangle and disk :class:`~rocklab.genesis.specimen.SpecimenSpec` of a fidelity."""
+def specimens(fid: str | Fidelity, seed: int, genesis: dict[str, Any] | None = None) -> dict:
+    """The rectangle and disk :class:`~rocklab.genesis.specimen.SpecimenSpec` of a fidelity;
+    ``genesis`` holds SpecimenSpec fields other than the geometry and seed (e.g.
+    ``installation_gap_ratio``, ``genesis``) applied to both."""
     from rocklab.genesis.specimen import SpecimenSpec
 
     f = fidelity(fid)
+    extra = dict(genesis or {})
     return {"rect": SpecimenSpec(shape="rectangle", width_mm=f.rect_width_mm,
-                                 length_mm=f.rect_length_mm, seed=seed),
-            "disk": SpecimenSpec(shape="disk", diameter_mm=f.disk_diameter_mm, seed=seed)}
+                                 length_mm=f.rect_length_mm, seed=seed, **extra),
+            "disk": SpecimenSpec(shape="disk", diameter_mm=f.disk_diameter_mm, seed=seed,
+                                 **extra)}
 
 
 def material(model: str, params: dict[str, float]):
@@ -122,8 +126,10 @@ def crack_localization(x_m, y_m, width_m: float, height_m: float, x0_m: float, y
 
 
 def run_seed(model: str, params: dict[str, float], seed: int, fid: str | Fidelity,
-             programme: Programme = Programme(), curves: bool = False) -> dict[str, Any]:
+             programme: Programme = Programme(), curves: bool = False,
+             genesis: dict[str, Any] | None = None) -> dict[str, Any]:
     """Run the lab programme on one packing seed; top level so process pools can pickle it.
+    ``genesis``: specimen fields applied to every specimen (:func:`specimens`).
 
     Returns
     -------
@@ -140,7 +146,7 @@ def run_seed(model: str, params: dict[str, float], seed: int, fid: str | Fidelit
 
     t0 = time.perf_counter()
     f = fidelity(fid)
-    ctx = TestContext(specimens(f, seed), material(model, params), seed=seed)
+    ctx = TestContext(specimens(f, seed, genesis), material(model, params), seed=seed)
     common = dict(platen_velocity_m_s=programme.platen_velocity_m_s, frames=0)
     props: dict[str, float] = {}
     out: dict[str, Any] = {"seed": int(seed), "fidelity": f.name, "model": model}

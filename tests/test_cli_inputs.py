@@ -283,6 +283,21 @@ def test_calibrate_options_are_checked(tmp_path):
     _bad(["calibrate", ds, "--tolerance", "nan"], "--tolerance")
     bad = _spec(tmp_path, SPEC.replace("kratio: 2.1\n  pb_emod", "kratio: -2\n  pb_emod"))
     _bad(["calibrate", ds, "--start", bad], f"--start: {bad}:8: material.kratio: must be > 0")
+    # one genesis for every specimen: a start spec whose specimens differ in it is refused
+    two = SPEC.replace("seed: 2}", "seed: 2, installation_gap_ratio: 0.3}\n"
+                       "  disk: {shape: disk, diameter_mm: 10, seed: 2}")
+    _bad(["calibrate", ds, "--start", _spec(tmp_path, two)], "specimens.disk.installation_gap_ratio",
+         "differ in installation_gap_ratio")
+
+
+def test_calibration_keeps_the_start_specs_genesis_options(tmp_path):
+    from rocklab.cli.commands import _start_genesis
+
+    spec = _spec(tmp_path, SPEC.replace("seed: 2}", "seed: 2, installation_gap_ratio: 0.5, "
+                                        "installation_stress_mpa: 0.1}"))
+    # only what differs from the defaults (0.1 MPa is the default installation stress)
+    assert _start_genesis(spec) == {"installation_gap_ratio": 0.5}
+    assert _start_genesis(_spec(tmp_path, SPEC)) == {}
 
 
 def test_diagnose_material_errors_carry_file_and_line(tmp_path):

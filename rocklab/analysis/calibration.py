@@ -345,6 +345,8 @@ class CalibrationResult:
     unreachable: tuple[str, ...] = ()
     on_bounds: dict = field(default_factory=dict)
     verified: Evaluation | None = None
+    #: the specimen genesis options every evaluation ran with (SpecimenSpec fields)
+    genesis: dict = field(default_factory=dict)
 
     def errors_percent(self, ev: Evaluation | None = None) -> dict[str, float]:
         ev = ev or self.verified or self.final
@@ -358,11 +360,11 @@ class CalibrationResult:
 
 def _evaluate_seed(params: dict, seed: int, fidelity: str, confining: tuple[float, ...],
                    tests: tuple[str, ...], velocity: float,
-                   model: str = "parallel_bond") -> dict[str, float]:
-    """The properties of one packing seed (:func:`rocklab.programme.run_seed`); top level so
-    process pools can pickle it."""
+                   model: str = "parallel_bond", genesis: dict | None = None) -> dict[str, float]:
+    """The properties of one packing seed (:func:`rocklab.programme.run_seed`, with the
+    specimen ``genesis`` options); top level so process pools can pickle it."""
     out = run_seed(model, params, seed, fidelity, Programme(tuple(tests), tuple(confining),
-                                                             velocity))
+                                                             velocity), genesis=genesis)
     props = dict(out["properties"])
     for k, v in out.get("ucs_failure", {}).items():
         props[f"ucs_{k}"] = float(v)
@@ -429,7 +431,8 @@ class Calibrator:
                  start: dict[str, float] | None = None, platen_velocity_m_s: float = 0.05,
                  log=print, tests: tuple[str, ...] | None = None, model: str = "parallel_bond",
                  verify_fidelity: str | None = None, verify_iterations: int = 2,
-                 design: pd.DataFrame | None = None, design_columns: dict | None = None):
+                 design: pd.DataFrame | None = None, design_columns: dict | None = None,
+                 genesis: dict | None = None):
         self.targets = {k: float(v) for k, v in targets.items() if k in TARGET_KEYS}
         self.seeds = tuple(seeds)
         self.fidelity = fidelity
@@ -447,6 +450,7 @@ class Calibrator:
         self.verify_iterations = verify_iterations
         self.design = design
         self.design_columns = design_columns
+        self.genesis = dict(genesis or {})
 
     def _tests(self) -> tuple[str, ...]:
         if self.tests is not None:
@@ -465,8 +469,8 @@ class Calibrator:
         t0 = time.perf_counter()
         fidelity = fidelity or self.fidelity
         tests = self._tests()
-        args = [(params, s, fidelity, self.confining_mpa, tests, self.velocity, self.model)
-                for s in self.seeds]
+        args = [(params, s, fidelity, self.confining_mpa, tests, self.velocity, self.model,
+                 self.genesis or None) for s in self.seeds]
         if self.executor is None:
             per_seed = [_evaluate_seed(*a) for a in args]
         else:
@@ -506,14 +510,19 @@ class Calibrator:
 
     def run(self) -> CalibrationResult:
         design, columns = self.design, self.design_columns
-        if design is None:
+        notes: list[dict] = []
+        if design is None and self.genesis:
+            # the reach tables were measured on the default genesis: they are no evidence for
+            # specimens made otherwise (another installation gap changes UCS/TS twofold)
+            self.log(f"the measured reach table of {self.model} is for the default specimen "
+                     f"genesis, not {self.genesis}: every target decides")
+        elif design is None:
             # what this family reaches with rocklab's engine, not PFC's Table 5
             design = family_design(self.model)
             columns = {k: k for k in TARGET_KEYS}
-        if design is None:
-            notes = []
-            self.log(f"no measured reach table for {self.model}: every target decides")
-        else:
+            if design is None:
+                self.log(f"no measured reach table for {self.model}: every target decides")
+        if design is not None:
             notes = reachability(self.targets, design, columns)
         for n in notes:
             if not n["reachable"]:
@@ -561,11 +570,15 @@ class Calibrator:
                                  converged if verified is None else self._score(verified)
                                  <= self.tolerance_percent,
                                  self.fidelity, self.seeds, self.model, tuple(sorted(unreachable)),
-                                 self.on_bounds(final.params), verified)
+                                 self.on_bounds(final.params), verified, dict(self.genesis))
 
     def _structural_unreachable(self, design, columns, history) -> set[str]:
         """Targets that no evidence reaches: TS when UCS/TS lies outside what the design and the
-        evaluations gave, C when UCS, theta and C cannot be met together (intercept check)."""
+        evaluations gave, C when UCS, theta and C cannot be met together (intercept check).
+        Without a measured reach table nothing is shown unreachable: the search's own
+        evaluations can widen a family's reach, but one search path does not map it."""
+        if design is None:
+            return set()
         rows = [{k: e.mean.get(k, math.nan) for k in TARGET_KEYS}
                 for e in history if _plausible(e)]
         frames = [pd.DataFrame(rows)] if rows else []
@@ -775,9 +788,12 @@ def comparison_rows(result: CalibrationResult) -> list[dict]:
 
 
 def material_spec(params: dict[str, float], name: str, fidelity: str, source: str,
-                  model: str = "parallel_bond", seeds: tuple[int, ...] = (1,)) -> dict:
-    """A run spec (dict) with the calibrated material on the paper's geometry (Table 3)."""
+                  model: str = "parallel_bond", seeds: tuple[int, ...] = (1,),
+                  genesis: dict | None = None) -> dict:
+    """A run spec (dict) with the calibrated material on the paper's geometry (Table 3), its
+    specimens made with the calibration's ``genesis`` options."""
     f = FIDELITIES["paper"]
+    extra = {k: float(v) for k, v in (genesis or {}).items()}
     return {
         "schema_version": 1,
         "name": name,
@@ -786,9 +802,9 @@ def material_spec(params: dict[str, float], name: str, fidelity: str, source: st
         "specimens": {
             "rect": {"shape": "rectangle", "length_mm": f.rect_length_mm,
                      "width_mm": f.rect_width_mm, "r_min_mm": 0.3,
-                     "r_ratio": 1.66, "density_kg_m3": 2950.0, "seed": 1},
+                     "r_ratio": 1.66, "density_kg_m3": 2950.0, "seed": 1, **extra},
             "disk": {"shape": "disk", "diameter_mm": f.disk_diameter_mm, "r_min_mm": 0.3,
-                     "r_ratio": 1.66, "density_kg_m3": 2950.0, "seed": 1},
+                     "r_ratio": 1.66, "density_kg_m3": 2950.0, "seed": 1, **extra},
         },
         "material": {"model": model, **{k: (int(v) if isinstance(v, int) else float(v))
                                         for k, v in params.items()}},

@@ -365,7 +365,9 @@ def calibrate(
     force: bool = typer.Option(False, "--force"),
     start: Optional[Path] = typer.Option(
         None, "--start", help="run or material spec whose material starts the search (its "
-                              "model must be the family searched; default: the family's start)"),
+                              "model must be the family searched; default: the family's start); "
+                              "a run spec's specimen genesis options (installation gap, stress, "
+                              "porosity) are kept at every fidelity"),
 ):
     """Find micro-parameters whose simulated UCS, TS, E, nu, theta and C match DATASET."""
     from rocklab.analysis.calibration import FAMILIES, FIDELITY
@@ -403,6 +405,13 @@ def calibrate(
         if start_model not in models:
             bad_input(f"material.model is {start_model!r}, but --model searches "
                       f"{', '.join(models)}", field="--start", value=str(start))
+        with input_errors("--start"):
+            genesis = _start_genesis(start)
+    else:
+        genesis = {}
+    if genesis:
+        err.print("specimen genesis options (from --start): " + ", ".join(
+            f"{k} = {v:g}" for k, v in genesis.items()), highlight=False, markup=False)
     if out_dir is not None:
         check_output_dir(out_dir)
 
@@ -419,7 +428,7 @@ def calibrate(
                              confining_mpa=confining, tolerance_percent=tolerance,
                              max_iterations=max_iterations, executor=executor, model=name,
                              verify_fidelity=None if verify == "none" else verify,
-                             verify_iterations=verify_iterations,
+                             verify_iterations=verify_iterations, genesis=genesis,
                              log=lambda m: err.print(m, highlight=False, markup=False))
             results[name] = cal.run()
     finally:
@@ -427,6 +436,37 @@ def calibrate(
     best = _report_calibration(results, fidelity, seeds, ds, dataset, out_dir)
     if not best.converged:
         raise typer.Exit(1)
+
+
+def _start_genesis(path: Path) -> dict:
+    """The genesis options (:data:`rocklab.genesis.specimen.GENESIS_FIELDS` that differ from
+    the defaults) of a run spec's specimens; {} for a material spec. Every specimen must agree:
+    the calibration applies one set to the rectangles and the disk alike."""
+    from rocklab.genesis.specimen import SpecimenSpec, genesis_options
+    from rocklab.spec.loader import load_yaml
+
+    data, _ = load_yaml(Path(path))
+    specimens = data.get("specimens") if isinstance(data, dict) else None
+    if not isinstance(specimens, dict) or not specimens:
+        return {}
+    found = {}
+    for name, body in specimens.items():
+        try:
+            spec = SpecimenSpec(**body)
+        except Exception as exc:  # the spec loader gives the full message; keep it short here
+            bad_input(f"specimen {name!r} is not a valid specimen: {exc}", file=path,
+                      field=f"specimens.{name}")
+        found[name] = genesis_options(spec, defaults_dropped=False)
+    first_name, first = next(iter(found.items()))
+    for name, options in found.items():
+        if options != first:
+            diff = [k for k in options if options[k] != first[k]]
+            bad_input(f"specimens {first_name!r} and {name!r} differ in "
+                      f"{', '.join(diff)}; a calibration applies one genesis to every "
+                      "specimen", file=path, field=f"specimens.{name}.{diff[0]}",
+                      value=options[diff[0]])
+    defaults = genesis_options(SpecimenSpec(shape="disk", diameter_mm=20.0), defaults_dropped=False)
+    return {k: v for k, v in first.items() if v != defaults[k]}
 
 
 def _material_model(path: Path) -> str:
@@ -492,7 +532,8 @@ def _report_calibration(results: dict, fidelity: str, seeds: int, ds, dataset: P
     if out_dir is not None:
         out_dir.mkdir(parents=True, exist_ok=True)
         spec = material_spec(best.final.params if best.verified is None else best.verified.params,
-                             f"{ds.name}-calibrated", fidelity, str(dataset), model=best_name)
+                             f"{ds.name}-calibrated", fidelity, str(dataset), model=best_name,
+                             genesis=best.genesis)
         (out_dir / "material.yaml").write_text(dump_yaml(spec))
         families = {}
         for name, res in results.items():
@@ -509,6 +550,7 @@ def _report_calibration(results: dict, fidelity: str, seeds: int, ds, dataset: P
         ev = best.verified or best.final
         doc = {"dataset": str(dataset), "targets": best.targets, "fidelity": fidelity,
                "seeds": list(best.seeds), "model": best_name, "converged": best.converged,
+               "genesis": best.genesis,
                "n_simulated_tests": sum(r.n_simulated_tests for r in results.values()),
                "final_params": ev.params, "final_properties": ev.mean,
                "seed_spread": ev.spread, "comparison": comparison_rows(best),

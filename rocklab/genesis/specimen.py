@@ -41,6 +41,23 @@ GENESIS_VERSION = 3
 POROSITY_TOLERANCE = 0.005
 
 
+#: SpecimenSpec fields that set how a packing is made rather than its geometry or seed: what a
+#: calibration or diagnosis carries from a spec's specimens to every fidelity it runs at
+GENESIS_FIELDS = ("porosity", "installation_stress_mpa", "installation_gap_ratio",
+                  "packing_emod_gpa")
+
+
+def genesis_options(spec: "SpecimenSpec", defaults_dropped: bool = True) -> dict:
+    """The :data:`GENESIS_FIELDS` of ``spec`` (only those that differ from the defaults when
+    ``defaults_dropped``)."""
+    out = {}
+    for name in GENESIS_FIELDS:
+        value = getattr(spec, name)
+        if not defaults_dropped or value != SpecimenSpec.model_fields[name].default:
+            out[name] = value
+    return out
+
+
 class GenesisWarning(UserWarning):
     """Genesis built the specimen but missed a target of its spec."""
 

@@ -113,3 +113,40 @@ def test_shape_step_solves_coupled_dimensionless_targets_with_a_negative_slope(m
     assert res.converged, res.errors_percent()
     assert max(res.errors_percent().values()) <= 5.0
     assert res.final.params["strength_ratio"] > 1.0  # the ratio had to fall from 30 to 20.4
+
+
+def test_genesis_options_reach_every_specimen_and_switch_off_the_default_reach_table(monkeypatch):
+    """A calibration on specimens made otherwise (here a larger installation gap) runs every
+    seed with those options, writes them into the calibrated spec, and does not judge
+    reachability on the reach table measured for the default genesis."""
+    import rocklab.analysis.calibration as calmod
+    from rocklab.programme import specimens
+
+    seen = []
+
+    def fake_seed(params, seed, fidelity, confining, tests, velocity, model="parallel_bond",
+                  genesis=None):
+        seen.append(genesis)
+        return {"ucs_mpa": 100.0, "young_gpa": 20.0, "poisson": 0.25,
+                "tensile_strength_mpa": 10.0}  # UCS/TS 10: below the table's reach too
+
+    monkeypatch.setattr(calmod, "_evaluate_seed", fake_seed)
+    targets = {"ucs_mpa": 159.65, "tensile_strength_mpa": 7.84, "young_gpa": 24.16,
+               "poisson": 0.238}
+    gap = {"installation_gap_ratio": 0.5}
+    res = Calibrator(targets, seeds=(1, 2), max_iterations=1, tests=("ucs", "brazilian"),
+                     log=lambda m: None, genesis=gap).run()
+    assert seen == [gap, gap]
+    assert res.genesis == gap
+    assert res.reachability == [] and res.unreachable == ()
+    # the default genesis judges against the measured table (UCS/TS 20.4 beyond its 17.2)
+    seen.clear()
+    res0 = Calibrator(targets, seeds=(1,), max_iterations=1, tests=("ucs", "brazilian"),
+                      log=lambda m: None).run()
+    assert seen == [None] and "tensile_strength_mpa" in res0.unreachable
+    spec = calmod.material_spec(res.final.params, "x", "fast", "ds", genesis=gap)
+    assert spec["specimens"]["rect"]["installation_gap_ratio"] == 0.5
+    assert spec["specimens"]["disk"]["installation_gap_ratio"] == 0.5
+    sp = specimens("tiny", 3, gap)
+    assert sp["rect"].installation_gap_ratio == 0.5 and sp["disk"].installation_gap_ratio == 0.5
+    assert sp["rect"].seed == 3 and specimens("tiny", 3)["rect"].installation_gap_ratio == 1e-3
