@@ -237,6 +237,33 @@ def gauge_width_m(model: Model, left: np.ndarray, right: np.ndarray) -> float:
     return float(np.mean(p.x[right] + p.radius[right]) - np.mean(p.x[left] - p.radius[left]))
 
 
+def measurement_circle(model: Model, radius_fraction: float = 0.4) -> np.ndarray:
+    """Particles whose centres lie in a circle about the specimen's centroid, of radius
+    ``radius_fraction`` times the smaller specimen side (PFC's measurement circle, away from
+    the free sides and the platens)."""
+    p = model.particles
+    x0, x1 = float(np.min(p.x - p.radius)), float(np.max(p.x + p.radius))
+    y0, y1 = float(np.min(p.y - p.radius)), float(np.max(p.y + p.radius))
+    cx, cy = float(np.mean(p.x)), float(np.mean(p.y))
+    rad = radius_fraction * min(x1 - x0, y1 - y0)
+    return np.nonzero((p.x - cx) ** 2 + (p.y - cy) ** 2 <= rad * rad)[0]
+
+
+def best_fit_strain(x0, y0, x, y) -> tuple[float, float]:
+    """Axial and lateral strain of the displacement field best fitted (least squares) to the
+    particles' displacements from (``x0``, ``y0``) to (``x``, ``y``): ``u = A (X - Xc) + t``,
+    the strain the velocities of a PFC measurement circle give (Itasca, PFC 5 "measure"
+    logic: the best-fit velocity gradient of the balls in the circle; Bagi 1996). Returns
+    (``eps_axial``, ``eps_lateral``) = (``-A_yy``, ``-A_xx``), compression positive."""
+    x0 = np.asarray(x0, float)
+    y0 = np.asarray(y0, float)
+    dx, dy = np.asarray(x, float) - x0, np.asarray(y, float) - y0
+    design = np.column_stack([x0 - x0.mean(), y0 - y0.mean(), np.ones_like(x0)])
+    (axx, _, _), *_ = np.linalg.lstsq(design, dx, rcond=None)
+    (_, ayy, _), *_ = np.linalg.lstsq(design, dy, rcond=None)
+    return float(-ayy), float(-axx)
+
+
 def crack_counts(model: Model) -> tuple[int, int]:
     m = np.asarray(model.cracks.mode, dtype=np.int64)
     return int((m == 1).sum()), int((m == 2).sum())
@@ -411,13 +438,16 @@ def load_between_platens(model: Model, params: LabTestParams, test_name: str,
                          progress: Progress, stress_area_m2: float,
                          lateral: Callable[[Model], float] | None = None,
                          servo_update: Callable[[Model], None] | None = None,
-                         stress_offset_mpa: float = 0.0) -> tuple[LoadingRecord, list[Frame]]:
+                         stress_offset_mpa: float = 0.0,
+                         extra: Callable[[Model], dict[str, float]] | None = None,
+                         ) -> tuple[LoadingRecord, list[Frame]]:
     """Close the platens (at the speeds of :func:`velocity_schedule`) until the post-peak stop
     rule fires.
 
     Records, per measurement: axial strain (from the platen gap), axial stress (mean platen
     force over ``stress_area_m2``), lateral strain (from ``lateral``), crack counts, energies and
-    both platen forces, and the closing speed of the chunk (``platen_velocity_m_s``). Frames are
+    both platen forces, the closing speed of the chunk (``platen_velocity_m_s``) and the
+    columns ``extra`` returns. Frames are
     taken at the start, the peak and the end. ``stress_offset_mpa`` is subtracted from the stop rule (deviator for triaxial).
     """
     record = LoadingRecord()
@@ -451,6 +481,8 @@ def load_between_platens(model: Model, params: LabTestParams, test_name: str,
                    platen_velocity_m_s=speed)
         if lateral is not None:
             row["lateral_strain"] = lateral(model)
+        if extra is not None:
+            row.update(extra(model))
         record.add(**row)
         progress.update(test_name, strain, stress)
         if stress > peak:

@@ -5,20 +5,37 @@ platen force over the specimen width times thickness; axial strain comes from th
 lateral strain from the mean positions of gauge particles along both free sides (compression
 positive, so lateral expansion is negative). The peak is the UCS; E and nu are taken at 50 % of
 the UCS (eqs. 2–3), tangent moduli between 40 % and 60 % beside them.
+
+A second measurement, inside the specimen, follows PFC's measurement circle: the best-fit
+strain of the particles in a circle about the centre (:func:`~rocklab.labtests.base.best_fit_strain`),
+recorded as ``circle_axial_strain`` and ``circle_lateral_strain``; ``poisson_circle`` is
+``-eps_lat / eps_ax`` of that circle at 50 % of the UCS. Side gauges see surface spalling and
+early cracks at the free sides as dilation; the circle does not, so the two differ once the
+specimen cracks before half its peak. Measured (fast fidelity, 16 x 32 mm, seed 1, parallel bond
+of Table 6 step 6 with phi_bar 60 deg, K_sigma 1.5, bonds at gaps up to 0.5 mean radii): with 5
+cracks at half the peak the side gauges read nu = 1.30, the circle 0.240 (0.235 at 10 % of the
+peak, where both agree within 0.02); with diffuse damage (phi_bar 85 deg, 443 cracks at half the
+peak) both dilate, 0.62 and 0.51. So ``poisson`` is the circle's by default
+(``poisson_from: side_gauges`` restores the gauges); both are reported, ``poisson_gauges`` and
+``poisson_circle``.
 """
 from __future__ import annotations
 
 import time
-from typing import ClassVar
+from typing import ClassVar, Literal
+
+from pydantic import Field
 
 from rocklab.labtests.base import (
     LabTestParams,
     TestContext,
     TestResult,
     add_platens,
+    best_fit_strain,
     finish_result,
     gauge_width_m,
     load_between_platens,
+    measurement_circle,
     moduli_at_half_peak,
     n_bonds,
     quasi_static_checks,
@@ -27,7 +44,13 @@ from rocklab.labtests.base import (
 
 
 class UCSParams(LabTestParams):
-    """Uniaxial compression parameters (all of :class:`LabTestParams`)."""
+    """Uniaxial compression parameters (all of :class:`LabTestParams`, and where nu comes
+    from)."""
+
+    poisson_from: Literal["circle", "side_gauges"] = Field(
+        "circle",
+        description="which lateral strain gives 'poisson': the measurement circle inside the "
+                    "specimen (default) or the gauge particles along the free sides")
 
 
 class UCSTest:
@@ -38,7 +61,8 @@ class UCSTest:
     shape: ClassVar[str] = "rectangle"
     outputs: ClassVar[tuple[str, ...]] = (
         "ucs_mpa", "young_gpa", "poisson", "tangent_young_gpa", "secant_young_gpa",
-        "tangent_poisson", "peak_axial_strain", "n_cracks_tensile", "n_cracks_shear")
+        "tangent_poisson", "poisson_circle", "poisson_gauges", "peak_axial_strain",
+        "n_cracks_tensile", "n_cracks_shear")
 
     def run(self, ctx: TestContext, params: UCSParams) -> TestResult:
         t0 = time.perf_counter()
@@ -54,21 +78,33 @@ class UCSTest:
             # compression positive: expansion of the width is a negative lateral strain
             return (w0 - gauge_width_m(m, left, right)) / w0
 
+        circle = measurement_circle(model)
+        cx0, cy0 = model.particles.x[circle].copy(), model.particles.y[circle].copy()
+
+        def inside(m):
+            ax, lat = best_fit_strain(cx0, cy0, m.particles.x[circle], m.particles.y[circle])
+            return {"circle_axial_strain": ax, "circle_lateral_strain": lat}
+
         bonds0 = n_bonds(model)
         record, frames = load_between_platens(model, params, self.name, ctx.progress,
-                                              width * t, lateral=lateral)
+                                              width * t, lateral=lateral, extra=inside)
         curves = record.arrays()
         mod = moduli_at_half_peak(curves["axial_strain"], curves["axial_stress_mpa"],
                                   curves["lateral_strain"])
+        # nu of the measurement circle: its own axial strain against its lateral strain
+        circ = moduli_at_half_peak(curves["circle_axial_strain"], curves["axial_stress_mpa"],
+                                   curves["circle_lateral_strain"])
         k = int(curves["axial_stress_mpa"].argmax())
         checks, warnings = quasi_static_checks(record, k)
         summary = {
             "ucs_mpa": mod["peak_stress_mpa"],
             "young_gpa": mod["young_gpa"],
-            "poisson": mod["poisson"],
+            "poisson": circ["poisson"] if params.poisson_from == "circle" else mod["poisson"],
             "tangent_young_gpa": mod["tangent_young_gpa"],
             "secant_young_gpa": mod["secant_young_gpa"],
             "tangent_poisson": mod["tangent_poisson"],
+            "poisson_circle": circ["poisson"],
+            "poisson_gauges": mod["poisson"],
             "peak_axial_strain": mod["peak_axial_strain"],
         }
         return finish_result(self.name, params, model, specimen, curves, summary, checks,

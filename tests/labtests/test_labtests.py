@@ -60,6 +60,10 @@ def test_ucs_reports_declared_outputs_and_passes_its_checks(ucs_base):
     # the run went past the peak and stopped by the post-peak rule (70 % of the peak)
     assert curves["axial_stress_mpa"][-1] < 0.7 * s["ucs_mpa"]
     assert 0 < s["poisson"] < 0.5 and s["young_gpa"] > 0
+    # the measurement circle sees the same elastic response inside the specimen: before the
+    # first cracks both read nu of the packing (within the gauges' sampling)
+    assert 0 < s["poisson_circle"] < 0.5
+    assert len(curves["circle_axial_strain"]) == len(curves["axial_strain"])
     assert s["n_cracks_tensile"] + s["n_cracks_shear"] > 0
     assert ucs_base.checks["force_imbalance_at_half_peak"] < 0.02
     assert len(ucs_base.cracks["step"]) == s["n_cracks_tensile"] + s["n_cracks_shear"]
@@ -203,3 +207,19 @@ def test_loading_schedule_is_validated_at_the_spec_boundary():
         UCSTest.Params(specimen="rect", loading="fast")
     with pytest.raises(ValidationError, match="elastic_velocity_factor"):
         UCSTest.Params(specimen="rect", elastic_velocity_factor=0.5)
+
+
+def test_best_fit_strain_recovers_an_affine_field_through_noise():
+    """The measurement circle's best-fit strain: an affine field (axial shortening 1e-3,
+    lateral expansion 2.5e-4, a rigid rotation and a translation) plus fluctuations that
+    average out, as the non-affine displacements of a granular packing do."""
+    from rocklab.labtests.base import best_fit_strain
+
+    rng = np.random.default_rng(4)
+    x0, y0 = rng.uniform(0, 0.02, 400), rng.uniform(0, 0.04, 400)
+    ax, lat, rot = 1e-3, -2.5e-4, 3e-4
+    x = x0 + (-lat) * (x0 - 0.01) - rot * (y0 - 0.02) + 5e-6 + rng.normal(0, 1e-7, 400)
+    y = y0 + (-ax) * (y0 - 0.02) + rot * (x0 - 0.01) - 2e-6 + rng.normal(0, 1e-7, 400)
+    got_ax, got_lat = best_fit_strain(x0, y0, x, y)
+    assert got_ax == pytest.approx(ax, rel=2e-3)
+    assert got_lat == pytest.approx(lat, rel=1e-2)
