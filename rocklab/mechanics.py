@@ -72,6 +72,48 @@ def _aic(resid: np.ndarray, n_params: int) -> float:
     return n * math.log(rss / n) + 2 * n_params
 
 
+#: how the rock's theta and C are fitted: ``with_ucs`` takes the UCS as the peak at sigma_3 = 0
+#: beside the triaxial peaks (Dang et al. 2021 §2.1.4 fit "the ultimate principal stress
+#: relationship curve"; rocklab's L32 runs refitted so give the intercept ratio
+#: 2 C sqrt(q) / UCS = 1.023-1.086, median 1.053, against the paper's PFC2D 1.008-1.080, median
+#: 1.038, where the triaxial peaks alone give 1.057-1.215); ``triaxial_only`` fits the confined
+#: peaks alone
+ENVELOPE_FITS = ("with_ucs", "triaxial_only")
+
+
+def rock_envelope(ucs_mpa: float | None, sigma3_mpa, sigma1_mpa,
+                  fit: str = "with_ucs") -> dict[str, float | list[float]]:
+    """theta and C of the rock (:func:`mohr_coulomb_fit`) from the triaxial peaks and, with
+    ``fit = "with_ucs"`` and a finite ``ucs_mpa``, the UCS as the point at sigma_3 = 0."""
+    if fit not in ENVELOPE_FITS:
+        raise ValueError(f"envelope fit must be one of {', '.join(ENVELOPE_FITS)} (got {fit!r})")
+    s3 = [float(v) for v in sigma3_mpa]
+    s1 = [float(v) for v in sigma1_mpa]
+    if fit == "with_ucs" and ucs_mpa is not None and math.isfinite(ucs_mpa):
+        s3, s1 = [0.0, *s3], [float(ucs_mpa), *s1]
+    return mohr_coulomb_fit(s3, s1)
+
+
+def refit_with_ucs(ucs_mpa, friction_angle_deg, cohesion_mpa,
+                   confining_mpa=(5.0, 10.0, 20.0)) -> tuple[np.ndarray, np.ndarray]:
+    """theta [deg] and C [MPa] of the ``with_ucs`` fit, from a ``triaxial_only`` fit's theta and
+    C and the UCS, taking the triaxial peaks on their fitted line at ``confining_mpa`` (exact
+    when the peaks are collinear; otherwise it drops their residuals, a few MPa in rocklab's
+    runs). For tables that kept theta and C but not the peaks."""
+    u = np.asarray(ucs_mpa, float)
+    s = np.sin(np.radians(np.asarray(friction_angle_deg, float)))
+    q = (1 + s) / (1 - s)
+    a = 2 * np.asarray(cohesion_mpa, float) * np.sqrt(q)
+    s3 = np.array([0.0, *confining_mpa])
+    # least squares of (0, UCS) and (s3_k, a + q s3_k): closed form of np.polyfit's line
+    dev = s3 - s3.mean()
+    slope = (dev[0] * u + np.sum(dev[1:]) * a + q * np.sum(dev[1:] * s3[1:])) / np.sum(dev**2)
+    mean_s1 = (u + len(confining_mpa) * a + q * np.sum(s3[1:])) / len(s3)
+    intercept = mean_s1 - slope * s3.mean()
+    theta = np.arcsin((slope - 1) / (slope + 1))
+    return np.degrees(theta), intercept * (1 - np.sin(theta)) / (2 * np.cos(theta))
+
+
 def envelope_intercept_ratio(ucs_mpa, friction_angle_deg, cohesion_mpa):
     """``2 C sqrt(q) / UCS`` with ``q = (1 + sin theta) / (1 - sin theta)`` [-].
 

@@ -66,11 +66,13 @@ def fidelity(name: str | Fidelity) -> Fidelity:
 @dataclass(frozen=True)
 class Programme:
     """Which tests a seed runs: ``tests`` among ucs, brazilian, triaxial; the triaxial
-    confinements [MPa]; the platen speed [m/s]."""
+    confinements [MPa]; the platen speed [m/s]; how theta and C are fitted
+    (:data:`rocklab.mechanics.ENVELOPE_FITS`)."""
 
     tests: tuple[str, ...] = ("ucs", "brazilian", "triaxial")
     confining_mpa: tuple[float, ...] = (5.0, 10.0, 20.0)
     platen_velocity_m_s: float = 0.05
+    envelope_fit: str = "with_ucs"
 
     @property
     def n_tests(self) -> int:
@@ -143,6 +145,7 @@ def run_seed(model: str, params: dict[str, float], seed: int, fid: str | Fidelit
     """
     from rocklab import plugins
     from rocklab.labtests.base import TestContext
+    from rocklab.mechanics import rock_envelope
 
     t0 = time.perf_counter()
     f = fidelity(fid)
@@ -179,13 +182,15 @@ def run_seed(model: str, params: dict[str, float], seed: int, fid: str | Fidelit
         test = plugins.labtests.get("triaxial")
         t = test().run(ctx, test.Params(specimen="rect", confining_mpa=list(programme.confining_mpa),
                                         **common)).summary
-        props.update(friction_angle_deg=float(t["friction_angle_deg"]),
-                     cohesion_mpa=float(t["cohesion_mpa"]))
         out["triaxial"] = {}
         for s3 in programme.confining_mpa:
             peak = float(t[f"c{s3:g}_".replace(".", "p") + "sigma1_peak_mpa"])
             props[f"sigma1_at_{s3:g}_mpa"] = peak
             out["triaxial"][float(s3)] = peak
+        env = rock_envelope(props.get("ucs_mpa"), list(out["triaxial"]),
+                            list(out["triaxial"].values()), programme.envelope_fit)
+        props.update(friction_angle_deg=float(env["friction_angle_deg"]),
+                     cohesion_mpa=float(env["cohesion_mpa"]))
     out["properties"] = props
     out["n_tests"] = programme.n_tests
     out["wall_s"] = time.perf_counter() - t0

@@ -82,14 +82,25 @@ def run_provenance(spec) -> dict:
     return provenance(spec, infos)
 
 
-def properties_of(tests: list[TestResult]) -> dict[str, float]:
-    """Macro-properties under the data-set format's keys, from the tests that produce them."""
+def properties_of(tests: list[TestResult], envelope_fit: str = "with_ucs") -> dict[str, float]:
+    """Macro-properties under the data-set format's keys, from the tests that produce them;
+    theta and C from the rock's envelope (:func:`rocklab.mechanics.rock_envelope`: the UCS
+    with the triaxial peaks, or the triaxial peaks alone)."""
+    from rocklab.mechanics import rock_envelope
+
     out = {}
     for key, (test, summary_key) in PROPERTY_SOURCES.items():
         for res in tests:
             if res.test == test and summary_key in res.summary:
                 out[key] = float(res.summary[summary_key])
                 break
+    tri = next((r for r in tests if r.test == "triaxial"
+                and "envelope_sigma3_mpa" in r.curves), None)
+    if tri is not None and len(tri.curves["envelope_sigma3_mpa"]) >= 2:
+        env = rock_envelope(out.get("ucs_mpa"), tri.curves["envelope_sigma3_mpa"],
+                            tri.curves["envelope_sigma1_mpa"], envelope_fit)
+        out["friction_angle_deg"] = float(env["friction_angle_deg"])
+        out["cohesion_mpa"] = float(env["cohesion_mpa"])
     return out
 
 
@@ -177,7 +188,7 @@ def _run_once(spec, progress, on_test_done, specimen_loader, workers: int) -> Ru
             if on_test_done is not None:
                 on_test_done(result)
     outcome.tests = results
-    outcome.properties = properties_of(outcome.tests)
+    outcome.properties = properties_of(outcome.tests, spec.run.envelope_fit)
     outcome.wall_s = time.perf_counter() - t0
     outcome.provenance["wall_s"] = outcome.wall_s
     outcome.provenance["workers"] = int(workers)

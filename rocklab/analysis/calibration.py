@@ -270,16 +270,24 @@ FAMILIES: dict[str, Family] = {
 }
 
 
-def family_design(model: str) -> pd.DataFrame | None:
+def family_design(model: str, envelope_fit: str = "with_ucs") -> pd.DataFrame | None:
     """What ``model`` reaches, measured with rocklab's engine (``rocklab/data/reach``), or None
-    when no table has been measured for it."""
+    when no table has been measured for it; theta and C as ``envelope_fit`` gives them
+    (:func:`rocklab.mechanics.refit_with_ucs` for ``with_ucs``)."""
     from importlib import resources
+
+    from rocklab.mechanics import refit_with_ucs
 
     f = resources.files("rocklab.data") / "reach" / f"{model}.csv"
     if not f.is_file():
         return None
     with resources.as_file(f) as path:
-        return pd.read_csv(path)
+        table = pd.read_csv(path)
+    if envelope_fit == "with_ucs":
+        # the tables keep the triaxial-only theta and C (their peaks were not kept)
+        table["friction_angle_deg"], table["cohesion_mpa"] = refit_with_ucs(
+            table["ucs_mpa"], table["friction_angle_deg"], table["cohesion_mpa"])
+    return table
 
 
 def family(model: str) -> Family:

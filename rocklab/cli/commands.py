@@ -338,8 +338,21 @@ def plot(result: Path = typer.Argument(...), out_dir: Optional[Path] = typer.Opt
     _notice_incomplete(record, result)
     from rocklab.results.figures import plot_run
 
-    files = plot_run(record, target)
+    files = plot_run(record, target, measured=_measured_of_summary(result.parent / "summary.json"))
     out.print(f"wrote {len(files)} figures to {target}")
+
+
+def _measured_of_summary(path: Path) -> dict | None:
+    """The measured values ``rocklab run`` wrote beside a result (summary.json's comparison),
+    or None."""
+    if not path.is_file():
+        return None
+    try:
+        rows = json.loads(path.read_text()).get("comparison") or []
+    except (OSError, ValueError, AttributeError):
+        return None
+    return {r["property"]: r["measured"] for r in rows
+            if isinstance(r, dict) and r.get("measured") is not None} or None
 
 
 # --------------------------------------------------------------------------------------------

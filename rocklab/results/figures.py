@@ -258,28 +258,52 @@ def _has_mc(summary: dict) -> bool:
     return "friction_angle_deg" in summary and "cohesion_mpa" in summary
 
 
-def plot_envelope(result: TestResult, ax=None, summary: dict | None = None):
+def _mc_line(ax, phi: float, coh: float, top: float, style: str, color: str, label: str) -> None:
+    """sigma_1 = k sigma_3 + sigma_c of theta ``phi`` [deg] and C ``coh`` [MPa] (eqs. 5-6)."""
+    if not (math.isfinite(phi) and math.isfinite(coh)):
+        return
+    sp = math.sin(math.radians(phi))
+    k = (1 + sp) / (1 - sp)
+    sc = 2 * coh * math.cos(math.radians(phi)) / (1 - sp)
+    xs = np.linspace(0.0, top, 50)
+    ax.plot(xs, k * xs + sc, style, color=color, label=f"{label}: θ = {phi:.1f}°, C = {coh:.3g} MPa")
+
+
+def plot_envelope(result: TestResult, ax=None, summary: dict | None = None,
+                  ucs_mpa: float | None = None, measured: dict | None = None):
     """sigma_1 at peak against sigma_3 with the Mohr–Coulomb line of the fitted theta and C.
 
     The line is ``sigma_1 = k sigma_3 + sigma_c`` with ``k = (1 + sin theta)/(1 - sin theta)``
-    and ``sigma_c = 2 C cos theta / (1 - sin theta)`` (Dang et al. 2021 eqs. 5–6).
+    and ``sigma_c = 2 C cos theta / (1 - sin theta)`` (Dang et al. 2021 eqs. 5–6). ``ucs_mpa``
+    adds the simulated UCS at sigma_3 = 0 (it is part of the rock's envelope fit, see
+    :func:`rocklab.mechanics.rock_envelope`); ``measured`` (``ucs_mpa``,
+    ``friction_angle_deg``, ``cohesion_mpa``, optional ``peaks``: [(sigma_3, sigma_1)]) draws
+    the measured UCS, peaks and line beside the simulated ones.
     """
     if ax is None:
         ax = _new_axes()
     summ = summary if summary is not None else result.summary
     s3, s1 = envelope_points(result)
     if len(s3):
-        ax.plot(s3, s1, "o", color="k", label="peak strength")
-    phi = float(summ.get("friction_angle_deg", math.nan))
-    coh = float(summ.get("cohesion_mpa", math.nan))
-    if math.isfinite(phi) and math.isfinite(coh):
-        sp = math.sin(math.radians(phi))
-        k = (1 + sp) / (1 - sp)
-        sc = 2 * coh * math.cos(math.radians(phi)) / (1 - sp)
-        top = 1.15 * float(s3.max()) if len(s3) else max(10.0, 3 * coh)
-        xs = np.linspace(0.0, top, 50)
-        ax.plot(xs, k * xs + sc, "-", color="tab:green",
-                label=f"Mohr–Coulomb: θ = {phi:.1f}°, C = {coh:.3g} MPa")
+        ax.plot(s3, s1, "o", color="k", label="simulated peak strength")
+    if ucs_mpa is not None and math.isfinite(ucs_mpa):
+        ax.plot([0.0], [ucs_mpa], "s", color="k", label=f"simulated UCS {ucs_mpa:.4g} MPa")
+    top = 1.15 * float(s3.max()) if len(s3) else 30.0
+    _mc_line(ax, float(summ.get("friction_angle_deg", math.nan)),
+             float(summ.get("cohesion_mpa", math.nan)), top, "-", "tab:green",
+             "simulated Mohr–Coulomb")
+    if measured:
+        peaks = np.asarray(measured.get("peaks") or [], float).reshape(-1, 2)
+        if len(peaks):
+            ax.plot(peaks[:, 0], peaks[:, 1], "o", mfc="none", color="tab:red",
+                    label="measured peak strength")
+        mu = measured.get("ucs_mpa")
+        if mu is not None and math.isfinite(mu):
+            ax.plot([0.0], [mu], "s", mfc="none", color="tab:red",
+                    label=f"measured UCS {mu:.4g} MPa")
+        _mc_line(ax, float(measured.get("friction_angle_deg", math.nan)),
+                 float(measured.get("cohesion_mpa", math.nan)), top, "--", "tab:red",
+                 "measured Mohr–Coulomb")
     ax.set_xlabel("confining stress σ₃ [MPa]")
     ax.set_ylabel("peak axial stress σ₁ [MPa]")
     ax.set_title(f"{result.test}: strength envelope")
@@ -304,9 +328,11 @@ def save_figure(fig, stem: str | os.PathLike, formats=("png", "svg")) -> list[Pa
 
 
 def plot_run(run_path: str | os.PathLike | RunRecord, out_dir: str | os.PathLike,
-             formats=("png", "svg")) -> list[Path]:
-    """Write the standard figures of a run (see the module docstring); returns the paths."""
+             formats=("png", "svg"), measured: dict | None = None) -> list[Path]:
+    """Write the standard figures of a run (see the module docstring); returns the paths.
+    ``measured`` (as :func:`plot_envelope` takes it) goes onto the envelope figure."""
     run = _as_run(run_path)
+    ucs = run.summary.get("ucs_mpa")
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     written: list[Path] = []
@@ -329,13 +355,16 @@ def plot_run(run_path: str | os.PathLike | RunRecord, out_dir: str | os.PathLike
             written += save_figure(fig, out_dir / f"{name}_failure", formats)
         if _has_mc(test.summary):
             fig, ax = _new_figure((6.0, 4.6))
-            plot_envelope(test, ax)
+            # the rock's envelope (the run's theta and C, fitted with the UCS) when there is one
+            rock = run.summary if _has_mc(run.summary) else None
+            plot_envelope(test, ax, summary=rock, ucs_mpa=ucs if rock else None,
+                          measured=measured)
             written += save_figure(fig, out_dir / f"{name}_envelope", formats)
     # a run-level fit (e.g. combined over several tests) without a test carrying it
     if _has_mc(run.summary) and not any(_has_mc(t.summary) for t in run.tests):
         multi = [t for t in run.tests if len(envelope_points(t)[0])]
         if multi:
             fig, ax = _new_figure((6.0, 4.6))
-            plot_envelope(multi[0], ax, summary=run.summary)
+            plot_envelope(multi[0], ax, summary=run.summary, ucs_mpa=ucs, measured=measured)
             written += save_figure(fig, out_dir / "run_envelope", formats)
     return written

@@ -76,6 +76,11 @@ class RunOptions(BaseModel):
                     "sample sd over them")
     velocity_limit_m_s: float = Field(200.0, gt=0,
                                       description="particle speed treated as a blow-up [m/s]")
+    envelope_fit: Literal["with_ucs", "triaxial_only"] = Field(
+        "with_ucs",
+        description="the rock's theta and C: Mohr-Coulomb line through the UCS (at sigma_3 = 0) "
+                    "and the triaxial peaks, as Dang et al. 2021 fit them, or through the "
+                    "triaxial peaks alone")
 
 
 class MeasuredRef(BaseModel):

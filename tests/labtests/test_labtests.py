@@ -223,3 +223,23 @@ def test_best_fit_strain_recovers_an_affine_field_through_noise():
     got_ax, got_lat = best_fit_strain(x0, y0, x, y)
     assert got_ax == pytest.approx(ax, rel=2e-3)
     assert got_lat == pytest.approx(lat, rel=1e-2)
+
+
+def test_rock_envelope_takes_the_ucs_as_the_point_at_zero_confinement():
+    """with_ucs (Dang et al. 2021 §2.1.4, the paper's fit) against triaxial_only, and the
+    refit of a table's triaxial-only theta and C (exact for collinear peaks)."""
+    from rocklab.mechanics import refit_with_ucs, rock_envelope
+
+    k, sigma_c = 9.0, 120.0  # confined peaks on sigma_1 = 120 + 9 sigma_3
+    s3 = [5.0, 10.0, 20.0]
+    s1 = [sigma_c + k * v for v in s3]
+    alone = rock_envelope(159.65, s3, s1, "triaxial_only")
+    assert alone["slope_k"] == pytest.approx(k) and alone["intercept_mpa"] == pytest.approx(120.0)
+    both = rock_envelope(159.65, s3, s1)  # the UCS above the line pulls the intercept up
+    np.testing.assert_allclose(both["slope_k"], np.polyfit([0, *s3], [159.65, *s1], 1)[0])
+    assert 120.0 < both["intercept_mpa"] < 159.65 and both["slope_k"] < k
+    theta, coh = refit_with_ucs(159.65, alone["friction_angle_deg"], alone["cohesion_mpa"], s3)
+    assert theta == pytest.approx(both["friction_angle_deg"], rel=1e-12)
+    assert coh == pytest.approx(both["cohesion_mpa"], rel=1e-12)
+    with pytest.raises(ValueError, match="envelope fit"):
+        rock_envelope(100.0, s3, s1, "curved")

@@ -148,3 +148,26 @@ def test_failure_pattern_completed_from_crack_log():
     ax = plot_failure_pattern(frame, Figure().add_subplot(), cracks=cracks)
     labels = ax.get_legend_handles_labels()[1] or [t.get_text() for t in ax.get_legend().texts]
     assert "tensile crack (2)" in labels and "shear crack (2)" in labels
+
+
+def test_envelope_figure_shows_the_ucs_and_the_measured_points():
+    """Issue 11: the envelope figure carries the UCS point (part of the rock's fit) and the
+    measured UCS, peaks and line beside the simulated ones."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from rocklab.results.figures import plot_envelope
+
+    tri = make_run().tests[1]
+    measured = {"ucs_mpa": 159.65, "friction_angle_deg": 53.77, "cohesion_mpa": 21.52,
+                "peaks": [(5.0, 170.0), (10.0, 220.0)]}
+    ax = plot_envelope(tri, summary={"friction_angle_deg": 40.0, "cohesion_mpa": 20.0},
+                       ucs_mpa=90.0, measured=measured)
+    labels = ax.get_legend_handles_labels()[1]
+    assert "simulated UCS 90 MPa" in labels and "measured UCS 159.7 MPa" in labels
+    assert "measured peak strength" in labels
+    assert any(lab.startswith("measured Mohr–Coulomb: θ = 53.8°") for lab in labels)
+    assert any(lab.startswith("simulated Mohr–Coulomb: θ = 40.0°") for lab in labels)
+    bare = plot_envelope(tri)
+    assert not any("UCS" in lab or "measured" in lab
+                   for lab in bare.get_legend_handles_labels()[1])

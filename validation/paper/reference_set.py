@@ -1,0 +1,240 @@
+"""The PFC reference set: the paper's 38 published PFC2D runs, run with rocklab under a chosen
+specimen genesis, and the offsets per response (issue 13).
+
+The 38 runs with full micro-parameters are Dang et al. 2021 Table 5 (the L32 design, runs
+t5:1-32) and Table 6 (the six calibration steps, t6:1-6; steps 2 and 3 lack some responses).
+Their PFC2D responses are the paper's; the micro-parameter names map onto the parallel bond's
+fields by ``specs/study_l32_paper.yaml`` (``mapping``).
+
+    python validation/paper/reference_set.py run --label gap0.001 --fidelity fast \\
+        --runs t6:1-6,t5:1-32 --genesis installation_gap_ratio=0.001
+    python validation/paper/reference_set.py report        # every label found
+
+``run`` appends one JSON line per finished run to ``reference_set/<label>/runs.jsonl`` (raw:
+micro-parameters, genesis, every property, UCS failure, CPU and wall seconds, the commit), and
+skips runs already there, so an interrupted run resumes. ``report`` writes
+``reference_set/report.md`` and ``report.json``: per label and response the median offset
+(rocklab/PFC - 1), its interquartile range, the Spearman rho over the runs, and UCS/TS.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from scipy.stats import spearmanr
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parents[1]
+OUT = HERE / "reference_set"
+#: data-set key -> the paper's column (Tables 5 and 6 share them)
+RESPONSES = {"ucs_mpa": "UCS_MPa", "tensile_strength_mpa": "TS_MPa", "young_gpa": "E_GPa",
+             "poisson": "nu", "friction_angle_deg": "theta_deg", "cohesion_mpa": "C_MPa"}
+
+
+def reference_table() -> pd.DataFrame:
+    """The 38 runs: ``id`` (t5:k, t6:k), the paper's micro-parameters (Table 5/6 columns) and
+    PFC2D responses (NaN where the paper gives none)."""
+    from rocklab.data.reference import paper_table
+
+    t5 = paper_table("table5").rename(columns={"run": "k"})
+    t5.insert(0, "id", [f"t5:{k}" for k in t5["k"]])
+    t6 = paper_table("table6").rename(columns={"step": "k"})
+    t6.insert(0, "id", [f"t6:{k}" for k in t6["k"]])
+    return pd.concat([t6, t5], ignore_index=True)
+
+
+def parameter_mapping() -> dict[str, str]:
+    """Paper symbol -> ParallelBondParams field, from the L32 study spec."""
+    from rocklab.spec.loader import load_yaml
+
+    data, _ = load_yaml(ROOT / "specs" / "study_l32_paper.yaml")
+    return dict(data["mapping"])
+
+
+def material_params(row: pd.Series, mapping: dict[str, str]) -> dict[str, float]:
+    return {field: float(row[symbol]) for symbol, field in mapping.items()}
+
+
+def select(table: pd.DataFrame, runs: str) -> pd.DataFrame:
+    """Rows named by ``runs``: comma-separated ``t5:1-32``, ``t6:4`` or ``all``."""
+    if runs == "all":
+        return table
+    wanted = []
+    for part in runs.split(","):
+        tab, _, rng = part.strip().partition(":")
+        lo, _, hi = rng.partition("-")
+        for k in range(int(lo), int(hi or lo) + 1):
+            wanted.append(f"{tab}:{k}")
+    missing = sorted(set(wanted) - set(table["id"]))
+    if missing:
+        raise SystemExit(f"--runs: no such runs {', '.join(missing)} (t5:1-32, t6:1-6)")
+    return table.set_index("id").loc[wanted].reset_index()
+
+
+def parse_genesis(items: list[str]) -> dict[str, float]:
+    """``installation_gap_ratio=0.5`` ... -> dict, checked against SpecimenSpec."""
+    from rocklab.genesis.specimen import GENESIS_FIELDS, SpecimenSpec
+
+    out = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or key not in GENESIS_FIELDS:
+            raise SystemExit(f"--genesis: {item!r}: expected KEY=VALUE with KEY one of "
+                             f"{', '.join(GENESIS_FIELDS)}")
+        out[key] = float(value)
+    SpecimenSpec(shape="disk", diameter_mm=20.0, **out)  # the spec's own bounds
+    return out
+
+
+def _one(run_id: str, params: dict, seed: int, fidelity: str, genesis: dict) -> dict:
+    from rocklab.programme import run_seed
+
+    cpu0 = time.process_time()
+    out = run_seed("parallel_bond", params, seed, fidelity, genesis=genesis or None)
+    return {"id": run_id, "seed": seed, "fidelity": fidelity, "genesis": genesis,
+            "params": params, "properties": out["properties"],
+            "ucs_failure": out.get("ucs_failure", {}), "n_tests": out["n_tests"],
+            "wall_s": out["wall_s"], "cpu_s": time.process_time() - cpu0}
+
+
+def _commit() -> str:
+    try:
+        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, check=True,
+                              capture_output=True, text=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def run(args) -> None:
+    genesis = parse_genesis(args.genesis)
+    table = select(reference_table(), args.runs)
+    mapping = parameter_mapping()
+    folder = OUT / args.label
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / "runs.jsonl"
+    done = set()
+    if path.exists():
+        for line in path.read_text().splitlines():
+            rec = json.loads(line)
+            if rec["genesis"] != genesis or rec["fidelity"] != args.fidelity:
+                raise SystemExit(f"{path}: holds runs of another genesis or fidelity "
+                                 f"({rec['genesis']}, {rec['fidelity']}); use another --label")
+            done.add((rec["id"], rec["seed"]))
+    todo = [(r["id"], material_params(r, mapping), s) for _, r in table.iterrows()
+            for s in args.seeds if (r["id"], s) not in done]
+    print(f"{len(todo)} runs to do ({len(done)} already in {path.relative_to(ROOT)})", flush=True)
+    commit = _commit()
+    with ProcessPoolExecutor(max_workers=args.workers) as pool:
+        futures = [pool.submit(_one, rid, p, s, args.fidelity, genesis) for rid, p, s in todo]
+        for fut in futures:
+            rec = fut.result()
+            rec["commit"] = commit
+            with path.open("a") as f:  # one line per finished run: resumable
+                f.write(json.dumps(rec) + "\n")
+            p = rec["properties"]
+            print(f"{rec['id']} seed {rec['seed']}: UCS {p['ucs_mpa']:.1f} TS "
+                  f"{p['tensile_strength_mpa']:.2f} E {p['young_gpa']:.2f} nu {p['poisson']:.3f} "
+                  f"theta {p['friction_angle_deg']:.1f} C {p['cohesion_mpa']:.1f} "
+                  f"({rec['cpu_s']:.0f} s CPU)", flush=True)
+
+
+def offsets(records: list[dict], table: pd.DataFrame) -> dict:
+    """Per response: median offset rocklab/PFC - 1, IQR, Spearman rho, n; and UCS/TS ranges."""
+    from rocklab.mechanics import envelope_intercept_ratio
+
+    rows = pd.DataFrame([{"id": r["id"], **r["properties"]} for r in records])
+    ours = rows.groupby("id").mean(numeric_only=True)  # seeds averaged
+    merged = table.set_index("id").join(ours, how="inner", rsuffix="_ours")
+    doc: dict = {"n_runs": int(len(merged)), "runs": sorted(merged.index),
+                 "cpu_s": float(sum(r["cpu_s"] for r in records)),
+                 "n_tests": int(sum(r["n_tests"] for r in records)), "responses": {}}
+    for key, col in RESPONSES.items():
+        a, b = merged[key].to_numpy(float), merged[col].to_numpy(float)
+        ok = np.isfinite(a) & np.isfinite(b)
+        rel = a[ok] / b[ok] - 1.0
+        rho = float(spearmanr(a[ok], b[ok])[0]) if ok.sum() >= 3 else math.nan
+        doc["responses"][key] = {
+            "n": int(ok.sum()), "median_offset": float(np.median(rel)) if ok.any() else math.nan,
+            "iqr": [float(np.percentile(rel, 25)), float(np.percentile(rel, 75))]
+            if ok.any() else [math.nan, math.nan],
+            "median_abs_offset": float(np.median(np.abs(rel))) if ok.any() else math.nan,
+            "spearman_rho": rho}
+    ratio_ours = merged["ucs_mpa"] / merged["tensile_strength_mpa"]
+    ratio_pfc = merged["UCS_MPa"] / merged["TS_MPa"]
+    r_ours = envelope_intercept_ratio(merged["ucs_mpa"], merged["friction_angle_deg"],
+                                      merged["cohesion_mpa"])
+    r_pfc = envelope_intercept_ratio(merged["UCS_MPa"], merged["theta_deg"], merged["C_MPa"])
+    for name, ours_v, pfc_v in (("ucs_over_ts", ratio_ours, ratio_pfc),
+                                ("intercept_ratio", r_ours, r_pfc)):
+        ov, pv = np.asarray(ours_v, float), np.asarray(pfc_v, float)
+        doc[name] = {"rocklab": [float(np.nanmin(ov)), float(np.nanmedian(ov)),
+                                 float(np.nanmax(ov))],
+                     "pfc": [float(np.nanmin(pv)), float(np.nanmedian(pv)), float(np.nanmax(pv))]}
+    return doc
+
+
+def report(args) -> None:
+    table = reference_table()
+    labels = sorted(p.parent.name for p in OUT.glob("*/runs.jsonl"))
+    if not labels:
+        raise SystemExit(f"no runs under {OUT.relative_to(ROOT)}: use 'run' first")
+    out = {}
+    lines = ["# The PFC reference set under rocklab's genesis options",
+             "", "Regenerated by `python validation/paper/reference_set.py report` from "
+             "`reference_set/<label>/runs.jsonl` (raw runs, written by `... run`). Offset = "
+             "rocklab / PFC2D - 1 per run (the paper's Tables 5 and 6), seeds averaged; "
+             "median, interquartile range and Spearman rho over the runs in common.", ""]
+    for label in labels:
+        recs = [json.loads(x) for x in (OUT / label / "runs.jsonl").read_text().splitlines()]
+        doc = offsets(recs, table)
+        doc["genesis"] = recs[0]["genesis"]
+        doc["fidelity"] = recs[0]["fidelity"]
+        doc["commits"] = sorted({r.get("commit", "unknown") for r in recs})
+        out[label] = doc
+        lines += [f"## {label}: genesis {doc['genesis'] or 'default'}, {doc['fidelity']} "
+                  f"fidelity", "",
+                  f"{doc['n_runs']} runs ({', '.join(doc['runs'])}); {doc['n_tests']} lab tests, "
+                  f"{doc['cpu_s'] / 60:.1f} CPU min; commit(s) {', '.join(doc['commits'])}.", "",
+                  "| response | n | median offset | IQR | median abs offset | Spearman rho |",
+                  "|---|---|---|---|---|---|"]
+        for key, r in doc["responses"].items():
+            lines.append(f"| {key} | {r['n']} | {100 * r['median_offset']:+.1f} % | "
+                         f"{100 * r['iqr'][0]:+.1f} to {100 * r['iqr'][1]:+.1f} % | "
+                         f"{100 * r['median_abs_offset']:.1f} % | {r['spearman_rho']:.2f} |")
+        for name in ("ucs_over_ts", "intercept_ratio"):
+            o, p = doc[name]["rocklab"], doc[name]["pfc"]
+            lines.append(f"\n{name} (min / median / max): rocklab {o[0]:.2f} / {o[1]:.2f} / "
+                         f"{o[2]:.2f}; PFC2D {p[0]:.2f} / {p[1]:.2f} / {p[2]:.2f}.")
+        lines.append("")
+    (OUT / "report.json").write_text(json.dumps(out, indent=2) + "\n")
+    (OUT / "report.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run", help="run a subset of the 38 under one genesis")
+    r.add_argument("--label", required=True, help="folder name under reference_set/")
+    r.add_argument("--runs", default="all", help="t6:1-6,t5:1-32 or all")
+    r.add_argument("--fidelity", default="fast")
+    r.add_argument("--seeds", type=int, nargs="+", default=[1])
+    r.add_argument("--genesis", nargs="*", default=[], help="SpecimenSpec KEY=VALUE ...")
+    r.add_argument("--workers", type=int, default=max(1, (os.cpu_count() or 1)))
+    sub.add_parser("report", help="write report.md / report.json from every label's runs")
+    args = ap.parse_args(argv)
+    run(args) if args.cmd == "run" else report(args)
+
+
+if __name__ == "__main__":
+    sys.path.insert(0, str(ROOT))
+    main()
