@@ -801,7 +801,7 @@ def material_spec(params: dict[str, float], name: str, fidelity: str, source: st
     """A run spec (dict) with the calibrated material on the paper's geometry (Table 3), its
     specimens made with the calibration's ``genesis`` options."""
     f = FIDELITIES["paper"]
-    extra = {k: float(v) for k, v in (genesis or {}).items()}
+    extra = {k: (v if isinstance(v, str) else float(v)) for k, v in (genesis or {}).items()}
     return {
         "schema_version": 1,
         "name": name,

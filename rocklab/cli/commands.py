@@ -424,7 +424,7 @@ def calibrate(
         genesis = {}
     if genesis:
         err.print("specimen genesis options (from --start): " + ", ".join(
-            f"{k} = {v:g}" for k, v in genesis.items()), highlight=False, markup=False)
+            f"{k} = {v}" for k, v in genesis.items()), highlight=False, markup=False)
     if out_dir is not None:
         check_output_dir(out_dir)
 

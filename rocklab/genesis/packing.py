@@ -9,6 +9,9 @@ Steps, each reproducible from the specimen's seed:
 3. radius expansion to full size in small stages, each relaxed frictionlessly inside rigid
    vessel walls;
 4. servo of the vessel walls to the isotropic installation stress ``sigma_0`` (PFC's servo);
+   with ``genesis: distribute`` steps 2-4 are PFC 5's ``ball distribute`` instead: full-size
+   disks at random positions with overlaps, calmed and relaxed in the fixed vessel, whose
+   stress then follows from the porosity (:func:`_distribute`);
 5. floaters (fewer than 3 contacts within the installation gap, vessel walls included) are
    re-seated exactly on a disk tangent to three neighbours in their cage, without dynamics, so
    the installed stress is untouched (:mod:`rocklab.genesis.floaters`);
@@ -245,7 +248,7 @@ def pack_rectangle(width_m: float, height_m: float, r_min_m: float, r_max_m: flo
                    porosity: float, density_kg_m3: float, installation_stress_pa: float,
                    packing_emod_pa: float, seed: int, thickness_m: float = 1.0,
                    stress_tolerance: float = 0.03, installation_gap_ratio: float = 1e-3,
-                   max_servo_steps: int = 60000) -> dict:
+                   max_servo_steps: int = 60000, procedure: str = "servo") -> dict:
     """Pack a rectangular vessel to an isotropic stress (steps 1–5 of the module docstring).
 
     Returns
@@ -261,7 +264,7 @@ def pack_rectangle(width_m: float, height_m: float, r_min_m: float, r_max_m: flo
                                 r_min_m, r_max_m, porosity, width_m * height_m, density_kg_m3,
                                 installation_stress_pa, packing_emod_pa, seed, thickness_m,
                                 stress_tolerance, max_servo_steps, update_servo_areas,
-                                vessel_stresses_pa)
+                                vessel_stresses_pa, procedure=procedure)
     walls = model.walls
     w, h = vessel_size(walls)
     sig = vessel_stresses_pa(model)
@@ -330,7 +333,8 @@ def disk_vessel_apothems(walls: Walls, radius_m: float) -> np.ndarray:
 def pack_disk(diameter_m: float, r_min_m: float, r_max_m: float, porosity: float,
               density_kg_m3: float, installation_stress_pa: float, packing_emod_pa: float,
               seed: int, thickness_m: float = 1.0, stress_tolerance: float = 0.03,
-              installation_gap_ratio: float = 1e-3, max_servo_steps: int = 300000) -> dict:
+              installation_gap_ratio: float = 1e-3, max_servo_steps: int = 300000,
+              procedure: str = "servo") -> dict:
     """Pack a disk specimen in a polygonal vessel (PFC's cylindrical vessel, in 2D).
 
     The facets carry one or two contacts each on small disks, so the servo settles slowly
@@ -363,7 +367,7 @@ def pack_disk(diameter_m: float, r_min_m: float, r_max_m: float, porosity: float
                                 r_min_m, r_max_m, porosity, facets * rad**2 * tan, density_kg_m3,
                                 installation_stress_pa, packing_emod_pa, seed, thickness_m,
                                 stress_tolerance, max_servo_steps, refresh_areas, stresses,
-                                servo_gain=DISK_SERVO_GAIN)
+                                servo_gain=DISK_SERVO_GAIN, procedure=procedure)
     sig = stresses(model)
     apothem = disk_vessel_apothems(model.walls, rad)
     a_mean = float(np.mean(apothem))
@@ -382,14 +386,65 @@ def pack_disk(diameter_m: float, r_min_m: float, r_max_m: float, porosity: float
     }
 
 
+#: the genesis procedures (``SpecimenSpec.genesis``)
+PROCEDURES = ("servo", "distribute")
+#: distribute: steps of calming (velocities zeroed every CALM_INTERVAL steps) before relaxing
+CALM_STEPS = 3000
+CALM_INTERVAL = 10
+
+
+def _distribute(walls: Walls, width_m: float, height_m: float, circle_radius_m: float,
+                radii: np.ndarray, rng: np.random.Generator, density_kg_m3: float,
+                packing_emod_pa: float, thickness_m: float, r_min_m: float,
+                r_max_m: float) -> tuple[Model, np.ndarray, int]:
+    """PFC 5's ``ball distribute`` then cycling to equilibrium in a fixed vessel (Itasca, PFC
+    5.0 command reference, ``ball distribute``: balls at random positions, overlaps allowed, at
+    the porosity asked; then ``cycle ... calm``, ``solve``): full-size disks at uniform random
+    centres inside the vessel, calmed (velocities zeroed every :data:`CALM_INTERVAL` steps for
+    :data:`CALM_STEPS` steps) and relaxed frictionlessly with the walls fixed. The vessel's
+    stress is whatever the porosity gives: no servo. Returns the model, radii and steps."""
+    n = len(radii)
+    if circle_radius_m > 0.0:  # uniform in the disk of radius (R - r) about the centre
+        rad = (circle_radius_m - radii) * np.sqrt(rng.random(n))
+        ang = 2.0 * math.pi * rng.random(n)
+        x = 0.5 * width_m + rad * np.cos(ang)
+        y = 0.5 * height_m + rad * np.sin(ang)
+    else:
+        x = radii + (width_m - 2 * radii) * rng.random(n)
+        y = radii + (height_m - 2 * radii) * rng.random(n)
+    order = morton_order(x, y, 2 * r_max_m)
+    x, y, radii = x[order], y[order], radii[order]
+    particles = Particles.create(x, y, radii, density_kg_m3, thickness_m)
+    mat = linear.material_si(emod_pa=packing_emod_pa, kratio=1.0, friction=0.0)
+    model = Model(particles, walls, mat, RunControl(damping=0.7, skin_m=0.2 * r_min_m,
+                                                    velocity_limit_m_s=1e4), thickness_m)
+    steps = 0
+    while steps < CALM_STEPS:  # the overlaps of random placement release a lot of energy
+        model.advance(CALM_INTERVAL)
+        steps += CALM_INTERVAL
+        particles.vx[:] = 0.0
+        particles.vy[:] = 0.0
+        particles.omega[:] = 0.0
+    steps += relax(model, 60000, ratio=1e-3)
+    model.servo_converged = False  # no installation stress was servoed to
+    return model, radii, steps
+
+
 def _pack(walls: Walls, width_m: float, height_m: float, circle_radius_m: float,
           r_min_m: float, r_max_m: float, porosity: float, vessel_area_m2: float,
           density_kg_m3: float, installation_stress_pa: float, packing_emod_pa: float,
           seed: int, thickness_m: float, stress_tolerance: float, max_servo_steps: int,
-          refresh_areas, stresses, servo_gain: float = 0.3) -> tuple[Model, np.ndarray, int]:
-    """Steps 1-4 of the module docstring in ``walls``; returns the model, radii and steps."""
+          refresh_areas, stresses, servo_gain: float = 0.3,
+          procedure: str = "servo") -> tuple[Model, np.ndarray, int]:
+    """Steps 1-4 of the module docstring in ``walls`` (``servo``), or :func:`_distribute`
+    (``distribute``); returns the model, radii and steps."""
+    if procedure not in PROCEDURES:
+        raise ValueError(f"genesis: must be one of {', '.join(PROCEDURES)} (got {procedure!r})")
     rng = np.random.default_rng(seed)
     radii = draw_radii(rng, (1.0 - porosity) * vessel_area_m2, r_min_m, r_max_m)
+    if procedure == "distribute":
+        return _distribute(walls, width_m, height_m, circle_radius_m, radii, rng, density_kg_m3,
+                           packing_emod_pa, thickness_m, r_min_m, r_max_m)
     uniform = rng.random((len(radii) * 200, 2))
     x, y, placed = _place_random(width_m, height_m, 0.5 * radii, uniform, 200, circle_radius_m)
     if placed < len(radii):

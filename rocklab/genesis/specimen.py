@@ -43,7 +43,7 @@ POROSITY_TOLERANCE = 0.005
 
 #: SpecimenSpec fields that set how a packing is made rather than its geometry or seed: what a
 #: calibration or diagnosis carries from a spec's specimens to every fidelity it runs at
-GENESIS_FIELDS = ("porosity", "installation_stress_mpa", "installation_gap_ratio",
+GENESIS_FIELDS = ("genesis", "porosity", "installation_stress_mpa", "installation_gap_ratio",
                   "packing_emod_gpa")
 
 
@@ -116,6 +116,11 @@ class SpecimenSpec(BaseModel):
     r_ratio: float = Field(1.66, ge=1.0, description="R_max / R_min [-]")
     density_kg_m3: float = Field(2950.0, gt=0, description="particle density [kg/m^3]")
     porosity: float = Field(0.16, gt=0, lt=1, description="target porosity of the packing [-]")
+    genesis: Literal["servo", "distribute"] = Field(
+        "servo", description="packing procedure: 'servo' (radius expansion, then the vessel "
+                             "servoed to installation_stress_mpa; P&C 2004, fistPkg) or "
+                             "'distribute' (PFC 5 ball distribute at the porosity, overlaps "
+                             "allowed, relaxed in the fixed vessel: no servo)")
     installation_stress_mpa: float = Field(0.1, gt=0, description="isotropic stress sigma_0 [MPa]")
     installation_gap_ratio: float = Field(
         1e-3, ge=0, description="bond installation gap / mean radius [-]")
@@ -231,7 +236,8 @@ def generate_specimen(spec: SpecimenSpec) -> Specimen:
                   density_kg_m3=spec.density_kg_m3,
                   installation_stress_pa=spec.installation_stress_mpa * 1e6,
                   packing_emod_pa=spec.packing_emod_gpa * 1e9, seed=spec.seed,
-                  thickness_m=spec.thickness_m, installation_gap_ratio=spec.installation_gap_ratio)
+                  thickness_m=spec.thickness_m, installation_gap_ratio=spec.installation_gap_ratio,
+                  procedure=spec.genesis)
     if spec.shape == "rectangle":
         out = pack_rectangle(spec.width_mm * 1e-3, spec.length_mm * 1e-3, **common)
         w, h = out["vessel_width_m"], out["vessel_height_m"]
@@ -258,7 +264,7 @@ def generate_specimen(spec: SpecimenSpec) -> Specimen:
     miss = abs(info["porosity"] - spec.porosity)
     info["porosity_sampling_scatter"] = scatter
     info["porosity_target_met"] = bool(miss <= POROSITY_TOLERANCE)
-    if miss > POROSITY_TOLERANCE + 3 * scatter:
+    if spec.genesis == "servo" and miss > POROSITY_TOLERANCE + 3 * scatter:
         warnings.warn(
             f"genesis: specimen field 'porosity' = {spec.porosity}: the frictionless packing at "
             f"installation_stress_mpa = {spec.installation_stress_mpa} jams at a bulk porosity "

@@ -431,3 +431,28 @@ def test_installation_gap_beyond_the_default_skin_bonds_every_bondable_pair():
     model = build_model(sp, valid_material(), relax_steps=0)
     assert model.n_bonds_intact() == len(sp.bond_pairs)
     assert len(sp.bond_pairs) > 2.0 * len(sp.x)  # mean coordination above 4 at this gap
+
+
+@pytest.mark.parametrize("shape", ["rectangle", "disk"])
+def test_distribute_genesis_fills_the_vessel_at_the_porosity_without_a_servo(shape):
+    """genesis: distribute (PFC 5 ball distribute, then relaxation in the fixed vessel): the
+    vessel keeps its size, so the whole-vessel porosity is the target less the overlaps; the
+    vessel's stress follows from it (measured: 240 MPa in the 8 x 16 mm box, 0.26 MPa in the
+    10 mm disk's vessel, against sigma_0 = 0.1 MPa), no floater is left, and the same seed gives
+    the same packing."""
+    size = dict(width_mm=8, length_mm=16) if shape == "rectangle" else dict(diameter_mm=10)
+    spec = SpecimenSpec(shape=shape, seed=2, genesis="distribute", **size)
+    sp = generate_specimen(spec)
+    servo = generate_specimen(SpecimenSpec(shape=shape, seed=2, **size))
+    # overlaps count against the solid area: a little below the 0.16 asked
+    assert 0.14 < sp.info["vessel_porosity"] <= 0.16 + 1e-9
+    assert sp.info["vessel_porosity"] < servo.info["vessel_porosity"]
+    stress = float(np.mean(sp.info["wall_stresses_pa"]))
+    # loaded, but not servoed to sigma_0 (the servo stops within 3 %)
+    assert stress > 0 and abs(stress / (spec.installation_stress_mpa * 1e6) - 1) > 0.5
+    assert sp.info["installation_stress_converged"] is False
+    assert sp.info["n_floaters"] == 0
+    assert sp.info["mean_coordination"] > servo.info["mean_coordination"]
+    again = generate_specimen(spec)
+    np.testing.assert_array_equal(sp.x, again.x)
+    assert spec.key() != servo.spec.key()
