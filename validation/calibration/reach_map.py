@@ -8,7 +8,9 @@ rocklab has simulated for a family (its reach table in ``rocklab/data/reach`` an
 evaluation of the Barun calibrations in ``validation/calibration/*/calibration.json``) on the
 (UCS/TS, R) plane, beside the box of pairs for which UCS, TS, theta and C can all lie within
 the tolerance of Table 1 (a corner search over the +-tol box of the four), and counts the runs
-in the box.
+in the box. theta and C are the paper's fit, through the UCS and the triaxial peaks
+(:func:`rocklab.mechanics.rock_envelope`); a calibration made on other specimens (its
+``genesis``, e.g. a larger installation gap) is mapped as a family of its own.
 
 Writes ``reach_map.md``, ``reach_map.png``/``.svg`` and ``reach_map.json`` beside this script.
 Run: ``python validation/calibration/reach_map.py [--tolerance 8.4]``.
@@ -26,7 +28,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from rocklab.mechanics import envelope_intercept_ratio
+from rocklab.mechanics import envelope_intercept_ratio, refit_with_ucs, rock_envelope
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent.parent
@@ -34,6 +36,8 @@ REPO = HERE.parent.parent
 BARUN = {"ucs_mpa": 159.65, "tensile_strength_mpa": 7.84, "young_gpa": 24.16, "poisson": 0.238,
          "friction_angle_deg": 53.77, "cohesion_mpa": 21.52}
 KEYS = ("ucs_mpa", "tensile_strength_mpa", "friction_angle_deg", "cohesion_mpa")
+#: the triaxial programme of every run mapped [MPa] (Dang et al. 2021: 5, 10, 20)
+CONFINING = (5.0, 10.0, 20.0)
 
 
 def feasible_box(tol: float) -> dict:
@@ -55,11 +59,13 @@ def runs() -> pd.DataFrame:
         frames.append(d)
     for f in sorted(HERE.glob("*/calibration.json")):
         doc = json.loads(f.read_text())
+        genesis = doc.get("genesis") or {}
         for fam, res in doc.get("families", {}).items():
             rows = [dict(e["mean"], fidelity=e["fidelity"]) for e in res.get("evaluations", [])]
             if rows:
                 d = pd.DataFrame(rows)
-                d["family"] = fam
+                # another genesis is another family: its reach is not the default's
+                d["family"] = fam + "".join(f", {k} {v}" for k, v in sorted(genesis.items()))
                 d["source"] = str(f.relative_to(REPO))
                 frames.append(d)
     # calibrations that kept only their logs: parse their iteration lines (the parallel-bond
@@ -80,6 +86,19 @@ def runs() -> pd.DataFrame:
             frames.append(d)
     d = pd.concat(frames, ignore_index=True)
     d = d.dropna(subset=list(KEYS))
+    # theta and C as the paper fits them (the UCS with the triaxial peaks): from the peaks
+    # where an evaluation kept them, else refitted from the triaxial-only theta and C (the
+    # reach tables and the logs of older runs, whose peaks were not kept)
+    peaks = [f"sigma1_at_{s3:g}_mpa" for s3 in CONFINING]
+    have = d[peaks].notna().all(axis=1) if all(c in d for c in peaks) else \
+        pd.Series(False, index=d.index)
+    theta, coh = refit_with_ucs(d["ucs_mpa"], d["friction_angle_deg"], d["cohesion_mpa"],
+                                CONFINING)
+    for i in d.index[have]:
+        env = rock_envelope(d.at[i, "ucs_mpa"], CONFINING, [d.at[i, c] for c in peaks])
+        theta[d.index.get_loc(i)] = env["friction_angle_deg"]
+        coh[d.index.get_loc(i)] = env["cohesion_mpa"]
+    d["friction_angle_deg"], d["cohesion_mpa"] = theta, coh
     d["ucs_over_ts"] = d["ucs_mpa"] / d["tensile_strength_mpa"]
     d["intercept_ratio"] = envelope_intercept_ratio(d["ucs_mpa"], d["friction_angle_deg"],
                                                     d["cohesion_mpa"])
