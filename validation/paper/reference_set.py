@@ -153,7 +153,7 @@ def offsets(records: list[dict], table: pd.DataFrame) -> dict:
 
     rows = pd.DataFrame([{"id": r["id"], **r["properties"]} for r in records])
     ours = rows.groupby("id").mean(numeric_only=True)  # seeds averaged
-    merged = table.set_index("id").join(ours, how="inner", rsuffix="_ours")
+    merged = table.set_index("id").join(ours, how="inner")  # no column names shared
     doc: dict = {"n_runs": int(len(merged)), "runs": sorted(merged.index),
                  "cpu_s": float(sum(r["cpu_s"] for r in records)),
                  "n_tests": int(sum(r["n_tests"] for r in records)), "responses": {}}

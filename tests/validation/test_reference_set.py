@@ -1,0 +1,55 @@
+"""validation/paper/reference_set.py: the 38 published PFC2D runs and their offsets (issue 13)."""
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def rs():
+    spec = importlib.util.spec_from_file_location(
+        "reference_set", ROOT / "validation" / "paper" / "reference_set.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_the_reference_set_holds_the_38_published_runs(rs):
+    table = rs.reference_table()
+    assert len(table) == 38 and table["id"].is_unique
+    step6 = table.set_index("id").loc["t6:6"]
+    # Dang et al. 2021 Table 6 step 6, mapped onto the parallel bond's fields
+    params = rs.material_params(step6, rs.parameter_mapping())
+    assert params == {"emod_gpa": 17.5, "pb_emod_gpa": 10.5, "kratio": 2.1, "pb_kratio": 2.1,
+                      "pb_tensile_mpa": 85.0, "strength_ratio": 0.8, "friction": 0.5,
+                      "pb_friction_angle_deg": 85.0, "pb_radius_multiplier": 1.3}
+    assert step6["UCS_MPa"] == 151.68
+    assert list(rs.select(table, "t6:6,t5:1-3")["id"]) == ["t6:6", "t5:1", "t5:2", "t5:3"]
+    with pytest.raises(SystemExit, match="t5:33"):
+        rs.select(table, "t5:31-33")
+    assert rs.parse_genesis(["installation_gap_ratio=0.5", "genesis=distribute"]) == {
+        "installation_gap_ratio": 0.5, "genesis": "distribute"}
+    with pytest.raises(SystemExit, match="KEY=VALUE"):
+        rs.parse_genesis(["seed=3"])
+
+
+def test_offsets_are_rocklab_over_pfc_per_response(rs):
+    table = rs.reference_table()
+    rows = table.set_index("id").loc[["t5:1", "t5:2", "t5:3", "t5:4"]]
+    # fake runs: UCS at half of PFC's, every other response exactly PFC's
+    records = []
+    for rid, r in rows.iterrows():
+        props = {k: float(r[c]) for k, c in rs.RESPONSES.items()}
+        props["ucs_mpa"] *= 0.5
+        records.append({"id": rid, "seed": 1, "properties": props, "cpu_s": 10.0, "n_tests": 5})
+    doc = rs.offsets(records, table)
+    assert doc["n_runs"] == 4 and doc["n_tests"] == 20
+    assert doc["responses"]["ucs_mpa"]["median_offset"] == pytest.approx(-0.5)
+    assert doc["responses"]["ucs_mpa"]["spearman_rho"] == pytest.approx(1.0)
+    assert doc["responses"]["young_gpa"]["median_abs_offset"] == pytest.approx(0.0, abs=1e-12)
+    ours, pfc = doc["ucs_over_ts"]["rocklab"], doc["ucs_over_ts"]["pfc"]
+    assert ours == pytest.approx([0.5 * v for v in pfc])  # min, median, max all halve
