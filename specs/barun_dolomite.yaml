@@ -1,14 +1,16 @@
-# Barun dolomite with rocklab's own calibrated micro-parameters (the main job).
-# Source: rocklab calibrate rocklab/data/datasets/barun_dolomite --start <the previous main job
-# spec> --fidelity fast --seeds 3, on the packings of GENESIS_VERSION 3 (floaters re-seated, disks
-# packed in a vessel): validation/calibration/barun_fast_genesis3/. At fast fidelity E is within
-# 0.5 %, nu 2.0 %, theta 7.8 %, UCS 18 %; TS (53 %) and C (53 %) are not reachable together with
-# UCS (UCS/TS and the envelope intercept, validation/calibration/README.md), and the search keeps
-# the evaluation with the smallest worst error. The paper's own step-6 parameters are in
-# specs/barun_dolomite_paper_step6.yaml.
+# Barun dolomite, the main job: a flat-jointed material calibrated by rocklab (issue 11).
+# Source: rocklab calibrate rocklab/data/datasets/barun_dolomite --model flat_joint
+#   --start validation/calibration/start_barun_flat_joint_gap05.yaml --fidelity fast --seeds 3
+# (validation/calibration/barun_flat_joint_gap05/: 8 iterations, 120 lab tests; the best
+# evaluation, iteration 8, at fast fidelity: UCS -14.5 %, TS +25.4 %, E +0.1 %, nu -17.7 %,
+# theta +18.9 %, C -27.2 % against Dang et al. 2021 Table 1). Flat joints (2 elements, no slits)
+# at every pair with a gap up to 0.5 mean radii (installation_gap_ratio); every parameter lies
+# inside FlatJointParams.BOUNDS. theta and C are the Mohr-Coulomb line through the UCS and the
+# triaxial peaks, as the paper fits them (run.envelope_fit). Its paper-geometry numbers are
+# those this spec prints; validation/calibration/README.md says what they were when last run.
 schema_version: 1
 name: barun-dolomite
-description: "rocklab-calibrated parallel bond; UCS, Brazilian, triaxial 5/10/20 MPa on the paper's geometry"
+description: "rocklab-calibrated flat joint; UCS, Brazilian, triaxial 5/10/20 MPa on the paper's geometry"
 specimens:
   rect:                       # Dang et al. 2021 Table 3: UCS and triaxial specimens
     shape: rectangle
@@ -18,6 +20,7 @@ specimens:
     r_ratio: 1.66
     density_kg_m3: 2950
     seed: 1
+    installation_gap_ratio: 0.5   # flat joints at every pair with a gap <= 0.5 mean radii
   disk:                       # Table 3: Brazilian specimen
     shape: disk
     diameter_mm: 40
@@ -25,17 +28,18 @@ specimens:
     r_ratio: 1.66
     density_kg_m3: 2950
     seed: 1
+    installation_gap_ratio: 0.5
 material:
-  model: parallel_bond
-  emod_gpa: 22.3195
-  kratio: 1.25
-  pb_emod_gpa: 13.3917
-  pb_kratio: 1.25
-  pb_tensile_mpa: 270.498
-  strength_ratio: 4
-  friction: 0.5
-  pb_friction_angle_deg: 89
-  pb_radius_multiplier: 1
+  model: flat_joint
+  emod_gpa: 21.3174           # E* [GPa]
+  kratio: 1.48743             # kappa* = k_n/k_s
+  fj_tensile_mpa: 5.4804      # sigma_c of an element
+  fj_cohesion_mpa: 58.3385    # c of an element
+  friction: 1.03792           # mu (residual friction of a broken element)
+  fj_friction_angle_deg: 30.0 # phi of a bonded element
+  fj_radius_multiplier: 1.0   # lambda (interface half-length R = lambda min(R1, R2))
+  fj_elements: 2              # N_r
+  slit_fraction: 0.0
 tests:
   - {test: ucs, specimen: rect}
   - {test: brazilian, specimen: disk}
