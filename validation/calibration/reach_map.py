@@ -73,7 +73,8 @@ def runs() -> pd.DataFrame:
     logs = [(f, "parallel_bond") for f in sorted(HERE.glob("barun_fast*.log"))]
     logs += [(f, "flat_joint") for f in sorted(HERE.glob("barun_flat_joint*.log"))]
     for f, fam in logs:
-        if (f.with_suffix("") / "calibration.json").exists():
+        own = f.with_suffix("") / "calibration.json"
+        if own.exists() and json.loads(own.read_text()).get("families"):
             continue  # the run's calibration.json, read above, holds the same evaluations
         rows = []
         text = " ".join(f.read_text().split())
