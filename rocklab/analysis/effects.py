@@ -29,9 +29,12 @@ tests, information criteria, Holm's step-down adjustment) are named and cited pe
     CoV^2 and a different mean does not matter), pooled within groups: one-sided F test of the
     pooled variances, Levene (median-centred) and Bartlett beside it, CoV ratio as effect size.
 ``strength_ratio``
-    UCS/TS and the friction angle against what the model family reaches (the design range of
-    :func:`rocklab.analysis.calibration.reachability`, widened by the simulated values); with
+    UCS/TS and the friction angle against what the model family reaches (rocklab's measured
+    reach table of the family, ``rocklab/data/reach``, widened by the simulated values); with
     replicates a one-sided t test of log(UCS/TS) against the edge of the range.
+``envelope_intercept``
+    The envelope's intercept ratio ``R = 2 C sqrt(q)/UCS`` against what the family reaches
+    (same reach, deterministic): UCS, theta and C cannot all be matched outside it.
 
 The p-values of the single checks are nominal; each check also records ``criteria_met``, its
 detection conditions other than the p-value (effect size floors, sign), so the diagnosis can
@@ -65,6 +68,8 @@ __all__ = [
     "envelope_curvature_test",
     "strength_scatter_test",
     "strength_ratio_test",
+    "intercept_ratio_test",
+    "reach_range",
     "curvature_lr_test",
     "bic_gaussian",
     "aic_gaussian",
@@ -687,122 +692,218 @@ def strength_scatter_test(measured: Mapping[Any, Sequence[float]],
 # --------------------------------------------------------------------------------------------
 # strength ratio / friction angle reachability
 # --------------------------------------------------------------------------------------------
+def reach_range(design_range: Sequence[float] | None, simulated=None) -> tuple[float, float] | None:
+    """What a model family reaches: ``design_range`` (lo, hi) widened to the mean of the
+    ``simulated`` values (what the diagnosed material itself reached); None when neither is
+    known. Single seeds of small specimens scatter too much to count, so the mean does."""
+    sim = np.atleast_1d(np.asarray(simulated if simulated is not None else [], float))
+    sim = sim[np.isfinite(sim)]
+    if design_range is None and not sim.size:
+        return None
+    lo, hi = map(float, design_range) if design_range is not None else (math.inf, -math.inf)
+    if sim.size:
+        m = float(np.mean(sim))
+        lo, hi = min(lo, m), max(hi, m)
+    return lo, hi
+
+
+def _outside(value: float, reach: tuple[float, float], margin: float) -> dict[str, Any]:
+    """``value`` against ``reach`` widened by ``margin`` (relative) on both sides."""
+    lo, hi = reach
+    lo_m, hi_m = lo * (1 - margin), hi * (1 + margin)
+    outside = value > hi_m or value < lo_m
+    return {"value": float(value), "reachable_range": [lo, hi], "range_with_margin": [lo_m, hi_m],
+            "outside": bool(outside), "direction": ("above" if value > hi_m else "below")
+            if outside else None, "edge": hi_m if value > hi_m else lo_m}
+
+
 def strength_ratio_test(ucs_mpa, tensile_mpa, *, friction_angle_deg: float | None = None,
                         design_ratio_range: Sequence[float] | None = None,
                         design_friction_range: Sequence[float] | None = None,
                         simulated_ratio=None, simulated_friction_deg=None, margin: float = 0.1,
-                        alpha: float = 0.01, where: str = "") -> EffectResult:
+                        alpha: float = 0.01, where: str = "",
+                        design_source: str = "given") -> EffectResult:
     """UCS/TS or friction angle outside what the model family reaches at any calibration.
 
     Parameters
     ----------
     ucs_mpa, tensile_mpa : float or array_like
-        Measured UCS and tensile strength; arrays are replicates (then a one-sided t test of
-        ``log(UCS/TS)`` against the edge of the range gives a p-value; with summary values the
-        comparison is deterministic and no p-value exists).
+        Measured UCS and tensile strength [MPa]; arrays are replicates (then a one-sided t test
+        of ``log(UCS/TS)`` against the edge of the range gives a p-value; with summary values
+        the comparison is deterministic and no p-value exists).
     friction_angle_deg : float, optional
-        Measured friction angle.
+        Measured friction angle [deg].
     design_ratio_range, design_friction_range : (lo, hi), optional
-        Range the model family produced (by default the paper's Table 5 through
-        :func:`rocklab.analysis.calibration.reachability`).
+        Range the model family produced: rocklab's measured reach table of the family
+        (:func:`rocklab.analysis.calibration.family_design`, via
+        :func:`rocklab.analysis.diagnosis.checks.family_reach`); None when no table is
+        evidence (another specimen genesis, or none measured): then only the simulation decides.
     simulated_ratio, simulated_friction_deg : float or array_like, optional
         Values of the calibrated simulation (per seed); their mean widens the reachable range
-        (the model reached it; single seeds of small specimens scatter too much to count) and
-        is reported beside the measured value.
+        (:func:`reach_range`) and is reported beside the measured value.
     margin : float
-        Relative widening of the range (as in :func:`reachability`).
+        Relative widening of the range (as in :func:`rocklab.analysis.calibration.reachability`).
+    design_source : str
+        Where the design ranges come from (recorded as ``evidence["design"]``).
     """
-    from rocklab.analysis.calibration import TABLE5_COLUMNS, reachability
-    from rocklab.data.reference import paper_table
-
-    ev: dict[str, Any] = {"margin": margin, "alpha": alpha}
+    ev: dict[str, Any] = {"margin": margin, "alpha": alpha, "design": design_source}
     u = np.atleast_1d(np.asarray(ucs_mpa if ucs_mpa is not None else [], dtype=float))
     t = np.atleast_1d(np.asarray(tensile_mpa if tensile_mpa is not None else [], dtype=float))
-    if design_ratio_range is None or design_friction_range is None:
-        table = paper_table("table5")
-        r = table[TABLE5_COLUMNS["ucs_mpa"]] / table[TABLE5_COLUMNS["tensile_strength_mpa"]]
-        th = table[TABLE5_COLUMNS["friction_angle_deg"]]
-        if design_ratio_range is None:
-            design_ratio_range = (float(r.min()), float(r.max()))
-        if design_friction_range is None:
-            design_friction_range = (float(th.min()), float(th.max()))
-        ev["design"] = "Dang et al. 2021 Table 5 (PFC2D parallel bond)"
-    else:
-        ev["design"] = "given"
-    parts = []
-    checked_any = False
-    found = []
+    parts, found, unknown = [], [], []
     deterministic: list[str] = []  # parts found without a p-value (summary values, theta)
     ev["deterministic_finding"] = deterministic
     directions: list[str] = []  # of each part found: measured above or below the reach
     ev["outside_directions"] = directions
     if u.size and t.size:
-        checked_any = True
         ratio = float(np.mean(u) / np.mean(t))
-        lo, hi = map(float, design_ratio_range)
+        reach = reach_range(design_ratio_range, simulated_ratio)
         if simulated_ratio is not None:
-            sr = float(np.mean(np.atleast_1d(np.asarray(simulated_ratio, float))))
-            lo, hi = min(lo, sr), max(hi, sr)
-            ev["simulated_ucs_over_ts"] = sr
-        lo_m, hi_m = lo * (1 - margin), hi * (1 + margin)
-        rev = {"value": ratio, "reachable_range": [lo, hi], "range_with_margin": [lo_m, hi_m],
-               "n_ucs": int(u.size), "n_ts": int(t.size)}
-        outside = ratio > hi_m or ratio < lo_m
-        edge = hi_m if ratio > hi_m else lo_m
-        rev["effect_size_log_ratio_to_edge"] = math.log(ratio / edge) if outside else 0.0
-        if u.size >= 2 and t.size >= 2:
-            lu, lt = np.log(u), np.log(t)
-            est = lu.mean() - lt.mean()
-            se = math.sqrt(lu.var(ddof=1) / lu.size + lt.var(ddof=1) / lt.size)
-            # Welch-Satterthwaite degrees of freedom
-            a, b = lu.var(ddof=1) / lu.size, lt.var(ddof=1) / lt.size
-            dof = (a + b) ** 2 / (a ** 2 / (lu.size - 1) + b ** 2 / (lt.size - 1)) if a + b > 0 else 1e9
-            tstat = (est - math.log(edge)) / se if se > 0 else math.copysign(math.inf, est - math.log(edge))
-            pv = float(stats.t.sf(tstat, dof)) if ratio > edge else float(stats.t.cdf(tstat, dof))
-            rev.update(t_stat=float(tstat), df=float(dof), p_value=pv)
-            sig = pv < alpha
-            # the replicate test is the part a family-wise adjustment can act on
-            ev["p_value"] = pv
-            ev["criteria_met"] = bool(outside)
+            ev["simulated_ucs_over_ts"] = float(np.mean(np.atleast_1d(simulated_ratio)))
+        if reach is None:
+            unknown.append("UCS/TS")
         else:
-            rev["p_value"] = None
-            rev["note"] = "summary values only: a deterministic comparison, no p-value"
-            sig = True
-        ev["ucs_over_ts"] = rev
-        if outside and rev["p_value"] is None:
-            deterministic.append("UCS/TS")
-        if outside and sig:
-            directions.append("above" if ratio > hi_m else "below")
-        if outside and sig:
-            found.append(f"UCS/TS = {ratio:.3g} outside the reachable {lo:.3g}–{hi:.3g} "
-                         f"(±{margin:.0%})")
-        parts.append(f"UCS/TS {ratio:.3g} vs {lo:.3g}–{hi:.3g}")
+            rev = _outside(ratio, reach, margin)
+            rev.update(n_ucs=int(u.size), n_ts=int(t.size))
+            rev["effect_size_log_ratio_to_edge"] = (math.log(ratio / rev["edge"])
+                                                    if rev["outside"] else 0.0)
+            sig = _ratio_t_test(u, t, rev, alpha, ev)
+            ev["ucs_over_ts"] = rev
+            lo, hi = reach
+            if rev["outside"] and rev["p_value"] is None:
+                deterministic.append("UCS/TS")
+            if rev["outside"] and sig:
+                directions.append(rev["direction"])
+                found.append(f"UCS/TS = {ratio:.3g} outside the reachable {lo:.3g}–{hi:.3g} "
+                             f"(±{margin:.0%})")
+            parts.append(f"UCS/TS {ratio:.3g} vs {lo:.3g}–{hi:.3g}")
     if friction_angle_deg is not None and math.isfinite(friction_angle_deg):
-        checked_any = True
-        lo, hi = map(float, design_friction_range)
-        if simulated_friction_deg is not None:
-            sf = np.atleast_1d(np.asarray(simulated_friction_deg, float))
-            sf = sf[np.isfinite(sf)]
-            if sf.size:
-                m = float(np.mean(sf))
-                lo, hi = min(lo, m), max(hi, m)
-                ev["simulated_friction_angle_deg"] = m
-        lo_m, hi_m = lo * (1 - margin), hi * (1 + margin)
-        outside = friction_angle_deg > hi_m or friction_angle_deg < lo_m
-        ev["friction_angle"] = {"value": float(friction_angle_deg), "reachable_range": [lo, hi],
-                                "range_with_margin": [lo_m, hi_m], "outside": bool(outside),
-                                "effect_size_deg": float(friction_angle_deg - hi_m) if friction_angle_deg > hi_m
-                                else float(friction_angle_deg - lo_m) if outside else 0.0}
-        if outside:
-            directions.append("above" if friction_angle_deg > hi_m else "below")
-            deterministic.append("friction angle")
-            found.append(f"friction angle {friction_angle_deg:.3g} deg outside the reachable "
-                         f"{lo:.3g}–{hi:.3g} deg (±{margin:.0%})")
-        parts.append(f"theta {friction_angle_deg:.3g} deg vs {lo:.3g}–{hi:.3g} deg")
-    if not checked_any:
-        return EffectResult("strength_ratio", None, ev,
-                            "needs UCS and tensile strength (or a friction angle); the data set "
-                            "gives neither pair", where)
+        reach = reach_range(design_friction_range, simulated_friction_deg)
+        sf = np.atleast_1d(np.asarray(simulated_friction_deg if simulated_friction_deg is not None
+                                      else [], float))
+        if np.isfinite(sf).any():
+            ev["simulated_friction_angle_deg"] = float(np.mean(sf[np.isfinite(sf)]))
+        if reach is None:
+            unknown.append("friction angle")
+        else:
+            fev = _outside(friction_angle_deg, reach, margin)
+            fev["effect_size_deg"] = float(friction_angle_deg - fev["edge"]) if fev["outside"] else 0.0
+            ev["friction_angle"] = fev
+            lo, hi = reach
+            if fev["outside"]:
+                directions.append(fev["direction"])
+                deterministic.append("friction angle")
+                found.append(f"friction angle {friction_angle_deg:.3g} deg outside the reachable "
+                             f"{lo:.3g}–{hi:.3g} deg (±{margin:.0%})")
+            parts.append(f"theta {friction_angle_deg:.3g} deg vs {lo:.3g}–{hi:.3g} deg")
+    if not parts:
+        why = ("needs UCS and tensile strength (or a friction angle); the data set gives neither "
+               "pair" if not unknown else
+               f"no reach known for {', '.join(unknown)}: no measured reach table applies and "
+               "the material's own simulation gave no value")
+        return EffectResult("strength_ratio", None, ev, why, where)
     if found:
         return EffectResult("strength_ratio", True, ev, "; ".join(found), where)
     return EffectResult("strength_ratio", False, ev, "within reach: " + "; ".join(parts), where)
+
+
+def _ratio_t_test(u: np.ndarray, t: np.ndarray, rev: dict, alpha: float, ev: dict) -> bool:
+    """One-sided Welch t test of ``log(UCS/TS)`` against the edge of the range (replicates on
+    both sides); fills ``rev`` (and ``ev``'s ``p_value``, ``criteria_met``). Returns whether
+    the outside is significant (True for summary values: a deterministic comparison)."""
+    if not (u.size >= 2 and t.size >= 2):
+        rev["p_value"] = None
+        rev["note"] = "summary values only: a deterministic comparison, no p-value"
+        return True
+    edge = rev["edge"]
+    lu, lt = np.log(u), np.log(t)
+    est = lu.mean() - lt.mean()
+    a, b = lu.var(ddof=1) / lu.size, lt.var(ddof=1) / lt.size
+    se = math.sqrt(a + b)
+    # Welch-Satterthwaite degrees of freedom
+    dof = (a + b) ** 2 / (a ** 2 / (lu.size - 1) + b ** 2 / (lt.size - 1)) if a + b > 0 else 1e9
+    tstat = (est - math.log(edge)) / se if se > 0 else math.copysign(math.inf, est - math.log(edge))
+    pv = float(stats.t.sf(tstat, dof)) if rev["value"] > edge else float(stats.t.cdf(tstat, dof))
+    rev.update(t_stat=float(tstat), df=float(dof), p_value=pv)
+    # the replicate test is the part a family-wise adjustment can act on
+    ev["p_value"] = pv
+    ev["criteria_met"] = bool(rev["outside"])
+    return pv < alpha
+
+
+def intercept_ratio_test(measured_ratio: float | None, *, design_range: Sequence[float] | None = None,
+                         simulated_ratio: float | None = None, margin: float = 0.1,
+                         where: str = "", source: str = "", design_source: str = "given",
+                         se_log: tuple[float, float] | None = None,
+                         alpha: float = 0.01) -> EffectResult:
+    """The envelope's intercept ratio ``R = 2 C sqrt(q) / UCS`` outside what the family reaches.
+
+    ``R`` ties UCS, theta and C together (:func:`rocklab.mechanics.envelope_intercept_ratio`):
+    1 for a straight Mohr–Coulomb envelope through the UCS, below 1 when the confined peaks lie
+    below the line through the UCS (hard rock: the measured theta and C put the intercept under
+    the UCS). Strengths scale R not at all, so a value below the family's reach cannot be
+    calibrated away: UCS, theta and C cannot all be matched. One-sided: a measured R *above*
+    the reach is a concave envelope, which ``envelope_curvature`` tests on the peaks, so it is
+    recorded but not found here (one effect is not named twice). From summary values a
+    deterministic comparison of one value with a range (no p-value), as
+    :func:`strength_ratio_test` does; from individual peaks (``se_log`` given) a one-sided t
+    test of ``log R`` against the lower edge, whose p-value joins the Holm family.
+
+    Parameters
+    ----------
+    measured_ratio : float or None
+        Measured R [-] (None: not testable).
+    design_range : (lo, hi), optional
+        R the family reached in its measured reach table; None when no table is evidence.
+    simulated_ratio : float, optional
+        R of the diagnosed material's own simulation; widens the reach (:func:`reach_range`).
+    margin : float
+        Relative widening of the range.
+    source, design_source : str
+        Where the measured value and the design range come from (for the evidence).
+    se_log : (se, dof), optional
+        Standard error of ``log R`` and its degrees of freedom (measured from peaks).
+    alpha : float
+        Nominal level of that test.
+    """
+    ev: dict[str, Any] = {"margin": margin, "design": design_source, "measured_source": source,
+                          "simulated_intercept_ratio": simulated_ratio}
+    if measured_ratio is None or not math.isfinite(measured_ratio):
+        return EffectResult("envelope_intercept", None, ev,
+                            "needs UCS with theta and C (or peaks at >= 2 confinements); the "
+                            "data set gives neither", where)
+    reach = reach_range(design_range, simulated_ratio)
+    if reach is None:
+        return EffectResult("envelope_intercept", None, ev,
+                            "no reach known: no measured reach table applies and the material's "
+                            "own simulation gave no triaxial envelope", where)
+    rev = _outside(measured_ratio, reach, margin)
+    below = rev["direction"] == "below"
+    ev["intercept_ratio"] = rev
+    ev["effect_size"] = {"log_ratio_to_edge": math.log(measured_ratio / rev["edge"])
+                         if below else 0.0}
+    if below and se_log is not None:
+        se, dof = se_log
+        tstat = (math.log(measured_ratio) - math.log(rev["edge"])) / se if se > 0 else -math.inf
+        ev.update(p_value=float(stats.t.cdf(tstat, dof)), t_stat=float(tstat), df=float(dof),
+                  se_log=float(se), criteria_met=True)
+        below = ev["p_value"] < alpha
+    ev["outside_directions"] = ["below"] if below else []
+    ev["deterministic_finding"] = ["intercept ratio"] if below and se_log is None else []
+    lo, hi = reach
+    text = f"envelope intercept ratio R = 2C·sqrt(q)/UCS = {measured_ratio:.3g}"
+    if rev["direction"] == "above":
+        return EffectResult("envelope_intercept", False, ev,
+                            f"not this effect: {text} lies above the reachable {lo:.3g}–{hi:.3g} "
+                            "(a concave envelope, the concern of envelope_curvature, which tests "
+                            "it on the peaks)", where)
+    if below:
+        return EffectResult("envelope_intercept", True, ev,
+                            f"{text} outside the reachable {lo:.3g}–{hi:.3g} (±{margin:.0%}): "
+                            "UCS, theta and C cannot be matched together", where)
+    if rev["direction"] == "below":
+        return EffectResult("envelope_intercept", False, ev,
+                            f"{text} below the reachable {lo:.3g}–{hi:.3g} (±{margin:.0%}) but "
+                            f"not significantly (one-sided t test of log R, p "
+                            f"{ev['p_value']:.2g})", where)
+    return EffectResult("envelope_intercept", False, ev,
+                        f"within reach: {text} vs {lo:.3g}–{hi:.3g}", where)

@@ -439,43 +439,18 @@ def calibrate(
 
 
 def _start_genesis(path: Path) -> dict:
-    """The genesis options (:data:`rocklab.genesis.specimen.GENESIS_FIELDS` that differ from
-    the defaults) of a run spec's specimens; {} for a material spec. Every specimen must agree:
-    the calibration applies one set to the rectangles and the disk alike."""
-    from rocklab.genesis.specimen import SpecimenSpec, genesis_options
-    from rocklab.spec.loader import load_yaml
+    """The genesis options of a run spec's specimens (:func:`rocklab.spec.models.spec_genesis`,
+    whose :class:`~rocklab.spec.loader.SpecError` the caller's ``input_errors`` reports)."""
+    from rocklab.spec.models import spec_genesis
 
-    data, _ = load_yaml(Path(path))
-    specimens = data.get("specimens") if isinstance(data, dict) else None
-    if not isinstance(specimens, dict) or not specimens:
-        return {}
-    found = {}
-    for name, body in specimens.items():
-        try:
-            spec = SpecimenSpec(**body)
-        except Exception as exc:  # the spec loader gives the full message; keep it short here
-            bad_input(f"specimen {name!r} is not a valid specimen: {exc}", file=path,
-                      field=f"specimens.{name}")
-        found[name] = genesis_options(spec, defaults_dropped=False)
-    first_name, first = next(iter(found.items()))
-    for name, options in found.items():
-        if options != first:
-            diff = [k for k in options if options[k] != first[k]]
-            bad_input(f"specimens {first_name!r} and {name!r} differ in "
-                      f"{', '.join(diff)}; a calibration applies one genesis to every "
-                      "specimen", file=path, field=f"specimens.{name}.{diff[0]}",
-                      value=options[diff[0]])
-    defaults = genesis_options(SpecimenSpec(shape="disk", diameter_mm=20.0), defaults_dropped=False)
-    return {k: v for k, v in first.items() if v != defaults[k]}
+    return spec_genesis(path)
 
 
 def _material_model(path: Path) -> str:
     """The ``material.model`` a run or material spec names (``parallel_bond`` if none)."""
-    from rocklab.spec.loader import load_yaml
+    from rocklab.spec.models import material_model
 
-    data, _ = load_yaml(Path(path))
-    mat = data.get("material") if isinstance(data, dict) else None
-    return mat.get("model", "parallel_bond") if isinstance(mat, dict) else "parallel_bond"
+    return material_model(path)
 
 
 def _report_calibration(results: dict, fidelity: str, seeds: int, ds, dataset: Path,

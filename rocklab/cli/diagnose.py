@@ -18,7 +18,8 @@ from rocklab.cli.common import failed as _failed
 def diagnose(
     dataset: Path = typer.Argument(..., help="measured data set (folder or dataset.yaml)"),
     material: Optional[Path] = typer.Option(
-        None, "--material", help="run-spec YAML whose material: is the base model (else calibrate)"),
+        None, "--material", help="run-spec YAML whose material: (any contact model) is the base "
+        "model, simulated on specimens of its specimens' genesis options (else calibrate)"),
     extend: bool = typer.Option(False, "--extend",
                                 help="switch on the extension of each finding, fit it, report the gain"),
     fidelity: str = typer.Option("fast", "--fidelity", help="tiny | fast | standard | paper"),
@@ -46,12 +47,15 @@ def diagnose(
         from rocklab.data.dataset import load_dataset
 
         ds = load_dataset(dataset)
-    mat = None
+    mat, model, genesis = None, None, None
     if material is not None:
         with input_errors("--material"):
-            from rocklab.spec.models import load_material_spec
+            from rocklab.analysis.diagnosis.material import spec_material
 
-            mat = load_material_spec(material, "parallel_bond")
+            mat, model, genesis = spec_material(material)
+        if genesis:
+            err.print("specimen genesis options (from --material): " + ", ".join(
+                f"{k} = {v:g}" for k, v in genesis.items()), highlight=False, markup=False)
     from rich.table import Table
 
     from rocklab.analysis.diagnosis import diagnose as run_diagnosis
@@ -59,7 +63,7 @@ def diagnose(
 
     try:
         diag = run_diagnosis(ds, mat, fidelity=fidelity, seeds=seeds, extend=extend,
-                             rescale=rescale, alpha=alpha,
+                             rescale=rescale, alpha=alpha, model=model, genesis=genesis,
                              log=lambda m: err.print(m, highlight=False))
     except ValueError as exc:
         _bad_input(str(exc))

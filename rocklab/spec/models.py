@@ -189,6 +189,52 @@ def load_material_spec(path: str | Path, model: str | None = None) -> dict[str, 
     return {k: v for k, v in mat.items() if k != "model"}
 
 
+def material_model(path: str | Path) -> str:
+    """The ``material.model`` a run or material spec names (``parallel_bond`` if none)."""
+    data, _ = load_yaml(Path(path))
+    mat = data.get("material") if isinstance(data, dict) else None
+    return mat.get("model", "parallel_bond") if isinstance(mat, dict) else "parallel_bond"
+
+
+def spec_genesis(path: str | Path) -> dict[str, Any]:
+    """The genesis options (:data:`rocklab.genesis.specimen.GENESIS_FIELDS` that differ from
+    the defaults) of a run spec's specimens; {} for a material spec. Every specimen must agree:
+    a calibration or a diagnosis applies one set to the rectangles and the disk alike.
+
+    Raises
+    ------
+    SpecError
+        A specimen is not valid, or two specimens differ in a genesis option (file, line,
+        field and value named).
+    """
+    from rocklab.genesis.specimen import genesis_options
+
+    data, linemap = load_yaml(Path(path))
+    file = str(path)
+    specimens = data.get("specimens") if isinstance(data, dict) else None
+    if not isinstance(specimens, dict) or not specimens:
+        return {}
+    found = {}
+    for name, body in specimens.items():
+        try:
+            spec = SpecimenSpec(**body)
+        except Exception as exc:  # the spec loader gives the full message; keep it short here
+            raise SpecError(file, linemap.nearest(("specimens", name)), f"specimens.{name}",
+                            f"specimen {name!r} is not a valid specimen: {exc}") from None
+        found[name] = genesis_options(spec, defaults_dropped=False)
+    first_name, first = next(iter(found.items()))
+    for name, options in found.items():
+        diff = [k for k in options if options[k] != first[k]]
+        if diff:
+            raise SpecError(file, linemap.nearest(("specimens", name, diff[0])),
+                            f"specimens.{name}.{diff[0]}",
+                            f"= {options[diff[0]]!r}: specimens {first_name!r} and {name!r} "
+                            f"differ in {', '.join(diff)}; a calibration or a diagnosis applies "
+                            "one genesis to every specimen")
+    defaults = genesis_options(SpecimenSpec(shape="disk", diameter_mm=20.0), defaults_dropped=False)
+    return {k: v for k, v in first.items() if v != defaults[k]}
+
+
 def spec_hash(spec: BaseModel) -> str:
     """SHA-256 of the resolved spec (defaults filled in), for provenance: the canonical JSON
     hash of :func:`rocklab.jsonio.spec_sha256`, the one spec hash."""

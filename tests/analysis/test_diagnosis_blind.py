@@ -30,6 +30,8 @@ import pytest
 from rocklab.analysis.diagnosis import MeasuredView, SimulatedSet, run_effects
 from rocklab.analysis.synthetic import blind_dataset, surrogate_runs
 
+from test_effects import PAPER_TABLE5_REACH
+
 REALISATIONS = 10
 CONF = (10.0, 20.0, 30.0, 40.0, 50.0)  # up to 0.5 sigma_ci (100 MPa)
 
@@ -44,7 +46,8 @@ def _diagnose(folder, seed: int, **hidden) -> dict[str, bool | None]:
     runs = surrogate_runs(ucs_mpa=100.0 * _miscalibration(rng), young_gpa=40.0 * _miscalibration(rng),
                           friction_angle_deg=40.0 * _miscalibration(rng), confinements=CONF,
                           seeds=6, seed_cov=0.04, seed=seed)
-    res = run_effects(MeasuredView.from_dataset(ds), SimulatedSet({}, runs, "surrogate"))
+    res = run_effects(MeasuredView.from_dataset(ds), SimulatedSet({}, runs, "surrogate"),
+                      design_ranges=PAPER_TABLE5_REACH)
     return {r.effect: r.detected for r in res}
 
 

@@ -10,6 +10,8 @@ from rocklab.analysis.diagnosis import Diagnosis, MeasuredView, SimulatedSet, ru
 from rocklab.analysis.diagnosis.gain import cross_validated_gain
 from rocklab.analysis.synthetic import blind_dataset, surrogate_runs
 
+from test_effects import PAPER_TABLE5_REACH
+
 CONF = (10.0, 20.0, 30.0, 40.0, 50.0)
 
 
@@ -18,7 +20,8 @@ def _diagnosis(tmp_path, **hidden) -> Diagnosis:
     meas = MeasuredView.from_dataset(ds)
     base = SimulatedSet({}, surrogate_runs(ucs_mpa=85.0, young_gpa=46.0, friction_angle_deg=34.0,
                                            confinements=CONF, seed=1), "surrogate")
-    return Diagnosis("synthetic", "surrogate", base.seeds, {}, "closed form", run_effects(meas, base),
+    return Diagnosis("synthetic", "surrogate", base.seeds, {}, "closed form",
+                     run_effects(meas, base, design_ranges=PAPER_TABLE5_REACH),
                      base, meas)
 
 

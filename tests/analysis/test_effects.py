@@ -135,24 +135,74 @@ def test_scatter_not_testable_with_two_replicates():
 
 # ---- strength ratio --------------------------------------------------------------------------
 def test_strength_ratio_against_the_reachable_range():
-    # Table 5 of Dang et al. 2021 gives UCS/TS 11.2-30.4 and theta 17.9-47.1 deg
-    assert strength_ratio_test(160.0, 4.0).detected is True  # ratio 40
-    assert strength_ratio_test(160.0, 10.0).detected is False  # ratio 16
-    r = strength_ratio_test(159.65, 7.84, friction_angle_deg=53.77)  # Barun dolomite
-    assert r.detected is True and "friction angle" in r.reason
+    # ranges as the diagnosis passes them (a family's measured reach); here the parallel bond's
+    # reach table on the default genesis, rocklab/data/reach/parallel_bond.csv
+    from rocklab.analysis.diagnosis.checks import family_reach
+
+    reach, _ = family_reach("parallel_bond")
+    kw = dict(design_ratio_range=reach["ucs_over_ts"],
+              design_friction_range=reach["friction_angle_deg"])
+    hi = reach["ucs_over_ts"][1]
+    assert strength_ratio_test(160.0, 160.0 / (1.2 * hi), **kw).detected is True
+    assert strength_ratio_test(160.0, 160.0 / hi, **kw).detected is False
+    r = strength_ratio_test(159.65, 7.84, friction_angle_deg=53.77, **kw)  # Barun dolomite
+    assert r.detected is True and "UCS/TS" in r.reason and "friction angle" in r.reason
     assert r.evidence["ucs_over_ts"]["p_value"] is None  # summary values: deterministic
+    assert r.evidence["outside_directions"] == ["above", "above"]
     # replicates give a one-sided t test against the range edge
     rng = np.random.default_rng(0)
     u = 160 * np.exp(0.05 * rng.standard_normal(5))
     t = 4 * np.exp(0.05 * rng.standard_normal(5))
-    r = strength_ratio_test(u, t)
+    r = strength_ratio_test(u, t, **kw)
     assert r.detected is True and r.evidence["ucs_over_ts"]["p_value"] < 0.01
     # what the calibrated model itself reaches is reachable
-    assert strength_ratio_test(160.0, 4.0, simulated_ratio=[39.0, 41.0]).detected is False
-    assert strength_ratio_test(160.0, None).detected is None
+    assert strength_ratio_test(160.0, 4.0, simulated_ratio=[39.0, 41.0], **kw).detected is False
+    assert strength_ratio_test(160.0, None, **kw).detected is None
+    # without a reach table (another genesis) only the simulation decides; with neither the
+    # ratio cannot be judged
+    assert strength_ratio_test(160.0, 8.0, simulated_ratio=[19.0, 21.0]).detected is False
+    assert strength_ratio_test(160.0, 8.0, simulated_ratio=[12.0]).detected is True
+    r = strength_ratio_test(160.0, 8.0)
+    assert r.detected is None and "no reach known" in r.reason
+
+
+def test_intercept_ratio_against_the_reachable_range():
+    from rocklab.analysis.effects import intercept_ratio_test
+
+    r = intercept_ratio_test(0.824, design_range=(1.06, 1.21), simulated_ratio=1.1)
+    assert r.detected is True and r.evidence["intercept_ratio"]["direction"] == "below"
+    assert r.evidence["intercept_ratio"]["range_with_margin"] == pytest.approx([0.954, 1.331])
+    assert intercept_ratio_test(0.824, design_range=(1.06, 1.21), simulated_ratio=0.85).detected is False
+    assert intercept_ratio_test(0.824, simulated_ratio=0.8).detected is False
+    assert intercept_ratio_test(0.824).detected is None
+    # above the reach: a concave envelope, left to envelope_curvature (recorded, not found)
+    r = intercept_ratio_test(1.8, design_range=(1.06, 1.21))
+    assert r.detected is False and r.evidence["intercept_ratio"]["direction"] == "above"
+    assert "envelope_curvature" in r.reason
+    assert intercept_ratio_test(None, design_range=(1.0, 1.2)).detected is None
+    # from individual peaks: a one-sided t test of log R against the lower edge
+    r = intercept_ratio_test(0.85, design_range=(1.06, 1.21), se_log=(0.02, 10))
+    assert r.detected is True and r.evidence["p_value"] < 0.01 and not r.evidence["deterministic_finding"]
+    r = intercept_ratio_test(0.85, design_range=(1.06, 1.21), se_log=(0.2, 10))
+    assert r.detected is False and "not significantly" in r.reason
 
 
 # ---- the orchestration on closed-form data: exactly the hidden effect -----------------------
+def _paper_reach() -> dict:
+    """The reach of the paper's PFC2D parallel bonds (Dang et al. 2021, Table 5): UCS/TS
+    11.2-30.4, theta 17.9-47.1 deg. The synthetic data sets of these orchestration tests vary
+    over that range and are about the other effects, so they give it explicitly (the diagnosis
+    itself judges against rocklab's measured reach, checks.family_reach)."""
+    from rocklab.analysis.calibration import TABLE5_COLUMNS
+    from rocklab.analysis.diagnosis.checks import table_reach
+    from rocklab.data.reference import paper_table
+
+    return table_reach(paper_table("table5"), TABLE5_COLUMNS)
+
+
+PAPER_TABLE5_REACH = _paper_reach()
+
+
 def _fake_sim(curve_eps_c=0.0, seeds=6, cov=0.04, seed=0, conf=(), ts=10.0):
     rng = np.random.default_rng(seed)
     runs = []
@@ -171,11 +221,13 @@ def _fake_sim(curve_eps_c=0.0, seeds=6, cov=0.04, seed=0, conf=(), ts=10.0):
 
 def test_run_effects_names_exactly_the_hidden_toe(tmp_path):
     ds = toe_dataset(tmp_path / "toe", eps_c=3e-4, n_specimens=4, seed=1, ucs_cov=0.03)
-    found = {r.effect: r.detected for r in run_effects(MeasuredView.from_dataset(ds), _fake_sim())}
+    found = {r.effect: r.detected for r in run_effects(MeasuredView.from_dataset(ds), _fake_sim(),
+                                                 design_ranges=PAPER_TABLE5_REACH)}
     assert found["crack_closure"] is True
     assert [e for e, d in found.items() if d] == ["crack_closure"]
     null = toe_dataset(tmp_path / "null", eps_c=0.0, n_specimens=4, seed=2, ucs_cov=0.03)
-    found = {r.effect: r.detected for r in run_effects(MeasuredView.from_dataset(null), _fake_sim())}
+    found = {r.effect: r.detected for r in run_effects(MeasuredView.from_dataset(null), _fake_sim(),
+                                                 design_ranges=PAPER_TABLE5_REACH)}
     assert not any(found.values())
     assert found["envelope_curvature"] is None  # no confinement at all: not testable
 
@@ -183,13 +235,15 @@ def test_run_effects_names_exactly_the_hidden_toe(tmp_path):
 def test_run_effects_names_exactly_the_hidden_curvature(tmp_path):
     conf = (12.0, 24.0, 36.0, 48.0, 60.0)
     ds = envelope_dataset(tmp_path / "hb", 100.0, 25.0, (0,) + conf, replicates=3, cov=0.03, seed=1)
-    res = {r.effect: r for r in run_effects(MeasuredView.from_dataset(ds), _fake_sim(conf=conf))}
+    res = {r.effect: r for r in run_effects(MeasuredView.from_dataset(ds), _fake_sim(conf=conf),
+                                                 design_ranges=PAPER_TABLE5_REACH)}
     assert res["envelope_curvature"].detected is True
     assert [e for e, r in res.items() if r.detected] == ["envelope_curvature"]
     assert res["crack_closure"].detected is None  # peaks only: no curves
     lin = envelope_dataset(tmp_path / "mc", 100.0, None, (0,) + conf, replicates=3, cov=0.03,
                            seed=2, friction_angle_deg=40.0)
-    res = {r.effect: r for r in run_effects(MeasuredView.from_dataset(lin), _fake_sim(conf=conf))}
+    res = {r.effect: r for r in run_effects(MeasuredView.from_dataset(lin), _fake_sim(conf=conf),
+                                                 design_ranges=PAPER_TABLE5_REACH)}
     assert not any(r.detected for r in res.values())
 
 
@@ -199,20 +253,24 @@ def test_programme_dataset_hides_a_toe_and_a_curvature_and_nothing_else(tmp_path
     ds = programme_dataset(tmp_path / "both", eps_c=3e-4, m_i=15.0, seed=0)
     assert sum(s.curve is not None for s in ds.specimens) == 3
     assert sum(s.test in ("ucs", "triaxial") for s in ds.specimens) == 15
-    res = {r.effect: r.detected for r in run_effects(MeasuredView.from_dataset(ds), _fake_sim(conf=conf))}
+    res = {r.effect: r.detected for r in run_effects(MeasuredView.from_dataset(ds), _fake_sim(conf=conf),
+                                                 design_ranges=PAPER_TABLE5_REACH)}
     assert [e for e, d in res.items() if d] == ["crack_closure", "envelope_curvature"]
     null = programme_dataset(tmp_path / "null", eps_c=0.0, m_i=None, seed=1, tensile_mpa=10.0)
     assert any(s.test == "brazilian" for s in null.specimens)
-    res = {r.effect: r.detected for r in run_effects(MeasuredView.from_dataset(null), _fake_sim(conf=conf))}
+    res = {r.effect: r.detected for r in run_effects(MeasuredView.from_dataset(null), _fake_sim(conf=conf),
+                                                 design_ranges=PAPER_TABLE5_REACH)}
     assert not any(res.values()), res
 
 
 def test_run_effects_names_exactly_the_hidden_scatter(tmp_path):
     ds = scatter_dataset(tmp_path / "sc", 100.0, 0.25, 10.0, n=6, seed=1)
-    res = {r.effect: r.detected for r in run_effects(MeasuredView.from_dataset(ds), _fake_sim())}
+    res = {r.effect: r.detected for r in run_effects(MeasuredView.from_dataset(ds), _fake_sim(),
+                                                 design_ranges=PAPER_TABLE5_REACH)}
     assert [e for e, d in res.items() if d] == ["strength_scatter"]
     ds = scatter_dataset(tmp_path / "sc0", 100.0, 0.04, 10.0, n=6, seed=2)
-    res = {r.effect: r.detected for r in run_effects(MeasuredView.from_dataset(ds), _fake_sim())}
+    res = {r.effect: r.detected for r in run_effects(MeasuredView.from_dataset(ds), _fake_sim(),
+                                                 design_ranges=PAPER_TABLE5_REACH)}
     assert not any(res.values())
 
 

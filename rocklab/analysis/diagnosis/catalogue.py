@@ -3,8 +3,9 @@
 This replaces the parallel dicts ``EFFECTS``/``CAUSES``/``EXTENSIONS`` of
 :mod:`rocklab.analysis.effects` (which are still importable there, built from here). A new
 effect (for example an envelope-slope or dilatancy check for grain interlock) is one
-:func:`register_effect` call; its extension may be one that does not run yet (``fit=None``,
-like :data:`FLAT_JOINT`), and is then named in the report without a fitted gain.
+:func:`register_effect` call; its extension may be one that does not run yet (``fit=None``), and is
+then named in the report without a fitted gain. The strength-ratio and envelope-intercept
+findings share :data:`FLAT_JOINT`, which is fitted once for both.
 
 Causes: Potyondy & Cundall 2004 (bonded-particle model limitations), Potyondy 2012 (flat joints), Walsh 1965 (crack closure); each Effect cites its own.
 """
@@ -34,6 +35,12 @@ class ExtensionRun:
     conf: tuple[float, ...]
     executor: Any = None
     log: Callable[[str], None] = lambda m: None
+    genesis: dict | None = None
+    """Specimen genesis options of every simulation ({}/None: the default genesis)."""
+    base: SimulatedSet | None = None
+    """The base material's simulation (the "before" of an extension that re-fits the model)."""
+    model: str = "parallel_bond"
+    """Contact model of the base material."""
 
     @property
     def args(self) -> tuple:
@@ -99,15 +106,20 @@ class Effect:
 
 
 def _fit_closure(run: ExtensionRun, found: list[str]) -> dict:
-    return extensions.extend_closure(*run.args)
+    return extensions.extend_closure(*run.args, genesis=run.genesis)
 
 
 def _fit_scatter(run: ExtensionRun, found: list[str]) -> dict:
-    return extensions.extend_scatter(*run.args)
+    return extensions.extend_scatter(*run.args, genesis=run.genesis)
 
 
 def _fit_rolling(run: ExtensionRun, found: list[str]) -> dict:
-    return extensions.extend_interlock(*run.args, effects_found=found)
+    return extensions.extend_interlock(*run.args, effects_found=found, genesis=run.genesis)
+
+
+def _fit_flat_joint(run: ExtensionRun, found: list[str]) -> dict:
+    return extensions.extend_flat_joint(
+        run, [f for f in found if f in ("strength_ratio", "envelope_intercept")])
 
 
 CLOSURE_SPRINGS = Extension(
@@ -118,19 +130,23 @@ ROLLING_FOR_CURVATURE = Extension(
     "pb_rolling", ("rolling_friction",),
     "grain interlock: contact model pb_rolling (rolling_friction, PFC rrlinear rolling "
     "resistance)", _fit_rolling, "pb_rolling")
-ROLLING_FOR_RATIO = Extension(
-    "pb_rolling", ("rolling_friction",),
-    "grain interlock: contact model pb_rolling (rolling_friction; clumps, flat joints or an "
-    "interaction range are the stronger fixes)", _fit_rolling, "pb_rolling")
 WEIBULL_STRENGTHS = Extension(
     "pb_weibull", ("strength_distribution", "strength_cov"),
     "heterogeneity: contact model pb_weibull (Weibull bond strengths with strength_cov)",
     _fit_scatter, "pb_weibull")
 FLAT_JOINT = Extension(
-    "flat_joint", ("fj_gap_ratio", "fj_elements"),
-    "grain interlock: flat-joint contacts (Potyondy 2012) keep rotational resistance after "
-    "partial breakage (model in preparation: named, not yet fitted)", None, "flat_joint")
-"""The hook for an interlock / envelope-slope effect: no fit until the flat-joint model exists."""
+    "flat_joint", ("emod_gpa", "kratio", "fj_tensile_mpa", "fj_cohesion_mpa", "friction"),
+    "grain interlock: contact model flat_joint (Potyondy 2012, ARMA 12-501): faceted "
+    "interfaces of N_r elements that break one at a time and keep compression and friction, "
+    "so a damaged contact still resists rotation; fitted to UCS, TS, E and nu, theta and C "
+    "predicted", _fit_flat_joint, "flat_joint")
+"""The interlock extension of the strength-ratio and envelope-intercept findings: the calibration
+of ``flat_joint`` on the UCS and Brazilian properties, theta and C held out
+(:func:`~.extensions.extend_flat_joint`)."""
+NO_FURTHER_INTERLOCK = Extension(
+    "none", (), "none in rocklab beyond the flat joint: its measured reach does not cover this "
+    "either; report it as a declared discrepancy (clumped or polygonal grains would be next)",
+    None, "none_beyond_flat_joint")
 
 CATALOGUE: dict[str, Effect] = {}
 """The effects the diagnosis checks, in report order."""
@@ -175,6 +191,22 @@ NO_EXTENSION_BELOW = Extension(
     "needed)", None, "none_below")
 
 
+INTERLOCK_CAUSE = (
+    "round, parallel-bonded grains without interlock: a broken parallel bond loses all "
+    "resistance to rotation (its moment goes with its tension), so once bonds break the grains "
+    "roll; the compression/tension ratio and the envelope (its friction angle and its "
+    "intercept under the UCS) cannot follow a hard, interlocked rock (Potyondy & Cundall 2004; "
+    "Potyondy 2012, ARMA 12-501)")
+
+
+def _interlock_variant(result: EffectResult) -> tuple[str, Extension | None] | None:
+    """A material that already is a flat joint: nothing further in rocklab to propose."""
+    if result.evidence.get("model") == "flat_joint":
+        return INTERLOCK_CAUSE.replace("round, parallel-bonded grains", "round grains even with "
+                                       "flat joints"), NO_FURTHER_INTERLOCK
+    return None
+
+
 def _ratio_variant(result: EffectResult) -> tuple[str, Extension | None] | None:
     dirs = result.evidence.get("outside_directions") or []
     if dirs and all(d == "below" for d in dirs):
@@ -182,11 +214,12 @@ def _ratio_variant(result: EffectResult) -> tuple[str, Extension | None] | None:
                 "calibration of the family reaches: a porous or weakly cemented rock whose "
                 "strength is limited by pore collapse, compaction and grain crushing, which bonded "
                 "rigid disks do not have", NO_EXTENSION_BELOW)
-    return None
+    return _interlock_variant(result)
 
 
 register_effect(Effect(
-    "strength_ratio", checks.check_strength_ratio,
-    "point contacts of round particles rotate freely once bonds break: little interlock, so "
-    "UCS/TS and the friction angle stay low", ROLLING_FOR_RATIO, ("notes §2.1", "notes §2.2"),
-    _ratio_variant))
+    "strength_ratio", checks.check_strength_ratio, INTERLOCK_CAUSE, FLAT_JOINT,
+    ("notes §2.1", "notes §2.2", "Potyondy & Cundall 2004", "Potyondy 2012"), _ratio_variant))
+register_effect(Effect(
+    "envelope_intercept", checks.check_envelope_intercept, INTERLOCK_CAUSE, FLAT_JOINT,
+    ("notes §2.2", "Potyondy 2012"), _interlock_variant))

@@ -20,16 +20,71 @@ from rocklab.analysis.effects import EffectResult
 from rocklab.analysis.diagnosis.measured import MeasuredView
 from rocklab.analysis.diagnosis.simulation import SimulatedSet
 
-__all__ = ["CheckContext", "check_crack_closure", "check_envelope_curvature",
-           "check_strength_scatter", "check_strength_ratio", "holm"]
+__all__ = ["CheckContext", "family_reach", "table_reach", "check_crack_closure", "check_envelope_curvature",
+           "check_strength_scatter", "check_strength_ratio", "check_envelope_intercept", "holm"]
 
 
 @dataclass(frozen=True)
 class CheckContext:
-    """What every check may use besides the two data sides."""
+    """What every check may use besides the two data sides.
+
+    ``design_ranges`` (``{"ucs_over_ts": (lo, hi), "friction_angle_deg": ...,
+    "intercept_ratio": ...}``) overrides the reach of the family; by default it is
+    :func:`family_reach` of ``model`` on specimens of ``genesis``.
+    """
 
     alpha: float = 0.01
     design_ranges: dict | None = None
+    model: str = "parallel_bond"
+    genesis: dict | None = None
+
+    def reach(self) -> tuple[dict, str]:
+        """The design ranges that apply and where they come from."""
+        if self.design_ranges is not None:
+            return self.design_ranges, "given"
+        return family_reach(self.model, self.genesis)
+
+
+def family_reach(model: str, genesis: dict | None = None) -> tuple[dict, str]:
+    """What contact model ``model`` reaches, measured with rocklab's engine: the ranges of
+    UCS/TS, friction angle [deg] and envelope intercept ratio ``R`` [-] over its reach table
+    (``rocklab/data/reach/<model>.csv``, :func:`rocklab.analysis.calibration.family_design`),
+    and a description of the source.
+
+    A reach table was measured on the *default* specimen genesis, so it is no evidence for
+    specimens made otherwise (at ``installation_gap_ratio`` 0.5 the parallel bond reaches
+    UCS/TS ~20, against 9.2 in its table): with non-default ``genesis``, or without a table,
+    the ranges are empty and only the diagnosed material's own simulation decides.
+    """
+    from rocklab.analysis.calibration import family_design
+
+    if genesis:
+        return {}, (f"none: the {model} reach table was measured on the default specimen genesis, "
+                    f"not {genesis}; only the material's own simulation decides")
+    d = family_design(model)
+    if d is None:
+        return {}, f"none: no measured reach table for {model}; only the material's own simulation decides"
+    out = table_reach(d)
+    return out, f"rocklab/data/reach/{model}.csv ({len(d)} runs of {model}, default genesis)"
+
+
+def table_reach(design, columns: dict[str, str] | None = None) -> dict[str, tuple[float, float]]:
+    """The ranges of UCS/TS, friction angle [deg] and envelope intercept ratio ``R`` [-] over the
+    runs of a design table (``columns`` maps the data-set property keys to its columns, e.g.
+    :data:`rocklab.analysis.calibration.TABLE5_COLUMNS` for the paper's Table 5)."""
+    from rocklab.mechanics import envelope_intercept_ratio
+
+    c = {k: (columns or {}).get(k, k) for k in ("ucs_mpa", "tensile_strength_mpa",
+                                                 "friction_angle_deg", "cohesion_mpa")}
+    u, t = (design[c[k]].to_numpy(float) for k in ("ucs_mpa", "tensile_strength_mpa"))
+    th, coh = (design[c[k]].to_numpy(float) for k in ("friction_angle_deg", "cohesion_mpa"))
+    out = {}
+    for key, v in (("ucs_over_ts", u / t), ("friction_angle_deg", th),
+                   ("intercept_ratio", envelope_intercept_ratio(u, th, coh))):
+        v = v[np.isfinite(v)]
+        if v.size:
+            out[key] = (float(v.min()), float(v.max()))
+    return out
 
 
 def check_crack_closure(meas: MeasuredView, sim: SimulatedSet, ctx: CheckContext) -> EffectResult:
@@ -116,7 +171,7 @@ def check_strength_ratio(meas: MeasuredView, sim: SimulatedSet, ctx: CheckContex
         # (Jensen; 15.1 against 8.0 on a tiny-fidelity data set with 40 % TS scatter)
         sim_ratio = float(u.mean() / t.mean())
     sf = sim.friction_angles()
-    dr = ctx.design_ranges or {}
+    dr, source = ctx.reach()
     res = fx.strength_ratio_test(meas.ucs if meas.ucs.size else None,
                                  meas.ts if meas.ts.size else None,
                                  friction_angle_deg=meas.friction_angle_deg,
@@ -124,8 +179,24 @@ def check_strength_ratio(meas: MeasuredView, sim: SimulatedSet, ctx: CheckContex
                                  design_friction_range=dr.get("friction_angle_deg"),
                                  simulated_ratio=sim_ratio,
                                  simulated_friction_deg=sf if sf.size else None,
-                                 alpha=ctx.alpha, where="UCS/TS and friction angle")
+                                 alpha=ctx.alpha, where="UCS/TS and friction angle",
+                                 design_source=source)
     res.evidence["friction_angle_source"] = meas.friction_source
+    res.evidence["model"] = ctx.model
+    return res
+
+
+def check_envelope_intercept(meas: MeasuredView, sim: SimulatedSet,
+                             ctx: CheckContext) -> EffectResult:
+    """The envelope intercept ratio ``R = 2 C sqrt(q)/UCS`` against what the family reaches."""
+    value, source = meas.intercept_ratio()
+    dr, design = ctx.reach()
+    res = fx.intercept_ratio_test(value, design_range=dr.get("intercept_ratio"),
+                                  simulated_ratio=sim.intercept_ratio(), source=source,
+                                  design_source=design, se_log=meas.intercept_log_se(),
+                                  alpha=ctx.alpha,
+                                  where="UCS, friction angle and cohesion together")
+    res.evidence["model"] = ctx.model
     return res
 
 

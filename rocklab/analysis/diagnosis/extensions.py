@@ -19,12 +19,21 @@ from rocklab.analysis.diagnosis.material import rescale
 from rocklab.analysis.diagnosis.simulation import SimulatedSet
 from rocklab.analysis.diagnosis.simulation import simulate as run_programme
 
-__all__ = ["CLOSURE_CRACK_FRACTION", "search", "extend_closure", "extend_scatter",
-           "extend_interlock", "verdict"]
+__all__ = ["CLOSURE_CRACK_FRACTION", "FLAT_JOINT_FIT", "FLAT_JOINT_PREDICT",
+           "FLAT_JOINT_ITERATIONS", "search", "extend_closure", "extend_scatter",
+           "extend_interlock", "extend_flat_joint", "verdict"]
 
 CLOSURE_CRACK_FRACTION = 0.1
 """crack_fraction held fixed while crack_closure_strain is searched (the toe strain grows
 monotonically with crack_closure_strain at this fraction; see validation/diagnosis)."""
+
+
+FLAT_JOINT_FIT = ("ucs_mpa", "tensile_strength_mpa", "young_gpa", "poisson")
+"""What the flat-joint fit sees: the properties of the UCS and Brazilian tests."""
+FLAT_JOINT_PREDICT = ("friction_angle_deg", "cohesion_mpa")
+"""What it predicts without having seen them: the envelope of the triaxial tests."""
+FLAT_JOINT_ITERATIONS = 6
+"""Calibration iterations of the flat-joint fit (each one evaluation over up to 3 seeds)."""
 
 
 def _gain(n: int, rss_before: float, rss_after: float, k_added: int, k_base: int = 1) -> dict:
@@ -125,7 +134,8 @@ def _curve_rss(meas_curves, sim: SimulatedSet, upto: float = 0.5) -> tuple[float
     return rss, n, rms
 
 
-def extend_closure(meas, params, seeds, fidelity, tests, conf, executor, log) -> dict:
+def extend_closure(meas, params, seeds, fidelity, tests, conf, executor, log,
+                   genesis: dict | None = None) -> dict:
     curves = meas.ucs_curves
     if len(curves) >= 2:
         k = max(1, len(curves) // 2)
@@ -139,7 +149,7 @@ def extend_closure(meas, params, seeds, fidelity, tests, conf, executor, log) ->
         p = dict(params)
         if ccs > 0:
             p.update(crack_fraction=CLOSURE_CRACK_FRACTION, crack_closure_strain=ccs)
-        return run_programme(p, seeds, fidelity, ucs_only, (), executor)
+        return run_programme(p, seeds, fidelity, ucs_only, (), executor, genesis=genesis)
 
     def objective(ccs: float) -> float:
         rss, n, _ = _curve_rss(fit, simulate(ccs))
@@ -203,7 +213,8 @@ def _scatter_loss(groups: dict, sims: list[SimulatedSet]) -> tuple[list[list[flo
     return loss, units
 
 
-def extend_scatter(meas, params, seeds, fidelity, tests, conf, executor, log) -> dict:
+def extend_scatter(meas, params, seeds, fidelity, tests, conf, executor, log,
+                   genesis: dict | None = None) -> dict:
     groups = {k: v for k, v in meas.groups.items() if len(v) >= 3}
     keys = sorted(groups, key=lambda k: -len(groups[k]))
     fit_keys, held_keys = keys[:1], keys[1:]
@@ -212,7 +223,7 @@ def extend_scatter(meas, params, seeds, fidelity, tests, conf, executor, log) ->
         p = dict(params)
         if cov > 0:
             p.update(strength_distribution="weibull", strength_cov=cov)
-        return run_programme(p, seeds, fidelity, tests, conf, executor)
+        return run_programme(p, seeds, fidelity, tests, conf, executor, genesis=genesis)
 
     def logsd(vals) -> float:
         v = np.log(np.asarray(vals, float))
@@ -264,7 +275,7 @@ def extend_scatter(meas, params, seeds, fidelity, tests, conf, executor, log) ->
 
 
 def extend_interlock(meas, params, seeds, fidelity, tests, conf, executor, log,
-                      effects_found: list[str]) -> dict:
+                      effects_found: list[str], genesis: dict | None = None) -> dict:
     """rolling_friction against the envelope (fit: all but the highest confinement; held out:
     the highest) and the UCS/TS ratio."""
     levels = np.unique(meas.sigma3)
@@ -273,9 +284,9 @@ def extend_interlock(meas, params, seeds, fidelity, tests, conf, executor, log,
     @_memoised(6)
     def simulate(mu: float) -> SimulatedSet:
         p = dict(params, rolling_friction=mu)
-        first = run_programme(p, seeds, fidelity, ("ucs",), (), executor)
+        first = run_programme(p, seeds, fidelity, ("ucs",), (), executor, genesis=genesis)
         p = rescale(p, meas, first)  # exact strength/stiffness re-scaling to the UCS and E
-        return run_programme(p, seeds, fidelity, tests, conf, executor)
+        return run_programme(p, seeds, fidelity, tests, conf, executor, genesis=genesis)
 
     def env_rss(sim: SimulatedSet, held: bool) -> tuple[float, int]:
         t3, t1 = sim.peaks()
@@ -356,6 +367,128 @@ def extend_interlock(meas, params, seeds, fidelity, tests, conf, executor, log,
     out["_simulated"] = {"before": before, "after": after}
     return verdict(out, key_before="rms_before_mpa" if use_env else "error_before",
                     key_after="rms_after_mpa" if use_env else "error_after")
+
+
+def _measured_envelope(meas) -> dict[str, float]:
+    """Measured theta [deg] and C [MPa]: the summary values, else the Mohr–Coulomb line through
+    the confined peaks (as the triaxial test fits it)."""
+    from rocklab.mechanics import mohr_coulomb_fit
+
+    p = meas.properties
+    if all(k in p for k in FLAT_JOINT_PREDICT):
+        return {k: float(p[k]) for k in FLAT_JOINT_PREDICT}
+    conf = meas.sigma3 > 0
+    if np.unique(meas.sigma3[conf]).size < 2:
+        return {}
+    line = mohr_coulomb_fit(meas.sigma3[conf], meas.sigma1[conf])
+    return {k: float(line[k]) for k in FLAT_JOINT_PREDICT}
+
+
+def _errors(sim: SimulatedSet, targets: dict[str, float]) -> dict[str, Any]:
+    """Signed errors [%] of ``sim``'s seed-mean properties against ``targets`` and the worst."""
+    from rocklab.analysis.calibration import errors_percent
+
+    err = errors_percent(sim.properties(), targets)
+    return {"errors_percent": err,
+            "worst_percent": max((abs(v) for v in err.values()), default=math.nan)}
+
+
+def extend_flat_joint(run, effects_found: list[str]) -> dict:
+    """Fit the flat joint to what the UCS and Brazilian tests give (:data:`FLAT_JOINT_FIT`)
+    with the calibration (:class:`rocklab.analysis.calibration.Calibrator`, model
+    ``flat_joint``, :data:`FLAT_JOINT_ITERATIONS` iterations, at most 3 seeds of the run), then
+    predict theta and C (:data:`FLAT_JOINT_PREDICT`), which the fit did not see, from triaxial
+    tests at the data set's confinements; errors before (the base material, ``run.base``) and
+    after (the flat joint) on both. ``run`` is a :class:`~.catalogue.ExtensionRun`."""
+    import time
+
+    from rocklab.analysis.calibration import Calibrator
+    from rocklab.analysis.diagnosis.simulation import count_tests
+
+    t0, c0 = time.perf_counter(), time.process_time()
+    targets = run.meas.targets()
+    fit_t = {k: targets[k] for k in FLAT_JOINT_FIT if k in targets}
+    held_t = _measured_envelope(run.meas)
+    conf = tuple(run.conf) or (5.0, 10.0, 20.0)
+    cal = Calibrator(fit_t, seeds=tuple(run.seeds[:3]), fidelity=run.fidelity,
+                     confining_mpa=conf, max_iterations=FLAT_JOINT_ITERATIONS,
+                     executor=run.executor, model="flat_joint", genesis=run.genesis or None,
+                     log=run.log)
+    res = cal.run()
+    count_tests(res.n_simulated_tests)
+    params = dict(res.final.params)
+    run.log("extension flat_joint: predicting theta and C from triaxial tests ...")
+    after = run_programme(params, run.seeds, run.fidelity, ("ucs", "brazilian", "triaxial"), conf,
+                          run.executor, model="flat_joint", genesis=run.genesis)
+    before = run.base
+    out: dict[str, Any] = {
+        "effect": "+".join(effects_found), "contact_model": "flat_joint", "parameters": params,
+        "searched": (f"rocklab calibration of flat_joint on {', '.join(fit_t)} "
+                     f"({len(res.history)} iterations, seeds {list(cal.seeds)}, "
+                     f"{run.fidelity} fidelity); theta and C predicted, not fitted"),
+        "calibration": {"iterations": len(res.history), "converged": res.converged,
+                        "unreachable": list(res.unreachable), "on_bounds": res.on_bounds,
+                        "n_simulated_tests": res.n_simulated_tests,
+                        "errors_percent": errors_of(res)},
+        "fit": {"on": list(fit_t), **_before_after(before, after, fit_t)},
+        "held_out": {"on": list(held_t), **_before_after(before, after, held_t)},
+        "ucs_over_ts_after": _ratio(after), "ucs_over_ts_before": _ratio(before),
+        "intercept_ratio_after": after.intercept_ratio(),
+        "intercept_ratio_before": before.intercept_ratio() if before is not None else None,
+        "intercept_ratio_measured": run.meas.intercept_ratio()[0],
+        "n_simulated_tests": res.n_simulated_tests + after.n_tests,
+        "wall_s": time.perf_counter() - t0,
+        "cpu_s": time.process_time() - c0 if run.executor is None else None,
+        "params_after": params, "_simulated": {"before": before, "after": after}}
+    return flat_joint_verdict(out)
+
+
+def errors_of(res) -> dict[str, float]:
+    """Signed errors [%] of a calibration's final evaluation against its targets."""
+    from rocklab.analysis.calibration import errors_percent
+
+    return errors_percent(res.final.mean, res.targets)
+
+
+def _ratio(sim: SimulatedSet | None) -> float | None:
+    if sim is None:
+        return None
+    u, t = sim.ucs_values(), sim.ts_values()
+    return float(u.mean() / t.mean()) if u.size and t.size else None
+
+
+def _before_after(before: SimulatedSet | None, after: SimulatedSet, targets: dict) -> dict:
+    """Errors before (base material) and after (extension) on ``targets``."""
+    b = _errors(before, targets) if before is not None else {"errors_percent": {},
+                                                             "worst_percent": math.nan}
+    a = _errors(after, targets)
+    return {"measured": targets, "simulated_before": before.properties() if before else {},
+            "simulated_after": after.properties(),
+            "errors_before_percent": b["errors_percent"], "errors_after_percent": a["errors_percent"],
+            "worst_before_percent": b["worst_percent"], "worst_after_percent": a["worst_percent"]}
+
+
+def flat_joint_verdict(out: dict) -> dict:
+    """The verdict of :func:`extend_flat_joint`: does the flat joint predict the properties its
+    fit did not see (theta, C) better than the base material? Gains are reductions of the
+    worst |error| [percentage points]; with two held-out properties there is nothing to
+    cross-validate, so no interval."""
+    fit, held = out["fit"], out["held_out"]
+    out["fit_gain"] = fit["worst_before_percent"] - fit["worst_after_percent"]
+    out["held_out_gain"] = held["worst_before_percent"] - held["worst_after_percent"]
+    out["held_out_gain_ci"] = None
+    out["split_held_out_gain"] = out["held_out_gain"]
+    per = ", ".join(f"{k} {held['errors_before_percent'].get(k, math.nan):+.1f} % -> "
+                    f"{held['errors_after_percent'].get(k, math.nan):+.1f} %" for k in held["on"])
+    if not held["on"]:
+        out["verdict"] = "no held-out property: the data set gives no friction angle or cohesion"
+    elif out["held_out_gain"] > 0:
+        out["verdict"] = (f"the flat joint predicts the unseen {per} (worst |error| "
+                          f"{held['worst_before_percent']:.1f} % -> {held['worst_after_percent']:.1f} %)")
+    else:
+        out["verdict"] = (f"no gain on the unseen properties: {per} (worst |error| "
+                          f"{held['worst_before_percent']:.1f} % -> {held['worst_after_percent']:.1f} %)")
+    return out
 
 
 def verdict(out: dict, key_before: str = "rms_before", key_after: str = "rms_after") -> dict:

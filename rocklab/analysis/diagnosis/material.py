@@ -6,30 +6,50 @@ from pathlib import Path
 from rocklab.analysis.diagnosis.measured import MeasuredView
 from rocklab.analysis.diagnosis.simulation import SimulatedSet
 
-__all__ = ["material_from_spec", "rescale"]
+__all__ = ["material_from_spec", "spec_material", "rescale"]
 
 
 def material_from_spec(path: str | Path) -> dict[str, float]:
-    """The ``material:`` of a run or material spec as ParallelBondParams fields (``model``
-    dropped), loaded through the spec loader, so an error names the file, line and field."""
+    """The ``material:`` of a run or material spec as its contact model's Params fields
+    (``model`` dropped), loaded through the spec loader, so an error names the file, line and
+    field."""
     from rocklab.spec.models import load_material_spec
 
-    return load_material_spec(Path(path), "parallel_bond")
+    return load_material_spec(Path(path))
 
 
-def rescale(params: dict, meas: MeasuredView, sim: SimulatedSet) -> dict:
-    """Exact scalings: moduli by the E ratio, bond strengths by the UCS (or TS) ratio."""
+def spec_material(path: str | Path) -> tuple[dict[str, float], str, dict]:
+    """The parameters, the contact model (``material.model``) and the specimen genesis options
+    (:func:`rocklab.spec.models.spec_genesis`: those of its specimens that differ from the
+    defaults; {} for a material spec) of a run spec."""
+    from rocklab.spec.models import material_model, spec_genesis
+
+    return material_from_spec(path), material_model(Path(path)), spec_genesis(Path(path))
+
+
+def rescale(params: dict, meas: MeasuredView, sim: SimulatedSet,
+            model: str = "parallel_bond") -> dict:
+    """Exact scalings of ``model``'s calibration family
+    (:func:`rocklab.analysis.calibration.family`): its moduli by the E ratio, its strengths by
+    the UCS (or TS) ratio."""
+    from rocklab.analysis.calibration import family
+
+    fam = family(model)
     p = dict(params)
     e = sim.young_values()
     if meas.young_gpa and e.size:
-        s = meas.young_gpa / float(e.mean())
-        p["emod_gpa"] *= s
-        p["pb_emod_gpa"] *= s
+        _scale(p, fam.moduli, meas.young_gpa / float(e.mean()))
     u, t = sim.ucs_values(), sim.ts_values()
     if meas.ucs_for_scaling() is not None and u.size:
-        p["pb_tensile_mpa"] *= float(meas.ucs_for_scaling()) / float(u.mean())
+        _scale(p, fam.strengths, float(meas.ucs_for_scaling()) / float(u.mean()))
     elif meas.ts.size and t.size:
-        p["pb_tensile_mpa"] *= float(meas.ts.mean()) / float(t.mean())
+        _scale(p, fam.strengths, float(meas.ts.mean()) / float(t.mean()))
     return p
+
+
+def _scale(p: dict, names, factor: float) -> None:
+    for k in names:
+        if k in p:
+            p[k] *= factor
 
 

@@ -77,6 +77,41 @@ class MeasuredView:
         """The measured UCS (mean), else :attr:`ucs_estimate_mpa`."""
         return float(self.ucs.mean()) if self.ucs.size else self.ucs_estimate_mpa
 
+    def intercept_ratio(self) -> tuple[float | None, str]:
+        """Envelope intercept ratio ``R = 2 C sqrt(q) / UCS`` [-] and its source: from the
+        summary UCS, theta and C if the data set gives all three, else the Mohr–Coulomb line
+        through the confined peaks (>= 2 confinements) at sigma3 = 0 over the measured UCS;
+        (None, why) otherwise."""
+        from rocklab.mechanics import envelope_intercept_ratio, mohr_coulomb_fit
+
+        p = self.properties
+        if all(k in p for k in ("ucs_mpa", "friction_angle_deg", "cohesion_mpa")):
+            return (float(envelope_intercept_ratio(p["ucs_mpa"], p["friction_angle_deg"],
+                                                   p["cohesion_mpa"])),
+                    "summary UCS, friction angle and cohesion")
+        conf = self.sigma3 > 0
+        if not self.ucs.size or np.unique(self.sigma3[conf]).size < 2:
+            return None, "no UCS with peaks at two or more confinements"
+        line = mohr_coulomb_fit(self.sigma3[conf], self.sigma1[conf])
+        return (float(line["intercept_mpa"] / self.ucs.mean()),
+                "Mohr–Coulomb line through the measured confined peaks over the mean UCS")
+
+    def intercept_log_se(self) -> tuple[float, float] | None:
+        """Standard error of ``log R`` and its degrees of freedom when R comes from individual
+        peaks (delta method: the OLS intercept's relative standard error and the UCS mean's,
+        in quadrature; dof of the line, n - 2); None for summary values or too few points."""
+        conf = self.sigma3 > 0
+        x, y = self.sigma3[conf], self.sigma1[conf]
+        if "cohesion_mpa" in self.properties or self.ucs.size < 2 or x.size < 4:
+            return None
+        X = np.column_stack([np.ones_like(x), x])
+        coef, *_ = np.linalg.lstsq(X, y, rcond=None)
+        s2 = float(np.sum((y - X @ coef) ** 2)) / (x.size - 2)
+        se_b = float(np.sqrt(s2 * np.linalg.inv(X.T @ X)[0, 0]))
+        se_u = float(self.ucs.std(ddof=1) / np.sqrt(self.ucs.size))
+        rel = np.hypot(se_b / coef[0], se_u / self.ucs.mean())
+        return float(rel), float(x.size - 2)
+
     def targets(self) -> dict[str, float]:
         """Calibration targets: the summary values, else what the specimens give."""
         t = dict(self.properties)

@@ -23,25 +23,43 @@ from rocklab.analysis.calibration import FIDELITY, Calibrator
 from rocklab.analysis.diagnosis import report
 from rocklab.analysis.diagnosis.catalogue import CATALOGUE, ExtensionRun, get_effect
 from rocklab.analysis.diagnosis.checks import CheckContext, holm
-from rocklab.analysis.diagnosis.material import material_from_spec
 from rocklab.analysis.diagnosis.material import rescale as rescale_material
+from rocklab.analysis.diagnosis.material import spec_material
 from rocklab.analysis.diagnosis.measured import MeasuredView
 from rocklab.analysis.diagnosis.simulation import SimulatedSet, sim_summary, simulate, tests_simulated
 from rocklab.analysis.effects import EffectResult
 from rocklab.data.dataset import LabDataset, load_dataset
 
-__all__ = ["DEFAULT_SEEDS", "Diagnosis", "diagnose", "run_effects", "fit_extensions"]
+__all__ = ["DEFAULT_SEEDS", "Diagnosis", "dataset_label", "diagnose", "run_effects",
+           "fit_extensions"]
 
 DEFAULT_SEEDS = {"tiny": 6, "fast": 5, "standard": 4, "paper": 3}
 """Packing seeds per fidelity when none are given."""
+
+
+def dataset_label(ds: LabDataset) -> str:
+    """The data set's folder relative to the working directory (the repository root when run
+    from there), or its name when it lies elsewhere: reports name no machine path."""
+    path = getattr(ds, "manifest_path", None)
+    if path is None:
+        return ds.name
+    folder = Path(path).resolve()
+    folder = folder.parent if folder.is_file() else folder
+    try:
+        return folder.relative_to(Path.cwd().resolve()).as_posix()
+    except ValueError:
+        return ds.name
 
 
 def run_effects(meas: MeasuredView, sim: SimulatedSet, alpha: float = 0.01,
                 design_ranges: dict | None = None) -> list[EffectResult]:
     """The check of every effect in :data:`~.catalogue.CATALOGUE` for one measured/simulated
     pair; detection on the Holm-adjusted p-values across the effects checked, so ``alpha`` is
-    the family-wise level of the diagnosis of the data set (:func:`~.checks.holm`)."""
-    ctx = CheckContext(alpha=alpha, design_ranges=design_ranges)
+    the family-wise level of the diagnosis of the data set (:func:`~.checks.holm`). The reach
+    of the model family is that of ``sim``'s contact model and genesis
+    (:func:`~.checks.family_reach`) unless ``design_ranges`` are given."""
+    ctx = CheckContext(alpha=alpha, design_ranges=design_ranges, model=sim.model,
+                       genesis=sim.genesis)
     out = [eff.check(meas, sim, ctx) for eff in CATALOGUE.values()]
     holm(out, alpha)
     return out
@@ -119,7 +137,8 @@ class Diagnosis:
                                 for r in self.results if r.detected is None],
                "fidelity": self.fidelity,
                "dataset": self.dataset, "seeds": self.seeds, "material": self.material,
-               "material_source": self.material_source,
+               "material_source": self.material_source, "model": self.simulated.model,
+               "genesis": self.simulated.genesis,
                "checks": {r.effect: {"detected": r.detected, "reason": r.reason,
                                      "evidence": r.as_dict()["evidence"]} for r in self.results},
                "simulated_summary": sim_summary(self.simulated),
@@ -145,6 +164,7 @@ def diagnose(dataset, material: dict | str | Path | None = None, *, fidelity: st
              seeds: Sequence[int] | int | None = None, extend: bool = False,
              rescale: bool = True, alpha: float = 0.01, executor=None,
              calibration_iterations: int = 6, design_ranges: dict | None = None,
+             model: str | None = None, genesis: dict | None = None,
              log: Callable[[str], None] = lambda m: None) -> Diagnosis:
     """Diagnose a measured data set against the base bonded-particle model.
 
@@ -153,8 +173,15 @@ def diagnose(dataset, material: dict | str | Path | None = None, *, fidelity: st
     dataset : str, Path or LabDataset
         The measured data set.
     material : dict, str or Path, optional
-        ParallelBondParams fields, or a run-spec YAML whose ``material:`` is used. Without it the
-        base model is calibrated first (:class:`~rocklab.analysis.calibration.Calibrator`).
+        Parameters of the contact model ``model``, or a run-spec YAML whose ``material:`` (its
+        ``model``) and specimen genesis options are used. Without it the base model (a parallel
+        bond) is calibrated first (:class:`~rocklab.analysis.calibration.Calibrator`).
+    model : str, optional
+        Contact model of a ``material`` dict (default ``parallel_bond``); a run spec names its own.
+    genesis : dict, optional
+        Specimen genesis options (:data:`rocklab.genesis.specimen.GENESIS_FIELDS`) of every
+        simulated seed; a run spec gives its specimens'. With options other than the defaults
+        the measured reach tables (default genesis) are not used: only the simulation decides.
     fidelity : {"tiny", "fast", "standard", "paper"}
         Specimen size of the simulations.
     seeds : int or sequence of int, optional
@@ -204,23 +231,33 @@ def diagnose(dataset, material: dict | str | Path | None = None, *, fidelity: st
         params = dict(material)
         source = "given"
     else:
-        params = material_from_spec(material)
+        params, spec_model, spec_genesis = spec_material(material)
+        model = model or spec_model
+        genesis = spec_genesis if genesis is None else genesis
         source = f"material of {material}"
-    log(f"simulating {', '.join(tests)} over seeds {seeds} at {fidelity} fidelity ...")
-    sim = simulate(params, seeds, fidelity, tests, conf, executor)
+    model, genesis = model or "parallel_bond", dict(genesis or {})
+    if genesis:
+        notes.append("specimen genesis options of every simulated seed: " + ", ".join(
+            f"{k} = {v:g}" for k, v in genesis.items()) + " (not the default genesis, so no "
+            "measured reach table applies: only the material's own simulation decides)")
+    run_set = dict(seeds=seeds, fidelity=fidelity, tests=tests, confining=conf,
+                   executor=executor, model=model, genesis=genesis)
+    log(f"simulating {', '.join(tests)} ({model}) over seeds {seeds} at {fidelity} fidelity ...")
+    sim = simulate(params, **run_set)
     if rescale:
-        new = rescale_material(params, meas, sim)
+        new = rescale_material(params, meas, sim, model)
         if new != params:
             notes.append("base material re-scaled by the exact scalings before the comparison: "
                          + ", ".join(f"{k} {params[k]:.4g} -> {new[k]:.4g}" for k in new
                                      if new[k] != params[k]))
             params = new
-            sim = simulate(params, seeds, fidelity, tests, conf, executor)
+            sim = simulate(params, **run_set)
     results = run_effects(meas, sim, alpha, design_ranges)
-    diag = Diagnosis(str(getattr(ds, "manifest_path", None) or ds.name), fidelity, seeds, params,
+    diag = Diagnosis(dataset_label(ds), fidelity, seeds, params,
                      source, results, sim, meas, calibration=calibration, notes=notes)
     if extend:
-        run = ExtensionRun(meas, params, seeds, fidelity, tests, conf, executor, log)
+        run = ExtensionRun(meas, params, seeds, fidelity, tests, conf, executor, log, genesis,
+                           sim, model)
         diag.extensions.extend(fit_extensions(diag.findings, run, diag.extended))
     diag.wall_s = time.perf_counter() - t0
     diag.n_simulated_tests = (tests_simulated() - n0

@@ -167,7 +167,8 @@ def report_markdown(d: Diagnosis, figures: Sequence[str] = ()) -> str:
         L += ["", "## Other figures", ""] + [f"- ![{f}]({f})" for f in rest]
     L += ["", "Statistics: nested F tests and Delta BIC (closure law vs line on the curve residual; "
           "quadratic vs line on the peak residual), F/Levene/Bartlett on pooled log strengths, "
-          "range checks for UCS/TS and theta; see rocklab.analysis.effects.", ""]
+          "range checks of UCS/TS, theta and the envelope intercept ratio against the model family's "
+          "measured reach; see rocklab.analysis.effects.", ""]
     return "\n".join(L)
 
 

@@ -6,19 +6,24 @@ programme (:mod:`rocklab.programme`); :class:`SimulatedSet` holds its runs.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Sequence
 
 import numpy as np
 
-__all__ = ["simulate_seed", "SimulatedSet", "simulate", "tests_simulated", "sim_summary"]
+PLATEN_VELOCITY_M_S = 0.05
+"""Platen velocity of every simulated test [m/s] (the calibration's default)."""
+
+__all__ = ["PLATEN_VELOCITY_M_S", "simulate_seed", "SimulatedSet", "simulate", "tests_simulated", "sim_summary"]
 
 
 def simulate_seed(params: dict, seed: int, fidelity: str, tests: tuple[str, ...],
-                  confining: tuple[float, ...], velocity: float = 0.05,
-                  model: str = "parallel_bond") -> dict[str, Any]:
+                  confining: tuple[float, ...], velocity: float = PLATEN_VELOCITY_M_S,
+                  model: str = "parallel_bond", genesis: dict | None = None) -> dict[str, Any]:
     """One packing seed of the lab programme (:func:`rocklab.programme.run_seed`, the one
     runner of calibration, diagnosis and studies); top level so process pools can pickle it.
+    ``model`` is the contact model (registry name), ``genesis`` the specimen genesis options
+    (:data:`rocklab.genesis.specimen.GENESIS_FIELDS`) applied to every specimen.
 
     Returns
     -------
@@ -31,7 +36,7 @@ def simulate_seed(params: dict, seed: int, fidelity: str, tests: tuple[str, ...]
     conf = tuple(confining) if "triaxial" in tests else ()
     run = run_seed(model, params, seed, fidelity,
                    Programme(tuple(t for t in tests if t != "triaxial" or conf), conf, velocity),
-                   curves="ucs" in tests)
+                   curves="ucs" in tests, genesis=genesis or None)
     props = run["properties"]
     out: dict[str, Any] = {"seed": int(seed)}
     if "ucs" in tests:
@@ -48,12 +53,15 @@ def simulate_seed(params: dict, seed: int, fidelity: str, tests: tuple[str, ...]
 
 @dataclass
 class SimulatedSet:
-    """The simulated counterpart of a data set: one run per seed."""
+    """The simulated counterpart of a data set: one run per seed, of contact model ``model`` on
+    specimens made with the ``genesis`` options ({} = the default genesis)."""
 
     params: dict[str, float]
     runs: list[dict[str, Any]]
     fidelity: str
     wall_s: float = 0.0
+    model: str = "parallel_bond"
+    genesis: dict = field(default_factory=dict)
 
     @property
     def seeds(self) -> list[int]:
@@ -116,6 +124,38 @@ class SimulatedSet:
                 out.append(mohr_coulomb_fit(s3, s1)["friction_angle_deg"])
         return np.asarray(out, float)
 
+    def properties(self) -> dict[str, float]:
+        """Seed means of the six data-set properties the runs give: UCS, TS [MPa], E [GPa],
+        nu [-], and theta [deg] and C [MPa] of each seed's Mohr–Coulomb line through its
+        confined peaks (as the triaxial test and the calibration fit them)."""
+        from rocklab.mechanics import mohr_coulomb_fit
+
+        cols: dict[str, list[float]] = {}
+        for r in self.runs:
+            if "ucs" in r:
+                for k in ("ucs_mpa", "young_gpa", "poisson"):
+                    cols.setdefault(k, []).append(float(r["ucs"][k]))
+            if "tensile_strength_mpa" in r:
+                cols.setdefault("tensile_strength_mpa", []).append(float(r["tensile_strength_mpa"]))
+            tri = r.get("triaxial", {})
+            if len(tri) >= 2:
+                line = mohr_coulomb_fit([float(k) for k in tri], list(tri.values()))
+                for k in ("friction_angle_deg", "cohesion_mpa"):
+                    cols.setdefault(k, []).append(float(line[k]))
+        return {k: float(np.nanmean(v)) for k, v in cols.items()}
+
+    def intercept_ratio(self) -> float | None:
+        """Envelope intercept ratio ``R`` [-] of the seed means: the Mohr–Coulomb line through
+        the mean triaxial peaks (confined only, as the triaxial test fits it) at sigma3 = 0,
+        over the mean UCS (:func:`rocklab.mechanics.envelope_intercept_ratio`); None without a
+        UCS or with fewer than two confinements."""
+        from rocklab.mechanics import mohr_coulomb_fit
+
+        u = self.ucs_values()
+        g = {k[1]: np.mean(v) for k, v in self.groups().items() if k[0] == "triaxial"}
+        if not u.size or len(g) < 2:
+            return None
+        return float(mohr_coulomb_fit(list(g), list(g.values()))["intercept_mpa"] / u.mean())
 
 
 _TESTS_SIMULATED = [0]
@@ -127,23 +167,35 @@ def tests_simulated() -> int:
     return _TESTS_SIMULATED[0]
 
 
+def count_tests(n: int) -> None:
+    """Add ``n`` lab tests run outside :func:`simulate` (an extension's calibration) to the
+    running count."""
+    _TESTS_SIMULATED[0] += int(n)
+
+
 def simulate(params: dict, seeds: Sequence[int], fidelity: str, tests: tuple[str, ...],
-             confining: tuple[float, ...], executor=None) -> SimulatedSet:
-    """Run :func:`simulate_seed` over ``seeds`` (through ``executor.map`` if given)."""
+             confining: tuple[float, ...], executor=None, *, model: str = "parallel_bond",
+             genesis: dict | None = None) -> SimulatedSet:
+    """Run :func:`simulate_seed` over ``seeds`` (through ``executor.map`` if given) with
+    contact model ``model`` on specimens made with the ``genesis`` options."""
     t0 = time.perf_counter()
-    args = [(dict(params), int(s), fidelity, tests, confining) for s in seeds]
+    genesis = dict(genesis or {})
+    args = [(dict(params), int(s), fidelity, tests, confining, PLATEN_VELOCITY_M_S, model,
+             genesis or None)
+            for s in seeds]
     if executor is None:
         runs = [simulate_seed(*a) for a in args]
     else:
         runs = list(executor.map(simulate_seed, *zip(*args)))
-    sim = SimulatedSet(dict(params), runs, fidelity, time.perf_counter() - t0)
+    sim = SimulatedSet(dict(params), runs, fidelity, time.perf_counter() - t0, model, genesis)
     _TESTS_SIMULATED[0] += sim.n_tests
     return sim
 
 
 def sim_summary(sim: SimulatedSet) -> dict:
     """Mean and seed sd of UCS, E and TS, the mean friction angle, the seeds and wall time."""
-    out: dict[str, Any] = {"seeds": sim.seeds, "wall_s": sim.wall_s}
+    out: dict[str, Any] = {"seeds": sim.seeds, "wall_s": sim.wall_s, "model": sim.model,
+                           "genesis": sim.genesis}
     for name, vals in (("ucs_mpa", sim.ucs_values()), ("young_gpa", sim.young_values()),
                        ("tensile_strength_mpa", sim.ts_values())):
         if vals.size:
