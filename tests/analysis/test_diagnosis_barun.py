@@ -29,8 +29,18 @@ from rocklab.mechanics import envelope_intercept_ratio
 
 REPO = Path(__file__).resolve().parents[2]
 DATASET = REPO / "rocklab" / "data" / "datasets" / "barun_dolomite"
-PB_SPEC = REPO / "specs" / "barun_dolomite.yaml"
+PB_SPEC = REPO / "specs" / "barun_dolomite_parallel_bond_2026-12-13.yaml"  # a parallel bond
 GAP = {"installation_gap_ratio": 0.5}
+
+
+def _peaks_fitting(ucs: float, intercept: float, slope: float, confining) -> list[float]:
+    """Peaks at ``confining`` whose least-squares line together with (0, ``ucs``) is exactly
+    sigma_1 = intercept + slope sigma_3 (the rock's fit through the UCS): the residuals at the
+    confinements are the smallest that cancel the UCS's residual in both normal equations."""
+    x = np.asarray(confining, float)
+    r0 = ucs - intercept
+    resid, *_ = np.linalg.lstsq(np.vstack([np.ones_like(x), x]), [-r0, 0.0], rcond=None)
+    return list(intercept + slope * x + resid)
 
 
 class FakeLab:
@@ -51,7 +61,8 @@ class FakeLab:
         out = {"ucs_mpa": ucs, "young_gpa": 1.1 * params["emod_gpa"], "poisson": 0.1 * params["kratio"],
                "tensile_strength_mpa": ucs / ratio}
         if "triaxial" in tests:
-            out["triaxial"] = {float(c): R * ucs + q * c for c in confining}
+            out["triaxial"] = dict(zip(map(float, confining),
+                                       _peaks_fitting(ucs, R * ucs, q, confining)))
         return out
 
     def simulate_seed(self, params, seed, fidelity, tests, confining, velocity=0.05,
@@ -120,7 +131,13 @@ def test_pb_material_that_cannot_reach_barun_names_strength_ratio_and_proposes_f
     R = found["envelope_intercept"]["evidence"]["intercept_ratio"]
     table_R = envelope_intercept_ratio(table["ucs_mpa"], table["friction_angle_deg"], table["cohesion_mpa"])
     assert R["value"] == pytest.approx(float(envelope_intercept_ratio(159.65, 53.77, 21.52)))
-    assert R["reachable_range"] == pytest.approx([float(table_R.min()), float(table_R.max())])
+    # the table's reach widened by the simulation's own R (the same fit: through the UCS)
+    sim_R = found["envelope_intercept"]["evidence"]["simulated_intercept_ratio"]
+    lo, hi = float(table_R.min()), float(table_R.max())
+    if sim_R is not None:
+        lo, hi = min(lo, sim_R), max(hi, sim_R)
+    assert R["reachable_range"] == pytest.approx([lo, hi])
+    assert R["value"] < 0.9 * lo  # Barun's 0.824 lies below the reach and its margin
     assert R["direction"] == "below"
     assert doc["dataset"] == "barun-dolomite" or not Path(doc["dataset"]).is_absolute()
 
@@ -140,7 +157,7 @@ def test_a_genesis_spec_is_carried_into_every_seed_and_only_its_simulation_decid
     reach = ev["ucs_over_ts"]["reachable_range"]
     assert reach[0] == reach[1] == pytest.approx(look[0], rel=1e-9)
     if reaches:
-        assert doc["findings"] == [], doc["findings"]
+        assert doc["findings"] == [], [(f["effect"], doc["checks"][f["effect"]]["evidence"]) for f in doc["findings"]]
     else:  # the same spec whose simulation stays at 12 is found: the absence of a table alone
         # does not silence the check
         assert {f["effect"] for f in doc["findings"]} == {"strength_ratio", "envelope_intercept"}
@@ -162,7 +179,7 @@ def test_a_flat_joint_material_is_not_sent_to_the_flat_joint(lab):
     # a flat joint on the default genesis that reaches UCS/TS 12: Barun's 20.4 is above its own
     # reach table's maximum (plus 10 %) as well, so it is found, but against the flat joint's
     # table, and no further extension is proposed
-    lab({("flat_joint", None): (12.0, 0.9, 52.0)})
+    lab({("flat_joint", None): (12.0, 0.85, 52.0)})  # R within its own reach
     params = calibration.flat_joint_start({"ucs_mpa": 159.65, "tensile_strength_mpa": 7.84,
                                            "young_gpa": 24.16})
     d = diagnose(DATASET, params, model="flat_joint", fidelity="fast", seeds=3, rescale=False)

@@ -5,7 +5,7 @@
     python validation/diagnosis/barun.py         # rewrite barun.md from the committed outputs
 
 The run is ``rocklab diagnose rocklab/data/datasets/barun_dolomite --material
-specs/barun_dolomite.yaml --fidelity fast --seeds 3 --extend`` in one process (no workers), so
+specs/barun_dolomite_parallel_bond_2026-12-13.yaml --fidelity fast --seeds 3 --extend`` in one process (no workers), so
 the process CPU time counts every simulated lab test; it writes ``barun_pb_fast/`` (the
 command's ``findings.json``, ``report.md`` and figures) and ``barun_pb_fast/run.json`` (CPU
 seconds, commit). ``barun.md`` is made from those files only, every number read from them; the
@@ -25,7 +25,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[2]
 HERE = Path(__file__).resolve().parent
 DATASET = "rocklab/data/datasets/barun_dolomite"
-SPEC = "specs/barun_dolomite.yaml"
+SPEC = "specs/barun_dolomite_parallel_bond_2026-12-13.yaml"  # the parallel-bond main job until 2026-12-17
 OUT = HERE / "barun_pb_fast"
 FIDELITY, SEEDS = "fast", 3
 NAMES = {"ucs_mpa": "UCS", "tensile_strength_mpa": "TS", "young_gpa": "E", "poisson": "ν",
@@ -46,7 +46,7 @@ def _write(d, cpu: float, wall: float, stage: str) -> None:
 def run() -> None:
     """Run the diagnosis in two stages, writing the outputs after each: the base material's
     checks, then the flat-joint extension of its findings. ``--no-rescale``: the material was
-    calibrated at this fidelity with these seeds (specs/barun_dolomite.yaml)."""
+    calibrated at this fidelity with these seeds (specs/barun_dolomite_parallel_bond_2026-12-13.yaml, the main job when it ran)."""
     import os
 
     from rocklab.analysis.diagnosis import diagnose

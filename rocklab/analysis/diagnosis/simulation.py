@@ -126,9 +126,10 @@ class SimulatedSet:
 
     def properties(self) -> dict[str, float]:
         """Seed means of the six data-set properties the runs give: UCS, TS [MPa], E [GPa],
-        nu [-], and theta [deg] and C [MPa] of each seed's Mohr–Coulomb line through its
-        confined peaks (as the triaxial test and the calibration fit them)."""
-        from rocklab.mechanics import mohr_coulomb_fit
+        nu [-], and theta [deg] and C [MPa] of each seed's Mohr–Coulomb line through its UCS
+        and confined peaks (:func:`rocklab.mechanics.rock_envelope`, as the paper, the runner
+        and the calibration fit them)."""
+        from rocklab.mechanics import rock_envelope
 
         cols: dict[str, list[float]] = {}
         for r in self.runs:
@@ -139,23 +140,25 @@ class SimulatedSet:
                 cols.setdefault("tensile_strength_mpa", []).append(float(r["tensile_strength_mpa"]))
             tri = r.get("triaxial", {})
             if len(tri) >= 2:
-                line = mohr_coulomb_fit([float(k) for k in tri], list(tri.values()))
+                ucs = float(r["ucs"]["ucs_mpa"]) if "ucs" in r else None
+                line = rock_envelope(ucs, [float(k) for k in tri], list(tri.values()))
                 for k in ("friction_angle_deg", "cohesion_mpa"):
                     cols.setdefault(k, []).append(float(line[k]))
         return {k: float(np.nanmean(v)) for k, v in cols.items()}
 
     def intercept_ratio(self) -> float | None:
         """Envelope intercept ratio ``R`` [-] of the seed means: the Mohr–Coulomb line through
-        the mean triaxial peaks (confined only, as the triaxial test fits it) at sigma3 = 0,
-        over the mean UCS (:func:`rocklab.mechanics.envelope_intercept_ratio`); None without a
-        UCS or with fewer than two confinements."""
-        from rocklab.mechanics import mohr_coulomb_fit
+        the mean UCS and the mean triaxial peaks (:func:`rocklab.mechanics.rock_envelope`, the
+        fit of the reach tables and of the paper) at sigma3 = 0, over the mean UCS; None
+        without a UCS or with fewer than two confinements."""
+        from rocklab.mechanics import rock_envelope
 
         u = self.ucs_values()
         g = {k[1]: np.mean(v) for k, v in self.groups().items() if k[0] == "triaxial"}
         if not u.size or len(g) < 2:
             return None
-        return float(mohr_coulomb_fit(list(g), list(g.values()))["intercept_mpa"] / u.mean())
+        line = rock_envelope(float(u.mean()), list(g), list(g.values()))
+        return float(line["intercept_mpa"] / u.mean())
 
 
 _TESTS_SIMULATED = [0]
