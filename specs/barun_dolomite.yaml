@@ -1,13 +1,18 @@
 # Barun dolomite, the main job: a flat-jointed material calibrated by rocklab (issue 11).
-# Source: rocklab calibrate rocklab/data/datasets/barun_dolomite --model flat_joint
+# Step 1, search: rocklab calibrate rocklab/data/datasets/barun_dolomite --model flat_joint
 #   --start validation/calibration/start_barun_flat_joint_gap05.yaml --fidelity fast --seeds 3
-# (validation/calibration/barun_flat_joint_gap05/: 8 iterations, 120 lab tests; the best
-# evaluation, iteration 8, at fast fidelity: UCS -14.5 %, TS +25.4 %, E +0.1 %, nu -17.7 %,
-# theta +18.9 %, C -27.2 % against Dang et al. 2021 Table 1). Flat joints (2 elements, no slits)
-# at every pair with a gap up to 0.5 mean radii (installation_gap_ratio); every parameter lies
-# inside FlatJointParams.BOUNDS. theta and C are the Mohr-Coulomb line through the UCS and the
-# triaxial peaks, as the paper fits them (run.envelope_fit). Its paper-geometry numbers are
-# those this spec prints; validation/calibration/README.md says what they were when last run.
+#   (validation/calibration/barun_flat_joint_gap05/: 8 iterations, 120 lab tests; best worst
+#   error 27.2 % at fast fidelity). Flat joints (2 elements, no slits) at every pair with a gap
+#   up to 0.5 mean radii (installation_gap_ratio).
+# Step 2, one correction at the paper's geometry, made by hand from the step-1 material's run
+#   there (validation/calibration/barun_main_job/step1_*: UCS -20.9 %, TS -28.8 %, E +4.3 %,
+#   nu -36.4 %, theta +11.6 %, C -23.3 %): strengths x 1.33 (the exact common scaling that
+#   balances UCS, TS and C), kappa* 1.487 -> 1.79 and mu 1.038 -> 0.85 (the step-1 search's
+#   measured sensitivities of nu and theta), E* x 1.065 (for E and the kappa* change).
+#   This spec then printed UCS +3.0 %, TS -35.7 %, E +4.4 %, nu +11.1 %, theta -3.7 %,
+#   C +32.7 % (validation/calibration/barun_main_job/printed.txt): worst 35.7 %, not yet the
+#   paper's 8.4 %. Every parameter lies inside FlatJointParams.BOUNDS. theta and C are the
+#   Mohr-Coulomb line through the UCS and the triaxial peaks, as the paper fits them.
 schema_version: 1
 name: barun-dolomite
 description: "rocklab-calibrated flat joint; UCS, Brazilian, triaxial 5/10/20 MPa on the paper's geometry"
@@ -31,11 +36,11 @@ specimens:
     installation_gap_ratio: 0.5
 material:
   model: flat_joint
-  emod_gpa: 21.3174           # E* [GPa]
-  kratio: 1.48743             # kappa* = k_n/k_s
-  fj_tensile_mpa: 5.4804      # sigma_c of an element
-  fj_cohesion_mpa: 58.3385    # c of an element
-  friction: 1.03792           # mu (residual friction of a broken element)
+  emod_gpa: 22.70             # E* [GPa]
+  kratio: 1.79                # kappa* = k_n/k_s
+  fj_tensile_mpa: 7.29        # sigma_c of an element
+  fj_cohesion_mpa: 77.6       # c of an element
+  friction: 0.85              # mu (residual friction of a broken element)
   fj_friction_angle_deg: 30.0 # phi of a bonded element
   fj_radius_multiplier: 1.0   # lambda (interface half-length R = lambda min(R1, R2))
   fj_elements: 2              # N_r
