@@ -291,7 +291,7 @@ def test_calibrate_options_are_checked(tmp_path):
 
 
 def test_calibration_keeps_the_start_specs_genesis_options(tmp_path):
-    from rocklab.cli.commands import _start_genesis
+    from rocklab.spec.models import spec_genesis as _start_genesis
 
     spec = _spec(tmp_path, SPEC.replace("seed: 2}", "seed: 2, installation_gap_ratio: 0.5, "
                                         "installation_stress_mpa: 0.1}"))

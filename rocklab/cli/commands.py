@@ -411,15 +411,15 @@ def calibrate(
     start_model = None
     if start is not None:
         with input_errors("--start"):
-            from rocklab.spec.models import load_material_spec
+            from rocklab.spec.models import load_material_spec, material_model, spec_genesis
 
-            start_model = _material_model(start)
+            start_model = material_model(start)
             start_params = load_material_spec(start, start_model)
         if start_model not in models:
             bad_input(f"material.model is {start_model!r}, but --model searches "
                       f"{', '.join(models)}", field="--start", value=str(start))
         with input_errors("--start"):
-            genesis = _start_genesis(start)
+            genesis = spec_genesis(start)
     else:
         genesis = {}
     if genesis:
@@ -449,21 +449,6 @@ def calibrate(
     best = _report_calibration(results, fidelity, seeds, ds, dataset, out_dir)
     if not best.converged:
         raise typer.Exit(1)
-
-
-def _start_genesis(path: Path) -> dict:
-    """The genesis options of a run spec's specimens (:func:`rocklab.spec.models.spec_genesis`,
-    whose :class:`~rocklab.spec.loader.SpecError` the caller's ``input_errors`` reports)."""
-    from rocklab.spec.models import spec_genesis
-
-    return spec_genesis(path)
-
-
-def _material_model(path: Path) -> str:
-    """The ``material.model`` a run or material spec names (``parallel_bond`` if none)."""
-    from rocklab.spec.models import material_model
-
-    return material_model(path)
 
 
 def _report_calibration(results: dict, fidelity: str, seeds: int, ds, dataset: Path,

@@ -259,9 +259,8 @@ def best_fit_strain(x0, y0, x, y) -> tuple[float, float]:
     y0 = np.asarray(y0, float)
     dx, dy = np.asarray(x, float) - x0, np.asarray(y, float) - y0
     design = np.column_stack([x0 - x0.mean(), y0 - y0.mean(), np.ones_like(x0)])
-    (axx, _, _), *_ = np.linalg.lstsq(design, dx, rcond=None)
-    (_, ayy, _), *_ = np.linalg.lstsq(design, dy, rcond=None)
-    return float(-ayy), float(-axx)
+    coef, *_ = np.linalg.lstsq(design, np.column_stack([dx, dy]), rcond=None)
+    return float(-coef[1, 1]), float(-coef[0, 0])
 
 
 def crack_counts(model: Model) -> tuple[int, int]:

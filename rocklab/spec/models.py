@@ -219,16 +219,17 @@ def spec_genesis(path: str | Path) -> dict[str, Any]:
     specimens = data.get("specimens") if isinstance(data, dict) else None
     if not isinstance(specimens, dict) or not specimens:
         return {}
-    found = {}
+    specs = {}
     for name, body in specimens.items():
         try:
-            spec = SpecimenSpec(**body)
+            specs[name] = SpecimenSpec(**body)
         except Exception as exc:  # the spec loader gives the full message; keep it short here
             raise SpecError(file, linemap.nearest(("specimens", name)), f"specimens.{name}",
                             f"specimen {name!r} is not a valid specimen: {exc}") from None
-        found[name] = genesis_options(spec, defaults_dropped=False)
-    first_name, first = next(iter(found.items()))
-    for name, options in found.items():
+    first_name = next(iter(specs))
+    first = genesis_options(specs[first_name], defaults_dropped=False)
+    for name, spec in specs.items():
+        options = genesis_options(spec, defaults_dropped=False)
         diff = [k for k in options if options[k] != first[k]]
         if diff:
             raise SpecError(file, linemap.nearest(("specimens", name, diff[0])),
@@ -236,8 +237,7 @@ def spec_genesis(path: str | Path) -> dict[str, Any]:
                             f"= {options[diff[0]]!r}: specimens {first_name!r} and {name!r} "
                             f"differ in {', '.join(diff)}; a calibration or a diagnosis applies "
                             "one genesis to every specimen")
-    defaults = genesis_options(SpecimenSpec(shape="disk", diameter_mm=20.0), defaults_dropped=False)
-    return {k: v for k, v in first.items() if v != defaults[k]}
+    return genesis_options(specs[first_name])
 
 
 def spec_hash(spec: BaseModel) -> str:

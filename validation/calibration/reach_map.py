@@ -95,12 +95,12 @@ def runs() -> pd.DataFrame:
     peaks = [f"sigma1_at_{s3:g}_mpa" for s3 in CONFINING]
     have = d[peaks].notna().all(axis=1) if all(c in d for c in peaks) else \
         pd.Series(False, index=d.index)
-    theta, coh = refit_with_ucs(d["ucs_mpa"], d["friction_angle_deg"], d["cohesion_mpa"],
-                                CONFINING)
-    for i in d.index[have]:
-        env = rock_envelope(d.at[i, "ucs_mpa"], CONFINING, [d.at[i, c] for c in peaks])
-        theta[d.index.get_loc(i)] = env["friction_angle_deg"]
-        coh[d.index.get_loc(i)] = env["cohesion_mpa"]
+    theta, coh = (np.asarray(v, float) for v in refit_with_ucs(
+        d["ucs_mpa"], d["friction_angle_deg"], d["cohesion_mpa"], CONFINING))
+    for k in np.flatnonzero(have.to_numpy()):
+        row = d.iloc[k]
+        env = rock_envelope(row["ucs_mpa"], CONFINING, [row[c] for c in peaks])
+        theta[k], coh[k] = env["friction_angle_deg"], env["cohesion_mpa"]
     d["friction_angle_deg"], d["cohesion_mpa"] = theta, coh
     d["ucs_over_ts"] = d["ucs_mpa"] / d["tensile_strength_mpa"]
     d["intercept_ratio"] = envelope_intercept_ratio(d["ucs_mpa"], d["friction_angle_deg"],

@@ -232,7 +232,10 @@ def main(argv=None) -> None:
     r.add_argument("--workers", type=int, default=max(1, (os.cpu_count() or 1)))
     sub.add_parser("report", help="write report.md / report.json from every label's runs")
     args = ap.parse_args(argv)
-    run(args) if args.cmd == "run" else report(args)
+    if args.cmd == "run":
+        run(args)
+    else:
+        report(args)
 
 
 if __name__ == "__main__":

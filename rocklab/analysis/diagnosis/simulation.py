@@ -110,18 +110,17 @@ class SimulatedSet:
         return g
 
     def friction_angles(self) -> np.ndarray:
-        """Mohr–Coulomb friction angle per seed (from that seed's UCS and triaxial peaks)."""
-        from rocklab.mechanics import mohr_coulomb_fit
+        """Mohr–Coulomb friction angle per seed (:func:`rocklab.mechanics.rock_envelope` of that
+        seed's UCS and triaxial peaks)."""
+        from rocklab.mechanics import rock_envelope
 
         out = []
         for r in self.runs:
-            s3 = [0.0] if "ucs" in r else []
-            s1 = [r["ucs"]["ucs_mpa"]] if "ucs" in r else []
-            for k, v in r.get("triaxial", {}).items():
-                s3.append(float(k))
-                s1.append(v)
-            if len(set(s3)) >= 2:
-                out.append(mohr_coulomb_fit(s3, s1)["friction_angle_deg"])
+            tri = r.get("triaxial", {})
+            ucs = float(r["ucs"]["ucs_mpa"]) if "ucs" in r else None
+            if len(tri) + (ucs is not None) >= 2:
+                out.append(rock_envelope(ucs, [float(k) for k in tri],
+                                         list(tri.values()))["friction_angle_deg"])
         return np.asarray(out, float)
 
     def properties(self) -> dict[str, float]:

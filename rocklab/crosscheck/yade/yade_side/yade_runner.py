@@ -153,6 +153,15 @@ def add_disk(x, y, r, mat, rho, t, blocked='zXY'):
     return O.bodies.append(b)
 
 
+def read_dynamics(spec):
+    """Particles and the integration fields every dynamic case reads: x, y, r, n, density,
+    thickness, time step and local damping."""
+    x, y, r = read_particles(spec)
+    return (x, y, r, len(x), float(spec.get('density_kg_m3', 2650.0)),
+            float(spec.get('thickness_m', 1.0)), float(req(spec, 'dt_s')),
+            float(spec.get('damping', 0.7)))
+
+
 def read_particles(spec):
     p = req(spec, 'particles')
     x, y, r = (np.asarray(req(p, k, 'particles'), dtype=float) for k in ('x', 'y', 'r'))
@@ -309,8 +318,6 @@ def run_two_particle(spec):
         phases[-1] = (name, nst, vv, ww)
 
     b1, b2 = O.bodies[ids[0]], O.bodies[ids[1]]
-    p10 = np.array([b1.state.pos[0], b1.state.pos[1]])
-    p20 = np.array([b2.state.pos[0], b2.state.pos[1]])
     th10, th20 = zangle(b1), zangle(b2)
     rows = []
     st = {'intact': True, 'break_step': None, 'break_mode': None, 'last_intact': None,
@@ -492,12 +499,7 @@ def contact_stats(npart, walls_set):
 
 # ------------------------------------------------------------------------ assembly compression
 def run_assembly(spec):
-    x, y, r = read_particles(spec)
-    n = len(x)
-    rho = float(spec.get('density_kg_m3', 2650.0))
-    t = float(spec.get('thickness_m', 1.0))
-    dt = float(req(spec, 'dt_s'))
-    alpha_d = float(spec.get('damping', 0.7))
+    x, y, r, n, rho, t, dt, alpha_d = read_dynamics(spec)
     c = req(spec, 'contact')
     rule = c.get('stiffness_rule', 'constant')
     if rule not in ('constant', 'pfc_deformability'):
@@ -654,12 +656,7 @@ def run_assembly(spec):
 
 # ------------------------------------------------------------------------------ bonded elastic
 def run_bonded(spec):
-    x, y, r = read_particles(spec)
-    n = len(x)
-    rho = float(spec.get('density_kg_m3', 2650.0))
-    t = float(spec.get('thickness_m', 1.0))
-    dt = float(req(spec, 'dt_s'))
-    alpha_d = float(spec.get('damping', 0.7))
+    x, y, r, n, rho, t, dt, alpha_d = read_dynamics(spec)
     mapping = spec.get('mapping', 'bond_only')
     if mapping not in ('bond_only', 'bilinear', 'bilinear_stick', 'bilinear_mu', 'symmetric'):
         raise InputError('mapping must be bond_only|bilinear|bilinear_stick|bilinear_mu|symmetric')
@@ -781,7 +778,7 @@ def run_bonded(spec):
     U_START = [GE[k].penetrationDepth for k in range(nb)]
 
     knl, ksl = P.get('knl'), P.get('ksl')
-    knbl, ksbl = P['kn_bond_N_m'], P['ks_bond_N_m']
+    knbl = P['kn_bond_N_m']
 
     def pre():
         if mapping not in ('bilinear', 'bilinear_stick', 'bilinear_mu'):
