@@ -252,6 +252,20 @@ def test_line_progress_reports_specimens_stages_and_tests_with_time():
     assert len(lines) == 4
 
 
+def test_line_progress_announces_interleaved_parallel_stages_once():
+    # two triaxial stages in two workers report alternately: each is announced once, and the
+    # alternation is neither a new stage nor a heartbeat
+    clock = iter([float(t) for t in range(100)]).__next__
+    buf = io.StringIO()
+    p = LineProgress(buf, n_tests=1, every_s=60.0, clock=clock)
+    for _ in range(20):
+        p.update("triaxial 5 MPa", 0.001, 10.0)
+        p.update("triaxial 10 MPa", 0.001, 20.0)
+    lines = buf.getvalue().splitlines()
+    assert [ln.split("] ", 1)[1] for ln in lines] == [
+        "stage triaxial 5 MPa: started (test 1/1)", "stage triaxial 10 MPa: started (test 1/1)"]
+
+
 def test_run_to_a_pipe_prints_a_line_per_stage_and_test(tmp_path, monkeypatch):
     import rocklab.runner
 

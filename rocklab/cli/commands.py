@@ -35,7 +35,7 @@ class LineProgress:
         self.every_s = every_s
         self.clock = clock
         self.t0 = clock()
-        self.stage: str | None = None
+        self.started: set[str] = set()  # stages already announced (parallel stages interleave)
         self.last = self.t0
         self.done = 0
 
@@ -49,8 +49,8 @@ class LineProgress:
         self.line(f"specimen {name}: preparing (packing, or read from the cache)")
 
     def update(self, test: str, axial_strain: float, stress_mpa: float) -> None:
-        if test != self.stage:
-            self.stage = test
+        if test not in self.started:
+            self.started.add(test)
             self.line(f"stage {test}: started (test {self.done + 1}/{self.n_tests})")
         elif self.clock() - self.last >= self.every_s:
             self.line(f"stage {test}: axial strain {100 * axial_strain:.3f} %, "
@@ -58,7 +58,6 @@ class LineProgress:
 
     def test_done(self, result) -> None:
         self.done += 1
-        self.stage = None
         peak = result.summary.get("peak_stress_mpa") if hasattr(result, "summary") else None
         extra = f", peak {peak:.4g} MPa" if isinstance(peak, (int, float)) else ""
         self.line(f"test {self.done}/{self.n_tests} {result.test}: done in "
