@@ -22,7 +22,7 @@ from rocklab.cli.commands import LineProgress
 from rocklab.cli.common import format_problem
 
 runner = CliRunner()
-HEAVY = ("scipy", "numba", "statsmodels", "dask", "matplotlib", "h5py", "pandas")
+HEAVY = ("numpy", "scipy", "numba", "statsmodels", "dask", "matplotlib", "h5py", "pandas")
 
 SPEC = """\
 schema_version: 1

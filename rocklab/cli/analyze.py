@@ -30,7 +30,6 @@ import typer
 from typer.core import TyperGroup
 
 from rocklab.cli.common import bad_input, check_output_file, note, out
-from rocklab.jsonio import jsonable
 
 BUILTIN = ("anova", "regression")
 
@@ -186,6 +185,8 @@ def _write_json(result: dict[str, Any], target: Optional[Path]) -> None:
     if target is None:
         return
     try:
+        from rocklab.jsonio import jsonable  # numpy: imported by the command, not by --help
+
         target.write_text(json.dumps(jsonable(result), indent=2) + "\n")
     except OSError as exc:
         bad_input(f"cannot write: {exc.strerror or exc}", field="--json", value=str(target))
@@ -317,6 +318,8 @@ def _generic_command(info):
         data = read_table(table)
         check_columns(data, table, [], list(data.columns), finite_only=True)
         result = _run(analysis, data, table, p)
+        from rocklab.jsonio import jsonable
+
         typer.echo(json.dumps(jsonable(result), indent=2))
         _write_json(result, target)
 
