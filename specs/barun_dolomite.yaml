@@ -5,12 +5,12 @@
 #   error 27.2 % at fast fidelity). Flat joints (2 elements, no slits) at every pair with a gap
 #   up to 0.5 mean radii (installation_gap_ratio).
 # Step 2, a correction at the paper's geometry, made by hand from the step-1 material's run
-#   there (validation/calibration/barun_main_job/step1_*: UCS -20.9 %, TS -28.8 %, E +4.3 %,
+#   there (validation/calibration/barun_main_job/steps/step1*: UCS -20.9 %, TS -28.8 %, E +4.3 %,
 #   nu -36.4 %, theta +11.6 %, C -23.3 %): strengths x 1.33 (the exact common scaling that
 #   balances UCS, TS and C), kappa* 1.487 -> 1.79 and mu 1.038 -> 0.85 (the step-1 search's
 #   measured sensitivities of nu and theta), E* x 1.065 (for E and the kappa* change).
 #   That printed UCS +3.0 %, TS -35.7 %, E +4.4 %, nu +11.1 %, theta -3.7 %, C +32.7 %
-#   (barun_main_job/step2_*).
+#   (barun_main_job/steps/step2*).
 # Step 3, by hand again: sigma_c x 1.5 and c x 0.95, to bring UCS/TS from 32.6 back to Barun's
 #   20.4. This spec printed UCS -1.2 %, TS -6.8 %, E +6.7 %, nu -26.0 %, theta -2.5 %,
 #   C +24.3 % (validation/calibration/barun_main_job/printed.txt): worst 26.0 %, not yet the

@@ -1,0 +1,52 @@
+"""validation/calibration/barun_main_job/steps.py: the main job's calibration steps (issue 11)."""
+from __future__ import annotations
+
+import importlib.util
+import json
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+HERE = ROOT / "validation" / "calibration" / "barun_main_job"
+
+
+@pytest.fixture(scope="module")
+def steps():
+    spec = importlib.util.spec_from_file_location("steps", HERE / "steps.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_lattice_poisson_is_the_triangular_lattice_value(steps):
+    # equal springs: (1-1)/(3+1) = 0; kappa -> inf: 1/3, the 2D affine bound
+    assert steps.lattice_poisson(1.0) == 0.0
+    assert steps.lattice_poisson(3.0) == pytest.approx(0.2)
+    assert steps.lattice_poisson(1e9) == pytest.approx(1 / 3)
+
+
+def test_nu_split_reads_the_secant_at_ten_and_fifty_percent_of_the_peak(steps):
+    # elastic to 0.3 of the peak (nu 0.1), then the lateral strain grows faster
+    stress = [10.0 * k for k in range(1, 11)] + [90.0]
+    axial = [1e-4 * k for k in range(1, 12)]
+    lateral = [-0.1 * a if s <= 30 else -0.3 * a for a, s in zip(axial, stress)]
+    curve = {"axial_stress_mpa": stress, "axial_strain": axial, "circle_axial_strain": axial,
+             "circle_lateral_strain": lateral, "n_cracks_tensile": [0.0] * 3 + [5.0] * 8,
+             "n_cracks_shear": [0.0] * 11}
+    out = steps.nu_split(curve)
+    assert out["nu_10"] == pytest.approx(0.1) and out["cracks_10"] == 0
+    assert out["nu_50"] == pytest.approx(0.3) and out["cracks_50"] == 5
+
+
+def test_the_committed_steps_report_what_their_runs_printed(steps):
+    rows = {r["step"]: r for r in steps.rows()}
+    assert {"step1", "step2", "step3", "step4"} <= set(rows)
+    summary = json.loads((HERE / "steps" / "step3_summary.json").read_text())
+    for c in summary["comparison"]:
+        # the run prints |error|; the steps table keeps the sign
+        assert abs(rows["step3"]["errors"][c["property"]]) == pytest.approx(c["error_percent"])
+    # the elastic nu of every step sits on the lattice value (measured within 0.002)
+    for r in rows.values():
+        assert abs(r["nu_10"] - r["nu_lattice"]) < 0.003
+    assert steps.report() == (HERE / "steps.md").read_text()
