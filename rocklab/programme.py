@@ -15,12 +15,9 @@ fidelity is a smaller specimen with fewer particles, not a coarser one. ``paper`
 
 Failure pattern
 ---------------
-:func:`crack_localization` measures how concentrated the UCS test's cracks are: the specimen is
-cut into square cells about four mean particle diameters wide, and ``A_80`` is the smallest
-fraction of cells that holds 80 % of the cracks. Damage spread evenly gives ``A_80 = 0.8``; a
-single band or axial split gives a small ``A_80``. The index ``1 - A_80 / 0.8`` is 0 for uniform
-damage and tends to 1 for a single narrow band. The band's orientation is the principal axis of
-the cracks in the densest cells (0 deg horizontal, 90 deg axial).
+The UCS test reports its failure pattern (:func:`rocklab.labtests.base.failure_pattern`): crack
+counts by mode and the localization index and band angle of all its cracks and of those formed
+after the peak; :data:`LOCALIZED_INDEX` says when a failure counts as localized.
 """
 from __future__ import annotations
 
@@ -31,9 +28,11 @@ from typing import Any
 
 import numpy as np
 
-#: the localization index above which a UCS failure counts as localized (a band or a split
-#: holding 80 % of the cracks in at most 40 % of the specimen area)
-LOCALIZED_INDEX = 0.5
+from rocklab.labtests.base import (  # noqa: F401 (re-exported)
+    FAILURE_KEYS,
+    LOCALIZED_INDEX,
+    crack_localization,
+)
 
 
 @dataclass(frozen=True)
@@ -102,31 +101,6 @@ def material(model: str, params: dict[str, float]):
     return plugin.material(plugin.Params(**params))
 
 
-def crack_localization(x_m, y_m, width_m: float, height_m: float, x0_m: float, y0_m: float,
-                       cell_m: float) -> dict[str, float]:
-    """Localization index and band angle of a crack cloud (module docstring)."""
-    x = np.asarray(x_m, dtype=float)
-    y = np.asarray(y_m, dtype=float)
-    if len(x) < 10:
-        return {"crack_localization": math.nan, "crack_band_angle_deg": math.nan}
-    nx = max(int(round(width_m / cell_m)), 1)
-    ny = max(int(round(height_m / cell_m)), 1)
-    ix = np.clip(((x - x0_m) / width_m * nx).astype(int), 0, nx - 1)
-    iy = np.clip(((y - y0_m) / height_m * ny).astype(int), 0, ny - 1)
-    counts = np.bincount(iy * nx + ix, minlength=nx * ny)
-    order = np.argsort(counts)[::-1]
-    cum = np.cumsum(counts[order])
-    k80 = int(np.searchsorted(cum, 0.8 * len(x))) + 1
-    a80 = k80 / (nx * ny)
-    dense = np.isin(iy * nx + ix, order[:k80])
-    xs, ys = x[dense] - x[dense].mean(), y[dense] - y[dense].mean()
-    cov = np.cov(np.vstack([xs, ys]))
-    w, v = np.linalg.eigh(cov)
-    major = v[:, int(np.argmax(w))]
-    angle = math.degrees(math.atan2(abs(major[1]), abs(major[0])))
-    return {"crack_localization": float(1.0 - a80 / 0.8), "crack_band_angle_deg": float(angle)}
-
-
 def run_seed(model: str, params: dict[str, float], seed: int, fid: str | Fidelity,
              programme: Programme = Programme(), curves: bool = False,
              genesis: dict[str, Any] | None = None) -> dict[str, Any]:
@@ -159,17 +133,7 @@ def run_seed(model: str, params: dict[str, float], seed: int, fid: str | Fidelit
         s = r.summary
         props.update(ucs_mpa=float(s["ucs_mpa"]), young_gpa=float(s["young_gpa"]),
                      poisson=float(s["poisson"]))
-        spec = ctx.specimens["rect"]
-        sp = ctx.specimen("rect")  # cached: the packing the test ran on
-        x0, x1 = float(np.min(sp.x - sp.radius)), float(np.max(sp.x + sp.radius))
-        y0, y1 = float(np.min(sp.y - sp.radius)), float(np.max(sp.y + sp.radius))
-        cell = 4.0 * spec.r_min_mm * (1 + spec.r_ratio) * 1e-3  # ~4 mean diameters
-        cr = r.cracks
-        loc = crack_localization(cr.get("x_m", []), cr.get("y_m", []), x1 - x0, y1 - y0,
-                                 x0, y0, cell)
-        modes = np.asarray(cr.get("mode", []), dtype=int)
-        out["ucs_failure"] = {"n_cracks_tensile": int((modes == 1).sum()),
-                              "n_cracks_shear": int((modes == 2).sum()), **loc}
+        out["ucs_failure"] = {k: float(s[k]) for k in FAILURE_KEYS}
         if curves:
             out["ucs_curve"] = {k: np.asarray(r.curves[k]).tolist()
                                 for k in ("axial_strain", "axial_stress_mpa", "lateral_strain")

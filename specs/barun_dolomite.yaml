@@ -4,18 +4,17 @@
 #   (validation/calibration/barun_flat_joint_gap05/: 8 iterations, 120 lab tests; best worst
 #   error 27.2 % at fast fidelity). Flat joints (2 elements, no slits) at every pair with a gap
 #   up to 0.5 mean radii (installation_gap_ratio).
-# Step 2, a correction at the paper's geometry, made by hand from the step-1 material's run
-#   there (validation/calibration/barun_main_job/steps/step1*: UCS -20.9 %, TS -28.8 %, E +4.3 %,
-#   nu -36.4 %, theta +11.6 %, C -23.3 %): strengths x 1.33 (the exact common scaling that
-#   balances UCS, TS and C), kappa* 1.487 -> 1.79 and mu 1.038 -> 0.85 (the step-1 search's
-#   measured sensitivities of nu and theta), E* x 1.065 (for E and the kappa* change).
-#   That printed UCS +3.0 %, TS -35.7 %, E +4.4 %, nu +11.1 %, theta -3.7 %, C +32.7 %
-#   (barun_main_job/steps/step2*).
-# Step 3, by hand again: sigma_c x 1.5 and c x 0.95, to bring UCS/TS from 32.6 back to Barun's
-#   20.4. This spec printed UCS -1.2 %, TS -6.8 %, E +6.7 %, nu -26.0 %, theta -2.5 %,
-#   C +24.3 % (validation/calibration/barun_main_job/printed.txt): worst 26.0 %, not yet the
-#   paper's 8.4 %. Every parameter lies inside FlatJointParams.BOUNDS. theta and C are the
-#   Mohr-Coulomb line through the UCS and the triaxial peaks, as the paper fits them.
+# Steps 2-5, corrections by hand at the paper's geometry (seed 1), each from the runs before it;
+#   every step's spec, summary and UCS curve are in validation/calibration/barun_main_job/steps/
+#   and steps.md tabulates them (python validation/calibration/barun_main_job/steps.py report).
+#   What the steps measured: nu before cracking is the lattice value (kappa*-1)/(3 kappa*+1) and
+#   pre-peak cracking adds 0.05-0.18 by half the peak (less with a higher sigma_c); theta rises
+#   about 36 deg per unit of mu; TS follows sigma_c, UCS follows c.
+# This spec is step 5a: kappa* 2.15, sigma_c 12.8, mu 1.05, E* 22.60 (c 70.0 from step 4). It
+#   printed UCS -3.0 %, TS +0.3 %, E +1.4 %, nu +2.7 %, theta +7.7 %, C +1.2 % (worst 7.7 %,
+#   the paper's PFC2D calibration: 8.4 %; validation/calibration/barun_main_job/printed.txt).
+#   Every parameter lies inside FlatJointParams.BOUNDS. theta and C are the Mohr-Coulomb line
+#   through the UCS and the triaxial peaks, as the paper fits them.
 schema_version: 1
 name: barun-dolomite
 description: "rocklab-calibrated flat joint; UCS, Brazilian, triaxial 5/10/20 MPa on the paper's geometry"
@@ -39,11 +38,11 @@ specimens:
     installation_gap_ratio: 0.5
 material:
   model: flat_joint
-  emod_gpa: 22.70             # E* [GPa]
-  kratio: 1.79                # kappa* = k_n/k_s
-  fj_tensile_mpa: 10.9        # sigma_c of an element
-  fj_cohesion_mpa: 73.7       # c of an element
-  friction: 0.85              # mu (residual friction of a broken element)
+  emod_gpa: 22.60             # E* [GPa]
+  kratio: 2.15                # kappa* = k_n/k_s
+  fj_tensile_mpa: 12.8        # sigma_c of an element
+  fj_cohesion_mpa: 70.0       # c of an element
+  friction: 1.05              # mu (residual friction of a broken element)
   fj_friction_angle_deg: 30.0 # phi of a bonded element
   fj_radius_multiplier: 1.0   # lambda (interface half-length R = lambda min(R1, R2))
   fj_elements: 2              # N_r

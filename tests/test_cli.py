@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 import h5py
 from typer.testing import CliRunner
@@ -134,7 +135,9 @@ def test_a_test_failing_in_a_worker_marks_the_run_failed(tmp_path):
     out = tmp_path / "out"
     res = runner.invoke(app, ["run", str(spec), "--out", str(out), "--quiet", "--workers", "2"])
     assert res.exit_code == 1, res.output
-    assert "RuntimeError: triaxial: confinement 400.0 MPa not reached" in res.output
+    # both confinements fail; which worker fails first depends on the host's load
+    assert re.search(r"RuntimeError: triaxial: confinement (400|500)\.0 MPa not reached",
+                     res.output), res.output
     with h5py.File(out / "result.h5") as f:
         assert f.attrs["status"] == "failed"
         assert "RuntimeError" in f.attrs["error"]

@@ -493,7 +493,9 @@ class Calibrator:
             if k.startswith("ucs_crack") or k.startswith("ucs_n_cracks"):
                 spread.pop(k)
         if failure:
-            failure["localized"] = bool(failure.get("crack_localization", 0.0) >= LOCALIZED_INDEX)
+            # the macroscopic fracture is what forms after the peak (failure_pattern)
+            failure["localized"] = bool(failure.get("crack_localization_post_peak", 0.0)
+                                        >= LOCALIZED_INDEX)
         n_tests = len(self.seeds) * sum(len(self.confining_mpa) if t == "triaxial" else 1
                                         for t in tests)
         return Evaluation(dict(params), mean, spread, per_seed, n_tests,

@@ -251,8 +251,29 @@ def _print_outcome(outcome, comparison) -> None:
                 table.add_row(key, f"{outcome.properties[key]:.4g}")
         out.print(table)
     for res in outcome.tests:
+        line = failure_line(res.summary) if res.test == "ucs" else None
+        if line:
+            out.print(f"{res.test}: {line}")
+    for res in outcome.tests:
         for w in res.warnings:
             warn(f"{res.test}: {w}")
+
+
+def failure_line(summary: dict) -> str | None:
+    """The UCS failure pattern in words (``failure_pattern``'s keys), or None without them."""
+    from rocklab.labtests.base import LOCALIZED_INDEX
+
+    post = summary.get("crack_localization_post_peak")
+    if post is None:
+        return None
+    kind = "localized" if post >= LOCALIZED_INDEX else "diffuse"
+    return (f"failure {kind} after the peak: localization index {post:.2f} (at least "
+            f"{LOCALIZED_INDEX:g} counts as a band or split), band at "
+            f"{summary.get('crack_band_angle_deg_post_peak', math.nan):.0f} deg from the "
+            f"horizontal, {summary.get('n_cracks_post_peak', 0):.0f} cracks after the peak; all "
+            f"cracks {summary.get('crack_localization', math.nan):.2f}; "
+            f"{summary.get('n_cracks_tensile', 0):.0f} tensile, "
+            f"{summary.get('n_cracks_shear', 0):.0f} shear")
 
 
 # --------------------------------------------------------------------------------------------
@@ -487,8 +508,10 @@ def _report_calibration(results: dict, fidelity: str, seeds: int, ds, dataset: P
         if ev.failure:
             f = ev.failure
             out.print(f"{name}: UCS failure {'localized' if f.get('localized') else 'diffuse'} "
-                      f"(localization index {f.get('crack_localization', math.nan):.2f}, band "
-                      f"{f.get('crack_band_angle_deg', math.nan):.0f} deg; cracks "
+                      f"after the peak (localization index "
+                      f"{f.get('crack_localization_post_peak', math.nan):.2f}, band "
+                      f"{f.get('crack_band_angle_deg_post_peak', math.nan):.0f} deg; all cracks "
+                      f"{f.get('crack_localization', math.nan):.2f}; cracks "
                       f"{f.get('n_cracks_tensile', 0):.0f} tensile, "
                       f"{f.get('n_cracks_shear', 0):.0f} shear)")
         if result.on_bounds:

@@ -237,6 +237,84 @@ def gauge_width_m(model: Model, left: np.ndarray, right: np.ndarray) -> float:
     return float(np.mean(p.x[right] + p.radius[right]) - np.mean(p.x[left] - p.radius[left]))
 
 
+#: the localization index above which a UCS failure counts as localized (a band or a split
+#: holding 80 % of the cracks in at most 40 % of the specimen area)
+LOCALIZED_INDEX = 0.5
+#: what :func:`failure_pattern` reports
+FAILURE_KEYS = ("n_cracks_tensile", "n_cracks_shear", "crack_localization",
+                "crack_band_angle_deg", "n_cracks_post_peak", "crack_localization_post_peak",
+                "crack_band_angle_deg_post_peak")
+
+
+def crack_localization(x_m, y_m, width_m: float, height_m: float, x0_m: float, y0_m: float,
+                       cell_m: float) -> dict[str, float]:
+    """Localization index and band angle of a crack cloud.
+
+    The specimen's box (``x0_m``, ``y0_m``, ``width_m`` x ``height_m``) is cut into square cells
+    of about ``cell_m`` [m], and ``A_80`` is the smallest fraction of cells that holds 80 % of
+    the cracks. Damage spread evenly gives ``A_80 = 0.8``; a single band or axial split gives a
+    small ``A_80``. The index ``1 - A_80 / 0.8`` is 0 for uniform damage and tends to 1 for a
+    single narrow band. The band's orientation is the principal axis of the cracks in the
+    densest cells (0 deg horizontal, 90 deg axial). NaN below 10 cracks.
+    """
+    x = np.asarray(x_m, dtype=float)
+    y = np.asarray(y_m, dtype=float)
+    if len(x) < 10:
+        return {"crack_localization": math.nan, "crack_band_angle_deg": math.nan}
+    nx = max(int(round(width_m / cell_m)), 1)
+    ny = max(int(round(height_m / cell_m)), 1)
+    ix = np.clip(((x - x0_m) / width_m * nx).astype(int), 0, nx - 1)
+    iy = np.clip(((y - y0_m) / height_m * ny).astype(int), 0, ny - 1)
+    counts = np.bincount(iy * nx + ix, minlength=nx * ny)
+    order = np.argsort(counts)[::-1]
+    cum = np.cumsum(counts[order])
+    k80 = int(np.searchsorted(cum, 0.8 * len(x))) + 1
+    a80 = k80 / (nx * ny)
+    dense = np.isin(iy * nx + ix, order[:k80])
+    xs, ys = x[dense] - x[dense].mean(), y[dense] - y[dense].mean()
+    cov = np.cov(np.vstack([xs, ys]))
+    w, v = np.linalg.eigh(cov)
+    major = v[:, int(np.argmax(w))]
+    angle = math.degrees(math.atan2(abs(major[1]), abs(major[0])))
+    return {"crack_localization": float(1.0 - a80 / 0.8), "crack_band_angle_deg": float(angle)}
+
+
+def failure_pattern(cracks: dict, x_m, y_m, radius_m, peak_step: int) -> dict[str, float]:
+    """The failure pattern of a compression test from its crack log: counts by mode, and the
+    localization index and band angle (:func:`crack_localization`, cells four mean particle
+    diameters wide) of all cracks and of the cracks formed after the peak (``step >
+    peak_step``).
+
+    Why both: in rock, microcracking before the peak is spread over the specimen (acoustic
+    emission locates it everywhere until near the peak, then in the growing fault: Lockner et
+    al. 1991, Nature 350, 39), so the cracks of the whole test mostly measure that diffuse
+    pre-peak damage. The macroscopic fracture, an axial split or a shear band, is what the
+    cracks after the peak form. Measured on the Barun main job's flat-jointed steps (paper
+    geometry, seed 1): all cracks 0.17-0.25, post-peak cracks 0.49-0.55 in a band at 64-68 deg
+    (validation/calibration/barun_main_job/steps.md).
+    """
+    x = np.asarray(x_m, dtype=float)
+    y = np.asarray(y_m, dtype=float)
+    r = np.asarray(radius_m, dtype=float)
+    x0, x1 = float(np.min(x - r)), float(np.max(x + r))
+    y0, y1 = float(np.min(y - r)), float(np.max(y + r))
+    cell = 8.0 * float(np.mean(r))  # four mean diameters
+    cx = np.asarray(cracks.get("x_m", []), dtype=float)
+    cy = np.asarray(cracks.get("y_m", []), dtype=float)
+    modes = np.asarray(cracks.get("mode", []), dtype=int)
+    steps = np.asarray(cracks.get("step", []), dtype=np.int64)
+    post = steps > int(peak_step)
+    whole = crack_localization(cx, cy, x1 - x0, y1 - y0, x0, y0, cell)
+    after = crack_localization(cx[post], cy[post], x1 - x0, y1 - y0, x0, y0, cell)
+    return {"n_cracks_tensile": float((modes == 1).sum()),
+            "n_cracks_shear": float((modes == 2).sum()),
+            "crack_localization": whole["crack_localization"],
+            "crack_band_angle_deg": whole["crack_band_angle_deg"],
+            "n_cracks_post_peak": float(post.sum()),
+            "crack_localization_post_peak": after["crack_localization"],
+            "crack_band_angle_deg_post_peak": after["crack_band_angle_deg"]}
+
+
 def measurement_circle(model: Model, radius_fraction: float = 0.4) -> np.ndarray:
     """Particles whose centres lie in a circle about the specimen's centroid, of radius
     ``radius_fraction`` times the smaller specimen side (PFC's measurement circle, away from

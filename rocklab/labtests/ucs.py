@@ -18,6 +18,10 @@ peak, where both agree within 0.02); with diffuse damage (phi_bar 85 deg, 443 cr
 peak) both dilate, 0.62 and 0.51. So ``poisson`` is the circle's by default
 (``poisson_from: side_gauges`` restores the gauges); both are reported, ``poisson_gauges`` and
 ``poisson_circle``.
+
+The failure pattern (:func:`~rocklab.labtests.base.failure_pattern`) is in the summary: cracks
+by mode, and the localization index and band angle of all cracks and of those formed after the
+peak (the macroscopic fracture).
 """
 from __future__ import annotations
 
@@ -33,6 +37,7 @@ from rocklab.labtests.base import (
     add_platens,
     best_fit_strain,
     finish_result,
+    failure_pattern,
     gauge_width_m,
     load_between_platens,
     measurement_circle,
@@ -62,7 +67,9 @@ class UCSTest:
     outputs: ClassVar[tuple[str, ...]] = (
         "ucs_mpa", "young_gpa", "poisson", "tangent_young_gpa", "secant_young_gpa",
         "tangent_poisson", "poisson_circle", "poisson_gauges", "peak_axial_strain",
-        "n_cracks_tensile", "n_cracks_shear")
+        "n_cracks_tensile", "n_cracks_shear", "n_cracks_post_peak")
+    # the localization indices and band angles of FAILURE_KEYS are in the summary too, but not
+    # declared outputs: below 10 cracks they are NaN (no pattern to measure)
 
     def run(self, ctx: TestContext, params: UCSParams) -> TestResult:
         t0 = time.perf_counter()
@@ -106,6 +113,8 @@ class UCSTest:
             "poisson_circle": circ["poisson"],
             "poisson_gauges": mod["poisson"],
             "peak_axial_strain": mod["peak_axial_strain"],
+            **failure_pattern(model.cracks.as_arrays(), specimen.x, specimen.y, specimen.radius,
+                              int(curves["step"][k])),
         }
         return finish_result(self.name, params, model, specimen, curves, summary, checks,
                              warnings, frames, t0, bonds0)

@@ -50,3 +50,9 @@ def test_the_committed_steps_report_what_their_runs_printed(steps):
     for r in rows.values():
         assert abs(r["nu_10"] - r["nu_lattice"]) < 0.003
     assert steps.report() == (HERE / "steps.md").read_text()
+
+
+def test_the_steps_use_the_packages_localization_threshold(steps):
+    from rocklab.labtests.base import LOCALIZED_INDEX
+
+    assert steps.LOCALIZED == LOCALIZED_INDEX

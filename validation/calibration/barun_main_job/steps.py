@@ -6,7 +6,9 @@ material changed by hand from the step before. ``extract`` keeps, per step, in `
 
 - ``<step>.yaml``: the spec that ran (as written);
 - ``<step>_summary.json``: the run's ``summary.json`` (properties, per-test values, provenance);
-- ``<step>_ucs.csv``: the UCS test's curve (axial stress, measurement-circle strains, cracks).
+- ``<step>_ucs.csv``: the UCS test's curve (axial stress, measurement-circle strains, cracks);
+- ``<step>_failure.json``: the UCS failure pattern from its crack log
+  (:func:`rocklab.labtests.base.failure_pattern`).
 
 ``report`` writes ``steps.md``: the micro-parameters, the errors against Table 1, the envelope
 intercept ratio R = 2C sqrt(q)/UCS, UCS/TS, and how nu at half the peak splits into the
@@ -34,6 +36,7 @@ SHORT = {"ucs_mpa": "UCS", "tensile_strength_mpa": "TS", "young_gpa": "E", "pois
          "friction_angle_deg": "θ", "cohesion_mpa": "C"}
 PARAMS = {"emod_gpa": "E* GPa", "kratio": "κ*", "fj_tensile_mpa": "σc MPa",
           "fj_cohesion_mpa": "c MPa", "friction": "μ", "fj_friction_angle_deg": "φ °"}
+LOCALIZED = 0.5  # rocklab.labtests.base.LOCALIZED_INDEX (checked by the tests)
 CURVE = ("axial_stress_mpa", "axial_strain", "circle_axial_strain", "circle_lateral_strain",
          "n_cracks_tensile", "n_cracks_shear")
 
@@ -41,6 +44,8 @@ CURVE = ("axial_stress_mpa", "axial_strain", "circle_axial_strain", "circle_late
 def extract(step: str, run_dir: Path, spec: Path) -> None:
     """Copy a finished run's spec, summary and UCS curve into ``steps/`` under ``step``."""
     import h5py
+
+    from rocklab.labtests.base import failure_pattern
 
     summary = json.loads((run_dir / "summary.json").read_text())
     if summary.get("status") != "complete":
@@ -52,6 +57,12 @@ def extract(step: str, run_dir: Path, spec: Path) -> None:
         name = next(k for k in f["tests"] if k.split("_", 1)[1] == "ucs")
         curves = f["tests"][name]["curves"]
         cols = [curves[c][:] for c in CURVE]
+        cracks = {k: f["tests"][name]["cracks"][k][:] for k in ("x_m", "y_m", "mode", "step")}
+        sp = f["specimens"]["rect"]
+        k_peak = int(curves["axial_stress_mpa"][:].argmax())
+        pattern = failure_pattern(cracks, sp["x"][:], sp["y"][:], sp["radius"][:],
+                                  int(curves["step"][k_peak]))
+    (STEPS / f"{step}_failure.json").write_text(json.dumps(pattern, indent=1) + "\n")
     with open(STEPS / f"{step}_ucs.csv", "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(CURVE)
@@ -128,6 +139,8 @@ def rows() -> list[dict]:
              "seed": summary.get("seed"), "commit": summary.get("provenance", {}).get("rocklab")}
         r.update(nu_split(_curve(STEPS / f"{step}_ucs.csv")))
         r["nu_lattice"] = lattice_poisson(float(mat["kratio"]))
+        failure = STEPS / f"{step}_failure.json"
+        r["failure"] = json.loads(failure.read_text()) if failure.exists() else None
         out.append(r)
     return out
 
@@ -160,6 +173,21 @@ def report() -> str:
         L.append(f"| {r['step']} | {float(r['material']['kratio']):.3g} | {r['nu_lattice']:.3f} "
                  f"| {r['nu_10']:.3f} | {r['cracks_10']:.0f} | {r['nu_50']:.3f} | {r['nu_50'] - r['nu_10']:+.3f} "
                  f"| {r['cracks_50']:.0f} |")
+    L += ["", "## How the UCS specimen fails", "",
+          "Localization index of the cracks (`failure_pattern`: 0 for damage spread evenly, "
+          f"at least {LOCALIZED:g} for a band or split holding 80 % of them in at most 40 % of "
+          "the area) over the whole test and after the peak, and the band's angle from the "
+          "horizontal.", "",
+          "| step | tensile cracks | shear cracks | all: index | after the peak: cracks | index "
+          "| band ° |", "|---|---|---|---|---|---|---|"]
+    for r in rs:
+        f = r["failure"]
+        if f is None:
+            continue
+        L.append(f"| {r['step']} | {f['n_cracks_tensile']:.0f} | {f['n_cracks_shear']:.0f} | "
+                 f"{f['crack_localization']:.2f} | {f['n_cracks_post_peak']:.0f} | "
+                 f"{f['crack_localization_post_peak']:.2f} | "
+                 f"{f['crack_band_angle_deg_post_peak']:.0f} |")
     return "\n".join(L) + "\n"
 
 
