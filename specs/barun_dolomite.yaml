@@ -4,17 +4,19 @@
 #   (validation/calibration/barun_flat_joint_gap05/: 8 iterations, 120 lab tests; best worst
 #   error 27.2 % at fast fidelity). Flat joints (2 elements, no slits) at every pair with a gap
 #   up to 0.5 mean radii (installation_gap_ratio).
-# Steps 2-5, corrections by hand at the paper's geometry (seed 1), each from the runs before it;
+# Steps 2-6, corrections by hand at the paper's geometry (seed 1), each from the runs before it;
 #   every step's spec, summary and UCS curve are in validation/calibration/barun_main_job/steps/
 #   and steps.md tabulates them (python validation/calibration/barun_main_job/steps.py report).
 #   What the steps measured: nu before cracking is the lattice value (kappa*-1)/(3 kappa*+1) and
 #   pre-peak cracking adds 0.05-0.18 by half the peak (less with a higher sigma_c); theta rises
 #   about 36 deg per unit of mu; TS follows sigma_c, UCS follows c.
-# This spec is step 5a: kappa* 2.15, sigma_c 12.8, mu 1.05, E* 22.60 (c 70.0 from step 4). It
-#   printed UCS -3.0 %, TS +0.3 %, E +1.4 %, nu +2.7 %, theta +7.7 %, C +1.2 % (worst 7.7 %,
-#   the paper's PFC2D calibration: 8.4 %; validation/calibration/barun_main_job/printed.txt).
-#   Every parameter lies inside FlatJointParams.BOUNDS. theta and C are the Mohr-Coulomb line
-#   through the UCS and the triaxial peaks, as the paper fits them.
+# This spec is step 6: step 5a (kappa* 2.15, sigma_c 12.8, mu 1.05, E* 22.60, c 70.0; worst
+#   7.7 %) with mu 1.01, kappa* 2.13, E* 22.45 and c 69.0 for theta. It printed UCS -3.9 %,
+#   TS +0.8 %, E +0.9 %, nu +0.2 %, theta +6.3 %, C +3.5 % (worst 6.3 %; the paper's PFC2D
+#   calibration: 8.4 %; validation/calibration/barun_main_job/printed.txt), and its UCS specimen
+#   fails in a band after the peak (localization index 0.56 at 65 deg). Every parameter lies
+#   inside FlatJointParams.BOUNDS. theta and C are the Mohr-Coulomb line through the UCS and the
+#   triaxial peaks, as the paper fits them.
 schema_version: 1
 name: barun-dolomite
 description: "rocklab-calibrated flat joint; UCS, Brazilian, triaxial 5/10/20 MPa on the paper's geometry"
@@ -38,11 +40,11 @@ specimens:
     installation_gap_ratio: 0.5
 material:
   model: flat_joint
-  emod_gpa: 22.60             # E* [GPa]
-  kratio: 2.15                # kappa* = k_n/k_s
+  emod_gpa: 22.45             # E* [GPa]
+  kratio: 2.13                # kappa* = k_n/k_s
   fj_tensile_mpa: 12.8        # sigma_c of an element
-  fj_cohesion_mpa: 70.0       # c of an element
-  friction: 1.05              # mu (residual friction of a broken element)
+  fj_cohesion_mpa: 69.0       # c of an element
+  friction: 1.01              # mu (residual friction of a broken element)
   fj_friction_angle_deg: 30.0 # phi of a bonded element
   fj_radius_multiplier: 1.0   # lambda (interface half-length R = lambda min(R1, R2))
   fj_elements: 2              # N_r

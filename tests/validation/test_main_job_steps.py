@@ -41,7 +41,7 @@ def test_nu_split_reads_the_secant_at_ten_and_fifty_percent_of_the_peak(steps):
 
 def test_the_committed_steps_report_what_their_runs_printed(steps):
     rows = {r["step"]: r for r in steps.rows()}
-    assert {"step1", "step2", "step3", "step4"} <= set(rows)
+    assert {"step1", "step2", "step3", "step4", "step5a", "step5b", "step6"} <= set(rows)
     summary = json.loads((HERE / "steps" / "step3_summary.json").read_text())
     for c in summary["comparison"]:
         # the run prints |error|; the steps table keeps the sign
