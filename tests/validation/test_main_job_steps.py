@@ -56,3 +56,28 @@ def test_the_steps_use_the_packages_localization_threshold(steps):
     from rocklab.labtests.base import LOCALIZED_INDEX
 
     assert steps.LOCALIZED == LOCALIZED_INDEX
+
+
+def test_seed_properties_reproduce_the_runners_properties(steps):
+    summary = json.loads((HERE / "steps" / "step6_summary.json").read_text())
+    (props,) = steps.seed_properties(summary).values()
+    for k, v in summary["properties"].items():
+        assert props[k] == pytest.approx(v, rel=1e-12)
+
+
+def test_verification_reports_mean_and_sd_over_the_seeds(steps, tmp_path, monkeypatch):
+    summary = json.loads((HERE / "steps" / "step6_summary.json").read_text())
+    other = json.loads(json.dumps(summary))
+    for t in other["tests"]:
+        t["params"]["packing_seed"] = 2
+        if t["test"] == "ucs":
+            t["summary"]["ucs_mpa"] += 10.0
+    (tmp_path / "step6_summary.json").write_text(json.dumps(summary))
+    (tmp_path / "verify_step6_0.json").write_text(json.dumps(other))
+    monkeypatch.setattr(steps, "STEPS", tmp_path)
+    rows = steps.verification_rows()
+    assert sorted(rows["step6"]) == [1, 2]
+    assert rows["step6"][2]["ucs_mpa"] == pytest.approx(rows["step6"][1]["ucs_mpa"] + 10.0)
+    text = "\n".join(steps.verification_report())
+    u = summary["properties"]["ucs_mpa"]
+    assert f"{u + 5.0:.4g} ± {10.0 / 2 ** 0.5:.2g}" in text

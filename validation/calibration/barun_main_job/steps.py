@@ -16,7 +16,12 @@ elastic part (nu at 10 % of the peak, against the regular-lattice value (kappa-1
 and the part that pre-peak cracking adds.
 
     python validation/calibration/barun_main_job/steps.py extract step4 RUN_DIR SPEC.yaml
+    python validation/calibration/barun_main_job/steps.py verify step6 SPEC.yaml RUN_DIR [...]
     python validation/calibration/barun_main_job/steps.py report
+
+``verify`` keeps the summaries of runs of a step's material on other packing seeds
+(``run.packing_seeds``); ``report`` adds, per verified step, each seed's properties and the
+mean ± sd over the seeds with the step's own seed 1.
 """
 from __future__ import annotations
 
@@ -127,7 +132,7 @@ def intercept_ratio(p: dict) -> float:
 
 def rows() -> list[dict]:
     out = []
-    for spec in sorted(STEPS.glob("*.yaml")):
+    for spec in sorted(p for p in STEPS.glob("*.yaml") if not p.stem.startswith("verify_")):
         step = spec.stem
         summary = json.loads((STEPS / f"{step}_summary.json").read_text())
         props = summary["properties"]
@@ -188,7 +193,84 @@ def report() -> str:
                  f"{f['crack_localization']:.2f} | {f['n_cracks_post_peak']:.0f} | "
                  f"{f['crack_localization_post_peak']:.2f} | "
                  f"{f['crack_band_angle_deg_post_peak']:.0f} |")
+    L += verification_report()
     return "\n".join(L) + "\n"
+
+
+def seed_properties(summary: dict) -> dict[int, dict[str, float]]:
+    """Each packing seed's six properties from a run's per-test summaries (a run with
+    ``run.packing_seeds`` tags each test with ``packing_seed``; without, the run's ``seed``):
+    UCS, E, nu from the UCS test, TS from the Brazilian, theta and C from the line through the
+    UCS and the triaxial peaks (:func:`rocklab.mechanics.rock_envelope`, the runner's fit)."""
+    from rocklab.mechanics import rock_envelope
+
+    out: dict[int, dict[str, float]] = {}
+    for t in summary["tests"]:
+        seed = int(t["params"].get("packing_seed", summary.get("seed")))
+        p = out.setdefault(seed, {})
+        s = t["summary"]
+        if t["test"] == "ucs":
+            p.update(ucs_mpa=s["ucs_mpa"], young_gpa=s["young_gpa"], poisson=s["poisson"])
+        elif t["test"] == "brazilian":
+            p["tensile_strength_mpa"] = s["tensile_strength_mpa"]
+        elif t["test"] == "triaxial":
+            p["_s3"] = list(t["params"]["confining_mpa"])
+            p["_s1"] = [s[f"c{c:g}_sigma1_peak_mpa"] for c in p["_s3"]]
+    for p in out.values():
+        env = rock_envelope(p["ucs_mpa"], p.pop("_s3"), p.pop("_s1"), "with_ucs")
+        p.update(friction_angle_deg=env["friction_angle_deg"], cohesion_mpa=env["cohesion_mpa"])
+    return out
+
+
+def verify(name: str, spec: Path, runs: list[Path]) -> None:
+    """Keep a run of step ``name``'s material on other packing seeds: its spec (the step's own
+    with ``run.packing_seeds``) as ``verify_<name>.yaml`` and the summaries of ``runs`` as
+    ``verify_<name>_<k>.json``, in ``steps/``."""
+    (STEPS / f"verify_{name}.yaml").write_text(_relative_dataset(spec))
+    for k, run_dir in enumerate(runs):
+        summary = json.loads((run_dir / "summary.json").read_text())
+        if summary.get("status") != "complete":
+            sys.exit(f"{run_dir}/summary.json: status {summary.get('status')!r}, not complete")
+        (STEPS / f"verify_{name}_{k}.json").write_text((run_dir / "summary.json").read_text())
+
+
+def verification_rows() -> dict[str, dict[int, dict[str, float]]]:
+    """Per verified material: each seed's properties, from ``verify_<name>_*.json`` and the
+    step's own seed-1 summary ``<name>_summary.json``."""
+    out: dict[str, dict[int, dict[str, float]]] = {}
+    for path in sorted(STEPS.glob("verify_*_*.json")):
+        name = path.stem[len("verify_"):].rsplit("_", 1)[0]
+        seeds = out.setdefault(name, {})
+        seeds.update(seed_properties(json.loads(path.read_text())))
+        own = STEPS / f"{name}_summary.json"
+        if own.exists():
+            seeds.update(seed_properties(json.loads(own.read_text())))
+    return out
+
+
+def verification_report() -> list[str]:
+    import statistics
+
+    L = []
+    for name, seeds in verification_rows().items():
+        ks = sorted(seeds)
+        L += ["", f"## {name} on packing seeds {', '.join(map(str, ks))}", "",
+              "Each seed is a fresh packing of both specimens (rectangle and disk) and a full "
+              "programme; mean ± sample sd over the seeds, and the error of the mean against "
+              "Table 1.", "",
+              "| property | measured | " + " | ".join(f"seed {k}" for k in ks)
+              + " | mean ± sd | error of the mean |", "|---" * (4 + len(ks)) + "|"]
+        worst = 0.0
+        for key, label in SHORT.items():
+            vals = [seeds[k][key] for k in ks]
+            mean = statistics.fmean(vals)
+            sd = statistics.stdev(vals) if len(vals) > 1 else 0.0
+            err = 100.0 * (mean - MEASURED[key]) / MEASURED[key]
+            worst = max(worst, abs(err))
+            L.append(f"| {label} | {MEASURED[key]:.4g} | " + " | ".join(f"{v:.4g}" for v in vals)
+                     + f" | {mean:.4g} ± {sd:.2g} | {err:+.1f} % |")
+        L += ["", f"Worst error of the means: {worst:.1f} %."]
+    return L
 
 
 def main() -> int:
@@ -198,10 +280,16 @@ def main() -> int:
     e.add_argument("step")
     e.add_argument("run_dir", type=Path)
     e.add_argument("spec", type=Path)
+    v = sub.add_parser("verify", help="keep runs of a step's material on other packing seeds")
+    v.add_argument("step")
+    v.add_argument("spec", type=Path)
+    v.add_argument("run_dirs", type=Path, nargs="+")
     sub.add_parser("report", help="write steps.md from steps/")
     args = ap.parse_args()
     if args.cmd == "extract":
         extract(args.step, args.run_dir, args.spec)
+    elif args.cmd == "verify":
+        verify(args.step, args.spec, args.run_dirs)
     else:
         (HERE / "steps.md").write_text(report())
     return 0
