@@ -265,6 +265,14 @@ def test_line_progress_announces_interleaved_parallel_stages_once():
     assert [ln.split("] ", 1)[1] for ln in lines] == [
         "stage triaxial 5 MPa: started (test 1/1)", "stage triaxial 10 MPa: started (test 1/1)"]
 
+    class R:
+        test, wall_s, summary = "triaxial", 10.0, {}
+
+    # the next packing seed runs the same stages again: they are announced again
+    p.test_done(R())
+    p.update("triaxial 5 MPa", 0.001, 10.0)
+    assert buf.getvalue().splitlines()[-1].endswith("stage triaxial 5 MPa: started (test 2/1)")
+
 
 def test_run_to_a_pipe_prints_a_line_per_stage_and_test(tmp_path, monkeypatch):
     import rocklab.runner

@@ -58,6 +58,9 @@ class LineProgress:
 
     def test_done(self, result) -> None:
         self.done += 1
+        # the test's stages may run again (the next packing seed): announce them again then
+        self.started = {s for s in self.started
+                        if s != result.test and not s.startswith(f"{result.test} ")}
         peak = result.summary.get("peak_stress_mpa") if hasattr(result, "summary") else None
         extra = f", peak {peak:.4g} MPa" if isinstance(peak, (int, float)) else ""
         self.line(f"test {self.done}/{self.n_tests} {result.test}: done in "
@@ -144,7 +147,8 @@ def run(
     if force and summary_path.exists():
         summary_path.unlink()  # never an old summary beside a new (maybe failed) result
     names = {s.key(): name for name, s in spec.specimens.items()}
-    lines = LineProgress(n_tests=len(spec.tests))
+    # with run.packing_seeds the programme runs once per seed
+    lines = LineProgress(n_tests=len(spec.tests) * len(spec.run.packing_seeds or [None]))
     try:
         writer = RunWriter(result_path, force=force, spec_resolved=spec.model_dump(mode="json"),
                            spec_hash=spec_hash(spec), seed=spec.run.seed,
