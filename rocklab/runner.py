@@ -52,7 +52,7 @@ def control_from_spec(spec) -> RunControl:
     r = spec.run
     return RunControl(damping=r.damping, timestep_safety=r.timestep_safety,
                       fixed_timestep_s=r.fixed_timestep_s,
-                      velocity_limit_m_s=r.velocity_limit_m_s)
+                      velocity_limit_m_s=r.velocity_limit_m_s, threads=r.threads)
 
 
 def provenance(spec, plugin_infos) -> dict:
@@ -104,12 +104,15 @@ def properties_of(tests: list[TestResult], envelope_fit: str = "with_ucs") -> di
     return out
 
 
-def default_workers() -> int:
-    """Worker processes for the tests of one run: one per usable core."""
+def default_workers(threads: int = 1) -> int:
+    """Worker processes for the tests of one run: one per usable core, or with ``threads``
+    engine threads per test, one per ``threads`` cores (at least one), so that threads x
+    workers never exceed the cores."""
     try:
-        return max(1, len(os.sched_getaffinity(0)))
+        cores = max(1, len(os.sched_getaffinity(0)))
     except AttributeError:  # not on Linux
-        return max(1, os.cpu_count() or 1)
+        cores = max(1, os.cpu_count() or 1)
+    return max(1, cores // max(1, int(threads)))
 
 
 def run_spec(spec, progress=None, on_test_done=None, specimen_loader=None,
@@ -260,7 +263,8 @@ def _run_parallel(ctx: TestContext, jobs, workers: int, on_test_done) -> list[Te
     q = manager.Queue() if manager is not None else None
     n = min(int(workers), len(units))
     env_threads = os.environ.get("NUMBA_NUM_THREADS")
-    os.environ["NUMBA_NUM_THREADS"] = "1"  # one single-threaded worker per core
+    # one single-threaded worker per core, or run.threads engine threads per worker
+    os.environ["NUMBA_NUM_THREADS"] = str(max(1, int(ctx.control.threads)))
     started: dict[int, float] = {}
     try:
         pool = ProcessPoolExecutor(max_workers=n, mp_context=mpctx)

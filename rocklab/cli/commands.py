@@ -119,7 +119,11 @@ def run(
     workers: Optional[int] = typer.Option(
         None, "--workers", min=1,
         help="worker processes for the lab tests (and triaxial confinements); default: one "
-             "per core. Results are the same numbers for any count"),
+             "per core (one per THREADS cores). Results are the same numbers for any count"),
+    threads: Optional[int] = typer.Option(
+        None, "--threads", min=1, max=1024,
+        help="engine threads per lab test (overrides the spec's run.threads; default 1, the "
+             "serial kernel): for one large specimen. The same numbers for any count > 1"),
 ):
     """Run the lab tests of SPEC_FILE; writes DIR/result.h5 and DIR/summary.json.
 
@@ -131,6 +135,9 @@ def run(
         from rocklab.spec.models import load_run_spec
 
         spec = load_run_spec(spec_file)
+        if threads is not None:
+            spec = spec.model_copy(update={"run": spec.run.model_copy(
+                update={"threads": int(threads)})})
         measured = _measured(spec, spec_file)
     check_output_dir(out_dir)
 
@@ -152,7 +159,7 @@ def run(
     except FileExistsError as exc:
         bad_input(str(exc))
     stored: set[str] = set()
-    n_workers = workers if workers is not None else default_workers()
+    n_workers = workers if workers is not None else default_workers(spec.run.threads)
 
     def loader(sspec):
         name = names.get(sspec.key(), sspec.key())

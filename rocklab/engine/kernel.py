@@ -35,6 +35,13 @@ Formulation
   are candidates; rebuild when a particle or wall has moved more than ``skin/2``. Contacts are
   kept sorted by key ``i N + j``; each contact's state row is carried over by a sorted
   merge-join, and a contact its law calls persistent (an intact bond) is never dropped.
+* Threads (``RunControl.threads > 1``, for one large specimen): the force phase runs in two
+  ``prange`` loops, each contact's force and moments into per-contact arrays (the law writes
+  only its own contact's row), then each particle's sum over its contacts through a CSR
+  adjacency built at every rebuild, in ascending contact order; crack events go to per-block
+  logs appended in contact order; the integration is a ``prange`` loop over particles. No
+  atomics, and the numbers are the same for any thread count, bit for bit. The default
+  (``threads = 1``) is the serial loop, unchanged.
 """
 from __future__ import annotations
 
@@ -189,16 +196,18 @@ def kernel_cache_dir() -> Path:
 
 
 @functools.lru_cache(maxsize=None)
-def for_law(law_module: str) -> ModuleType:
+def for_law(law_module: str, template: Path = TEMPLATE) -> ModuleType:
     """The time loop composed with the contact law in ``law_module`` (generated, cached).
 
     The generated file's name carries a hash of the template, this module, the law's sources and
     the numba version, so a change to any of them gives a new file, and numba's on-disk cache
-    (keyed by file) can never serve a loop compiled from other code.
+    (keyed by file) can never serve a loop compiled from other code. ``template``: another
+    template file (the tests compose a frozen copy of an earlier loop to prove a change kept
+    its numbers).
     """
     import numba
 
-    source = TEMPLATE.read_text().replace(_LAW_TOKEN, law_module)
+    source = Path(template).read_text().replace(_LAW_TOKEN, law_module)
     h = hashlib.sha256(source.encode())
     h.update(Path(__file__).read_bytes())
     for f in _law_sources(law_module):

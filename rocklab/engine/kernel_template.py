@@ -5,13 +5,19 @@ This file is a template. :func:`rocklab.engine.kernel.for_law` writes one copy p
 module, with ``__LAW_MODULE__`` replaced by the law's module name, into the kernel cache and
 imports it; numba then inlines the law's pure functions into these loops and caches the result
 (PySPH's generated kernels). Never import this file directly.
+
+Two force phases share :func:`advance`: the serial contact loop :func:`ball_contacts` (the
+default) and, when the model asks for threads, :func:`ball_contact_forces`,
+:func:`gather_forces`, :func:`append_block_events` and :func:`integrate_threaded` (see
+:class:`rocklab.engine.state.KernelThreads` for why the threaded one needs no atomics and gives
+the same numbers for any thread count).
 """
 from __future__ import annotations
 
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from rocklab.engine.kernel import (
     BLOWUP_NAN,
@@ -246,14 +252,230 @@ def ball_contacts(nc, nev, step, time, dt, P, C, EV, eprm, lprm):
     return nev
 
 
+@njit(cache=True)
+def build_adjacency(C, nc, n, TH):
+    """CSR adjacency of the first ``nc`` contacts over ``n`` particles into ``TH.adj_start`` and
+    ``TH.adj`` (see :class:`rocklab.engine.state.KernelThreads`): one counting pass and one
+    filling pass in contact order, so every particle's list is in ascending contact order,
+    the order in which the serial loop adds the contacts' forces. O(N + contacts), serial: it
+    runs at rebuilds, which are serial anyway, and costs about one step's force pass."""
+    start = TH.adj_start
+    adj = TH.adj
+    for p in range(n + 1):
+        start[p] = 0
+    for c in range(nc):
+        start[C.i[c] + 1] += 1
+        start[C.j[c] + 1] += 1
+    for p in range(n):
+        start[p + 1] += start[p]
+    fill = start[:n].copy()
+    for c in range(nc):
+        i = C.i[c]
+        j = C.j[c]
+        adj[fill[i]] = -c - 1
+        fill[i] += 1
+        adj[fill[j]] = c
+        fill[j] += 1
+
+
+# the contact half of the threaded force phase: the same kinematics and law call as
+# ball_contacts, one prange iteration per block of contiguous contacts (a block per thread);
+# each contact writes only its own state row and its own slots of TH, each block only its own
+# crack-log scratch row, so the iterations are independent. _nrt=False as ball_contacts (the
+# row views of the scratch are views, not allocations).
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy", parallel=True, _nrt=False)
+def ball_contact_forces(nc, step, time, dt, P, C, TH, eprm, lprm):
+    """Each contact's force and moments of one step into ``TH.fx, TH.fy, TH.mi, TH.mj``
+    (``TH.live`` 0 for a released contact); breaks go to the blocks' scratch logs
+    (``TH.ev``, counts in ``TH.block_nev``)."""
+    t = eprm.thickness_m
+    x = P.x
+    y = P.y
+    r = P.r
+    vx = P.vx
+    vy = P.vy
+    w = P.w
+    cf = C.cf
+    cs = C.cs
+    ci = C.i
+    cj = C.j
+    tfx = TH.fx
+    tfy = TH.fy
+    tmi = TH.mi
+    tmj = TH.mj
+    live = TH.live
+    block_nev = TH.block_nev
+    # a prange body cannot capture a tuple of arrays (the gufunc takes it for a scalar): the
+    # scratch columns go in one by one, and each block makes its tuple of row views
+    e0, e1, e2, e3, e4, e5, e6, e7, e8, e9 = TH.ev
+    nblocks = len(block_nev)
+    for b in prange(nblocks):
+        ev = (e0[b], e1[b], e2[b], e3[b], e4[b], e5[b], e6[b], e7[b], e8[b], e9[b])
+        nev = 0
+        lo = (nc * b) // nblocks
+        hi = (nc * (b + 1)) // nblocks
+        for c in range(lo, hi):
+            i = ci[c]
+            j = cj[c]
+            dx = x[j] - x[i]
+            dy = y[j] - y[i]
+            d2 = dx * dx + dy * dy
+            ri = r[i]
+            rj = r[j]
+            rsum = ri + rj
+            if d2 >= rsum * rsum and not law_persistent(cf, cs, c):
+                law_release(cf, cs, c)
+                live[c] = 0
+                continue
+            d = math.sqrt(d2)
+            invd = 1.0 / d
+            nx = dx * invd
+            ny = dy * invd
+            overlap = rsum - d
+            li = ri - 0.5 * overlap
+            lj = rj - 0.5 * overlap
+            dvx = vx[j] - vx[i]
+            dvy = vy[j] - vy[i]
+            vn = dvx * nx + dvy * ny
+            vs = -dvx * ny + dvy * nx - (li * w[i] + lj * w[j])
+            fn_tot, fs_tot, mom, nev = law_interact(
+                cf, cs, c, ri, rj, nx, ny, overlap, li, lj, vn * dt, vs * dt,
+                (w[j] - w[i]) * dt, lprm, t, ev, nev, step, time, x[i] + li * nx,
+                y[i] + li * ny, i, j)
+            tfx[c] = fn_tot * nx - fs_tot * ny
+            tfy[c] = fn_tot * ny + fs_tot * nx
+            tmj[c] = mom - lj * fs_tot
+            tmi[c] = -mom - li * fs_tot
+            live[c] = 1
+        block_nev[b] = nev
+
+
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy", parallel=True)
+def gather_forces(P, TH, gravity_x, gravity_y):
+    """Set ``P.fx, P.fy, P.mz`` to the body force plus the contact forces of this step, each
+    particle summing its contacts in ascending contact order (the CSR of ``TH``), one prange
+    iteration per particle: the sums the serial loop forms, in its order, for any thread
+    count."""
+    mass = P.mass
+    fx = P.fx
+    fy = P.fy
+    mz = P.mz
+    start = TH.adj_start
+    adj = TH.adj
+    tfx = TH.fx
+    tfy = TH.fy
+    tmi = TH.mi
+    tmj = TH.mj
+    live = TH.live
+    for p in prange(len(mass)):
+        ax = mass[p] * gravity_x
+        ay = mass[p] * gravity_y
+        am = 0.0
+        for k in range(start[p], start[p + 1]):
+            e = adj[k]
+            if e >= 0:
+                if live[e] != 0:
+                    ax += tfx[e]
+                    ay += tfy[e]
+                    am += tmj[e]
+            else:
+                c = -e - 1
+                if live[c] != 0:
+                    ax -= tfx[c]
+                    ay -= tfy[c]
+                    am += tmi[c]
+        fx[p] = ax
+        fy[p] = ay
+        mz[p] = am
+
+
+@njit(cache=True)
+def append_block_events(EV, TH, nev):
+    """Append the blocks' scratch events to the crack log in block order, that is in ascending
+    contact order (the serial loop's order); as :func:`rocklab.contact.law.log_break`, an
+    event beyond the log's capacity is counted, not written. Returns the new count."""
+    cap = len(EV[0])
+    E = TH.ev
+    scap = E[0].shape[1]
+    for b in range(len(TH.block_nev)):
+        for k in range(TH.block_nev[b]):
+            if nev < cap and k < scap:
+                EV[0][nev] = E[0][b, k]
+                EV[1][nev] = E[1][b, k]
+                EV[2][nev] = E[2][b, k]
+                EV[3][nev] = E[3][b, k]
+                EV[4][nev] = E[4][b, k]
+                EV[5][nev] = E[5][b, k]
+                EV[6][nev] = E[6][b, k]
+                EV[7][nev] = E[7][b, k]
+                EV[8][nev] = E[8][b, k]
+                EV[9][nev] = E[9][b, k]
+            nev += 1
+    return nev
+
+
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy", parallel=True)
+def integrate_threaded(P, REF, dt, dt_mass, dt_inertia, alpha, vlim2, half_skin2):
+    """The integration loop of :func:`advance` (leap-frog, local damping), one prange
+    iteration per particle; the same expressions per particle, and integer counts (blow-ups,
+    particles beyond half the skin) as reductions, so the same numbers for any thread count.
+    Returns ``(nbad, nfar)``."""
+    x = P.x
+    y = P.y
+    vx = P.vx
+    vy = P.vy
+    w = P.w
+    rot = P.rot
+    fx = P.fx
+    fy = P.fy
+    mz = P.mz
+    fixed = P.fixed
+    ref_x = REF.x
+    ref_y = REF.y
+    nbad = 0
+    nfar = 0
+    for p in prange(len(x)):
+        fl = fixed[p]
+        vxp = vx[p]
+        vyp = vy[p]
+        wp = w[p]
+        dt_m = dt_mass[p]
+        f = fx[p]
+        fd = alpha * math.fabs(f)
+        f = (f - fd) if vxp > 0.0 else ((f + fd) if vxp < 0.0 else f)
+        vxp = (vxp + f * dt_m) if (fl & 1) == 0 else vxp
+        f = fy[p]
+        fd = alpha * math.fabs(f)
+        f = (f - fd) if vyp > 0.0 else ((f + fd) if vyp < 0.0 else f)
+        vyp = (vyp + f * dt_m) if (fl & 2) == 0 else vyp
+        f = mz[p]
+        fd = alpha * math.fabs(f)
+        f = (f - fd) if wp > 0.0 else ((f + fd) if wp < 0.0 else f)
+        wp = (wp + f * dt_inertia[p]) if (fl & 4) == 0 else wp
+        vx[p] = vxp
+        vy[p] = vyp
+        w[p] = wp
+        xp = x[p] + vxp * dt
+        yp = y[p] + vyp * dt
+        x[p] = xp
+        y[p] = yp
+        rot[p] += wp * dt
+        nbad += 0 if velocity_ok(vxp, vyp, wp, vlim2) else 1
+        ddx = xp - ref_x[p]
+        ddy = yp - ref_y[p]
+        nfar += 1 if ddx * ddx + ddy * ddy > half_skin2 else 0
+    return nbad, nfar
+
+
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def advance(nsteps, P, W, C, WC, REF, EV, wall_hist, counters, clock, eprm, lprm):
+def advance(nsteps, P, W, C, WC, REF, EV, wall_hist, counters, clock, eprm, lprm, TH):
     """Advance the model ``nsteps`` steps (see :mod:`rocklab.engine.kernel` for the formulation).
 
     Parameters are the structured state of :mod:`rocklab.engine.state` (``KernelParticles``,
     ``KernelWalls``, ``KernelContacts``, ``KernelWallContacts``, ``KernelReference``, the
-    crack-log buffers), the per-step wall history, the shared counters and clock, and the
-    engine's and the law's parameters.
+    crack-log buffers), the per-step wall history, the shared counters and clock, the
+    engine's and the law's parameters, and the threaded phase's work arrays
+    (``KernelThreads``; zero-length: the serial loop, exactly as before it existed).
 
     Returns
     -------
@@ -289,11 +511,17 @@ def advance(nsteps, P, W, C, WC, REF, EV, wall_hist, counters, clock, eprm, lprm
     dt_mass = np.empty(n)
     dt_inertia = np.empty(n)
     dt_scaled = -1.0
+    threaded = len(TH.block_nev) > 0
+    if threaded:
+        # the contact list may have been changed from Python since the last call
+        build_adjacency(C, counters[C_NCONTACTS], n, TH)
     for s in range(max(nsteps, 1)):
         if counters[C_NEED_REBUILD] != 0:
             st = rebuild(P, W, C, WC, REF, counters, clock, eprm, lprm)
             if st != OK:
                 return st, s
+            if threaded:
+                build_adjacency(C, counters[C_NCONTACTS], n, TH)
         if nsteps == 0:
             return OK, 0
         dt = clock[T_DT]
@@ -304,18 +532,23 @@ def advance(nsteps, P, W, C, WC, REF, EV, wall_hist, counters, clock, eprm, lprm
                 dt_mass[p] = dt / mass[p]
                 dt_inertia[p] = dt / inertia[p]
             dt_scaled = dt
-        for p in range(n):
-            fx[p] = mass[p] * eprm.gravity_x
-            fy[p] = mass[p] * eprm.gravity_y
-            mz[p] = 0.0
         for k in range(nw):
             W.fx[k] = 0.0
             W.fy[k] = 0.0
             W.nc[k] = 0
         # ---- ball-ball contacts (the law's forces)
-        nev = ball_contacts(counters[C_NCONTACTS], counters[C_NEVENTS], step, time, dt,
-                            P, C, EV, eprm, lprm)
-        counters[C_NEVENTS] = nev
+        if threaded:
+            ball_contact_forces(counters[C_NCONTACTS], step, time, dt, P, C, TH, eprm, lprm)
+            gather_forces(P, TH, eprm.gravity_x, eprm.gravity_y)
+            counters[C_NEVENTS] = append_block_events(EV, TH, counters[C_NEVENTS])
+        else:
+            for p in range(n):
+                fx[p] = mass[p] * eprm.gravity_x
+                fy[p] = mass[p] * eprm.gravity_y
+                mz[p] = 0.0
+            nev = ball_contacts(counters[C_NCONTACTS], counters[C_NEVENTS], step, time, dt,
+                                P, C, EV, eprm, lprm)
+            counters[C_NEVENTS] = nev
         # ---- ball-wall contacts (frictionless, one-sided)
         for k in range(nw):
             ex = W.x1[k] - W.x0[k]
@@ -349,36 +582,40 @@ def advance(nsteps, P, W, C, WC, REF, EV, wall_hist, counters, clock, eprm, lprm
         # integer counts; a blown-up particle is looked for only after the loop
         nbad = 0
         nfar = 0
-        for p in range(n):
-            fl = fixed[p]
-            vxp = vx[p]
-            vyp = vy[p]
-            wp = w[p]
-            dt_m = dt_mass[p]
-            f = fx[p]
-            fd = alpha * math.fabs(f)
-            f = (f - fd) if vxp > 0.0 else ((f + fd) if vxp < 0.0 else f)
-            vxp = (vxp + f * dt_m) if (fl & 1) == 0 else vxp
-            f = fy[p]
-            fd = alpha * math.fabs(f)
-            f = (f - fd) if vyp > 0.0 else ((f + fd) if vyp < 0.0 else f)
-            vyp = (vyp + f * dt_m) if (fl & 2) == 0 else vyp
-            f = mz[p]
-            fd = alpha * math.fabs(f)
-            f = (f - fd) if wp > 0.0 else ((f + fd) if wp < 0.0 else f)
-            wp = (wp + f * dt_inertia[p]) if (fl & 4) == 0 else wp
-            vx[p] = vxp
-            vy[p] = vyp
-            w[p] = wp
-            xp = x[p] + vxp * dt
-            yp = y[p] + vyp * dt
-            x[p] = xp
-            y[p] = yp
-            rot[p] += wp * dt
-            nbad += 0 if velocity_ok(vxp, vyp, wp, vlim2) else 1
-            ddx = xp - ref_x[p]
-            ddy = yp - ref_y[p]
-            nfar += 1 if ddx * ddx + ddy * ddy > half_skin2 else 0
+        if threaded:
+            nbad, nfar = integrate_threaded(P, REF, dt, dt_mass, dt_inertia, alpha, vlim2,
+                                            half_skin2)
+        else:
+            for p in range(n):
+                fl = fixed[p]
+                vxp = vx[p]
+                vyp = vy[p]
+                wp = w[p]
+                dt_m = dt_mass[p]
+                f = fx[p]
+                fd = alpha * math.fabs(f)
+                f = (f - fd) if vxp > 0.0 else ((f + fd) if vxp < 0.0 else f)
+                vxp = (vxp + f * dt_m) if (fl & 1) == 0 else vxp
+                f = fy[p]
+                fd = alpha * math.fabs(f)
+                f = (f - fd) if vyp > 0.0 else ((f + fd) if vyp < 0.0 else f)
+                vyp = (vyp + f * dt_m) if (fl & 2) == 0 else vyp
+                f = mz[p]
+                fd = alpha * math.fabs(f)
+                f = (f - fd) if wp > 0.0 else ((f + fd) if wp < 0.0 else f)
+                wp = (wp + f * dt_inertia[p]) if (fl & 4) == 0 else wp
+                vx[p] = vxp
+                vy[p] = vyp
+                w[p] = wp
+                xp = x[p] + vxp * dt
+                yp = y[p] + vyp * dt
+                x[p] = xp
+                y[p] = yp
+                rot[p] += wp * dt
+                nbad += 0 if velocity_ok(vxp, vyp, wp, vlim2) else 1
+                ddx = xp - ref_x[p]
+                ddy = yp - ref_y[p]
+                nfar += 1 if ddx * ddx + ddy * ddy > half_skin2 else 0
         if nbad > 0:
             for p in range(n):
                 if not velocity_ok(vx[p], vy[p], w[p], vlim2):

@@ -17,6 +17,7 @@ from rocklab.engine.state import (
     EngineParams,
     KernelParticles,
     KernelReference,
+    KernelThreads,
     KernelWallContacts,
     KernelWalls,
     Particles,
@@ -84,7 +85,11 @@ class Model:
         self._ref_wx = np.zeros(len(self.walls))
         self._ref_wy = np.zeros(len(self.walls))
         self._events = None
+        self._threads = None
         self.last_wall_history = np.zeros((0, len(self.walls), 4))
+        threads = self.control.threads
+        if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
+            raise ParameterError(f"threads: must be an integer >= 1 (got {threads!r})")
 
     # -- parameters ------------------------------------------------------------------------
     def engine_params(self) -> EngineParams:
@@ -139,6 +144,28 @@ class Model:
                                            (np.int8 if name == "mode" else np.float64))
                             for name in EVENT_COLUMNS}
         return self._events
+
+    def _thread_buffers(self, ev: dict, blocks: int) -> KernelThreads:
+        """The threaded phase's work arrays (:class:`KernelThreads`), for ``blocks`` blocks,
+        the current contact capacity and an event capacity of ``ev``'s; reallocated only when
+        one of them changes. Size: 41 bytes per contact of capacity, plus per block 73 bytes
+        per event of capacity (at 10^5 bonded disks, about 15 MB + 17 MB per block)."""
+        n = len(self.particles)
+        cap = self.contacts.capacity
+        ecap = len(ev["step"])
+        t = self._threads
+        if (t is None or len(t.adj_start) != n + 1 or len(t.fx) != cap
+                or t.ev[0].shape != (blocks, ecap)):
+            ints = {"step", "particle_i", "particle_j"}
+            scratch = tuple(np.zeros((blocks, ecap), dtype=np.int64 if name in ints else
+                                     (np.int8 if name == "mode" else np.float64))
+                            for name in EVENT_COLUMNS)
+            t = KernelThreads(np.zeros(n + 1, dtype=np.int64), np.zeros(2 * cap, dtype=np.int64),
+                              np.zeros(cap), np.zeros(cap), np.zeros(cap), np.zeros(cap),
+                              np.zeros(cap, dtype=np.uint8), scratch,
+                              np.zeros(blocks, dtype=np.int64))
+            self._threads = t
+        return t
 
     def check_timestep(self) -> None:
         """Reject a fixed timestep above the stable one (after a rebuild estimated it)."""
@@ -195,7 +222,35 @@ class Model:
         self.counters[K.C_NEVENTS] = 0
         if hist is None:
             hist = np.zeros((0, len(w), 4))
-        status, steps = K.for_law(self.material.law_module).advance(
+        threads = int(self.control.threads)
+        previous = None
+        if threads > 1:
+            import numba
+
+            # as many numba threads as asked and launched (NUMBA_NUM_THREADS caps the pool),
+            # for this call only; one block of contacts per thread
+            previous = numba.get_num_threads()
+            numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+            th = self._thread_buffers(ev, numba.get_num_threads())
+        else:
+            th = _SERIAL
+        try:
+            status, steps = self._advance_kernel(nsteps, p, w, c, wc, ev, hist, th)
+        finally:
+            if previous is not None:
+                import numba
+
+                numba.set_num_threads(previous)
+        c.count = int(self.counters[K.C_NCONTACTS])
+        wc.count = int(self.counters[K.C_NWALLCONTACTS])
+        nev = int(self.counters[K.C_NEVENTS])
+        if nev:
+            self.cracks.extend(ev, nev)
+        return int(status), int(steps)
+
+    def _advance_kernel(self, nsteps, p, w, c, wc, ev, hist, th):
+        """One call of the jitted loop (``kernel_template.advance``) on this model's arrays."""
+        return K.for_law(self.material.law_module).advance(
             nsteps,
             KernelParticles(p.x, p.y, p.radius, p.mass, p.inertia, p.vx, p.vy, p.omega,
                             p.rotation, p.fx, p.fy, p.moment, p.fixed),
@@ -205,14 +260,8 @@ class Model:
             c.kernel(), KernelWallContacts(wc.particle, wc.wall),
             KernelReference(self._ref_x, self._ref_y, self._ref_wx, self._ref_wy),
             tuple(ev[name] for name in EVENT_COLUMNS),
-            hist, self.counters, self.clock, self.engine_params(), self.material.law,
+            hist, self.counters, self.clock, self.engine_params(), self.material.law, th,
         )
-        c.count = int(self.counters[K.C_NCONTACTS])
-        wc.count = int(self.counters[K.C_NWALLCONTACTS])
-        nev = int(self.counters[K.C_NEVENTS])
-        if nev:
-            self.cracks.extend(ev, nev)
-        return int(status), int(steps)
 
     def _grow(self) -> None:
         need = int(self.counters[K.C_REQUIRED_CAPACITY])
@@ -317,3 +366,11 @@ class Model:
 
 #: the bond state every contact model reports for a bonded contact (PFC's pb_state 3)
 BOND_INTACT = 3
+
+#: zero-length work arrays: the kernel's serial contact loop
+_SERIAL = KernelThreads(
+    np.zeros(1, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0),
+    np.zeros(0), np.zeros(0), np.zeros(0, dtype=np.uint8),
+    tuple(np.zeros((0, 0), dtype=np.int64 if name in ("step", "particle_i", "particle_j") else
+                   (np.int8 if name == "mode" else np.float64)) for name in EVENT_COLUMNS),
+    np.zeros(0, dtype=np.int64))

@@ -107,6 +107,51 @@ class KernelReference(NamedTuple):
     wy: np.ndarray
 
 
+class KernelThreads(NamedTuple):
+    """Work arrays of the threaded force phase (``RunControl.threads > 1``); zero-length arrays
+    select the serial contact loop (one kernel signature for both paths).
+
+    The threaded phase computes each contact's force into per-contact arrays (one ``prange``
+    loop over blocks of contiguous contacts), then sums them per particle through a CSR
+    adjacency (a second ``prange`` loop over particles): no two threads write the same element,
+    so no atomics are needed, and every particle adds its contributions in ascending contact
+    order, whatever the thread count, so the result is bit-identical for any count.
+
+    Attributes
+    ----------
+    adj_start : int64 (N + 1,)
+        CSR row starts: particle ``p``'s contacts are ``adj[adj_start[p]:adj_start[p + 1]]``.
+    adj : int64 (2 * capacity,)
+        Contact entries in ascending contact order per particle: ``c`` where the particle is
+        the contact's ``j``, ``-c - 1`` where it is ``i`` (the side tells the sign of the force).
+        Rebuilt by the kernel at every neighbour rebuild and at the start of every call.
+    fx, fy : float64 (capacity,)
+        Force of contact ``c`` on its ``j`` particle this step [N] (``i`` gets the opposite).
+    mi, mj : float64 (capacity,)
+        Moment of contact ``c`` on ``i`` and on ``j`` this step, lever arms included [N m].
+    live : uint8 (capacity,)
+        1 if contact ``c`` was computed this step, 0 if its disks were apart (released).
+    ev : tuple of 10 arrays (blocks, event capacity)
+        Per-block crack-log scratch in the columns of :data:`rocklab.contact.law.EVENT_COLUMNS`:
+        a block logs its contacts' breaks in contact order, and a serial pass appends the
+        blocks in block order, so the log is in ascending contact order, as the serial loop
+        writes it. Each block holds the whole call's capacity, since one block may log every
+        break of the call.
+    block_nev : int64 (blocks,)
+        Events each block logged this step.
+    """
+
+    adj_start: np.ndarray
+    adj: np.ndarray
+    fx: np.ndarray
+    fy: np.ndarray
+    mi: np.ndarray
+    mj: np.ndarray
+    live: np.ndarray
+    ev: tuple
+    block_nev: np.ndarray
+
+
 @dataclass
 class RunControl:
     """Numerical controls of a run.
@@ -125,6 +170,12 @@ class RunControl:
         Body acceleration (gx, gy) [m/s^2].
     velocity_limit_m_s : float
         A particle faster than this is treated as a numerical blow-up [m/s].
+    threads : int
+        1 (default): the serial contact loop. ``n > 1``: the threaded force phase
+        (:class:`KernelThreads`) on ``n`` numba threads (at most ``NUMBA_NUM_THREADS``), for one
+        large run; its numbers are the same for any thread count, bit for bit, and may differ
+        from the serial loop's in the last bits (the summation is the same, the compiled
+        expressions are not; see ``tests/engine/test_threads.py``).
     """
 
     damping: float = 0.7
@@ -133,6 +184,7 @@ class RunControl:
     skin_m: float = 0.0
     gravity_m_s2: tuple[float, float] = (0.0, 0.0)
     velocity_limit_m_s: float = 200.0
+    threads: int = 1
 
 
 def _f64(n):

@@ -34,6 +34,9 @@ from rocklab.genesis.specimen import SpecimenSpec
 from rocklab.jsonio import spec_sha256
 from rocklab.spec.loader import SpecError, SpecIssue, load_yaml, validate
 
+MAX_THREADS = 1024
+"""Most engine threads a run may ask for (far beyond any core count; more is a typo)."""
+
 MAX_PARTICLES = 2_000_000
 """Most particles a specimen may need (about 1 GB of engine state); beyond is a typo."""
 
@@ -76,6 +79,11 @@ class RunOptions(BaseModel):
                     "sample sd over them")
     velocity_limit_m_s: float = Field(200.0, gt=0,
                                       description="particle speed treated as a blow-up [m/s]")
+    threads: int = Field(
+        1, ge=1, le=MAX_THREADS, strict=True,
+        description="numba threads of each lab test's engine (1: the serial kernel; n > 1: the "
+                    "threaded force phase, the same numbers for any n > 1, for one large "
+                    "specimen; the tests then share the cores, one worker per n of them)")
     envelope_fit: Literal["with_ucs", "triaxial_only"] = Field(
         "with_ucs",
         description="the rock's theta and C: Mohr-Coulomb line through the UCS (at sigma_3 = 0) "
@@ -242,5 +250,12 @@ def spec_genesis(path: str | Path) -> dict[str, Any]:
 
 def spec_hash(spec: BaseModel) -> str:
     """SHA-256 of the resolved spec (defaults filled in), for provenance: the canonical JSON
-    hash of :func:`rocklab.jsonio.spec_sha256`, the one spec hash."""
-    return spec_sha256(spec.model_dump(mode="json"))
+    hash of :func:`rocklab.jsonio.spec_sha256`, the one spec hash. ``run.threads`` enters only
+    when it is not 1 (the threaded kernel's last bits may differ from the serial one's), so
+    specs keep the hash they had before the field existed."""
+    data = spec.model_dump(mode="json")
+    run = data.get("run")
+    if isinstance(run, dict) and run.get("threads") == 1:
+        # the default serial kernel: the hash of every spec written before the field existed
+        del run["threads"]
+    return spec_sha256(data)
