@@ -9,8 +9,9 @@ Specimen: a square window of ``--n`` disks cut from the periodic YADE packing, t
 (``bench_common.tiled_square``: radii 0.93-1.55 mm, Morton-ordered as rocklab's genesis orders
 its specimens), every pair closer than 1.05 (R1 + R2) bonded with the Table 6 step-6 material
 at 1 TPa bond strength (nothing breaks, so every round does the same work), particle platens
-(2 mm bands) with the top one moving down, damping 0.7, automatic timestep: the set-up of
-``engine_scaling.py``. The disks and bond pairs are cached as
+(2 mm bands) with the top one moving down at 0.2 % strain per 2,000 steps, damping 0.7,
+automatic timestep: the set-up of ``engine_scaling.py`` (at 10^5 disks a neighbour rebuild,
+serial, every ~85 steps: about 8 % of a serial step, results.md §3). The disks and bond pairs are cached as
 ``$ROCKLAB_CACHE_DIR/bench/threads_<n>_<hash>.npz`` (the hash covers the packing file).
 
 Cases: ``serial`` (``RunControl.threads = 1``, the serial contact loop every run uses by
@@ -85,7 +86,7 @@ def one_case(n: int, threads: int, steps: int, model: str) -> dict:
     m = Model(Particles.create(x, y, r, 2650.0, 1.0), Walls.empty(),
               B.material(strong=True, model=model), control, 1.0)
     nb = m.install_bonds(0.0, np.random.default_rng(0), pairs=pairs)
-    B.set_particle_platens(m, 2.0e-3, max(steps, 1) * 10)
+    B.set_particle_platens(m, 2.0e-3, 2000)  # 0.2 % strain per 2,000 steps, as engine_scaling
     setup_s = time.perf_counter() - t0
     t0 = time.perf_counter()
     m.advance(WARMUP_STEPS)

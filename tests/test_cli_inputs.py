@@ -367,3 +367,22 @@ def test_half_made_study_folder_gets_one_message_from_run_and_resume(tmp_path):
     run = _bad(["study", "run", smoke, "--out", folder, "--workers", "0"], "plan.json but no study.yaml")
     resume = _bad(["study", "resume", folder, "--workers", "0"], "plan.json but no study.yaml")
     assert run.stderr == resume.stderr
+
+
+def test_run_threads_option_is_checked_and_reaches_the_spec(tmp_path, monkeypatch):
+    import os
+
+    import rocklab.runner
+
+    _bad(["run", _spec(tmp_path), "--out", tmp_path / "o", "--threads", "0"], "--threads")
+    seen = {}
+
+    def capture(spec, **kw):
+        seen.update(threads=spec.run.threads, workers=kw["workers"])
+        raise RuntimeError("stop here")
+
+    monkeypatch.setattr(rocklab.runner, "run_spec", capture)
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: set(range(6)), raising=False)
+    res = _invoke(["run", _spec(tmp_path), "--out", tmp_path / "o2", "--threads", "3", "--quiet"])
+    assert res.exit_code == 1 and "stop here" in res.stderr
+    assert seen == {"threads": 3, "workers": 2}  # one worker per 3 cores

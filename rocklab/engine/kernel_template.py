@@ -475,7 +475,7 @@ def advance(nsteps, P, W, C, WC, REF, EV, wall_hist, counters, clock, eprm, lprm
     ``KernelWalls``, ``KernelContacts``, ``KernelWallContacts``, ``KernelReference``, the
     crack-log buffers), the per-step wall history, the shared counters and clock, the
     engine's and the law's parameters, and the threaded phase's work arrays
-    (``KernelThreads``; zero-length: the serial loop, exactly as before it existed).
+    (``KernelThreads``; ``None``: the serial loop, exactly as before the phase existed).
 
     Returns
     -------
@@ -511,8 +511,10 @@ def advance(nsteps, P, W, C, WC, REF, EV, wall_hist, counters, clock, eprm, lprm
     dt_mass = np.empty(n)
     dt_inertia = np.empty(n)
     dt_scaled = -1.0
-    threaded = len(TH.block_nev) > 0
-    if threaded:
+    # ``TH is None`` is decided when numba compiles (it prunes the branches on a None-typed
+    # argument), so the serial loop is compiled without the threaded phase in it, as before
+    # the phase existed, and a serial run never compiles the threaded functions
+    if TH is not None:
         # the contact list may have been changed from Python since the last call
         build_adjacency(C, counters[C_NCONTACTS], n, TH)
     for s in range(max(nsteps, 1)):
@@ -520,7 +522,7 @@ def advance(nsteps, P, W, C, WC, REF, EV, wall_hist, counters, clock, eprm, lprm
             st = rebuild(P, W, C, WC, REF, counters, clock, eprm, lprm)
             if st != OK:
                 return st, s
-            if threaded:
+            if TH is not None:
                 build_adjacency(C, counters[C_NCONTACTS], n, TH)
         if nsteps == 0:
             return OK, 0
@@ -537,7 +539,7 @@ def advance(nsteps, P, W, C, WC, REF, EV, wall_hist, counters, clock, eprm, lprm
             W.fy[k] = 0.0
             W.nc[k] = 0
         # ---- ball-ball contacts (the law's forces)
-        if threaded:
+        if TH is not None:
             ball_contact_forces(counters[C_NCONTACTS], step, time, dt, P, C, TH, eprm, lprm)
             gather_forces(P, TH, eprm.gravity_x, eprm.gravity_y)
             counters[C_NEVENTS] = append_block_events(EV, TH, counters[C_NEVENTS])
@@ -582,7 +584,7 @@ def advance(nsteps, P, W, C, WC, REF, EV, wall_hist, counters, clock, eprm, lprm
         # integer counts; a blown-up particle is looked for only after the loop
         nbad = 0
         nfar = 0
-        if threaded:
+        if TH is not None:
             nbad, nfar = integrate_threaded(P, REF, dt, dt_mass, dt_inertia, alpha, vlim2,
                                             half_skin2)
         else:

@@ -148,8 +148,8 @@ class Model:
     def _thread_buffers(self, ev: dict, blocks: int) -> KernelThreads:
         """The threaded phase's work arrays (:class:`KernelThreads`), for ``blocks`` blocks,
         the current contact capacity and an event capacity of ``ev``'s; reallocated only when
-        one of them changes. Size: 41 bytes per contact of capacity, plus per block 73 bytes
-        per event of capacity (at 10^5 bonded disks, about 15 MB + 17 MB per block)."""
+        one of them changes. Size: 49 bytes per contact of capacity, plus per block 73 bytes
+        per event of capacity (at 10^5 bonded disks, about 20 MB + 17 MB per block)."""
         n = len(self.particles)
         cap = self.contacts.capacity
         ecap = len(ev["step"])
@@ -233,7 +233,7 @@ class Model:
             numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
             th = self._thread_buffers(ev, numba.get_num_threads())
         else:
-            th = _SERIAL
+            th = None  # the serial contact loop
         try:
             status, steps = self._advance_kernel(nsteps, p, w, c, wc, ev, hist, th)
         finally:
@@ -367,10 +367,3 @@ class Model:
 #: the bond state every contact model reports for a bonded contact (PFC's pb_state 3)
 BOND_INTACT = 3
 
-#: zero-length work arrays: the kernel's serial contact loop
-_SERIAL = KernelThreads(
-    np.zeros(1, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0),
-    np.zeros(0), np.zeros(0), np.zeros(0, dtype=np.uint8),
-    tuple(np.zeros((0, 0), dtype=np.int64 if name in ("step", "particle_i", "particle_j") else
-                   (np.int8 if name == "mode" else np.float64)) for name in EVENT_COLUMNS),
-    np.zeros(0, dtype=np.int64))

@@ -108,8 +108,8 @@ class KernelReference(NamedTuple):
 
 
 class KernelThreads(NamedTuple):
-    """Work arrays of the threaded force phase (``RunControl.threads > 1``); zero-length arrays
-    select the serial contact loop (one kernel signature for both paths).
+    """Work arrays of the threaded force phase (``RunControl.threads > 1``; the kernel gets
+    ``None`` instead for the serial contact loop).
 
     The threaded phase computes each contact's force into per-contact arrays (one ``prange``
     loop over blocks of contiguous contacts), then sums them per particle through a CSR
