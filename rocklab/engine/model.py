@@ -223,24 +223,21 @@ class Model:
         if hist is None:
             hist = np.zeros((0, len(w), 4))
         threads = int(self.control.threads)
-        previous = None
         if threads > 1:
             import numba
 
             # as many numba threads as asked and launched (NUMBA_NUM_THREADS caps the pool),
-            # for this call only; one block of contacts per thread
+            # for this call only (the count is the calling thread's); one contact block each
             previous = numba.get_num_threads()
             numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
-            th = self._thread_buffers(ev, numba.get_num_threads())
-        else:
-            th = None  # the serial contact loop
-        try:
-            status, steps = self._advance_kernel(nsteps, p, w, c, wc, ev, hist, th)
-        finally:
-            if previous is not None:
-                import numba
-
+            try:
+                th = self._thread_buffers(ev, numba.get_num_threads())
+                status, steps = self._advance_kernel(nsteps, p, w, c, wc, ev, hist, th)
+            finally:
                 numba.set_num_threads(previous)
+        else:
+            # the serial contact loop
+            status, steps = self._advance_kernel(nsteps, p, w, c, wc, ev, hist, None)
         c.count = int(self.counters[K.C_NCONTACTS])
         wc.count = int(self.counters[K.C_NWALLCONTACTS])
         nev = int(self.counters[K.C_NEVENTS])
@@ -366,4 +363,3 @@ class Model:
 
 #: the bond state every contact model reports for a bonded contact (PFC's pb_state 3)
 BOND_INTACT = 3
-
