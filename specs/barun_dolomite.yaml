@@ -14,7 +14,9 @@
 #   7.7 %) with mu 1.01, kappa* 2.13, E* 22.45 and c 69.0 for theta. It printed UCS -3.9 %,
 #   TS +0.8 %, E +0.9 %, nu +0.2 %, theta +6.3 %, C +3.5 % (worst 6.3 %; the paper's PFC2D
 #   calibration: 8.4 %; validation/calibration/barun_main_job/printed.txt), and its UCS specimen
-#   fails in a band after the peak (localization index 0.56 at 65 deg). Every parameter lies
+#   fails in a band after the peak (localization index 0.56 at 65 deg). On packing seeds 1-3 the
+#   means are UCS -1.0 %, TS +1.0 %, E +1.1 %, nu +10.1 %, theta +7.3 %, C +4.6 % (worst 10.1 %;
+#   barun_main_job/steps.md). Every parameter lies
 #   inside FlatJointParams.BOUNDS. theta and C are the Mohr-Coulomb line through the UCS and the
 #   triaxial peaks, as the paper fits them.
 schema_version: 1
