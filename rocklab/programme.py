@@ -21,18 +21,13 @@ after the peak; :data:`LOCALIZED_INDEX` says when a failure counts as localized.
 """
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from rocklab.labtests.base import (  # noqa: F401 (re-exported)
-    FAILURE_KEYS,
-    LOCALIZED_INDEX,
-    crack_localization,
-)
+from rocklab.labtests.base import FAILURE_KEYS, LOCALIZED_INDEX  # noqa: F401 (re-exported)
 
 
 @dataclass(frozen=True)

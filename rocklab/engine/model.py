@@ -248,7 +248,11 @@ class Model:
     def _advance_kernel(self, nsteps, p, w, c, wc, ev, hist, th):
         """One call of the jitted loop (``kernel_template.advance``) on this model's arrays."""
         return K.for_law(self.material.law_module).advance(
-            nsteps,
+            nsteps, *self._kernel_args(p, w, c, wc, ev, hist), th)
+
+    def _kernel_args(self, p, w, c, wc, ev, hist) -> tuple:
+        """The kernel's arguments between ``nsteps`` and ``th`` (arrays, parameters)."""
+        return (
             KernelParticles(p.x, p.y, p.radius, p.mass, p.inertia, p.vx, p.vy, p.omega,
                             p.rotation, p.fx, p.fy, p.moment, p.fixed),
             KernelWalls(w.x0, w.y0, w.x1, w.y1, w.nx, w.ny, w.vx, w.vy, w.fx, w.fy, w.n_contacts,
@@ -257,7 +261,7 @@ class Model:
             c.kernel(), KernelWallContacts(wc.particle, wc.wall),
             KernelReference(self._ref_x, self._ref_y, self._ref_wx, self._ref_wy),
             tuple(ev[name] for name in EVENT_COLUMNS),
-            hist, self.counters, self.clock, self.engine_params(), self.material.law, th,
+            hist, self.counters, self.clock, self.engine_params(), self.material.law,
         )
 
     def _grow(self) -> None:

@@ -78,21 +78,9 @@ class _ReferenceModel(Model):
     """A model stepped by the kernel composed from the frozen pre-threads template."""
 
     def _advance_kernel(self, nsteps, p, w, c, wc, ev, hist, th):
-        from rocklab.engine.state import (KernelParticles, KernelReference, KernelWallContacts,
-                                          KernelWalls)
-        from rocklab.contact.law import EVENT_COLUMNS
-
+        # the frozen template's advance takes no thread state
         return K.for_law(self.material.law_module, REFERENCE_TEMPLATE).advance(
-            nsteps,
-            KernelParticles(p.x, p.y, p.radius, p.mass, p.inertia, p.vx, p.vy, p.omega,
-                            p.rotation, p.fx, p.fy, p.moment, p.fixed),
-            KernelWalls(w.x0, w.y0, w.x1, w.y1, w.nx, w.ny, w.vx, w.vy, w.fx, w.fy, w.n_contacts,
-                        w.servo, w.servo_target_pa, w.servo_area_m2, w.servo_gain,
-                        w.servo_vmax_m_s, w.active),
-            c.kernel(), KernelWallContacts(wc.particle, wc.wall),
-            KernelReference(self._ref_x, self._ref_y, self._ref_wx, self._ref_wy),
-            tuple(ev[name] for name in EVENT_COLUMNS),
-            hist, self.counters, self.clock, self.engine_params(), self.material.law)
+            nsteps, *self._kernel_args(p, w, c, wc, ev, hist))
 
 
 def _as_reference(m: Model) -> Model:

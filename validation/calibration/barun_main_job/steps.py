@@ -28,7 +28,6 @@ from __future__ import annotations
 import argparse
 import csv
 import json
-import math
 import sys
 from pathlib import Path
 
@@ -125,12 +124,9 @@ def lattice_poisson(kratio: float) -> float:
     return (kratio - 1.0) / (3.0 * kratio + 1.0)
 
 
-def intercept_ratio(p: dict) -> float:
-    s = math.sin(math.radians(p["friction_angle_deg"]))
-    return 2.0 * p["cohesion_mpa"] * math.sqrt((1 + s) / (1 - s)) / p["ucs_mpa"]
-
-
 def rows() -> list[dict]:
+    from rocklab.mechanics import envelope_intercept_ratio
+
     out = []
     for spec in sorted(p for p in STEPS.glob("*.yaml") if not p.stem.startswith("verify_")):
         step = spec.stem
@@ -139,7 +135,9 @@ def rows() -> list[dict]:
         mat = _material(spec)
         err = {k: 100.0 * (props[k] - v) / v for k, v in MEASURED.items()}
         r = {"step": step, "material": mat, "errors": err,
-             "worst": max(abs(e) for e in err.values()), "R": intercept_ratio(props),
+             "worst": max(abs(e) for e in err.values()),
+             "R": float(envelope_intercept_ratio(props["ucs_mpa"], props["friction_angle_deg"],
+                                                 props["cohesion_mpa"])),
              "ucs_over_ts": props["ucs_mpa"] / props["tensile_strength_mpa"],
              "seed": summary.get("seed"), "commit": summary.get("provenance", {}).get("rocklab")}
         r.update(nu_split(_curve(STEPS / f"{step}_ucs.csv")))
