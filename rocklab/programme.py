@@ -29,6 +29,13 @@ import numpy as np
 
 from rocklab.labtests.base import FAILURE_KEYS, LOCALIZED_INDEX  # noqa: F401 (re-exported)
 
+#: the UCS test's other readings of E and nu, kept by :func:`run_seed` (``ucs_measures``; the
+#: reported ``young_gpa`` is the paper's secant from the origin at 50 % of the peak): the tangent
+#: E between 40 and 60 % of the peak, the secant E to the peak [GPa], and nu from the measurement
+#: circle, the side gauges and the tangent (:func:`rocklab.labtests.base.moduli_at_half_peak`)
+UCS_MEASURES = ("tangent_young_gpa", "secant_young_gpa", "poisson_circle", "poisson_gauges",
+                "tangent_poisson")
+
 
 @dataclass(frozen=True)
 class Fidelity:
@@ -108,7 +115,8 @@ def run_seed(model: str, params: dict[str, float], seed: int, fid: str | Fidelit
         ``seed``, ``fidelity``, ``model``; ``properties``: ``ucs_mpa``, ``young_gpa``,
         ``poisson``, ``tensile_strength_mpa``, ``friction_angle_deg``, ``cohesion_mpa``,
         ``sigma1_at_<s3>_mpa`` (those the programme's tests give); ``ucs_failure``: crack
-        counts by mode, localization index and band angle of the UCS test; ``triaxial``:
+        counts by mode, localization index and band angle of the UCS test; ``ucs_measures``:
+        the UCS test's :data:`UCS_MEASURES`; ``triaxial``:
         {sigma3: sigma1 peak} [MPa]; with ``curves`` the UCS curve (``ucs_curve``: axial
         strain, axial stress [MPa], lateral strain); ``n_tests``; ``wall_s``.
     """
@@ -129,6 +137,9 @@ def run_seed(model: str, params: dict[str, float], seed: int, fid: str | Fidelit
         props.update(ucs_mpa=float(s["ucs_mpa"]), young_gpa=float(s["young_gpa"]),
                      poisson=float(s["poisson"]))
         out["ucs_failure"] = {k: float(s[k]) for k in FAILURE_KEYS}
+        # the other readings of E and nu, for studies of how the way a property is measured
+        # changes the offsets to another code
+        out["ucs_measures"] = {k: float(s[k]) for k in UCS_MEASURES}
         if curves:
             out["ucs_curve"] = {k: np.asarray(r.curves[k]).tolist()
                                 for k in ("axial_strain", "axial_stress_mpa", "lateral_strain")

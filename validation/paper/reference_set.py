@@ -102,7 +102,8 @@ def _one(run_id: str, params: dict, seed: int, fidelity: str, genesis: dict) -> 
     out = run_seed("parallel_bond", params, seed, fidelity, genesis=genesis or None)
     return {"id": run_id, "seed": seed, "fidelity": fidelity, "genesis": genesis,
             "params": params, "properties": out["properties"],
-            "ucs_failure": out.get("ucs_failure", {}), "n_tests": out["n_tests"],
+            "ucs_failure": out.get("ucs_failure", {}), "ucs_measures": out.get("ucs_measures", {}),
+            "n_tests": out["n_tests"],
             "wall_s": out["wall_s"], "cpu_s": time.process_time() - cpu0}
 
 
