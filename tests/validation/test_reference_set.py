@@ -53,3 +53,29 @@ def test_offsets_are_rocklab_over_pfc_per_response(rs):
     assert doc["responses"]["young_gpa"]["median_abs_offset"] == pytest.approx(0.0, abs=1e-12)
     ours, pfc = doc["ucs_over_ts"]["rocklab"], doc["ucs_over_ts"]["pfc"]
     assert ours == pytest.approx([0.5 * v for v in pfc])  # min, median, max all halve
+
+
+def test_anova_sets_and_other_readings_of_e_and_nu(rs):
+    table = rs.reference_table()
+    t5 = table[table["id"].str.startswith("t5:")].set_index("id")
+    records = []
+    for rid, r in t5.iterrows():
+        props = {k: float(r[c]) for k, c in rs.RESPONSES.items()}
+        # UCS driven by the residual friction mu alone (plus a small residual): its
+        # significance set must change
+        props["ucs_mpa"] = 100.0 + 50.0 * float(r["mu"]) + 0.3 * (int(r["k"]) % 5)
+        records.append({"id": rid, "seed": 1, "properties": props, "cpu_s": 1.0, "n_tests": 5,
+                        "ucs_measures": {"tangent_young_gpa": 1.1 * float(r["E_GPa"]),
+                                         "poisson_gauges": 2.0 * float(r["nu"])}})
+    doc = rs.offsets(records, table)
+    anova = doc["anova"]
+    assert anova["ucs_mpa"]["rocklab"] == ["mu"] and not anova["ucs_mpa"]["same"]
+    assert anova["ucs_mpa"]["pfc"] == ["lambda", "sigma_c_bond_MPa"]  # the paper's Fig. 4(a)
+    # identical responses give identical sets
+    assert all(anova[k]["same"] for k in rs.RESPONSES if k != "ucs_mpa")
+    m = doc["measures"]
+    assert m["tangent_young_gpa"]["median_offset"] == pytest.approx(0.1)
+    assert m["poisson_gauges"]["median_offset"] == pytest.approx(1.0)
+    assert m["tangent_young_gpa"]["spearman_rho"] == pytest.approx(1.0)
+    # with fewer than the 32 rows the orthogonal ANOVA is not attempted
+    assert rs.offsets(records[:31], table)["anova"] == {}

@@ -169,6 +169,8 @@ def offsets(records: list[dict], table: pd.DataFrame) -> dict:
             if ok.any() else [math.nan, math.nan],
             "median_abs_offset": float(np.median(np.abs(rel))) if ok.any() else math.nan,
             "spearman_rho": rho}
+    doc["measures"] = _measure_offsets(records, merged)
+    doc["anova"] = _anova_sets(merged)
     ratio_ours = merged["ucs_mpa"] / merged["tensile_strength_mpa"]
     ratio_pfc = merged["UCS_MPa"] / merged["TS_MPa"]
     r_ours = envelope_intercept_ratio(merged["ucs_mpa"], merged["friction_angle_deg"],
@@ -181,6 +183,58 @@ def offsets(records: list[dict], table: pd.DataFrame) -> dict:
                                  float(np.nanmax(ov))],
                      "pfc": [float(np.nanmin(pv)), float(np.nanmedian(pv)), float(np.nanmax(pv))]}
     return doc
+
+
+#: other ways of reading E and nu from the same UCS test (run_seed's ``ucs_measures``) -> the
+#: paper's column they are compared with; the paper measures both at 50 % of the peak (eqs. 2-3)
+MEASURES = {"tangent_young_gpa": "E_GPa", "secant_young_gpa": "E_GPa",
+            "poisson_gauges": "nu", "tangent_poisson": "nu", "poisson_circle": "nu"}
+
+
+def _measure_offsets(records: list[dict], merged: pd.DataFrame) -> dict:
+    """Median offset and Spearman rho of each alternative reading of E and nu against PFC's."""
+    rows = [{"id": r["id"], **r["ucs_measures"]} for r in records if r.get("ucs_measures")]
+    if not rows:
+        return {}
+    alt = pd.DataFrame(rows).groupby("id").mean(numeric_only=True)
+    both = merged.join(alt, how="inner", rsuffix="_alt")
+    out = {}
+    for key, col in MEASURES.items():
+        if key not in both:
+            continue
+        a, b = both[key].to_numpy(float), both[col].to_numpy(float)
+        ok = np.isfinite(a) & np.isfinite(b)
+        if ok.sum() < 3:
+            continue
+        rel = a[ok] / b[ok] - 1.0
+        out[key] = {"compared_with": col, "n": int(ok.sum()),
+                    "median_offset": float(np.median(rel)),
+                    "median_abs_offset": float(np.median(np.abs(rel))),
+                    "spearman_rho": float(spearmanr(a[ok], b[ok])[0])}
+    return out
+
+
+def _anova_sets(merged: pd.DataFrame) -> dict:
+    """The paper's ANOVA (alpha 0.05, Table 5 factors) on rocklab's 32 Table-5 runs and on PFC's:
+    the significant factors of each response, and whether the sets are the same. Empty unless
+    all 32 Table-5 runs are there (the orthogonal array needs every row)."""
+    from rocklab.analysis.anova import AnovaAnalysis, significant_factors
+    from rocklab.study.design import PAPER_FACTORS
+
+    t5 = merged[merged.index.str.startswith("t5:")]
+    if len(t5) != 32:
+        return {}
+    factors = list(PAPER_FACTORS)
+    ours = AnovaAnalysis().run(t5[factors + list(RESPONSES)].reset_index(drop=True),
+                               AnovaAnalysis.Params(factors=factors, responses=list(RESPONSES)))
+    pfc = AnovaAnalysis().run(t5[factors + list(RESPONSES.values())].reset_index(drop=True),
+                              AnovaAnalysis.Params(factors=factors,
+                                                   responses=list(RESPONSES.values())))
+    out = {}
+    for key, col in RESPONSES.items():
+        a, b = sorted(significant_factors(ours, key)), sorted(significant_factors(pfc, col))
+        out[key] = {"rocklab": a, "pfc": b, "same": a == b}
+    return out
 
 
 def report(args) -> None:
@@ -211,6 +265,24 @@ def report(args) -> None:
             lines.append(f"| {key} | {r['n']} | {100 * r['median_offset']:+.1f} % | "
                          f"{100 * r['iqr'][0]:+.1f} to {100 * r['iqr'][1]:+.1f} % | "
                          f"{100 * r['median_abs_offset']:.1f} % | {r['spearman_rho']:.2f} |")
+        if doc["measures"]:
+            lines += ["", "Other readings of E and ν from the same UCS tests, against PFC2D's "
+                      "(the reported E is the secant from the origin at 50 % of the peak, ν the "
+                      "measurement circle's):", "",
+                      "| reading | compared with | n | median offset | median abs offset | "
+                      "Spearman rho |", "|---|---|---|---|---|---|"]
+            for key, m in doc["measures"].items():
+                lines.append(f"| {key} | {m['compared_with']} | {m['n']} | "
+                             f"{100 * m['median_offset']:+.1f} % | "
+                             f"{100 * m['median_abs_offset']:.1f} % | {m['spearman_rho']:.2f} |")
+        if doc["anova"]:
+            same = sum(v["same"] for v in doc["anova"].values())
+            lines += ["", f"ANOVA significance sets (α 0.05, the paper's method on Table 5's "
+                      f"32 runs): {same} of {len(doc['anova'])} responses have the same set as "
+                      f"PFC2D's.", "", "| response | rocklab | PFC2D | same |", "|---|---|---|---|"]
+            for key, v in doc["anova"].items():
+                lines.append(f"| {key} | {', '.join(v['rocklab']) or '—'} | "
+                             f"{', '.join(v['pfc']) or '—'} | {'yes' if v['same'] else 'no'} |")
         for name in ("ucs_over_ts", "intercept_ratio"):
             o, p = doc[name]["rocklab"], doc[name]["pfc"]
             lines.append(f"\n{name} (min / median / max): rocklab {o[0]:.2f} / {o[1]:.2f} / "
