@@ -197,7 +197,7 @@ def _measure_offsets(records: list[dict], merged: pd.DataFrame) -> dict:
     if not rows:
         return {}
     alt = pd.DataFrame(rows).groupby("id").mean(numeric_only=True)
-    both = merged.join(alt, how="inner", rsuffix="_alt")
+    both = merged.join(alt, how="inner")  # the readings share no column with merged
     out = {}
     for key, col in MEASURES.items():
         if key not in both:
