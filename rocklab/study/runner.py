@@ -133,7 +133,7 @@ def execute_run(payload: dict) -> dict:
     -------
     dict
         ``properties`` (all macro-properties the tests produced), ``tests`` (per-test wall
-        time, steps, warnings, checks), ``warnings``, ``provenance``, ``hdf5`` and
+        time, steps, warnings, checks, summary), ``warnings``, ``provenance``, ``hdf5`` and
         ``numba_threads``. Exceptions propagate (the caller records and retries them).
     """
     from rocklab.jsonio import jsonable
@@ -191,8 +191,11 @@ def execute_run(payload: dict) -> dict:
         os.unlink(part)
     tests = []
     for r in outcome.tests:
+        # the test's whole summary: its other readings (tangent E, the gauges' nu, failure
+        # pattern ...) stay available to analyses beyond the study's responses
         tests.append({"test": r.test, "wall_s": r.wall_s, "steps": r.steps,
-                      "warnings": list(r.warnings), "checks": r.checks})
+                      "warnings": list(r.warnings), "checks": r.checks,
+                      "summary": dict(r.summary)})
         warnings.extend(f"{r.test}: {w}" for w in r.warnings)
     return jsonable({"properties": dict(outcome.properties), "tests": tests,
                      "warnings": warnings, "provenance": outcome.provenance, "hdf5": hdf5,

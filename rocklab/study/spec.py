@@ -35,6 +35,8 @@ Designs
                     L32(4^9) in the paper's run order); factors are then matched by name.
 ``full_factorial``  every combination of the factors' levels (first factor fastest).
 ``latin_hypercube`` ``n`` points, ``seed``, factors ``name: [low, high]``.
+``table``           ``csv`` names a CSV file (relative to the study file): one row per point,
+                    one numeric column per factor (``factors`` picks columns; default all).
 
 Replicates
 ----------
@@ -45,11 +47,15 @@ first replicate is the base spec's own packing.
 Mapping
 -------
 A factor maps to a parameter of the base spec's contact model (``ParallelBondParams`` fields such
-as ``emod_gpa``); a factor already named like a material parameter needs no mapping.
+as ``emod_gpa``); a factor already named like a material parameter needs no mapping. A factor
+mapped to ``specimens.<field>`` sets that genesis field of every specimen of the base spec
+(:data:`SPECIMEN_TARGETS`: ``porosity``, ``installation_stress_mpa``,
+``installation_gap_ratio``, ``packing_emod_gpa``), so a study can vary how specimens are made.
 """
 from __future__ import annotations
 
 import copy
+import csv
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -68,6 +74,7 @@ __all__ = [
     "OrthogonalDesign",
     "FullFactorialDesign",
     "LatinHypercubeDesign",
+    "TableDesign",
     "Replicates",
     "StudyOptions",
     "PlannedRun",
@@ -123,8 +130,19 @@ class LatinHypercubeDesign(_Strict):
         min_length=1, description="factor -> [low, high]")
 
 
-Design = Annotated[Union[OrthogonalDesign, FullFactorialDesign, LatinHypercubeDesign],
-                   Field(discriminator="kind")]
+class TableDesign(_Strict):
+    """Design points given as a table: one CSV row per point, one numeric column per factor
+    (a design made elsewhere, or a crossing of designs, e.g. genesis options x the paper's
+    reference runs)."""
+
+    kind: Literal["table"]
+    csv: str = Field(description="CSV file of the design points, relative to the study file")
+    factors: list[str] | None = Field(
+        None, min_length=1, description="the columns that are factors (default: every column)")
+
+
+Design = Annotated[Union[OrthogonalDesign, FullFactorialDesign, LatinHypercubeDesign,
+                         TableDesign], Field(discriminator="kind")]
 
 
 class Replicates(_Strict):
@@ -151,8 +169,9 @@ class StudySpec(_Strict):
     base_spec: str | None = Field(None, description="run spec file, relative to the study file")
     base: dict[str, Any] | None = Field(None, description="the run spec inline (instead)")
     design: Design
-    mapping: dict[str, str] = Field(default_factory=dict,
-                                    description="design factor -> material parameter")
+    mapping: dict[str, str] = Field(
+        default_factory=dict,
+        description="design factor -> material parameter, or specimens.<genesis field>")
     replicates: Union[int, Replicates] = Field(Replicates(),
                                               description="count, or {count, seeds}")
     responses: list[str] = Field(min_length=1, description="macro-properties to record")
@@ -297,10 +316,13 @@ def _load_base(spec: StudySpec, file: str, lines: LineMap, study_dir: Path) -> t
         raise SpecError.from_issues(issues) from None
 
 
-def _design_table(design, file: str, lines: LineMap) -> pd.DataFrame:
+def _design_table(design, file: str, lines: LineMap, study_dir: Path = Path(".")
+                  ) -> pd.DataFrame:
     """The design points as physical values, one column per factor."""
     from rocklab.study import design as doe
 
+    if design.kind == "table":
+        return _csv_design(design, file, lines, study_dir)
     loc = ("design", "factors")
     for name, values in design.factors.items():
         vals = list(values)
@@ -360,6 +382,44 @@ def _design_table(design, file: str, lines: LineMap) -> pd.DataFrame:
     return doe.apply_levels(codes[:, :len(names)], design.factors)
 
 
+def _csv_design(design: TableDesign, file: str, lines: LineMap, study_dir: Path) -> pd.DataFrame:
+    """The points of a ``table`` design, checked: the file reads, the factors are its columns,
+    every value is a finite number, and there is at least one point."""
+    path = (study_dir / design.csv) if not Path(design.csv).is_absolute() else Path(design.csv)
+    try:
+        with open(path, newline="") as fh:  # pandas would rename a repeated column silently
+            header = [c.strip() for c in next(csv.reader(fh), [])]
+        table = pd.read_csv(path, dtype=str)  # as written, for the messages
+    except (OSError, ValueError, pd.errors.ParserError) as exc:
+        _fail(file, lines, ("design", "csv"), f"cannot read {design.csv!r} ({path}): {exc}")
+    repeated = sorted({c for c in header if header.count(c) > 1})
+    if repeated:
+        _fail(file, lines, ("design", "csv"),
+              f"{design.csv!r}: column {repeated[0]!r} appears more than once")
+    if len(table) == 0:
+        _fail(file, lines, ("design", "csv"), f"{design.csv!r} holds no design points")
+    names = list(design.factors or table.columns)
+    for k, name in enumerate(names):
+        if name not in table.columns:
+            _fail(file, lines, ("design", "factors", k),
+                  f"{name!r} is not a column of {design.csv!r}; columns: "
+                  f"{', '.join(map(str, table.columns))}")
+        col = pd.to_numeric(table[name], errors="coerce")
+        bad = ~np.isfinite(col.to_numpy(float))
+        if bad.any():
+            row = int(np.flatnonzero(bad)[0])
+            _fail(file, lines, ("design", "csv"),
+                  f"{design.csv!r} row {row + 2}, column {name!r}: {table[name].iloc[row]!r} is "
+                  f"not a finite number")
+    return table[names].astype(float).reset_index(drop=True)  # every cell checked above
+
+
+#: genesis fields of every specimen a factor may set, as ``specimens.<field>`` in ``mapping``
+SPECIMEN_TARGETS = ("porosity", "installation_stress_mpa", "installation_gap_ratio",
+                    "packing_emod_gpa")
+SPECIMEN_PREFIX = "specimens."
+
+
 def _material_fields(base) -> tuple[str, set[str]]:
     model = base.material.model
     params = plugins.contact_models.get(model).Params
@@ -413,7 +473,7 @@ def resolve_study(spec: StudySpec, file: str = "<inline>", lines: LineMap | None
                   f"response {r!r} needs a {needed} test, but the base spec "
                   f"({base_source}) has only: {', '.join(tests_in_base)}")
 
-    design = _design_table(spec.design, file, lines)
+    design = _design_table(spec.design, file, lines, Path(study_dir))
 
     # mapping: design factor -> material parameter
     model, fields = _material_fields(base_model)
@@ -423,14 +483,20 @@ def resolve_study(spec: StudySpec, file: str = "<inline>", lines: LineMap | None
                   f"{f!r} is not a factor of the design; factors: {', '.join(design.columns)}")
     mapping: dict[str, str] = {}
     targets: dict[str, str] = {}
+    specimen_targets = {SPECIMEN_PREFIX + n for n in SPECIMEN_TARGETS}
     for f in design.columns:
         target = spec.mapping.get(f, f if f in fields else None)
         where = ("mapping", f) if f in spec.mapping else ("design", "factors", f)
-        if target is None:
+        if target is not None and target.startswith(SPECIMEN_PREFIX):
+            if target not in specimen_targets:
+                _fail(file, lines, where,
+                      f"factor {f!r} is mapped to {target!r}; a specimen target is one of "
+                      f"{', '.join(sorted(specimen_targets))}")
+        elif target is None:
             _fail(file, lines, where,
                   f"factor {f!r} is not mapped to a material parameter; add it to 'mapping' "
                   f"(parameters of {model!r}: {', '.join(sorted(fields))})")
-        if target not in fields:
+        elif target not in fields:
             _fail(file, lines, where,
                   f"factor {f!r} is mapped to {target!r}, which is not a parameter of the "
                   f"{model!r} material; available: {', '.join(sorted(fields))}")
@@ -462,10 +528,13 @@ def resolve_study(spec: StudySpec, file: str = "<inline>", lines: LineMap | None
         for r, seed in enumerate(seeds):
             run_id = run_id_of(i + 1, r + 1)
             d = copy.deepcopy(base)
-            material = {mapping[f]: float(v) for f, v in values.items()}
+            material = {mapping[f]: float(v) for f, v in values.items()
+                        if not mapping[f].startswith(SPECIMEN_PREFIX)}
             d["material"].update(material)
             for s in d["specimens"].values():
                 s["seed"] = int(seed)
+                s.update({mapping[f][len(SPECIMEN_PREFIX):]: float(v) for f, v in values.items()
+                          if mapping[f].startswith(SPECIMEN_PREFIX)})
             d["name"] = f"{base['name']}-{run_id}"
             try:
                 run_model.model_validate(d)

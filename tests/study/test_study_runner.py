@@ -165,6 +165,10 @@ def test_smoke_study_on_a_local_cluster_of_two_workers(smoke_cluster_run):
         assert rec["numba_threads"] == 1        # NUMBA_NUM_THREADS=1 in every worker
         assert rec["attempts"] == 1 and rec["material"] == rec["factors"]
         assert rec["provenance"]["spec_hash"]
+        # each test's whole summary is kept: readings beyond the responses stay available
+        ucs = next(t for t in rec["tests"] if t["test"] == "ucs")["summary"]
+        assert ucs["ucs_mpa"] == rec["responses"]["ucs_mpa"]
+        assert ucs["poisson_gauges"] > 0 and ucs["tangent_young_gpa"] > 0
     assert executions(out) == {rid: 1 for rid in run_files(out)}
     # the folder keeps the resolved study, so resume needs only DIR: nothing left to do
     again = resume_study(out, workers=2)
@@ -379,6 +383,13 @@ BAD = {
         _study("design: {kind: full_factorial, factors: {emod_gpa: [5, 15]}}",
                "replicates: {count: 3, seeds: [1, 2]}"),
         "replicates.seeds", 5, "2 seeds for 3 replicates"),
+    "specimen_target_not_a_genesis_field": (
+        _study("design: {kind: full_factorial, factors: {gap: [0.1, 0.3]}}",
+               "mapping: {gap: specimens.seed}"),
+        "mapping.gap", 5, "a specimen target is one of specimens.installation_gap_ratio"),
+    "table_design_file_missing": (
+        _study("design: {kind: table, csv: nowhere.csv}"),
+        "design.csv", 4, "cannot read 'nowhere.csv'"),
     "unknown_key": (
         _study("design: {kind: full_factorial, factors: {emod_gpa: [5, 15]}}",
                "replicate: 2"),
@@ -402,6 +413,38 @@ def test_bad_study_specs_fail_before_anything_runs(case, tmp_path):
     assert not out.exists()                                # nothing was created or run
     res = cli.invoke(study_app, ["run", str(study), "--out", str(out), "--workers", "0"])
     assert res.exit_code == 2 and f"{study}:{line}" in res.output.replace("\n", "")
+
+
+@pytest.mark.parametrize("csv_text, message", [
+    ("emod_gpa,friction\n5,0.2\n15,inf\n", "row 3, column 'friction': 'inf' is not a finite"),
+    ("emod_gpa,friction\n5,0.2\n15,high\n", "row 3, column 'friction': 'high'"),
+    ("emod_gpa,emod_gpa\n5,6\n", "column 'emod_gpa' appears more than once"),
+    ("emod_gpa,friction\n", "holds no design points"),
+])
+def test_a_bad_design_table_names_its_file_row_and_column(tmp_path, csv_text, message):
+    write_study(tmp_path, BASE, "base.yaml")
+    (tmp_path / "d.csv").write_text(csv_text)
+    study = write_study(tmp_path, _study("design: {kind: table, csv: d.csv}"))
+    with pytest.raises(SpecError) as exc:
+        load_study(study)
+    assert exc.value.path == "design.csv" and exc.value.line == 4
+    assert message in exc.value.message and "d.csv" in exc.value.message
+
+
+def test_a_table_design_crosses_materials_with_genesis_options(tmp_path):
+    """A ``table`` design holds any crossing of points; ``specimens.<field>`` factors set the
+    genesis of every specimen, material factors the material."""
+    write_study(tmp_path, BASE, "base.yaml")
+    (tmp_path / "d.csv").write_text("emod_gpa,gap,note\n5,0.1,1\n5,0.3,2\n15,0.1,3\n")
+    s = load_study(write_study(tmp_path, _study(
+        "design: {kind: table, csv: d.csv, factors: [emod_gpa, gap]}",
+        "mapping: {gap: specimens.installation_gap_ratio}")))
+    assert list(s.design.columns) == ["emod_gpa", "gap"] and len(s.runs) == 3
+    for r, (e, g) in zip(s.runs, [(5, 0.1), (5, 0.3), (15, 0.1)]):
+        assert r.material == {"emod_gpa": e}                 # the gap is not a material field
+        assert r.spec["material"]["emod_gpa"] == e
+        assert {sp["installation_gap_ratio"] for sp in r.spec["specimens"].values()} == {g}
+        assert r.factors == {"emod_gpa": e, "gap": g}
 
 
 def test_errors_in_the_base_spec_name_the_base_file_or_the_inline_field(tmp_path):
