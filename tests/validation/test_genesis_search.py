@@ -1,0 +1,85 @@
+"""validation/paper/genesis_search.py: the designed search over genesis options (issue 13)."""
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def gs():
+    spec = importlib.util.spec_from_file_location(
+        "genesis_search", ROOT / "validation" / "paper" / "genesis_search.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_the_design_crosses_every_genesis_option_with_the_screening_runs(gs):
+    rs = gs._reference()
+    table = rs.reference_table()
+    runs = gs.screening_runs(table)
+    assert runs[:6] == [f"t6:{k}" for k in range(1, 7)] and len(set(runs)) == 14
+    ucs = table.set_index("id").loc[runs[6:], "UCS_MPa"].to_numpy()
+    t5 = table[table["id"].str.startswith("t5:")]["UCS_MPa"]
+    assert ucs.min() == t5.min() and ucs.max() == t5.max()   # the whole range of PFC's UCS
+    for procedure, (second, levels) in gs.SECOND.items():
+        d = gs.design_table(procedure)
+        assert len(d) == len(gs.GAPS) * len(levels) * 14
+        # a full factorial in the genesis factors, each option on all 14 reference runs
+        counts = d.groupby(["installation_gap_ratio", second])["reference"].nunique()
+        assert (counts == 14).all() and len(counts) == len(gs.GAPS) * len(levels)
+        step6 = d[d["reference"] == "t6:6"].iloc[0]
+        assert step6["sigma_c_bond_MPa"] == 85.0 and step6["lambda"] == 1.3  # Table 6 step 6
+
+
+def _fake_results(gs, table, gap_effect):
+    """Runs whose UCS is PFC's times (1 + gap_effect * gap); every other response PFC's."""
+    rs = gs._reference()
+    ref = table.set_index("id")
+    rows = []
+    for procedure, (second, levels) in gs.SECOND.items():
+        for gap in gs.GAPS:
+            for level in levels:
+                for k, rid in enumerate(gs.screening_runs(table)):
+                    props = {k: float(ref.loc[rid, c]) for k, c in rs.RESPONSES.items()}
+                    # a small residual that no factor explains (k: the run's position)
+                    noise = 1.0 + 1e-4 * ((k * 7 + int(1000 * gap) + int(10 * level)) % 5)
+                    props = {key: v * noise for key, v in props.items()}
+                    props["ucs_mpa"] *= 1.0 + gap_effect * gap
+                    rows.append({"procedure": procedure, "reference": rid,
+                                 "installation_gap_ratio": gap, "second_factor": second,
+                                 "second_level": level, **props,
+                                 "tangent_young_gpa": 1.2 * props["young_gpa"],
+                                 "secant_young_gpa": 0.8 * props["young_gpa"],
+                                 "poisson_gauges": props["poisson"],
+                                 "tangent_poisson": props["poisson"], "wall_s": 10.0,
+                                 "commit": "abc1234"})
+    return pd.DataFrame(rows)
+
+
+def test_the_summary_names_the_best_option_and_what_the_gap_explains(gs):
+    table = gs._reference().reference_table()
+    # t6:2 and t6:3 have no theta/C in the paper: those responses skip them
+    res = _fake_results(gs, table, gap_effect=-1.0)
+    doc = gs.summarize(res, table)
+    assert len(doc["options"]) == 16 and doc["n_runs"] == 224
+    best = doc["options"][doc["best"]]
+    assert best["installation_gap_ratio"] == 0.001              # the smallest UCS offset
+    assert best["responses"]["ucs_mpa"]["median_offset"] == pytest.approx(-0.001, abs=5e-4)
+    worst = doc["options"]["servo g0.5 sigma00.1"]
+    assert worst["responses"]["ucs_mpa"]["median_offset"] == pytest.approx(-0.5, abs=5e-4)
+    assert worst["responses"]["ucs_mpa"]["spearman_rho"] == pytest.approx(1.0)
+    assert best["readings"]["tangent_young_gpa"]["median_offset"] == pytest.approx(0.2, abs=1e-3)
+    # UCS's log offset depends on the gap alone: the gap explains all of its variance
+    ucs = doc["variance_share"]["ucs_mpa"]
+    assert ucs["gap"]["share"] > 0.999 and ucs["gap"]["p"] < 1e-6
+    assert ucs["procedure"]["share"] < 1e-4 and ucs["second"]["share"] < 1e-4
+    # E's offsets are noise only: no genesis factor explains them
+    assert doc["variance_share"]["young_gpa"]["gap"]["share"] < 0.5
+    assert "best" in gs.render(doc) and "| UCS |" in gs.render(doc)
