@@ -131,7 +131,10 @@ def rows() -> list[dict]:
     for spec in sorted(p for p in STEPS.glob("*.yaml") if not p.stem.startswith("verify_")):
         step = spec.stem
         summary = json.loads((STEPS / f"{step}_summary.json").read_text())
-        props = summary["properties"]
+        per_seed = seed_properties(summary)
+        # a run over several packing seeds: the step's row is its seed 1, as for the others
+        # (its curve and failure pattern are seed 1's too); the seeds go to the verification
+        props = per_seed[1] if len(per_seed) > 1 else summary["properties"]
         mat = _material(spec)
         err = {k: 100.0 * (props[k] - v) / v for k, v in MEASURED.items()}
         r = {"step": step, "material": mat, "errors": err,
