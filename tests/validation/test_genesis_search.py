@@ -68,7 +68,7 @@ def test_the_summary_names_the_best_option_and_what_the_gap_explains(gs):
     # t6:2 and t6:3 have no theta/C in the paper: those responses skip them
     res = _fake_results(gs, table, gap_effect=-1.0)
     doc = gs.summarize(res, table)
-    assert len(doc["options"]) == 16 and doc["n_runs"] == 224
+    assert len(doc["options"]) == 12 and doc["n_runs"] == 168
     best = doc["options"][doc["best"]]
     assert best["installation_gap_ratio"] == 0.001              # the smallest UCS offset
     assert best["responses"]["ucs_mpa"]["median_offset"] == pytest.approx(-0.001, abs=5e-4)

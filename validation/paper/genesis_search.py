@@ -10,12 +10,13 @@ reference runs of the paper (Dang et al. 2021 Tables 5 and 6, `reference_set.py`
 - ``installation_gap_ratio`` g_i / mean radius: 0.001, 0.1, 0.3, 0.5 (PFC's ``contact method
   bond gap``);
 - ``installation_stress_mpa`` (servo: the locked-in isotropic stress, 0.1 or 1 MPa) or
-  ``porosity`` (distribute: the target porosity of the overlapping placement, 0.16 or 0.13);
+  ``porosity`` (distribute: the target porosity of the overlapping placement; only the paper's
+  0.16 was run, for lack of CPU time, so the distribute study is the gap alone);
 - the reference runs: Table 6's six calibration steps and eight Table 5 runs picked evenly over
   the rank of PFC's UCS (screening; the best option is then run on all 38 by `reference_set.py`).
 
-That is a full factorial 4 x 2 in each procedure, crossed with 14 reference runs: 2 studies x
-112 runs, each the paper's programme (UCS, Brazilian, triaxial 5/10/20 MPa) at the cheap
+That is a full factorial 4 x 2 (servo) and 4 x 1 (distribute), crossed with 14 reference runs:
+112 + 56 runs, each the paper's programme (UCS, Brazilian, triaxial 5/10/20 MPa) at the cheap
 fidelity (``fast``: 16 x 32 mm rectangle, 20 mm disk, the paper's particle sizes). The studies
 run through the project's own study runner (``rocklab study run``, table designs with factors
 mapped to ``specimens.<field>``), resumable.
@@ -53,7 +54,7 @@ OUT = HERE / "genesis_search"
 GAPS = (0.001, 0.1, 0.3, 0.5)
 #: procedure -> (its second genesis factor, levels)
 SECOND = {"servo": ("installation_stress_mpa", (0.1, 1.0)),
-          "distribute": ("porosity", (0.16, 0.13))}
+          "distribute": ("porosity", (0.16,))}  # one level: the CPU of this session (below)
 N_TABLE5 = 8
 FIDELITY = "fast"
 #: other readings of the UCS test (its summary keys) -> the paper's column they estimate
@@ -247,19 +248,37 @@ def _variance_shares(long: pd.DataFrame) -> dict:
             terms.append("C(procedure)")
         if d["gap"].nunique() > 1:
             terms.append("C(gap)")
-        if d["level"].nunique() > 1:   # nested: a level code within each procedure
-            terms.append("C(procedure):C(level)" if "C(procedure)" in terms else "C(level)")
-        formula = "log_offset ~ " + " + ".join(["C(reference)", *terms])
+        # nested: within each procedure that ran both levels of its second factor, an
+        # indicator of the second level (a procedure with one level adds no column)
+        d = d.copy()
+        nested = []
+        for proc, g in d.groupby("procedure"):
+            if g["level"].nunique() > 1:
+                col = f"second_{proc}"
+                d[col] = ((d["procedure"] == proc) & (d["level"] == "b")).astype(float)
+                nested.append(col)
+        formula = "log_offset ~ " + " + ".join(["C(reference)", *terms, *nested])
         fit = smf.ols(formula, data=d).fit()
         table = anova_lm(fit, typ=1)
         total = float(((d["log_offset"] - d["log_offset"].mean()) ** 2).sum())
         names = {"C(reference)": "reference", "C(procedure)": "procedure", "C(gap)": "gap",
-                 "C(procedure):C(level)": "second", "C(level)": "second",
-                 "Residual": "Residual"}
-        out[key] = {names[name]:
-                    {"share": float(row["sum_sq"] / total),
-                     "p": None if not np.isfinite(row["PR(>F)"]) else float(row["PR(>F)"])}
-                    for name, row in table.iterrows()}
+                 "Residual": "Residual", **{c: "second" for c in nested}}
+        entry: dict = {}
+        for name, row in table.iterrows():
+            e = entry.setdefault(names[name], {"share": 0.0, "df": 0.0, "F_ss": 0.0})
+            e["share"] += float(row["sum_sq"] / total)
+            e["df"] += float(row["df"])
+        resid_ms = float(table.loc["Residual", "sum_sq"] / table.loc["Residual", "df"])
+        from scipy.stats import f as f_dist
+
+        for name, e in entry.items():
+            e.pop("F_ss")
+            if name == "Residual" or resid_ms <= 0:
+                e["p"] = None
+            else:  # the term's F against the residual, its columns pooled
+                F = e["share"] * total / e["df"] / resid_ms
+                e["p"] = float(f_dist.sf(F, e["df"], float(table.loc["Residual", "df"])))
+        out[key] = entry
     return out
 
 
