@@ -170,9 +170,25 @@ def load_results() -> pd.DataFrame:
                    **{k: rec["responses"].get(k) for k in rec["responses"]},
                    **{k: ucs.get(k) for k in READINGS},
                    "wall_s": rec.get("wall_s"),
-                   "commit": (rec.get("provenance") or {}).get("git_commit")}
+                   "commit": _commit_of(rec.get("provenance") or {})}
             out.append(row)
     return pd.DataFrame(out)
+
+
+def _commit_of(prov: dict) -> str:
+    """The commit a run's numbers came from: its provenance's ``rocklab_commit``, or for runs
+    made before provenance carried it, the checkout's HEAD when the run started (``git log
+    --before``; marked "inferred")."""
+    import subprocess
+
+    if prov.get("rocklab_commit"):
+        return prov["rocklab_commit"][:7] + (" (dirty)" if prov.get("rocklab_dirty") else "")
+    started = prov.get("started")
+    if not started:
+        return "unknown"
+    out = subprocess.run(["git", "log", "-1", "--format=%h", f"--before={started}"], cwd=ROOT,
+                         capture_output=True, text=True).stdout.strip()
+    return f"{out} (inferred from the start time)" if out else "unknown"
 
 
 def option_label(procedure: str, gap: float, second: str, level: float) -> str:
