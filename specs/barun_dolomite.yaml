@@ -4,21 +4,21 @@
 #   (validation/calibration/barun_flat_joint_gap05/: 8 iterations, 120 lab tests; best worst
 #   error 27.2 % at fast fidelity). Flat joints (2 elements, no slits) at every pair with a gap
 #   up to 0.5 mean radii (installation_gap_ratio).
-# Steps 2-6, corrections by hand at the paper's geometry (seed 1), each from the runs before it;
+# Steps 2-7, corrections by hand at the paper's geometry (seed 1), each from the runs before it;
 #   every step's spec, summary and UCS curve are in validation/calibration/barun_main_job/steps/
 #   and steps.md tabulates them (python validation/calibration/barun_main_job/steps.py report).
 #   What the steps measured: nu before cracking is the lattice value (kappa*-1)/(3 kappa*+1) and
 #   pre-peak cracking adds 0.05-0.18 by half the peak (less with a higher sigma_c); theta rises
 #   about 36 deg per unit of mu; TS follows sigma_c, UCS follows c.
-# This spec is step 6: step 5a (kappa* 2.15, sigma_c 12.8, mu 1.05, E* 22.60, c 70.0; worst
-#   7.7 %) with mu 1.01, kappa* 2.13, E* 22.45 and c 69.0 for theta. It printed UCS -3.9 %,
-#   TS +0.8 %, E +0.9 %, nu +0.2 %, theta +6.3 %, C +3.5 % (worst 6.3 %; the paper's PFC2D
-#   calibration: 8.4 %; validation/calibration/barun_main_job/printed.txt), and its UCS specimen
-#   fails in a band after the peak (localization index 0.56 at 65 deg). On packing seeds 1-3 the
-#   means are UCS -1.0 %, TS +1.0 %, E +1.1 %, nu +10.1 %, theta +7.3 %, C +4.6 % (worst 10.1 %;
-#   barun_main_job/steps.md). Every parameter lies
-#   inside FlatJointParams.BOUNDS. theta and C are the Mohr-Coulomb line through the UCS and the
-#   triaxial peaks, as the paper fits them.
+# This spec is step 7: step 6 (kappa* 2.13, E* 22.45; worst 6.3 % on seed 1, but nu +10.1 % as a
+#   mean over packing seeds 1-3) with kappa* 2.09 and E* 22.35, to centre nu's three-seed mean
+#   (measured dnu/dkappa* 0.30 from steps 5a/5b). On seed 1 it prints UCS -5.6 %, TS +1.9 %,
+#   E +1.3 %, nu -8.2 %, theta +6.3 %, C +1.2 % (worst 8.2 %; the paper's PFC2D calibration:
+#   8.4 %; validation/calibration/barun_main_job/printed.txt), and its UCS specimen fails in a
+#   band after the peak (localization index 0.61 at 66 deg). On packing seeds 1-3 the means are
+#   UCS -0.0 %, TS +2.1 %, E +1.2 %, nu +5.4 %, theta +7.2 %, C +4.0 % (worst 7.2 %;
+#   barun_main_job/steps.md). Every parameter lies inside FlatJointParams.BOUNDS. theta and C
+#   are the Mohr-Coulomb line through the UCS and the triaxial peaks, as the paper fits them.
 schema_version: 1
 name: barun-dolomite
 description: "rocklab-calibrated flat joint; UCS, Brazilian, triaxial 5/10/20 MPa on the paper's geometry"
@@ -42,8 +42,8 @@ specimens:
     installation_gap_ratio: 0.5
 material:
   model: flat_joint
-  emod_gpa: 22.45             # E* [GPa]
-  kratio: 2.13                # kappa* = k_n/k_s
+  emod_gpa: 22.35             # E* [GPa]
+  kratio: 2.09                # kappa* = k_n/k_s
   fj_tensile_mpa: 12.8        # sigma_c of an element
   fj_cohesion_mpa: 69.0       # c of an element
   friction: 1.01              # mu (residual friction of a broken element)

@@ -41,7 +41,7 @@ def test_nu_split_reads_the_secant_at_ten_and_fifty_percent_of_the_peak(steps):
 
 def test_the_committed_steps_report_what_their_runs_printed(steps):
     rows = {r["step"]: r for r in steps.rows()}
-    assert {"step1", "step2", "step3", "step4", "step5a", "step5b", "step6"} <= set(rows)
+    assert {"step1", "step2", "step3", "step4", "step5a", "step5b", "step6", "step7"} <= set(rows)
     summary = json.loads((HERE / "steps" / "step3_summary.json").read_text())
     for c in summary["comparison"]:
         # the run prints |error|; the steps table keeps the sign
@@ -81,3 +81,28 @@ def test_verification_reports_mean_and_sd_over_the_seeds(steps, tmp_path, monkey
     text = "\n".join(steps.verification_report())
     u = summary["properties"]["ucs_mpa"]
     assert f"{u + 5.0:.4g} ± {10.0 / 2 ** 0.5:.2g}" in text
+
+
+def test_the_main_job_is_the_last_step_and_beats_the_papers_calibration(steps):
+    """specs/barun_dolomite.yaml carries step 7's material; its committed run (summary.json,
+    printed.txt) is that step's seed-1 run, whose worst error and the worst error of the
+    three-seed means are at most the paper's PFC2D calibration's 8.4 % (Dang et al. 2021
+    Table 7). Both figures come from the committed raw summaries."""
+    from ruamel.yaml import YAML
+
+    yaml = YAML(typ="safe")
+    spec = yaml.load((ROOT / "specs" / "barun_dolomite.yaml").read_text())
+    step = yaml.load((HERE / "steps" / "step7.yaml").read_text())
+    assert spec["material"] == step["material"] and spec["specimens"] == step["specimens"]
+    main = json.loads((HERE / "summary.json").read_text())
+    assert main == json.loads((HERE / "steps" / "step7_summary.json").read_text())
+    printed = (HERE / "printed.txt").read_text()
+    for c in main["comparison"]:
+        assert f"{c['error_percent']:.2f}" in printed
+    rows = {r["step"]: r for r in steps.rows()}
+    assert rows["step7"]["worst"] <= 8.4
+    seeds = steps.verification_rows()["step7"]
+    assert sorted(seeds) == [1, 2, 3]
+    worst_mean = max(abs(sum(seeds[k][p] for k in seeds) / 3 / v - 1) * 100
+                     for p, v in steps.MEASURED.items())
+    assert worst_mean <= 8.4
