@@ -16,11 +16,27 @@ both values and the tolerance, where a committed figure is not reproduced within
 Exit codes: 0 every check within its tolerance (and, with ``--check``, every committed figure
 reproduced); 1 at least one check failed, a committed figure is stale, or a run failed;
 2 bad input or YADE not installed.
+
+::
+
+    rocklab validate all [--size ci|full] [--render-only] [--only NAME ...] [--manifest PATH]
+                         [--json FILE]
+
+``all`` checks every committed report listed in ``validation/manifest.yaml`` (issue 15, see
+:mod:`rocklab.crosscheck.manifest`): each ``rendered`` entry is re-rendered from its committed
+raw files in the repository (cwd = the folder holding ``validation/``) and compared byte for
+byte with the committed report, whose bytes are always put back; ``no_raw`` entries are listed
+in the summary with their reason; without ``--render-only`` each entry with a fresh command at
+``--size`` (and a stated tolerance) recomputes into a temporary folder and compares with its
+committed raw file. Prints ``ok`` / ``STALE`` (with the first differing lines) / ``ERROR``
+(with the command's stderr tail) / ``NO RAW`` per entry. Exit codes: 0 nothing stale, failed
+or out of tolerance (NO RAW entries do not fail); 1 something is; 2 bad input (unknown
+``--only`` name, bad ``--size``, manifest missing or malformed: file, field and value named).
 """
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
+from typing import List, Optional
 
 import typer
 
@@ -87,4 +103,77 @@ def yade(
                                    f"all {len(committed['rows'])} committed rows reproduced within "
                                    "their tolerances"))
     if bad_rows or stale:
+        raise typer.Exit(1)
+
+
+_MARK = {"ok": "ok    ", "STALE": "STALE ", "ERROR": "ERROR ", "FAIL": "FAIL  ", "NO RAW": "NO RAW",
+         "SKIP": "SKIP  ", "FRESH ONLY": "FRESH ", "NOT COMPARED": "n/c   "}
+
+
+@validate_app.command("all")
+def all_(
+    size: str = typer.Option("ci", "--size", help="size of the fresh runs: ci or full"),
+    render_only: bool = typer.Option(False, "--render-only",
+                                     help="only re-render from the committed raw files (no fresh run)"),
+    only: Optional[List[str]] = typer.Option(None, "--only",
+                                             help="entry name(s) to check (repeat or comma-separate)"),
+    manifest: Path = typer.Option(Path("validation/manifest.yaml"), "--manifest",
+                                  help="the manifest; paths in it are relative to its ../.."),
+    json_out: Optional[Path] = typer.Option(None, "--json", help="write a JSON summary here"),
+):
+    """Re-render every committed validation report from its raw files and flag stale ones."""
+    import json
+
+    from rocklab.cli.common import check_output_file
+    from rocklab.crosscheck import manifest as M
+
+    if size not in M.SIZES:
+        bad_input(f"must be one of {', '.join(M.SIZES)}", field="--size", value=size)
+    if json_out is not None:
+        check_output_file(json_out, "--json")
+    try:
+        man = M.load(manifest)
+        entries = M.select(man, only)
+    except M.ManifestError as exc:
+        bad_input(exc.message, file=exc.file, field=exc.field,
+                  **({} if exc.value is M.NO_VALUE else {"value": exc.value}))
+    width = max((len(e.name) for e in entries), default=0)
+
+    def show(o):
+        head = f"{_MARK.get(o.state, o.state)} {o.name:<{width}}  [{o.kind}]"
+        if o.state in ("ok",):
+            typer.echo(f"{head}  {o.seconds:.0f} s")
+        else:
+            first, *rest = (o.detail or "").splitlines() or [""]
+            typer.echo(f"{head}  {first}")
+            for ln in rest:
+                typer.echo(f"        {ln}")
+
+    try:
+        outcomes = M.run(man, entries, size=size, render_only=render_only, log=show)
+    except KeyboardInterrupt:
+        typer.echo("interrupted: the committed files of the entry being checked were restored",
+                   err=True)
+        raise typer.Exit(130)
+    except M._Terminated:
+        typer.echo("terminated: the committed files of the entry being checked were restored",
+                   err=True)
+        raise typer.Exit(143)
+    counts = {}
+    for o in outcomes:
+        counts[o.state] = counts.get(o.state, 0) + 1
+    typer.echo("")
+    typer.echo("summary: " + ", ".join(f"{n} {s}" for s, n in sorted(counts.items())))
+    no_raw = [o for o in outcomes if o.state == "NO RAW"]
+    if no_raw:
+        typer.echo(f"{len(no_raw)} report(s) have NO RAW file behind them (not checkable):")
+        for o in no_raw:
+            typer.echo(f"  - {o.name}: {o.detail}")
+    bad = [o for o in outcomes if o.bad]
+    if bad:
+        typer.echo(f"{len(bad)} check(s) failed: " + ", ".join(f"{o.name} ({o.state})" for o in bad))
+    if json_out is not None:
+        json_out.write_text(json.dumps(M.summary_json(man, outcomes, size, render_only), indent=2)
+                            + "\n")
+    if bad:
         raise typer.Exit(1)

@@ -5,6 +5,10 @@ Run:  nice -n 10 python validation/diagnosis/power.py [--reps 20] [--null-reps 2
       nice -n 10 python validation/diagnosis/power.py --baseline engine --fidelity tiny [--reps 20]
       -> the same with a fixed engine baseline: power_engine_<fidelity>_counts.csv, .json, .md
          (the baseline runs cached in power_baseline_<fidelity>.json)
+      python validation/diagnosis/power.py [--baseline engine --fidelity tiny] --render
+      -> only re-writes the .md from the committed .json (no simulation); a hand-written
+         ``<prefix>_notes.md`` beside it (findings whose raw counts were not kept) is appended
+         verbatim, so the part that has no raw file stays visibly separate
 
 Every realisation is a whole lab programme (:func:`rocklab.analysis.synthetic.blind_dataset`):
 ``n_curves`` UCS curves with measurement errors (load cell 0.05 % FS + 0.2 % gain, gauge 5 µε at
@@ -355,7 +359,11 @@ def write_md(rows, args, wall) -> None:
           "coefficient (exponent 0.75); cov the measured strength CoV against the simulation's "
           "seed spread (the smallest cov of a sweep is the null); in every sweep the smallest "
           "size is the null.", ""]
-    (HERE / f"{args.prefix}.md").write_text("\n".join(L))
+    text = "\n".join(L)
+    notes = HERE / f"{args.prefix}_notes.md"
+    if notes.exists():  # hand-written findings of runs whose raw counts were not kept
+        text += "\n" + notes.read_text()
+    (HERE / f"{args.prefix}.md").write_text(text)
 
 
 if __name__ == "__main__":

@@ -10,6 +10,8 @@ check 5, and issue 16): |dUCS| < 2 %, |dE| < 1 %, |dnu| < 2 %.
 
 Usage: python validation/quasistatic/rate_halving.py [--loading adaptive] [--velocities 0.05 0.025]
        [--material step6] [--tests ucs brazilian]
+       python validation/quasistatic/rate_halving.py --render validation/quasistatic/rate_halving*.json
+           (re-writes each .md from its committed raw .json, no simulation)
 """
 from __future__ import annotations
 
@@ -55,7 +57,13 @@ def main() -> None:
     ap.add_argument("--velocities", type=float, nargs="+", default=[default, default / 2])
     ap.add_argument("--tests", nargs="+", default=["ucs", "brazilian"],
                     choices=["ucs", "brazilian"])
+    ap.add_argument("--render", type=Path, nargs="+", metavar="RAW.json",
+                    help="only re-write each raw file's .md from it (no simulation)")
     args = ap.parse_args()
+    if args.render:
+        for raw in args.render:
+            render(raw)
+        return
     ctx = TestContext(SPECIMENS, MODEL.material(ParallelBondParams(**MATERIALS[args.material])),
                       RunControl(damping=0.7), seed=1)
     rows = []
@@ -94,8 +102,23 @@ def main() -> None:
            "loading": args.loading, "rows": rows, "halving": changes,
            "rule": "|dUCS| < 2 %, |dE| < 1 %, |dnu| < 2 % when the velocity schedule is halved"}
     (HERE / f"{stem}.json").write_text(json.dumps(doc, indent=2))
+    text = markdown(doc)
+    (HERE / f"{stem}.md").write_text(text)
+    print(text, end="")
+
+
+def markdown(doc: dict) -> str:
+    """The ``.md`` table of one raw ``rate_halving*.json`` (no simulation).
+
+    A raw file without ``loading`` is the first run's (commit 72ef7ab, ``rate_halving.json``):
+    it is rendered in that run's layout and with its rule (|dUCS| < 2 %, |dE| < 1 %), so the
+    committed ``rate_halving.md`` can be re-rendered from its raw file as well.
+    """
+    rows, changes = doc["rows"], doc["halving"]
+    if "loading" not in doc:
+        return _legacy_markdown(rows, changes)
     f = (lambda r, k, fmt: format(r[k], fmt) if k in r else "—")
-    lines = [f"# Rate-halving check, {args.loading} loading ({args.material} material, paper "
+    lines = [f"# Rate-halving check, {doc['loading']} loading ({doc['material']} material, paper "
              f"specimens)", "",
              "| v (m/s) | UCS (MPa) | E (GPa) | nu | TS (MPa) | UCS steps | Brazilian steps | "
              "force imbalance at 50 % |", "|---|---|---|---|---|---|---|---|"]
@@ -115,8 +138,32 @@ def main() -> None:
                      f"{f(c, 'change_poisson_percent', '+.2f')} | "
                      f"{f(c, 'change_tensile_strength_mpa_percent', '+.2f')} | "
                      f"{'yes' if c['rule_met'] else 'no'} |")
-    (HERE / f"{stem}.md").write_text("\n".join(lines) + "\n")
-    print("\n".join(lines))
+    return "\n".join(lines) + "\n"
+
+
+def _legacy_markdown(rows: list, changes: list) -> str:
+    lines = ["# Rate-halving check of the platen velocity (paper specimens, Table 6 step 6)", "",
+             "| v (m/s) | UCS (MPa) | E (GPa) | nu | TS (MPa) | UCS steps | force imbalance at 50 % |",
+             "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['platen_velocity_m_s']:g} | {r['ucs_mpa']:.2f} | {r['young_gpa']:.3f} | "
+                     f"{r['poisson']:.3f} | {r['tensile_strength_mpa']:.3f} | {r['ucs_steps']} | "
+                     f"{100 * r['ucs_checks']['force_imbalance_at_half_peak']:.2f} % |")
+    lines += ["", "| halving | dUCS % | dE % | dnu % | dTS % | rule met |", "|---|---|---|---|---|---|"]
+    for c in changes:
+        ok = abs(c["change_ucs_mpa_percent"]) < 2 and abs(c["change_young_gpa_percent"]) < 1
+        lines.append(f"| {c['from_m_s']:g} -> {c['to_m_s']:g} | {c['change_ucs_mpa_percent']:+.2f} | "
+                     f"{c['change_young_gpa_percent']:+.2f} | {c['change_poisson_percent']:+.2f} | "
+                     f"{c['change_tensile_strength_mpa_percent']:+.2f} | {'yes' if ok else 'no'} |")
+    return "\n".join(lines) + "\n"
+
+
+def render(raw: Path) -> Path:
+    """Re-write ``raw``'s ``.md`` beside it from the raw file alone; returns the ``.md``."""
+    raw = Path(raw)
+    md = raw.with_suffix(".md")
+    md.write_text(markdown(json.loads(raw.read_text())))
+    return md
 
 
 if __name__ == "__main__":

@@ -289,3 +289,26 @@ def make_figures(out_dir: Path, specs, rk, yo, curves, asm) -> None:
     plt.close(fig)
 
 
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m rocklab.crosscheck.yade.report [ROOT]``: re-render every committed
+    ``ROOT/*/results.json`` into its ``results.md`` / ``results.csv`` and the index
+    ``ROOT/results.md`` (default ROOT ``validation/yade``), from the raw files alone (no run,
+    no YADE). ``rocklab validate all`` uses it to prove the committed tables are not stale."""
+    import sys
+
+    args = sys.argv[1:] if argv is None else argv
+    root = Path(args[0] if args else "validation/yade")
+    raws = sorted(root.glob("*/results.json"))
+    if not raws:
+        print(f"error: no {root}/*/results.json", file=sys.stderr)
+        return 2
+    for raw in raws:
+        render(raw)
+    write_index(root)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

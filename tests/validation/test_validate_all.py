@@ -1,0 +1,313 @@
+"""``rocklab validate all`` and ``validation/manifest.yaml`` (issue 15: no validation figure can go
+stale).
+
+* the manifest lists every committed report (a new .md under ``validation/``, or a .json that
+  is neither an entry's output nor under its raw files, fails here until it has an entry);
+* every ``rendered`` entry re-renders byte for byte from its committed raw files (the CI check,
+  one test per entry) and the committed files are unchanged afterwards;
+* on a small repository tree in a temporary folder: an altered committed report is STALE with
+  exit 1 and its committed bytes are put back; a failing or interrupted render restores them
+  too; volatile masks and the JSON tolerance accept only what they claim to; bad input exits 2
+  naming the field and the value.
+"""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from rocklab.cli import app
+from rocklab.crosscheck import manifest as M
+
+REPO = Path(__file__).resolve().parents[2]
+MANIFEST = REPO / "validation" / "manifest.yaml"
+runner = CliRunner()
+
+
+def _tracked(*paths: str) -> list[str]:
+    proc = subprocess.run(["git", "-C", str(REPO), "ls-files", "-z", *paths], capture_output=True)
+    if proc.returncode != 0:  # not a git checkout (an sdist): walk the tree instead
+        files = [p.relative_to(REPO).as_posix() for d in paths for p in (REPO / d).rglob("*")
+                 if p.is_file() and (REPO / d).exists()]
+        return sorted(set(files) | {d for d in paths if (REPO / d).is_file()})
+    return [p for p in proc.stdout.decode().split("\0") if p]
+
+
+def _committed_manifest() -> M.Manifest:
+    return M.load(MANIFEST)
+
+
+# ------------------------------------------------------------------ the committed manifest
+
+def test_manifest_lists_every_committed_report():
+    man = _committed_manifest()
+    outputs = {o for e in man.entries for o in e.outputs}
+    reports = [p for p in _tracked("validation") if p.endswith(".md")] + ["benchmarks/results.md"]
+    missing = [p for p in reports if p not in outputs]
+    assert not missing, f"committed reports without a manifest entry: {missing}"
+
+
+def test_every_committed_json_is_an_output_or_a_raw_file():
+    man = _committed_manifest()
+    covered = {o for e in man.entries for o in e.outputs + e.raw + e.also_writes}
+
+    def is_covered(p: str) -> bool:
+        return any(p == c or p.startswith(c.rstrip("/") + "/") for c in covered)
+
+    loose = [p for p in _tracked("validation") if p.endswith(".json") and not is_covered(p)]
+    assert not loose, f"committed JSON under validation/ that no manifest entry accounts for: {loose}"
+
+
+def test_manifest_entries_are_well_formed():
+    man = _committed_manifest()
+    assert man.root.resolve() == REPO.resolve()
+    by_status = {s: [e for e in man.entries if e.status == s] for s in M.STATUSES}
+    assert by_status["rendered"] and by_status["no_raw"]
+    for e in by_status["no_raw"]:
+        assert e.reason and "\n" not in e.reason.strip(), e.name
+    # the reports issue 15 names as having no raw file are declared so
+    no_raw = {o for e in by_status["no_raw"] for o in e.outputs}
+    for p in ("validation/paper/engine_vs_pfc.md", "validation/diagnosis/sensitivity.md",
+              "validation/diagnosis/timing.md"):
+        assert p in no_raw, p
+    for e in by_status["rendered"]:
+        argv = M._command(e.render)
+        if argv[1:2] != ["-m"]:  # a script of the repository: it must be committed
+            assert (REPO / argv[1]).is_file(), (e.name, argv)
+    text = MANIFEST.read_text()
+    assert "/work/" not in text and "/tmp/" not in text
+
+
+RENDERED = [e.name for e in M.load(MANIFEST).entries if e.status == "rendered"]
+
+
+@pytest.mark.parametrize("name", RENDERED)
+def test_committed_report_re_renders_identically(name):
+    """The CI check: re-render from the committed raw files; nothing may differ, and the
+    committed outputs (and figures) are byte for byte what they were before."""
+    man = _committed_manifest()
+    (entry,) = M.select(man, [name])
+    before = {p: (REPO / p).read_bytes() for p in entry.outputs + entry.also_writes
+              if (REPO / p).is_file()}
+    (outcome,) = M.run(man, [entry], render_only=True)
+    after = {p: (REPO / p).read_bytes() for p in entry.outputs + entry.also_writes
+             if (REPO / p).is_file()}
+    assert after == before, "validate all changed a committed file"
+    assert outcome.state == "ok", f"{name}: {outcome.state}\n{outcome.detail}"
+
+
+# ------------------------------------------------------------------ a small repository tree
+
+MAKE = """\
+import json, sys
+from pathlib import Path
+raw = json.loads(Path("raw.json").read_text())
+Path("report.md").write_text(f"# report (commit {raw['commit']})\\n\\nUCS {raw['ucs']:.2f} MPa\\n")
+Path("fig.svg").write_text("<svg>" + raw['commit'] + "</svg>")
+if len(sys.argv) > 1:
+    print("boom: the render failed", file=sys.stderr)
+    raise SystemExit(3)
+"""
+
+
+def _tree(tmp_path: Path, report: str, *, more: str = "") -> Path:
+    (tmp_path / "validation").mkdir()
+    (tmp_path / "raw.json").write_text(json.dumps({"commit": "abc1234", "ucs": 126.84}))
+    (tmp_path / "make.py").write_text(MAKE)
+    (tmp_path / "report.md").write_text(report)
+    (tmp_path / "fig.svg").write_text("<svg>committed</svg>")
+    (tmp_path / "validation" / "manifest.yaml").write_text(textwrap.dedent(f"""\
+        entries:
+        - name: report
+          status: rendered
+          outputs: [report.md]
+          raw: [raw.json]
+          render: python make.py
+          also_writes: [fig.svg]
+        - name: prose
+          status: no_raw
+          outputs: [report.md]
+          reason: written by hand
+        """) + more)
+    return tmp_path / "validation" / "manifest.yaml"
+
+
+GOOD = "# report (commit abc1234)\n\nUCS 126.84 MPa\n"
+
+
+def _all(manifest: Path, *args: str):
+    return runner.invoke(app, ["validate", "all", "--manifest", str(manifest), *args])
+
+
+def test_reproduced_report_is_ok_and_no_raw_is_listed(tmp_path):
+    man = _tree(tmp_path, GOOD)
+    res = _all(man, "--render-only", "--json", str(tmp_path / "s.json"))
+    assert res.exit_code == 0, res.output
+    assert "ok     report" in res.output
+    assert "NO RAW prose" in res.output and "have NO RAW file" in res.output
+    assert (tmp_path / "fig.svg").read_text() == "<svg>committed</svg>"  # figure put back
+    doc = json.loads((tmp_path / "s.json").read_text())
+    assert doc["passed"] and doc["counts"] == {"ok": 1, "NO RAW": 1}
+
+
+def test_altered_committed_report_is_stale_exit_1_and_restored(tmp_path):
+    altered = GOOD.replace("126.84", "130.00")
+    man = _tree(tmp_path, altered)
+    res = _all(man, "--render-only")
+    assert res.exit_code == 1, res.output
+    assert "STALE  report" in res.output
+    assert "-UCS 130.00 MPa" in res.output and "+UCS 126.84 MPa" in res.output
+    assert (tmp_path / "report.md").read_text() == altered  # the committed bytes, not the render
+    assert (tmp_path / "fig.svg").read_text() == "<svg>committed</svg>"
+
+
+def test_volatile_masks_the_commit_only(tmp_path):
+    other_commit = GOOD.replace("abc1234", "fff0000")
+    vol = "volatile: ['\\(commit [0-9a-f]{7}\\)']\n"
+    man = _tree(tmp_path, other_commit)
+    assert _all(man, "--render-only", "--only", "report").exit_code == 1  # no mask: stale
+    man.write_text(man.read_text().replace("  also_writes: [fig.svg]\n",
+                                            "  also_writes: [fig.svg]\n  " + vol))
+    assert _all(man, "--render-only", "--only", "report").exit_code == 0
+    (tmp_path / "report.md").write_text(other_commit.replace("UCS 126.84", "UCS 126.85"))
+    res = _all(man, "--render-only", "--only", "report")
+    assert res.exit_code == 1 and "UCS 126.85" in res.output
+
+
+def test_json_tolerance_accepts_last_digit_noise_only(tmp_path):
+    (tmp_path / "validation").mkdir()
+    (tmp_path / "mk.py").write_text("import json, pathlib\npathlib.Path('out.json').write_text("
+                                    "json.dumps({'r2': 0.8151105875929745, 'n': 32}))\n")
+    (tmp_path / "validation" / "manifest.yaml").write_text(
+        "entries:\n- {name: j, status: rendered, outputs: [out.json], raw: [mk.py], "
+        "render: python mk.py, json_rtol: 1.0e-9}\n")
+    man = tmp_path / "validation" / "manifest.yaml"
+    (tmp_path / "out.json").write_text(json.dumps({"r2": 0.8151105875929724, "n": 32}))
+    assert _all(man, "--render-only").exit_code == 0
+    (tmp_path / "out.json").write_text(json.dumps({"r2": 0.8151106, "n": 32}))
+    res = _all(man, "--render-only")
+    assert res.exit_code == 1 and "STALE" in res.output
+    assert json.loads((tmp_path / "out.json").read_text())["r2"] == 0.8151106
+
+
+def test_embedded_tables_must_appear_verbatim(tmp_path):
+    (tmp_path / "validation").mkdir()
+    (tmp_path / "t.py").write_text("print('| a | b |\\n|---|---|\\n| 1 | 2 |')\n")
+    (tmp_path / "r.md").write_text("# prose\n\nwords\n\n| a | b |\n|---|---|\n| 1 | 2 |\n\nmore\n")
+    (tmp_path / "validation" / "manifest.yaml").write_text(
+        "entries:\n- {name: e, status: rendered, mode: embedded, outputs: [r.md], raw: [t.py], "
+        "render: python t.py}\n")
+    man = tmp_path / "validation" / "manifest.yaml"
+    assert _all(man, "--render-only").exit_code == 0
+    (tmp_path / "r.md").write_text("# prose\n\n| a | b |\n|---|---|\n| 1 | 3 |\n")
+    res = _all(man, "--render-only")
+    assert res.exit_code == 1 and "not found verbatim" in res.output
+
+
+def test_failed_render_is_an_error_and_restores(tmp_path):
+    man = _tree(tmp_path, GOOD.replace("126.84", "1.00"))
+    man.write_text(man.read_text().replace("render: python make.py", "render: python make.py fail"))
+    res = _all(man, "--render-only", "--only", "report")
+    assert res.exit_code == 1, res.output
+    assert "ERROR  report" in res.output and "boom: the render failed" in res.output
+    assert (tmp_path / "report.md").read_text() == GOOD.replace("126.84", "1.00")
+    assert (tmp_path / "fig.svg").read_text() == "<svg>committed</svg>"
+
+
+def test_interrupted_render_restores_the_committed_bytes(tmp_path, monkeypatch):
+    man_path = _tree(tmp_path, GOOD)
+
+    def interrupted(argv, root, timeout):
+        (root / "report.md").write_text("half-written")
+        (root / "new_file.md").write_text("left behind?")
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(M, "_run", interrupted)
+    man = M.load(man_path)
+    man.entries[0].also_writes.append("new_file.md")
+    with pytest.raises(KeyboardInterrupt):
+        M.run(man, man.entries[:1], render_only=True)
+    assert (tmp_path / "report.md").read_text() == GOOD
+    assert not (tmp_path / "new_file.md").exists()
+
+
+def test_fresh_run_compares_within_its_tolerance(tmp_path):
+    more = textwrap.dedent("""\
+        - name: fresh
+          status: fresh_only
+          outputs: [report.md]
+          raw: [raw.json]
+          fresh:
+            ci: {command: "python check.py {out}", cost: seconds}
+          tolerance: UCS within 1 %
+        - name: needs
+          status: fresh_only
+          outputs: [report.md]
+          raw: [raw.json]
+          fresh:
+            ci: {command: "python check.py {out}", cost: seconds}
+          tolerance: anything
+          requires: [no-such-program-rocklab]
+        """)
+    man = _tree(tmp_path, GOOD, more=more)
+    (tmp_path / "check.py").write_text(
+        "import sys, pathlib\nout = pathlib.Path(sys.argv[1]); out.mkdir(parents=True)\n"
+        "(out / 'results.json').write_text('{}')\n"
+        "raise SystemExit(0 if pathlib.Path('ok').exists() else 1)\n")
+    res = _all(man, "--only", "fresh,needs")
+    assert res.exit_code == 1 and "FAIL   fresh" in res.output, res.output
+    assert "SKIP   needs" in res.output
+    (tmp_path / "ok").write_text("")
+    res = _all(man, "--only", "fresh", "--size", "ci")
+    assert res.exit_code == 0 and "ok     fresh" in res.output, res.output
+    assert _all(man, "--only", "fresh", "--size", "full").exit_code == 0  # no full command
+
+
+@pytest.mark.parametrize("args, where", [
+    (["--only", "nosuch"], ["--only", "'nosuch'"]),
+    (["--size", "huge"], ["--size", "'huge'"]),
+])
+def test_bad_options_exit_2(tmp_path, args, where):
+    res = _all(_tree(tmp_path, GOOD), "--render-only", *args)
+    assert res.exit_code == 2, res.output
+    for w in where:
+        assert w in res.stderr
+
+
+@pytest.mark.parametrize("edit, field, value", [
+    (("status: no_raw", "status: maybe"), "status", "'maybe'"),
+    (("render: python make.py\n", "\n"), "render", "None"),
+    (("outputs: [report.md]\n  raw", "outputs: [nothere.md]\n  raw"), "outputs", "'nothere.md'"),
+    (("raw: [raw.json]", "raw: [/abs/raw.json]"), "raw", "'/abs/raw.json'"),
+    (("reason: written by hand", "reasons: x"), "reasons", "'reasons'"),
+])
+def test_malformed_manifest_exits_2_naming_field_and_value(tmp_path, edit, field, value):
+    man = _tree(tmp_path, GOOD)
+    text = man.read_text()
+    assert edit[0] in text
+    man.write_text(text.replace(edit[0], edit[1], 1))
+    res = _all(man, "--render-only")
+    assert res.exit_code == 2, res.output
+    assert str(man) in res.stderr and field in res.stderr and value in res.stderr, res.stderr
+    assert (tmp_path / "report.md").read_text() == GOOD
+
+
+def test_missing_manifest_exits_2(tmp_path):
+    res = _all(tmp_path / "validation" / "manifest.yaml", "--render-only")
+    assert res.exit_code == 2 and "manifest not found" in res.stderr
+    assert str(tmp_path / "validation" / "manifest.yaml") in res.stderr
+
+
+def test_help_stays_light():
+    code = ("import sys\nfrom typer.testing import CliRunner\nfrom rocklab.cli import app\n"
+            "r = CliRunner().invoke(app, ['validate', 'all', '--help'])\n"
+            "assert r.exit_code == 0 and '--render-only' in r.output, r.output\n"
+            "print(sorted(m for m in ('numpy', 'yaml', 'scipy', 'pandas') if m in sys.modules))\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "[]"

@@ -1,0 +1,310 @@
+# Every committed validation report, what it is made from, and how to re-make it (issue 15).
+#
+#   rocklab validate all --render-only      # re-render every `rendered` entry and compare (CI)
+#   rocklab validate all --size ci          # ... and run the fresh checks of the CI size
+#   rocklab validate all --only NAME [--only NAME ...] [--json summary.json]
+#
+# One entry per report. Paths are relative to the repository root, and so are the commands,
+# which run with the root as working folder (`python` is the interpreter running rocklab,
+# `rocklab` is `python -m rocklab.cli`). The check re-renders in the repository itself and
+# ALWAYS puts the committed bytes of `outputs` and `also_writes` back afterwards.
+#
+# Fields:
+#   name         unique; what `--only` selects
+#   status       rendered   -- `render` re-makes `outputs` from `raw` alone, byte for byte
+#                              (tests/validation/test_validate_all.py checks it on every commit)
+#                fresh_only -- no render from a raw file: only `fresh` (a new computation)
+#                              re-makes it
+#                no_raw     -- no committed raw file behind it; `reason` says why. Listed and
+#                              counted by `validate all` (exit code 0), never silently skipped
+#   outputs      the committed report files the entry answers for (compared)
+#   raw          the committed raw files / folders they are made from (not changed)
+#   render       the command that re-writes `outputs` from `raw` without new computation
+#   also_writes  files the render writes as well (figures): restored, not compared (matplotlib
+#                SVGs carry a date and random ids)
+#   mode         exact (default) or embedded: the render prints tables to stdout and each of
+#                their blank-line separated blocks must appear verbatim in the first output
+#                (the rest of which is prose)
+#   volatile     regular expressions whose matches are masked on both sides before comparing:
+#                only the commit a render ran on, which a render from the same raw file cannot
+#                reproduce
+#   json_rtol    JSON outputs also pass when every number agrees within this relative tolerance
+#                (last-digit noise of the linear-algebra library); text outputs never do
+#   fresh        {ci|full: {command, cost}}: recomputes the raw file; `{out}` is a temporary
+#                folder. Run by `validate all --size SIZE` only where `tolerance` is given (the
+#                command itself compares with the committed raw file and exits 1 outside it);
+#                otherwise documentation of how to recompute, and what it costs
+#   tolerance    what the fresh command compares, within what
+#   requires     programs the fresh command needs on PATH (missing: SKIP, listed)
+#   timeout_s    per command (default 900)
+entries:
+
+# ---------------------------------------------------------------------------- calibration
+- name: main_job_steps
+  status: rendered
+  outputs: [validation/calibration/barun_main_job/steps.md]
+  raw: [validation/calibration/barun_main_job/steps]
+  render: python validation/calibration/barun_main_job/steps.py report
+  fresh:
+    full:
+      command: "python validation/calibration/barun_main_job/steps.py extract STEP RUN_DIR SPEC.yaml (after rocklab run SPEC.yaml per step)"
+      cost: "one paper-geometry programme per step, about 35 min on 2 cores each"
+
+- name: reach_map
+  status: rendered
+  outputs: [validation/calibration/reach_map.md, validation/calibration/reach_map.json]
+  raw: [validation/calibration/barun_fast/calibration.json,
+        validation/calibration/barun_fast_genesis3/calibration.json,
+        validation/calibration/barun_fast_trust_region/calibration.json,
+        validation/calibration/barun_flat_joint_gap05/calibration.json,
+        rocklab/data/reach]
+  render: python validation/calibration/reach_map.py --tolerance 8.4
+  also_writes: [validation/calibration/reach_map.png, validation/calibration/reach_map.svg]
+  volatile: ['\(commit [0-9a-f]{7,40}\)', '"commit": "[0-9a-f]{7,40}"']
+
+- name: calibration_runs
+  status: fresh_only
+  outputs: [validation/calibration/barun_fast/calibration.json,
+            validation/calibration/barun_fast_genesis3/calibration.json,
+            validation/calibration/barun_fast_trust_region/calibration.json,
+            validation/calibration/barun_flat_joint_gap05/calibration.json,
+            validation/calibration/barun_flat_joint_gap05/evaluations_recovered.json,
+            validation/calibration/barun_main_job/summary.json]
+  raw: [validation/calibration/start_barun_fast.yaml,
+        validation/calibration/start_barun_flat_joint.yaml,
+        validation/calibration/start_barun_flat_joint_gap05.yaml,
+        validation/calibration/start_barun_gap05.yaml]
+  fresh:
+    full:
+      command: "rocklab calibrate rocklab/data/datasets/barun_dolomite --start validation/calibration/start_barun_fast.yaml --out {out}"
+      cost: "30 min to several hours per calibration on 2 cores; each run's options, iterations and wall time are in its .log beside it"
+  notes: >-
+    The raw results of `rocklab calibrate` (and the main job's `rocklab run` summary); their
+    figures are quoted in validation/calibration/README.md. evaluations_recovered.json was
+    recovered from barun_flat_joint_gap05.log after an interrupted run.
+
+- name: calibration_readme
+  status: no_raw
+  outputs: [validation/calibration/README.md]
+  reason: "prose: figures quoted by hand from steps.md, the calibration.json files and the runs' .log files, not rendered from them"
+
+# ---------------------------------------------------------------------------- diagnosis
+- name: diagnosis_barun
+  status: rendered
+  outputs: [validation/diagnosis/barun.md]
+  raw: [validation/diagnosis/barun_pb_fast/findings.json, validation/diagnosis/barun_pb_fast/run.json,
+        rocklab/data/reach, validation/calibration/reach_map.md]
+  render: python validation/diagnosis/barun.py
+
+- name: diagnosis_barun_run
+  status: fresh_only
+  outputs: [validation/diagnosis/barun_pb_fast/report.md, validation/diagnosis/barun_pb_fast/findings.json,
+            validation/diagnosis/barun_pb_fast/run.json]
+  raw: [rocklab/data/datasets/barun_dolomite, specs/barun_dolomite_parallel_bond_2026-12-13.yaml]
+  fresh:
+    full:
+      command: python validation/diagnosis/barun.py --run
+      cost: "fast fidelity, 3 seeds, flat-joint extension: 15-30 min on one core; rewrites barun_pb_fast/ in place"
+
+- name: real_rocks
+  status: fresh_only
+  outputs: [validation/diagnosis/carrara_marble.md, validation/diagnosis/carrara_marble_tiny/report.md,
+            validation/diagnosis/carrara_marble_tiny/findings.json,
+            validation/diagnosis/dunnville_sandstone.md, validation/diagnosis/dunnville_sandstone_tiny/report.md,
+            validation/diagnosis/dunnville_sandstone_tiny/findings.json]
+  raw: [rocklab/data/datasets/carrara_marble, rocklab/data/datasets/dunnville_sandstone]
+  fresh:
+    ci:
+      command: python validation/diagnosis/real_rocks.py --fidelity tiny --seeds 4
+      cost: "42 lab tests per rock at tiny fidelity, about 4 min wall per rock on the shared machine; rewrites the files in place"
+  notes: >-
+    The .md is written from the live diagnosis (simulated peaks per seed), which findings.json
+    does not keep, so it cannot be re-rendered from the committed files.
+
+- name: curvature_fast
+  status: fresh_only
+  outputs: [validation/diagnosis/curvature_fast.md]
+  raw: [rocklab/analysis/synthetic.py]
+  fresh:
+    full:
+      command: python validation/diagnosis/curvature_fast.py --fidelity fast
+      cost: "three calibrated diagnoses at fast fidelity, tens of minutes; writes the .md only (no raw file kept)"
+
+- name: power
+  status: rendered
+  outputs: [validation/diagnosis/power.md]
+  raw: [validation/diagnosis/power.json, validation/diagnosis/power_counts.csv]
+  render: python validation/diagnosis/power.py --render
+  fresh:
+    full:
+      command: python validation/diagnosis/power.py --reps 20 --null-reps 200
+      cost: "closed-form surrogate, about an hour on one core; rewrites the raw files in place"
+
+- name: power_engine_tiny
+  status: rendered
+  outputs: [validation/diagnosis/power_engine_tiny.md]
+  raw: [validation/diagnosis/power_engine_tiny.json, validation/diagnosis/power_engine_tiny_counts.csv,
+        validation/diagnosis/power_baseline_tiny.json, validation/diagnosis/power_engine_tiny_notes.md]
+  render: python validation/diagnosis/power.py --baseline engine --fidelity tiny --render
+  fresh:
+    full:
+      command: python validation/diagnosis/power.py --baseline engine --fidelity tiny --effects strength_scatter
+      cost: "6 engine baseline seeds at tiny fidelity (cached in power_baseline_tiny.json) plus the sweeps; about an hour"
+  notes: >-
+    The generated part only; the hand-written section from power_engine_tiny_run1.log is
+    appended verbatim from power_engine_tiny_notes.md (entry power_engine_tiny_notes).
+
+- name: power_engine_tiny_notes
+  status: no_raw
+  outputs: [validation/diagnosis/power_engine_tiny_notes.md]
+  reason: "counts of a stopped first engine-baseline run, quoted by hand from power_engine_tiny_run1.log (that run wrote no raw counts)"
+
+- name: sensitivity
+  status: no_raw
+  outputs: [validation/diagnosis/sensitivity.md]
+  reason: "sensitivity.py and interlock_tiny.py write the tables straight into the .md (no raw file kept); the grain-interlock table and its discussion are engine runs at tiny fidelity"
+  fresh:
+    full:
+      command: python validation/diagnosis/sensitivity.py --reps 40
+      cost: "closed-form, minutes; interlock_tiny.py (engine, about 3 min) then replaces its section; both rewrite the .md in place"
+
+- name: timing
+  status: no_raw
+  outputs: [validation/diagnosis/timing.md]
+  reason: "measured with benchmarks/diagnose_fast.py, whose printed JSON was not committed; the figures are quoted by hand"
+
+# ---------------------------------------------------------------------------- L32 studies
+- name: flat_joint_anova
+  status: rendered
+  outputs: [validation/flat_joint/anova_regression.md, validation/flat_joint/anova.json,
+            validation/flat_joint/regression.json, rocklab/data/reach/flat_joint.csv]
+  raw: [validation/flat_joint/study/results.csv, validation/flat_joint/study/plan.json,
+        validation/flat_joint/study/runs, validation/flat_joint/study/attempts,
+        validation/flat_joint/study/study.yaml]
+  render: python validation/flat_joint/analyse.py
+  also_writes: [validation/flat_joint/fstats.png, validation/flat_joint/fstats.svg]
+  volatile: ['\(commit [0-9a-f]{7,40}\)']
+  json_rtol: 1.0e-9
+  fresh:
+    full:
+      command: rocklab study run validation/flat_joint/study.yaml --out {out}
+      cost: "32 runs x 5 lab tests at tiny fidelity, about 0.5 worker-hours"
+
+- name: l32_comparison
+  status: rendered
+  outputs: [validation/l32/comparison.md, validation/l32/comparison.json]
+  raw: [validation/l32/study/results.csv, validation/l32/study/plan.json, validation/l32/study/runs,
+        validation/l32/study/attempts, validation/l32/study/study.yaml]
+  render: python validation/l32/compare.py
+  json_rtol: 1.0e-9
+  fresh:
+    full:
+      command: rocklab study run specs/study_l32_paper.yaml --out {out} --workers 2
+      cost: "32 runs x 5 lab tests at the paper's geometry, about 10 worker-hours"
+
+- name: l32_readme
+  status: no_raw
+  outputs: [validation/l32/README.md]
+  reason: "prose: how the study was run, with figures quoted by hand from comparison.md and study.log"
+
+# ---------------------------------------------------------------------------- the paper
+- name: paper_anova
+  status: rendered
+  outputs: [validation/paper/anova_regression.md, validation/paper/anova_table5.json,
+            validation/paper/regression_table5.json]
+  raw: [rocklab/data/paper/dang2021_table5_orthogonal_L32.csv]
+  render: python validation/paper/make_anova_report.py
+  also_writes: [validation/paper/fstats_table5.png, validation/paper/fstats_table5.svg]
+  json_rtol: 1.0e-9
+
+- name: engine_vs_pfc
+  status: no_raw
+  outputs: [validation/paper/engine_vs_pfc.md]
+  reason: "hand-written: the installation-gap table (installation_gap.py prints, nothing kept), the floater table and the +15 % A/B have no committed raw file"
+  fresh:
+    full:
+      command: python validation/paper/installation_gap.py 0.001 0.05 0.1 0.2 0.3
+      cost: "five UCS tests at the paper's geometry, about 5 min each; prints a table, writes nothing"
+
+# ---------------------------------------------------------------------------- loading
+- name: rate_halving
+  status: rendered
+  outputs: [validation/quasistatic/rate_halving.md, validation/quasistatic/rate_halving_adaptive.md,
+            validation/quasistatic/rate_halving_constant.md]
+  raw: [validation/quasistatic/rate_halving.json, validation/quasistatic/rate_halving_adaptive.json,
+        validation/quasistatic/rate_halving_constant.json]
+  render: python validation/quasistatic/rate_halving.py --render validation/quasistatic/rate_halving.json validation/quasistatic/rate_halving_adaptive.json validation/quasistatic/rate_halving_constant.json
+  fresh:
+    full:
+      command: python validation/quasistatic/rate_halving.py --loading adaptive
+      cost: "UCS + Brazilian at the paper's geometry at two speeds, about 20 min on one core; rewrites the files in place"
+
+- name: adaptive_loading
+  status: rendered
+  mode: embedded
+  outputs: [validation/quasistatic/adaptive_loading.md]
+  raw: [validation/quasistatic/adaptive_loading/runs.jsonl]
+  render: python validation/quasistatic/adaptive_loading/summarize.py
+  notes: >-
+    The tables (runs, ensembles, adaptive vs constant) are rendered; the findings around them
+    are prose. The curves (adaptive_loading/curves/*.npz) are kept for the figures of the text.
+
+# ---------------------------------------------------------------------------- YADE
+- name: yade_ci
+  status: rendered
+  outputs: [validation/yade/ci/results.md, validation/yade/ci/results.csv, validation/yade/results.md]
+  raw: [validation/yade/ci/results.json]
+  render: python -m rocklab.crosscheck.yade.report validation/yade
+  fresh:
+    ci:
+      command: rocklab validate yade --size ci --check validation/yade/ci/results.json --out {out}
+      cost: "minutes on 2 cores; needs YADE 2023.02a"
+    full:
+      command: rocklab validate yade --size full --out {out}
+      cost: "12 packings, about 30 min on 2 free cores; no committed full-size raw file to check against"
+  tolerance: "every row of results.json within its own tolerance_percent, and every committed row reproduced (rocklab validate yade --check)"
+  requires: [yade]
+
+- name: yade_examples
+  status: rendered
+  outputs: [validation/yade/examples/assembly_biaxial.json, validation/yade/examples/assembly_confined.json,
+            validation/yade/examples/bonded_hex_bond_only.json, validation/yade/examples/bonded_random_bilinear.json,
+            validation/yade/examples/bonded_random_bond_only.json, validation/yade/examples/two_particle_bending.json,
+            validation/yade/examples/two_particle_shear.json, validation/yade/examples/two_particle_shear_compression.json,
+            validation/yade/examples/two_particle_tension.json]
+  raw: [validation/yade/make_examples.py]
+  render: python validation/yade/make_examples.py
+
+- name: yade_speed
+  status: no_raw
+  outputs: [validation/yade/speed.md]
+  reason: "side-by-side timings quoted by hand from benchmarks/results/session*/ (yade_cohfrict_1thread.txt, throughput_*.json)"
+
+- name: yade_readme
+  status: no_raw
+  outputs: [validation/yade/README.md]
+  reason: "prose: how the YADE side is run; its figures are in ci/results.md"
+
+# ---------------------------------------------------------------------------- benchmarks
+- name: benchmarks_ucs_loading
+  status: rendered
+  mode: embedded
+  outputs: [benchmarks/results.md]
+  raw: [benchmarks/results/session4]
+  render: python benchmarks/summarize_ucs_loading.py benchmarks/results/session4
+  notes: The loading-schedule table of the 2026-12-17 08:40 update only.
+
+- name: benchmarks_results
+  status: no_raw
+  outputs: [benchmarks/results.md]
+  reason: "every other table was written by hand from benchmarks/results/ (summarize_results.py prints the session-1 tables, but in another layout than the committed ones); the rest of the raw JSON/JSONL is there to check them against"
+  fresh:
+    full:
+      command: sh benchmarks/run_all.sh
+      cost: "about an hour of benchmarks on an idle 2-core machine"
+
+# ---------------------------------------------------------------------------- the README
+- name: readme
+  status: no_raw
+  outputs: [README.md]
+  reason: "figures quoted by hand from the reports above (steps.md, l32/comparison.md, reach_map.md); not rendered"
