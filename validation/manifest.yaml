@@ -35,7 +35,8 @@
 #                command itself compares with the committed raw file and exits 1 outside it);
 #                otherwise documentation of how to recompute, and what it costs
 #   tolerance    what the fresh command compares, within what
-#   requires     programs the fresh command needs on PATH (missing: SKIP, listed)
+#   requires     programs the fresh command needs on PATH ($VAR:default: the variable's value,
+#                else the default); missing: SKIP, listed (ERROR when $CI is set)
 #   timeout_s    per command (default 900)
 entries:
 
@@ -262,8 +263,9 @@ entries:
     full:
       command: rocklab validate yade --size full --out {out}
       cost: "12 packings, about 30 min on 2 free cores; no committed full-size raw file to check against"
-  tolerance: "every row of results.json within its own tolerance_percent, and every committed row reproduced (rocklab validate yade --check)"
-  requires: [yade]
+  tolerance: "every row within its own tolerance_percent; at ci also every row of the committed validation/yade/ci/results.json reproduced within it (--check)"
+  requires: ['$ROCKLAB_YADE:yade']
+  timeout_s: 3600
 
 - name: yade_examples
   status: rendered

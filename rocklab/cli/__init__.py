@@ -37,7 +37,8 @@ _commands.export_app.command("vtk")(_commands.export_vtk_cmd)
 app.add_typer(_commands.export_app, name="export")
 app.add_typer(analyze_app, name="analyze", help="ANOVA, regression and plugin analyses of a tidy table.")
 app.add_typer(study_app, name="study", help="Run and resume studies (designs on Dask).")
-app.add_typer(validate_app, name="validate", help="Cross-checks against YADE and the paper.")
+app.add_typer(validate_app, name="validate",
+              help="Cross-checks against YADE; `validate all`: no committed report is stale.")
 
 
 def main() -> None:  # pragma: no cover

@@ -1,4 +1,5 @@
-"""``rocklab validate``: cross-checks against other codes.
+"""``rocklab validate``: cross-checks against other codes, and the staleness check of every
+committed validation report.
 
 Mounted by :mod:`rocklab.cli` as ``app.add_typer(validate_app, name="validate")``::
 
@@ -43,7 +44,8 @@ import typer
 from rocklab.cli.common import bad_input, check_output_dir, failed
 
 validate_app = typer.Typer(no_args_is_help=True,
-                           help="Cross-check the engine against other DEM codes.")
+                           help="Cross-check the engine against other DEM codes, and check that "
+                                "no committed validation report is stale.")
 
 
 @validate_app.command("yade")
@@ -107,7 +109,7 @@ def yade(
 
 
 _MARK = {"ok": "ok    ", "STALE": "STALE ", "ERROR": "ERROR ", "FAIL": "FAIL  ", "NO RAW": "NO RAW",
-         "SKIP": "SKIP  ", "FRESH ONLY": "FRESH ", "NOT COMPARED": "n/c   "}
+         "SKIP": "SKIP  ", "FRESH ONLY": "FRESH "}
 
 
 @validate_app.command("all")

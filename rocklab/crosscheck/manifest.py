@@ -24,7 +24,8 @@ render prints tables to stdout; each of its blank-line separated blocks must app
 in the first output, the rest of which is prose), ``fresh`` (``{size: {command, cost}}``;
 ``{out}`` in the command is a fresh temporary folder), ``tolerance`` (what the fresh command
 compares within; without it the fresh command is documentation only), ``requires`` (programs
-the fresh command needs, e.g. ``yade``), ``timeout_s``, ``reason``.
+the fresh command needs, e.g. ``$ROCKLAB_YADE:yade``: the variable's value, else ``yade``;
+missing: SKIP, or ERROR when ``$CI`` is set), ``timeout_s``, ``reason``.
 """
 from __future__ import annotations
 
@@ -105,7 +106,8 @@ class Manifest:
 @dataclasses.dataclass
 class Outcome:
     """What one check of one entry found. ``state``: ok, STALE, ERROR, NO RAW, FAIL (a fresh run
-    out of tolerance), SKIP (a fresh run's program is missing), NOT COMPARED (fresh_only)."""
+    out of tolerance), SKIP (a fresh run's program is missing), FRESH ONLY (listed with the
+    command that recomputes it and its cost)."""
 
     name: str
     kind: str  # render | fresh | listed
@@ -441,19 +443,24 @@ def render_entry(entry: Entry, root: Path) -> Outcome:
     return Outcome(entry.name, "render", state, "\n".join(problems), time.perf_counter() - t0)
 
 
+def _program(req: str) -> str:
+    """``yade`` or ``$ROCKLAB_YADE:yade`` (the variable's value, else the default)."""
+    if req.startswith("$"):
+        var, _, default = req[1:].partition(":")
+        return os.environ.get(var) or default
+    return req
+
+
 def fresh_entry(entry: Entry, root: Path, size: str) -> Outcome | None:
     """Run an entry's fresh command at ``size`` into a temporary folder (``{out}``); the command
     compares with the committed raw file within the entry's tolerance (exit 0 within, 1 not)."""
     spec = entry.fresh.get(size)
-    if spec is None:
+    if spec is None or entry.tolerance is None:  # no tolerance: how to recompute, by hand
         return None
-    if entry.tolerance is None:
-        return Outcome(entry.name, "fresh", "NOT COMPARED",
-                       f"`{spec['command']}` ({spec['cost']}) recomputes in place and states no "
-                       "tolerance; run it by hand")
-    missing = [p for p in entry.requires if shutil.which(p) is None]
-    if missing:
-        return Outcome(entry.name, "fresh", "SKIP", f"needs {', '.join(missing)} on PATH")
+    missing = [p for p in map(_program, entry.requires) if shutil.which(p) is None]
+    if missing:  # in CI (``$CI`` set) a missing program is an error, as in the YADE tests
+        return Outcome(entry.name, "fresh", "ERROR" if os.environ.get("CI") else "SKIP",
+                       f"needs {', '.join(missing)} on PATH")
     t0 = time.perf_counter()
     snap = _Snapshot(root, entry.outputs + entry.also_writes + entry.raw_files(root))
     with tempfile.TemporaryDirectory(prefix=f"validate-{entry.name}-") as tmp:

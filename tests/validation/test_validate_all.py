@@ -236,7 +236,8 @@ def test_interrupted_render_restores_the_committed_bytes(tmp_path, monkeypatch):
     assert not (tmp_path / "new_file.md").exists()
 
 
-def test_fresh_run_compares_within_its_tolerance(tmp_path):
+def test_fresh_run_compares_within_its_tolerance(tmp_path, monkeypatch):
+    monkeypatch.delenv("CI", raising=False)
     more = textwrap.dedent("""\
         - name: fresh
           status: fresh_only
@@ -266,6 +267,9 @@ def test_fresh_run_compares_within_its_tolerance(tmp_path):
     res = _all(man, "--only", "fresh", "--size", "ci")
     assert res.exit_code == 0 and "ok     fresh" in res.output, res.output
     assert _all(man, "--only", "fresh", "--size", "full").exit_code == 0  # no full command
+    monkeypatch.setenv("CI", "1")  # in CI a missing program fails instead of skipping
+    res = _all(man, "--only", "needs")
+    assert res.exit_code == 1 and "ERROR  needs" in res.output, res.output
 
 
 @pytest.mark.parametrize("args, where", [
