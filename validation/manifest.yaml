@@ -46,10 +46,10 @@ entries:
   outputs: [validation/calibration/barun_main_job/steps.md]
   raw: [validation/calibration/barun_main_job/steps]
   render: python validation/calibration/barun_main_job/steps.py report
-  fresh:
-    full:
-      command: "python validation/calibration/barun_main_job/steps.py extract STEP RUN_DIR SPEC.yaml (after rocklab run SPEC.yaml per step)"
-      cost: "one paper-geometry programme per step, about 35 min on 2 cores each"
+  notes: >-
+    A new step is recomputed by `rocklab run steps/STEP.yaml --out RUN_DIR` (one programme at the
+    paper's geometry, about 35 min on 2 cores) and kept by `steps.py extract STEP RUN_DIR
+    steps/STEP.yaml`; nothing is compared automatically.
 
 - name: reach_map
   status: rendered
