@@ -218,6 +218,28 @@ entries:
   also_writes: [validation/paper/fstats_table5.png, validation/paper/fstats_table5.svg]
   json_rtol: 1.0e-9
 
+- name: reference_set
+  status: rendered
+  outputs: [validation/paper/reference_set/report.md, validation/paper/reference_set/report.json]
+  raw: [validation/paper/reference_set]
+  render: python validation/paper/reference_set.py report
+  json_rtol: 1.0e-9
+  notes: >-
+    A genesis option is recomputed by `python validation/paper/reference_set.py run --label LABEL
+    --fidelity fast --genesis KEY=VALUE ...` (the 38 published PFC2D runs, about 12 CPU minutes
+    at fast fidelity); runs.jsonl is appended run by run and resumes.
+
+- name: genesis_search
+  status: rendered
+  outputs: [validation/paper/genesis_search/report.md, validation/paper/genesis_search/report.json]
+  raw: [validation/paper/genesis_search/servo, validation/paper/genesis_search/distribute]
+  render: python validation/paper/genesis_search.py analyse
+  json_rtol: 1.0e-9
+  notes: >-
+    The two studies are recomputed by `rocklab study run validation/paper/genesis_search/PROC/study.yaml
+    --out validation/paper/genesis_search/PROC/study` (112 + 56 programmes at fast fidelity, about
+    70 CPU minutes); `genesis_search.py plan` rewrites their design and spec files.
+
 - name: engine_vs_pfc
   status: no_raw
   outputs: [validation/paper/engine_vs_pfc.md]

@@ -52,7 +52,8 @@ def _fake_results(gs, table, gap_effect):
                     noise = 1.0 + 1e-4 * ((k * 7 + int(1000 * gap) + int(10 * level)) % 5)
                     props = {key: v * noise for key, v in props.items()}
                     props["ucs_mpa"] *= 1.0 + gap_effect * gap
-                    rows.append({"procedure": procedure, "reference": rid,
+                    rows.append({"procedure": procedure, "reference": rid, "status": "ok",
+                                 "error": None,
                                  "installation_gap_ratio": gap, "second_factor": second,
                                  "second_level": level, **props,
                                  "tangent_young_gpa": 1.2 * props["young_gpa"],
@@ -72,7 +73,7 @@ def test_the_summary_names_the_best_option_and_what_the_gap_explains(gs):
     best = doc["options"][doc["best"]]
     assert best["installation_gap_ratio"] == 0.001              # the smallest UCS offset
     assert best["responses"]["ucs_mpa"]["median_offset"] == pytest.approx(-0.001, abs=5e-4)
-    worst = doc["options"]["servo g0.5 sigma00.1"]
+    worst = doc["options"]["servo g=0.5 sigma0=0.1"]
     assert worst["responses"]["ucs_mpa"]["median_offset"] == pytest.approx(-0.5, abs=5e-4)
     assert worst["responses"]["ucs_mpa"]["spearman_rho"] == pytest.approx(1.0)
     assert best["readings"]["tangent_young_gpa"]["median_offset"] == pytest.approx(0.2, abs=1e-3)
@@ -83,3 +84,21 @@ def test_the_summary_names_the_best_option_and_what_the_gap_explains(gs):
     # E's offsets are noise only: no genesis factor explains them
     assert doc["variance_share"]["young_gpa"]["gap"]["share"] < 0.5
     assert "best" in gs.render(doc) and "| UCS |" in gs.render(doc)
+
+
+def test_an_option_with_failed_runs_is_reported_and_not_judged(gs):
+    table = gs._reference().reference_table()
+    res = _fake_results(gs, table, gap_effect=-1.0)
+    # every distribute run at the smallest gap fails, as a broken specimen would
+    bad = (res["procedure"] == "distribute") & (res["installation_gap_ratio"] == 0.001)
+    res.loc[bad, "status"] = "failed"
+    res.loc[bad, "error"] = "RuntimeError: triaxial: confinement 5.0 MPa not reached (stresses 0)"
+    for k in gs._reference().RESPONSES:
+        res.loc[bad, k] = np.nan
+    doc = gs.summarize(res, table)
+    e = doc["options"]["distribute g=0.001 n=0.16"]
+    assert e["n"] == 0 and e["n_failed"] == 14 and e["worst_median_abs_offset"] is None
+    assert e["failures"] == {"RuntimeError: triaxial: confinement 5.0 MPa not reached": 14}
+    assert doc["best"] == "servo g=0.001 sigma0=0.1"   # the failed option cannot win
+    text = gs.render(doc)
+    assert "0 / 14" in text and "not judged" in text and "14 × RuntimeError" in text

@@ -157,27 +157,31 @@ def load_results() -> pd.DataFrame:
         if not runs.is_dir():
             continue
         design = pd.read_csv(folder / "design.csv")
-        for path in sorted(runs.glob("*.json")):
-            rec = json.loads(path.read_text())
-            if rec.get("status") != "ok":
-                continue
+        records = [json.loads(p.read_text()) for p in sorted(runs.glob("*.json"))]
+        # the study's workers load rocklab once, when the study starts: its first run's commit
+        starts = sorted((r.get("provenance") or {}).get("started") or "~" for r in records)
+        study_commit = _commit_of({"started": starts[0]} if starts and starts[0] != "~" else {})
+        for rec in records:
             point = design.iloc[int(rec["design_row"]) - 1]
             ucs = next((t.get("summary") or {} for t in rec.get("tests", [])
                         if t["test"] == "ucs"), {})
             row = {"procedure": procedure, "reference": point["reference"],
+                   "status": rec.get("status"), "error": rec.get("error"),
                    "installation_gap_ratio": float(point["installation_gap_ratio"]),
                    "second_factor": second, "second_level": float(point[second]),
                    **{k: rec["responses"].get(k) for k in rec["responses"]},
                    **{k: ucs.get(k) for k in READINGS},
                    "wall_s": rec.get("wall_s"),
-                   "commit": _commit_of(rec.get("provenance") or {})}
+                   "commit": (_commit_of(rec["provenance"])
+                              if (rec.get("provenance") or {}).get("rocklab_commit")
+                              else study_commit)}
             out.append(row)
     return pd.DataFrame(out)
 
 
 def _commit_of(prov: dict) -> str:
     """The commit a run's numbers came from: its provenance's ``rocklab_commit``, or for runs
-    made before provenance carried it, the checkout's HEAD when the run started (``git log
+    made before provenance carried it, the checkout's HEAD at ``started`` (``git log
     --before``; marked "inferred")."""
     import subprocess
 
@@ -188,12 +192,12 @@ def _commit_of(prov: dict) -> str:
         return "unknown"
     out = subprocess.run(["git", "log", "-1", "--format=%h", f"--before={started}"], cwd=ROOT,
                          capture_output=True, text=True).stdout.strip()
-    return f"{out} (inferred from the start time)" if out else "unknown"
+    return f"{out} (inferred: HEAD when the study started)" if out else "unknown"
 
 
 def option_label(procedure: str, gap: float, second: str, level: float) -> str:
-    short = {"installation_stress_mpa": "sigma0", "porosity": "n"}[second]
-    return f"{procedure} g{gap:g} {short}{level:g}"
+    short = {"installation_stress_mpa": "sigma0=", "porosity": "n="}[second]
+    return f"{procedure} g={gap:g} {short}{level:g}"
 
 
 def summarize(results: pd.DataFrame, table: pd.DataFrame) -> dict:
@@ -205,15 +209,26 @@ def summarize(results: pd.DataFrame, table: pd.DataFrame) -> dict:
     ref = table.set_index("id")
     doc = {"n_runs": int(len(results)), "options": {}, "variance_share": {}}
     keys = ["procedure", "installation_gap_ratio", "second_factor", "second_level"]
+    n_planned = len(screening_runs(table))  # an option is complete when all of them ran
     long = []
-    for opt, grp in results.groupby(keys, sort=True):
+    for opt, every in results.groupby(keys, sort=True):
         label = option_label(*opt)
+        grp = every[every["status"] == "ok"]
+        failed = every[every["status"] != "ok"]
+        # why runs failed, by message without its numbers (e.g. the stresses reached)
+        reasons: dict[str, int] = {}
+        for err in failed["error"].fillna("unknown"):
+            key = str(err).split(" (")[0][:120]
+            reasons[key] = reasons.get(key, 0) + 1
         pfc = ref.loc[grp["reference"]]
         entry = {"procedure": opt[0], "installation_gap_ratio": opt[1], opt[2]: opt[3],
-                 "n": int(len(grp)), "responses": {}, "readings": {}}
+                 "n": int(len(grp)), "n_failed": int(len(failed)), "failures": reasons,
+                 "responses": {}, "readings": {}}
         for key, col in rs.RESPONSES.items():
             a, b = grp[key].to_numpy(float), pfc[col].to_numpy(float)
-            ok = np.isfinite(a) & np.isfinite(b)
+            ok = np.isfinite(a) & np.isfinite(b) & (a > 0) & (b > 0)
+            if ok.sum() == 0:
+                continue
             rel = a[ok] / b[ok] - 1.0
             entry["responses"][key] = {
                 "n": int(ok.sum()), "median_offset": float(np.median(rel)),
@@ -233,13 +248,23 @@ def summarize(results: pd.DataFrame, table: pd.DataFrame) -> dict:
                                           "median_offset": float(np.median(rel)),
                                           "median_abs_offset": float(np.median(np.abs(rel))),
                                           "spearman_rho": float(spearmanr(a[ok], b[ok])[0])}
-        entry["worst_median_abs_offset"] = max(r["median_abs_offset"]
-                                               for r in entry["responses"].values())
+        # an option is judged only where every run finished and every response was measured
+        complete = (entry["n_failed"] == 0 and entry["n"] == n_planned
+                    and len(entry["responses"]) == len(rs.RESPONSES))
+        entry["worst_median_abs_offset"] = (max(r["median_abs_offset"]
+                                                for r in entry["responses"].values())
+                                            if complete else None)
         doc["options"][label] = entry
-    if doc["options"]:
-        best = min(doc["options"], key=lambda k: doc["options"][k]["worst_median_abs_offset"])
-        doc["best"] = best
-    doc["variance_share"] = _variance_shares(pd.DataFrame(long))
+    judged = [k for k, e in doc["options"].items() if e["worst_median_abs_offset"] is not None]
+    if judged:
+        doc["best"] = min(judged, key=lambda k: doc["options"][k]["worst_median_abs_offset"])
+    # the variance shares only over options that were judged (a broken option's offsets are
+    # not a genesis effect to apportion)
+    judged_long = [r for r in long if option_label(r["procedure"], float(r["gap"]),
+                                                   SECOND[r["procedure"]][0],
+                                                   SECOND[r["procedure"]][1]["ab".index(r["level"])])
+                   in judged]
+    doc["variance_share"] = _variance_shares(pd.DataFrame(judged_long))
     doc["commits"] = sorted({c for c in results["commit"].dropna()})
     doc["wall_s"] = float(results["wall_s"].sum())
     return doc
@@ -322,14 +347,24 @@ def render(doc: dict) -> str:
              "Spearman ρ of rocklab's values against PFC2D's.", "",
              f"{doc['n_runs']} runs, {doc['wall_s'] / 3600:.2f} worker-hours; commit(s) "
              f"{', '.join(doc['commits']) or 'unknown'}.", "",
-             "| option | n | " + " | ".join(short.values()) + " | worst median abs |",
-             "|---|---|" + "---|" * len(short) + "---|"]
+             "| option | runs ok / failed | " + " | ".join(short.values()) +
+             " | worst median abs |", "|---|---|" + "---|" * len(short) + "---|"]
     for label, e in doc["options"].items():
-        cells = [f"{100 * e['responses'][k]['median_offset']:+.0f} % "
-                 f"({e['responses'][k]['spearman_rho']:.2f})" for k in short]
+        cells = []
+        for k in short:
+            r = e["responses"].get(k)
+            cells.append("—" if r is None else f"{100 * r['median_offset']:+.0f} % "
+                                               f"({r['spearman_rho']:.2f})")
         mark = " **best**" if label == doc.get("best") else ""
-        lines.append(f"| {label}{mark} | {e['n']} | " + " | ".join(cells) +
-                     f" | {100 * e['worst_median_abs_offset']:.0f} % |")
+        worst = e["worst_median_abs_offset"]
+        lines.append(f"| {label}{mark} | {e['n']} / {e['n_failed']} | " + " | ".join(cells) +
+                     f" | {'not judged' if worst is None else f'{100 * worst:.0f} %'} |")
+    failures = {label: e["failures"] for label, e in doc["options"].items() if e["failures"]}
+    if failures:
+        lines += ["", "Failed runs, by reason (an option with any failed run, or a response "
+                  "never measured, is not judged):", ""]
+        for label, reasons in failures.items():
+            lines.append(f"- {label}: " + "; ".join(f"{n} × {why}" for why, n in reasons.items()))
     lines += ["", "Share of the variance of log(rocklab/PFC2D) explained by each genesis "
               "factor (sequential ANOVA, the reference run as a block, the second factor nested in the procedure; p in brackets):", "",
               "| response | " + " | ".join(["procedure", "gap", "second", "reference",
