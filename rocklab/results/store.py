@@ -32,6 +32,7 @@ SystemExit) leaves it ``incomplete``. A file killed mid-run therefore never look
 from __future__ import annotations
 
 import datetime as _dt
+import functools
 import io
 import json
 import math
@@ -252,6 +253,29 @@ def _version(dist: str) -> str:
         return "not installed"
 
 
+@functools.lru_cache(maxsize=1)
+def source_commit() -> dict:
+    """The git commit of the rocklab checkout this process runs from: full and short sha, and
+    whether ``rocklab/`` had local modifications (then a result is not reproducible from the
+    commit alone). Outside a git checkout (an installed package) the commit is None. Asked once
+    per process (a study's thousand runs do not each call git)."""
+    import subprocess
+
+    package = Path(__file__).resolve().parents[1]
+    repo = package.parent
+    try:
+        sha = subprocess.run(["git", "rev-parse", "HEAD"], cwd=repo, capture_output=True,
+                             text=True, timeout=10).stdout.strip()
+        if not sha:
+            raise OSError("not a git checkout")
+        dirty = subprocess.run(["git", "status", "--porcelain", "--", str(package)], cwd=repo,
+                               capture_output=True, text=True, timeout=10).stdout.strip()
+        return {"commit": sha, "short": sha[:7], "dirty": bool(dirty)}
+    except (OSError, subprocess.SubprocessError):
+        return {"commit": None, "short": f"unknown (installed rocklab {_version('rocklab')}, "
+                                         f"not a git checkout)", "dirty": None}
+
+
 def collect_provenance(plugins: Iterable[Any] = (), *, started: str | None = None,
                        finished: str | None = None, **extra: Any) -> dict:
     """The provenance dict of a run.
@@ -275,6 +299,9 @@ def collect_provenance(plugins: Iterable[Any] = (), *, started: str | None = Non
         plugs.append({k: str(d.get(k, "")) for k in ("name", "group", "package", "version")})
     out = {
         "rocklab": getattr(rocklab, "__version__", _version("rocklab")),
+        # the commit (and whether rocklab/ differed from it) that the numbers came from
+        "rocklab_commit": source_commit()["commit"],
+        "rocklab_dirty": source_commit()["dirty"],
         "numba": _version("numba"),
         "numpy": np.__version__,
         "h5py": h5py.__version__,

@@ -207,3 +207,22 @@ def test_format_summary(run_record):
     assert "status: complete" in text
     assert "warning: loading may be too fast" in text
     assert "\x1b[" not in text  # plain text, no ANSI codes
+
+
+def test_provenance_names_the_commit_the_numbers_came_from():
+    """Every run's provenance carries the git commit of the rocklab checkout it ran from (and
+    whether rocklab/ differed from it), so a committed figure names the code that made it."""
+    import subprocess
+    from pathlib import Path
+
+    from rocklab.results.store import collect_provenance
+
+    repo = Path(__file__).resolve().parents[2]
+    head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=repo, capture_output=True,
+                          text=True).stdout.strip()
+    prov = collect_provenance([])
+    if not head:  # pragma: no cover - a source tree without git
+        assert prov["rocklab_commit"] is None
+        return
+    assert prov["rocklab_commit"] == head and len(head) == 40
+    assert isinstance(prov["rocklab_dirty"], bool)

@@ -7,7 +7,6 @@ from __future__ import annotations
 import concurrent.futures as cf
 import os
 import shutil
-import subprocess
 import tempfile
 import time
 from pathlib import Path
@@ -24,8 +23,6 @@ from .cases import (GHOST_GAP, N_CHAOS_REPLICAS, SHRINK, SIZES, TP_LOADS, _asm_d
 from .compare import _asm_compare, _bonded_compare, _tp_compare
 from .execute import YadeJobs, find_yade
 from .report import check_against, load_results, make_figures, write_results
-
-PACKAGE_ROOT = Path(__file__).resolve().parents[2]  # .../rocklab
 
 
 def run_all(sizes: str = "ci", out_dir: str | Path = "runs/validate-yade", *, keep_raw: bool = False,
@@ -188,25 +185,10 @@ def run_all(sizes: str = "ci", out_dir: str | Path = "runs/validate-yade", *, ke
 
 
 def _git_info() -> dict:
-    """The commit the run was made on: full and short sha, and whether ``rocklab/`` had local
-    modifications (then the figures are not reproducible from the commit alone)."""
-    repo = PACKAGE_ROOT.parent
-    try:
-        sha = subprocess.run(["git", "rev-parse", "HEAD"], cwd=repo, capture_output=True, text=True,
-                             timeout=10).stdout.strip()
-        if not sha:
-            raise OSError
-        dirty = subprocess.run(["git", "status", "--porcelain", "--", str(PACKAGE_ROOT)], cwd=repo,
-                               capture_output=True, text=True, timeout=10).stdout.strip()
-        return {"commit": sha, "short": sha[:7], "dirty": bool(dirty)}
-    except (OSError, subprocess.SubprocessError):
-        from importlib.metadata import PackageNotFoundError, version
-        try:
-            v = version("rocklab")
-        except PackageNotFoundError:
-            v = "?"
-        return {"commit": None, "short": f"unknown (installed rocklab {v}, not a git checkout)",
-                "dirty": None}
+    """The commit the run was made on (:func:`rocklab.results.store.source_commit`)."""
+    from rocklab.results.store import source_commit
+
+    return dict(source_commit())
 
 
 def check(committed_json: str | Path, sizes: str | None = None, out_dir: str | Path | None = None, **kw
