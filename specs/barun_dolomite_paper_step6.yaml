@@ -12,6 +12,7 @@ specimens:
     r_ratio: 1.66
     density_kg_m3: 2950
     seed: 1
+    genesis: pfc5               # the preset nearest PFC2D's specimens (rocklab.genesis.specimen.GENESIS_PRESETS)
   disk:                       # Table 3: Brazilian specimen
     shape: disk
     diameter_mm: 40
@@ -19,6 +20,7 @@ specimens:
     r_ratio: 1.66
     density_kg_m3: 2950
     seed: 1
+    genesis: pfc5
 material:
   model: parallel_bond
   emod_gpa: 17.5              # E_c

@@ -47,6 +47,19 @@ GENESIS_FIELDS = ("genesis", "porosity", "installation_stress_mpa", "installatio
                   "packing_emod_gpa")
 
 
+#: named genesis presets, written ``genesis: <name>`` in a specimen spec: a procedure and the
+#: genesis fields it implies. Fields the spec writes itself win over the preset's; the spec
+#: records the preset's name (``genesis_preset``) and holds the resolved fields, so caches,
+#: calibrations and provenance see exactly what was packed.
+#:
+#: ``pfc5``: the specimen genesis that reproduces the paper's PFC2D results (Dang et al. 2021,
+#: PFC 5.0) best, from rocklab's designed search over genesis options against the PFC reference
+#: runs (``validation/paper/genesis_search/report.md``; the values are that report's best option)
+GENESIS_PRESETS: dict[str, dict[str, object]] = {
+    "pfc5": {"genesis": "servo", "installation_gap_ratio": 0.1, "installation_stress_mpa": 0.1},
+}
+
+
 def genesis_options(spec: "SpecimenSpec", defaults_dropped: bool = True) -> dict:
     """The :data:`GENESIS_FIELDS` of ``spec`` (only those that differ from the defaults when
     ``defaults_dropped``)."""
@@ -116,17 +129,32 @@ class SpecimenSpec(BaseModel):
     r_ratio: float = Field(1.66, ge=1.0, description="R_max / R_min [-]")
     density_kg_m3: float = Field(2950.0, gt=0, description="particle density [kg/m^3]")
     porosity: float = Field(0.16, gt=0, lt=1, description="target porosity of the packing [-]")
-    genesis: Literal["servo", "distribute"] = Field(
+    genesis: Literal["servo", "distribute", "pfc5"] = Field(
         "servo", description="packing procedure: 'servo' (radius expansion, then the vessel "
                              "servoed to installation_stress_mpa; P&C 2004, fistPkg) or "
                              "'distribute' (PFC 5 ball distribute at the porosity, overlaps "
-                             "allowed, relaxed in the fixed vessel: no servo)")
+                             "allowed, relaxed in the fixed vessel: no servo), or a preset "
+                             "(GENESIS_PRESETS: 'pfc5', the genesis that reproduces the paper's "
+                             "PFC2D runs best), resolved to its procedure and fields")
+    genesis_preset: Literal["pfc5"] | None = Field(
+        None, description="the preset the genesis fields came from (set when genesis names one)")
     installation_stress_mpa: float = Field(0.1, gt=0, description="isotropic stress sigma_0 [MPa]")
     installation_gap_ratio: float = Field(
         1e-3, ge=0, description="bond installation gap / mean radius [-]")
     packing_emod_gpa: float = Field(20.0, gt=0, description="modulus used while packing [GPa]")
     thickness_m: float = Field(1.0, gt=0, description="disk thickness t [m] (PFC2D: 1)")
     seed: int = Field(1, ge=0, description="packing seed")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _resolve_preset(cls, data):
+        """``genesis: <preset>`` -> the preset's procedure and fields, under the spec's own."""
+        if isinstance(data, dict) and data.get("genesis") in GENESIS_PRESETS:
+            name = data["genesis"]
+            data = {**GENESIS_PRESETS[name], **{k: v for k, v in data.items() if k != "genesis"},
+                    "genesis_preset": name}
+            data["genesis"] = GENESIS_PRESETS[name]["genesis"]
+        return data
 
     @model_validator(mode="after")
     def _sizes(self):
@@ -143,8 +171,9 @@ class SpecimenSpec(BaseModel):
 
     def key(self) -> str:
         """Hash of the spec, the genesis version and :func:`genesis_fingerprint`: the cache key."""
+        # the preset's name decides nothing the resolved fields do not: not part of the key
         blob = json.dumps({"v": GENESIS_VERSION, "code": genesis_fingerprint(),
-                           **self.model_dump()}, sort_keys=True)
+                           **self.model_dump(exclude={"genesis_preset"})}, sort_keys=True)
         return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 import os
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -456,3 +457,43 @@ def test_distribute_genesis_fills_the_vessel_at_the_porosity_without_a_servo(sha
     again = generate_specimen(spec)
     np.testing.assert_array_equal(sp.x, again.x)
     assert spec.key() != servo.spec.key()
+
+
+def test_a_genesis_preset_resolves_to_its_procedure_and_fields_under_the_specs_own():
+    from rocklab.genesis.specimen import GENESIS_PRESETS, genesis_options
+
+    preset = GENESIS_PRESETS["pfc5"]
+    spec = SpecimenSpec(shape="disk", diameter_mm=10, genesis="pfc5")
+    assert spec.genesis == preset["genesis"] and spec.genesis in ("servo", "distribute")
+    assert spec.genesis_preset == "pfc5"
+    for field, value in preset.items():
+        assert getattr(spec, field) == value
+    # a field the spec writes wins over the preset's
+    own = SpecimenSpec(shape="disk", diameter_mm=10, genesis="pfc5", installation_gap_ratio=0.05)
+    assert own.installation_gap_ratio == 0.05 and own.genesis_preset == "pfc5"
+    # the resolved spec round-trips, and packs (and caches) as the same spec written out
+    assert SpecimenSpec(**spec.model_dump()) == spec
+    explicit = SpecimenSpec(shape="disk", diameter_mm=10, **preset)
+    assert explicit.genesis_preset is None and explicit.key() == spec.key()
+    # what a calibration carries to other fidelities is the resolved genesis
+    assert genesis_options(spec, defaults_dropped=False)["genesis"] == preset["genesis"]
+    with pytest.raises(ValueError, match="pfc5"):
+        SpecimenSpec(shape="disk", diameter_mm=10, genesis="pfc4")
+
+
+def test_the_pfc5_preset_is_the_best_option_of_the_committed_genesis_search():
+    """The preset's values come from validation/paper/genesis_search/report.json (written by
+    genesis_search.py analyse from the committed study runs), not from a hand-typed guess."""
+    import json
+
+    from rocklab.genesis.specimen import GENESIS_PRESETS
+
+    report = json.loads((Path(__file__).resolve().parents[2] / "validation" / "paper" /
+                         "genesis_search" / "report.json").read_text())
+    best = report["options"][report["best"]]
+    preset = GENESIS_PRESETS["pfc5"]
+    assert preset["genesis"] == best["procedure"]
+    assert preset["installation_gap_ratio"] == best["installation_gap_ratio"]
+    for field in ("installation_stress_mpa", "porosity"):
+        if field in best:
+            assert preset[field] == best[field]
