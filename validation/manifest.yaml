@@ -240,6 +240,19 @@ entries:
     --out validation/paper/genesis_search/PROC/study` (112 + 56 programmes at fast fidelity, about
     70 CPU minutes); `genesis_search.py plan` rewrites their design and spec files.
 
+- name: paper_step6_runs
+  status: fresh_only
+  outputs: [validation/paper/step6_pfc5/summary.json, validation/paper/step6_gap03/summary.json]
+  raw: [specs/barun_dolomite_paper_step6.yaml, validation/paper/step6_gap03/spec.yaml,
+        validation/paper/step6_pfc5/printed.txt]
+  fresh:
+    full:
+      command: "rocklab run specs/barun_dolomite_paper_step6.yaml --out {out}"
+      cost: "about 5 min wall on 2 cores (the paper's geometry, parallel bond); step6_gap03 likewise with its spec.yaml"
+  notes: >-
+    The paper's step-6 material at the paper's geometry under the pfc5 preset and at g_i 0.3;
+    quoted in validation/paper/engine_vs_pfc.md.
+
 - name: engine_vs_pfc
   status: no_raw
   outputs: [validation/paper/engine_vs_pfc.md]
