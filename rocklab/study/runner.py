@@ -33,6 +33,7 @@ from __future__ import annotations
 import logging
 import os
 import socket
+import sys
 import time
 import traceback
 import uuid
@@ -227,6 +228,17 @@ def distinct_specimens(runs: list[PlannedRun]) -> list[dict]:
     return list(seen.values())
 
 
+def portable_traceback(text: str) -> str:
+    """``text`` with this machine's paths made portable: files of the rocklab checkout relative
+    to it, files of the Python installation under ``<python>``. Run records are committed
+    (``validation/*/study``), and a traceback must not carry one machine's folders."""
+    root = str(Path(__file__).resolve().parents[2]) + os.sep
+    text = text.replace(root, "")
+    for prefix in sorted({sys.base_prefix, sys.prefix}, key=len, reverse=True):
+        text = text.replace(prefix + os.sep, "<python>" + os.sep)
+    return text
+
+
 def _task(execute: Execute, payload: dict) -> dict:
     """Wrap one execution: marker, numba threads, timing; an exception becomes a result."""
     t0 = time.perf_counter()
@@ -237,7 +249,7 @@ def _task(execute: Execute, payload: dict) -> dict:
         result = dict(execute(payload))
     except Exception as exc:
         return {"ok": False, "error": f"{type(exc).__name__}: {exc}",
-                "traceback": traceback.format_exc(limit=20),
+                "traceback": portable_traceback(traceback.format_exc(limit=20)),
                 "wall_s": time.perf_counter() - t0, **where}
     return {"ok": True, **result, **where, "wall_s": time.perf_counter() - t0}
 

@@ -534,3 +534,15 @@ def test_the_study_folder_names_its_data_set_relative_to_itself(tmp_path):
     assert not Path(plan["source"]).is_absolute() and not Path(plan["base_source"]).is_absolute()
     # the folder still resolves for `study resume`
     assert len(load_study(folder / "study.yaml").runs) == 32
+
+
+def test_a_failed_runs_traceback_names_no_folder_of_this_machine():
+    import sys
+
+    from rocklab.study.runner import portable_traceback
+
+    text = (f'  File "{ROOT}/rocklab/runner.py", line 1, in run_spec\n'
+            f'  File "{sys.prefix}/lib/python3.11/concurrent/futures/_base.py", line 2\n')
+    out = portable_traceback(text)
+    assert 'File "rocklab/runner.py"' in out and "<python>/lib/python3.11" in out
+    assert str(ROOT) not in out and sys.prefix not in out
