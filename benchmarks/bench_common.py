@@ -252,13 +252,15 @@ def n_active_contacts(model: Model) -> int:
     return int(np.count_nonzero(bonded | (overlap > 0.0)))
 
 
-def timed_advance(model: Model, steps: int, sample_every: int = 100) -> dict:
+def timed_advance(model: Model, steps: int, sample_every: int = 100,
+                  cpu_clock=time.thread_time) -> dict:
     """Advance ``steps`` steps in chunks of ``sample_every``; only ``advance()`` is timed.
 
     Between chunks (outside the timer) the live and active contact counts are sampled; the
     reported counts are their averages over the samples (start, each chunk end). ``cpu_s`` is
-    the thread CPU time over the same calls: on a shared machine ``wall_s - cpu_s`` is time the
-    process was descheduled.
+    ``cpu_clock`` over the same calls: the calling thread's CPU time by default (on a shared
+    machine ``wall_s - cpu_s`` is time the process was descheduled), ``time.process_time`` for
+    a kernel that runs on several threads.
     """
     live, active = [model.contacts.count], [n_active_contacts(model)]
     r0, b0 = model.n_rebuilds, len(model.cracks)
@@ -267,11 +269,11 @@ def timed_advance(model: Model, steps: int, sample_every: int = 100) -> dict:
     done = 0
     while done < steps:
         k = min(sample_every, steps - done)
-        c0 = time.thread_time()
+        c0 = cpu_clock()
         t0 = time.perf_counter()
         model.advance(k)
         wall += time.perf_counter() - t0
-        cpu += time.thread_time() - c0
+        cpu += cpu_clock() - c0
         done += k
         live.append(model.contacts.count)
         active.append(n_active_contacts(model))

@@ -92,26 +92,15 @@ def one_case(n: int, threads: int, steps: int, model: str) -> dict:
     m.advance(WARMUP_STEPS)
     warmup_s = time.perf_counter() - t0
     used = len(m._threads.block_nev) if m._threads is not None else 1
-    wall = cpu = 0.0
-    live = [m.contacts.count]
-    r0 = m.n_rebuilds
-    done = 0
-    while done < steps:
-        k = min(CHUNK, steps - done)
-        c0 = time.process_time()
-        w0 = time.perf_counter()
-        m.advance(k)
-        wall += time.perf_counter() - w0
-        cpu += time.process_time() - c0
-        done += k
-        live.append(m.contacts.count)
-    nc = float(np.mean(live))
+    # process CPU time: the threaded kernel's work is on several threads
+    t = B.timed_advance(m, steps, sample_every=CHUNK, cpu_clock=time.process_time)
+    nc, wall = t["n_contacts"], t["wall_s"]
     return {"threads": threads, "numba_threads_used": used,
             "numba_num_threads": numba.config.NUMBA_NUM_THREADS,
             "threading_layer": numba.threading_layer() if threads > 1 else None,
             "n_particles": len(x), "n_bonds": nb, "n_contacts": nc, "steps": steps,
-            "wall_s": wall, "cpu_s": cpu, "contact_updates_per_s": nc * steps / wall,
-            "ms_per_step": 1e3 * wall / steps, "n_rebuilds": m.n_rebuilds - r0,
+            "wall_s": wall, "cpu_s": t["cpu_s"], "contact_updates_per_s": nc * steps / wall,
+            "ms_per_step": 1e3 * wall / steps, "n_rebuilds": t["n_rebuilds"],
             "setup_s": setup_s, "warmup_s": warmup_s, "peak_rss_mb": B.peak_rss_mb()}
 
 

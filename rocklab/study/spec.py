@@ -385,7 +385,7 @@ def _design_table(design, file: str, lines: LineMap, study_dir: Path = Path(".")
 def _csv_design(design: TableDesign, file: str, lines: LineMap, study_dir: Path) -> pd.DataFrame:
     """The points of a ``table`` design, checked: the file reads, the factors are its columns,
     every value is a finite number, and there is at least one point."""
-    path = (study_dir / design.csv) if not Path(design.csv).is_absolute() else Path(design.csv)
+    path = study_dir / design.csv  # an absolute csv stays as written
     try:
         with open(path, newline="") as fh:  # pandas would rename a repeated column silently
             header = [c.strip() for c in next(csv.reader(fh), [])]

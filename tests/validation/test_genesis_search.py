@@ -1,23 +1,9 @@
 """validation/paper/genesis_search.py: the designed search over genesis options (issue 13)."""
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pandas as pd
 import pytest
-
-ROOT = Path(__file__).resolve().parents[2]
-
-
-@pytest.fixture(scope="module")
-def gs():
-    spec = importlib.util.spec_from_file_location(
-        "genesis_search", ROOT / "validation" / "paper" / "genesis_search.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
 
 
 def test_the_design_crosses_every_genesis_option_with_the_screening_runs(gs):

@@ -1,7 +1,6 @@
 """validation/calibration/barun_main_job/steps.py: the main job's calibration steps (issue 11)."""
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
 
@@ -9,14 +8,6 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 HERE = ROOT / "validation" / "calibration" / "barun_main_job"
-
-
-@pytest.fixture(scope="module")
-def steps():
-    spec = importlib.util.spec_from_file_location("steps", HERE / "steps.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
 
 
 def test_lattice_poisson_is_the_triangular_lattice_value(steps):

@@ -1,21 +1,7 @@
 """validation/paper/reference_set.py: the 38 published PFC2D runs and their offsets (issue 13)."""
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import pytest
-
-ROOT = Path(__file__).resolve().parents[2]
-
-
-@pytest.fixture(scope="module")
-def rs():
-    spec = importlib.util.spec_from_file_location(
-        "reference_set", ROOT / "validation" / "paper" / "reference_set.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
 
 
 def test_the_reference_set_holds_the_38_published_runs(rs):

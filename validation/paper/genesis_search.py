@@ -41,7 +41,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from pathlib import Path
 
@@ -203,8 +202,6 @@ def option_label(procedure: str, gap: float, second: str, level: float) -> str:
 def summarize(results: pd.DataFrame, table: pd.DataFrame) -> dict:
     """Per option: median offset, median |offset|, Spearman rho per response; the variance
     shares of the genesis factors; the measurement readings; the best option."""
-    from scipy.stats import spearmanr
-
     rs = _reference()
     ref = table.set_index("id")
     doc = {"n_runs": int(len(results)), "options": {}, "variance_share": {}}
@@ -229,25 +226,17 @@ def summarize(results: pd.DataFrame, table: pd.DataFrame) -> dict:
             ok = np.isfinite(a) & np.isfinite(b) & (a > 0) & (b > 0)
             if ok.sum() == 0:
                 continue
-            rel = a[ok] / b[ok] - 1.0
-            entry["responses"][key] = {
-                "n": int(ok.sum()), "median_offset": float(np.median(rel)),
-                "median_abs_offset": float(np.median(np.abs(rel))),
-                "spearman_rho": float(spearmanr(a[ok], b[ok])[0]) if ok.sum() >= 3 else math.nan}
+            entry["responses"][key] = rs.offset_stats(a[ok], b[ok])
             for rid, v in zip(np.asarray(grp["reference"])[ok], np.log(a[ok] / b[ok])):
                 long.append({"response": key, "log_offset": float(v), "reference": rid,
-                             "procedure": opt[0], "gap": f"{opt[1]:g}",
+                             "option": label, "procedure": opt[0], "gap": f"{opt[1]:g}",
                              # which of the procedure's two levels of its second factor
                              "level": "ab"[SECOND[opt[0]][1].index(opt[3])]})
         for key, col in READINGS.items():
             a, b = grp[key].to_numpy(float), pfc[col].to_numpy(float)
             ok = np.isfinite(a) & np.isfinite(b)
             if ok.sum() >= 3:
-                rel = a[ok] / b[ok] - 1.0
-                entry["readings"][key] = {"compared_with": col,
-                                          "median_offset": float(np.median(rel)),
-                                          "median_abs_offset": float(np.median(np.abs(rel))),
-                                          "spearman_rho": float(spearmanr(a[ok], b[ok])[0])}
+                entry["readings"][key] = {"compared_with": col, **rs.offset_stats(a[ok], b[ok])}
         # an option is judged only where every run finished and every response was measured
         complete = (entry["n_failed"] == 0 and entry["n"] == n_planned
                     and len(entry["responses"]) == len(rs.RESPONSES))
@@ -260,11 +249,8 @@ def summarize(results: pd.DataFrame, table: pd.DataFrame) -> dict:
         doc["best"] = min(judged, key=lambda k: doc["options"][k]["worst_median_abs_offset"])
     # the variance shares only over options that were judged (a broken option's offsets are
     # not a genesis effect to apportion)
-    judged_long = [r for r in long if option_label(r["procedure"], float(r["gap"]),
-                                                   SECOND[r["procedure"]][0],
-                                                   SECOND[r["procedure"]][1]["ab".index(r["level"])])
-                   in judged]
-    doc["variance_share"] = _variance_shares(pd.DataFrame(judged_long))
+    doc["variance_share"] = _variance_shares(pd.DataFrame([r for r in long
+                                                           if r["option"] in judged]))
     doc["commits"] = sorted({c for c in results["commit"].dropna()})
     doc["wall_s"] = float(results["wall_s"].sum())
     return doc
@@ -278,6 +264,7 @@ def _variance_shares(long: pd.DataFrame) -> dict:
     stress, porosity), so it is nested in the procedure and only its part within a procedure
     is counted for it; the design is balanced, so the order changes nothing else."""
     import statsmodels.formula.api as smf
+    from scipy.stats import f as f_dist
     from statsmodels.stats.anova import anova_lm
 
     out = {}
@@ -306,14 +293,11 @@ def _variance_shares(long: pd.DataFrame) -> dict:
                  "Residual": "Residual", **{c: "second" for c in nested}}
         entry: dict = {}
         for name, row in table.iterrows():
-            e = entry.setdefault(names[name], {"share": 0.0, "df": 0.0, "F_ss": 0.0})
+            e = entry.setdefault(names[name], {"share": 0.0, "df": 0.0})
             e["share"] += float(row["sum_sq"] / total)
             e["df"] += float(row["df"])
         resid_ms = float(table.loc["Residual", "sum_sq"] / table.loc["Residual", "df"])
-        from scipy.stats import f as f_dist
-
         for name, e in entry.items():
-            e.pop("F_ss")
             if name == "Residual" or resid_ms <= 0:
                 e["p"] = None
             else:  # the term's F against the residual, its columns pooled

@@ -148,6 +148,17 @@ def run(args) -> None:
                   f"({rec['cpu_s']:.0f} s CPU)", flush=True)
 
 
+def offset_stats(ours: np.ndarray, pfc: np.ndarray) -> dict:
+    """The offsets rocklab/PFC2D - 1 of paired values (already filtered to the pairs that count):
+    their number, median, median magnitude, and the Spearman rho of the values (NaN below 3
+    pairs; the medians NaN without any)."""
+    rel = ours / pfc - 1.0
+    return {"n": int(len(rel)),
+            "median_offset": float(np.median(rel)) if len(rel) else math.nan,
+            "median_abs_offset": float(np.median(np.abs(rel))) if len(rel) else math.nan,
+            "spearman_rho": float(spearmanr(ours, pfc)[0]) if len(rel) >= 3 else math.nan}
+
+
 def offsets(records: list[dict], table: pd.DataFrame) -> dict:
     """Per response: median offset rocklab/PFC - 1, IQR, Spearman rho, n; and UCS/TS ranges."""
     from rocklab.mechanics import envelope_intercept_ratio
@@ -162,13 +173,10 @@ def offsets(records: list[dict], table: pd.DataFrame) -> dict:
         a, b = merged[key].to_numpy(float), merged[col].to_numpy(float)
         ok = np.isfinite(a) & np.isfinite(b)
         rel = a[ok] / b[ok] - 1.0
-        rho = float(spearmanr(a[ok], b[ok])[0]) if ok.sum() >= 3 else math.nan
         doc["responses"][key] = {
-            "n": int(ok.sum()), "median_offset": float(np.median(rel)) if ok.any() else math.nan,
+            **offset_stats(a[ok], b[ok]),
             "iqr": [float(np.percentile(rel, 25)), float(np.percentile(rel, 75))]
-            if ok.any() else [math.nan, math.nan],
-            "median_abs_offset": float(np.median(np.abs(rel))) if ok.any() else math.nan,
-            "spearman_rho": rho}
+            if ok.any() else [math.nan, math.nan]}
     doc["measures"] = _measure_offsets(records, merged)
     doc["anova"] = _anova_sets(merged)
     ratio_ours = merged["ucs_mpa"] / merged["tensile_strength_mpa"]
@@ -206,11 +214,7 @@ def _measure_offsets(records: list[dict], merged: pd.DataFrame) -> dict:
         ok = np.isfinite(a) & np.isfinite(b)
         if ok.sum() < 3:
             continue
-        rel = a[ok] / b[ok] - 1.0
-        out[key] = {"compared_with": col, "n": int(ok.sum()),
-                    "median_offset": float(np.median(rel)),
-                    "median_abs_offset": float(np.median(np.abs(rel))),
-                    "spearman_rho": float(spearmanr(a[ok], b[ok])[0])}
+        out[key] = {"compared_with": col, **offset_stats(a[ok], b[ok])}
     return out
 
 
