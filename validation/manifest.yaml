@@ -166,8 +166,8 @@ entries:
   render: python validation/diagnosis/power.py --render
   fresh:
     full:
-      command: python validation/diagnosis/power.py --reps 20 --null-reps 200
-      cost: "closed-form surrogate, about an hour on one core; rewrites the raw files in place"
+      command: python validation/diagnosis/power.py --reps 20 --null-reps 1000
+      cost: "closed-form surrogate, about 16 min on one core (4,300 diagnosed data sets); rewrites the raw files in place"
 
 - name: power_engine_tiny
   status: rendered

@@ -26,7 +26,8 @@ from rocklab.data.dataset import LabDataset, write_dataset
 
 __all__ = ["toe_curve", "toe_dataset", "hoek_brown_sigma1", "envelope_dataset", "toe_strain",
            "measured_curve", "envelope_sigma1", "strength_factors", "blind_dataset", "surrogate_runs",
-           "scatter_dataset", "programme_dataset", "engine_dataset", "simulate_specimens"]
+           "scatter_dataset", "programme_dataset", "engine_dataset", "simulate_specimens",
+           "simulated_side_seed"]
 
 
 # --------------------------------------------------------------------------------------------
@@ -430,7 +431,8 @@ def strength_factors(dist: str, cov: float, n: int, rng) -> np.ndarray:
 
 def blind_dataset(folder: str | Path, *, toe_law: str = "walsh", eps_c: float = 0.0,
                   sigma_c_mpa: float = 20.0, envelope_law: str = "mohr_coulomb",
-                  envelope_shape: float = 40.0, scatter_dist: str = "lognormal",
+                  envelope_shape: float = 40.0, envelope_bend_per_mpa: float = 0.0,
+                  scatter_dist: str = "lognormal",
                   scatter_cov: float = 0.04, ucs_mpa: float = 100.0, young_gpa: float = 40.0,
                   n_curves: int = 3, confinements: Sequence[float] = (10, 20, 30, 40, 50),
                   replicates: int = 2, n_ucs_peaks: int | None = None, n_tensile: int = 0,
@@ -442,6 +444,9 @@ def blind_dataset(folder: str | Path, *, toe_law: str = "walsh", eps_c: float = 
     confinement on ``envelope_law``, every strength (UCS, triaxial, Brazilian) times a factor of
     ``scatter_dist`` with CoV ``scatter_cov`` (:func:`strength_factors`). A null twin is the
     same call with ``eps_c=0``, ``envelope_law="mohr_coulomb"`` and the simulation's CoV.
+    ``envelope_bend_per_mpa`` [1/MPa] adds ``c sigma3^2`` to the envelope: the null twin of a
+    model whose own envelope bends (an engine baseline's fitted quadratic term), so that the rock
+    and the model differ in their linear parameters only.
     Summary properties are not written: the diagnosis gets the specimens only.
     """
     rng = np.random.default_rng(seed)
@@ -463,7 +468,8 @@ def blind_dataset(folder: str | Path, *, toe_law: str = "walsh", eps_c: float = 
             spec["peak_stress_mpa"] = float(u)
         specimens.append(spec)
     for s3 in confinements:
-        mean = float(envelope_sigma1(s3, envelope_law, ucs_mpa, envelope_shape))
+        mean = float(envelope_sigma1(s3, envelope_law, ucs_mpa, envelope_shape)
+                     + envelope_bend_per_mpa * s3 ** 2)
         for r, f in enumerate(strength_factors(scatter_dist, scatter_cov, replicates, rng)):
             specimens.append({"id": f"T{s3:g}{chr(97 + r)}".replace(".", "p"), "test": "triaxial",
                               "confining_mpa": float(s3), "peak_stress_mpa": float(mean * f)})
@@ -473,10 +479,28 @@ def blind_dataset(folder: str | Path, *, toe_law: str = "walsh", eps_c: float = 
     ds = LabDataset.model_validate({
         "name": name, "rock": "synthetic",
         "source": f"rocklab.analysis.synthetic.blind_dataset(toe={toe_law}:{eps_c:g}, "
-                  f"envelope={envelope_law}:{envelope_shape:g}, scatter={scatter_dist}:"
+                  f"envelope={envelope_law}:{envelope_shape:g}"
+                  + (f"+{envelope_bend_per_mpa:g}*s3^2" if envelope_bend_per_mpa else "")
+                  + f", scatter={scatter_dist}:"
                   f"{scatter_cov:g}, seed={seed})",
         "properties": {}, "specimens": specimens})
     return write_dataset(ds, folder, curves, overwrite=overwrite)
+
+
+def simulated_side_seed(seed: int) -> int:
+    """A seed for the simulated side (:func:`surrogate_runs`) of the twin whose measured side is
+    ``blind_dataset(seed=seed)``, drawn from a stream independent of the measured one.
+
+    Both functions seed ``numpy.random.default_rng`` with the integer they are given, so the same
+    integer makes them draw the same normals: measured and simulated strengths become correlated
+    and the residual ``measured - simulated`` no longer has the variance the envelope tests
+    assume. That correlation made the whole diagnosis raise a false alarm on 16 of 200 null data
+    sets (2 replicates, family-wise alpha 0.05) in ``validation/diagnosis/power.md`` before this
+    seed was used there. The seed returned is the first word of
+    ``numpy.random.SeedSequence([seed, 1])``, a stream NumPy keeps independent of
+    ``default_rng(seed)``'s (NumPy, *Parallel random number generation*).
+    """
+    return int(np.random.SeedSequence([int(seed), 1]).generate_state(1)[0])
 
 
 def surrogate_runs(*, ucs_mpa: float, young_gpa: float, friction_angle_deg: float,
@@ -489,6 +513,7 @@ def surrogate_runs(*, ucs_mpa: float, young_gpa: float, friction_angle_deg: floa
     ``seed_cov``: the seed-to-seed spread; 3–5 % at 10^3–10^4 particles, notes §2.6). The
     records have the layout of :func:`rocklab.analysis.diagnosis.simulation.simulate_seed`, so
     :class:`~rocklab.analysis.diagnosis.simulation.SimulatedSet` takes them as they are.
+    Beside a ``blind_dataset(seed=s)`` pass ``seed=simulated_side_seed(s)``, never ``s`` itself.
     """
     rng = np.random.default_rng(seed)
     runs = []

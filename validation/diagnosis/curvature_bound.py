@@ -77,8 +77,7 @@ def point(rng, levels, m_i, cov, reps, draws, *, sim_quadratic=0.0, sim_cov=SIM_
 
 
 #: engine data sets of curvature_fast.py: their Hoek–Brown m_i (replicate scatter 4 %, 2 replicates)
-ENGINE_CASES = {"hb20": 20.0, "hb30": 30.0, "hb30_s15": 30.0, "hb30_s16": 30.0,
-                "hb30_s17": 30.0}
+ENGINE_CASES = {"hb20": 20.0, "hb30": 30.0, **{f"hb30_s{k}": 30.0 for k in range(15, 27)}}
 GENERATOR_COV = 0.04
 
 
@@ -119,7 +118,7 @@ def run(draws: int) -> dict:
     return doc
 
 
-def _tail(engine: list[dict]) -> str:
+def _tail_p(engine: list[dict]) -> float:
     """P(no more detections than the engine made), from the per-case rates (as measured)."""
     rows = [e for e in engine if e["spread"] == "as measured"]
     dist = np.zeros(len(rows) + 1)
@@ -129,7 +128,11 @@ def _tail(engine: list[dict]) -> str:
         dist[1:] = dist[1:] * (1 - q) + dist[:-1] * q
         dist[0] *= 1 - q
     found = sum(bool(e["found"]) for e in rows)
-    return f"{dist[:found + 1].sum():.0%}"
+    return float(dist[:found + 1].sum())
+
+
+def _tail(engine: list[dict]) -> str:
+    return f"{_tail_p(engine):.0%}"
 
 
 def report() -> str:
@@ -205,8 +208,12 @@ def report() -> str:
               + f" of {sum(e['spread'] == 'as measured' for e in doc['engine'])} on Gaussian "
               "data like theirs; the engine diagnosis found it in "
               + f"{sum(bool(e['found']) for e in doc['engine'] if e['spread'] == 'as measured')}. "
-              f"With those rates, {_tail(doc['engine'])} of sets of 5 would find so few or "
-              "fewer (Poisson-binomial), so the shortfall can be chance"
+              f"With those rates, {_tail(doc['engine'])} of sets of "
+              f"{sum(e['spread'] == 'as measured' for e in doc['engine'])} would find so few or "
+              "fewer (Poisson-binomial), "
+              + ("so the shortfall can be chance" if _tail_p(doc["engine"]) >= 0.05 else
+                 "so chance does not explain the shortfall (below 5 %): the engine data hold "
+                 "less curvature than Gaussian data with their spreads")
               + ("." if all(e.get("simulated_shape") == "level means" for e in doc["engine"])
                  else ". A possible systematic part, not measured here: the rates take the "
                       "simulated envelope's own bend from an unweighted fit, while the test "

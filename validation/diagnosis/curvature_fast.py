@@ -25,10 +25,11 @@ Three closed-form "measured" data sets diagnosed against the engine (calibrated 
 6. ``hb20_10seeds``: ``hb20`` diagnosed with 10 simulated seeds instead of the default 5 (the
    issue's "choose the seeds adaptively": what more simulated seeds buy when the measured side
    has 2 replicates).
-7. ``hb30_s15``, ``hb30_s16``, ``hb30_s17``: three more realisations of ``hb30`` (generator
-   seeds 15–17, chosen before running): a design whose curvature the data hold
-   (``curvature_bound.md``: found by rocklab's test in about 9 of 10 realisations with the
-   model's shared curvature), to count how often the engine diagnosis finds it.
+7. ``hb30_s15`` ... ``hb30_s26``: twelve more realisations of ``hb30`` (generator seeds 15–26,
+   each chosen before running: 15–17 first, 18–26 added later to tell chance from a shortfall
+   of the engine data): a design whose curvature the data hold (``curvature_bound.md``: found by
+   rocklab's test in about 9 of 10 realisations with the model's shared curvature), to count
+   how often the engine diagnosis finds it.
 
 Why the measured variances are not pooled with the simulated ones for more power:
 ``lr_calibration.md``.
@@ -70,7 +71,7 @@ def datasets(t: Path) -> dict:
         **{f"hb30_s{k}": (lambda k=k: blind_dataset(
             t / f"hb30_s{k}", envelope_law="hoek_brown", envelope_shape=30.0, n_curves=2,
             replicates=2, young_gpa=40.0, seed=k, confinements=SIX_LEVELS))
-           for k in (15, 16, 17)},
+           for k in range(15, 27)},
     }
 
 
