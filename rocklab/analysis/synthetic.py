@@ -213,34 +213,44 @@ def programme_dataset(folder: str | Path, eps_c: float = 3e-4, m_i: float | None
 # --------------------------------------------------------------------------------------------
 def simulate_specimens(params: dict[str, float], seeds: Sequence[int], fidelity: str = "tiny",
                        tests: Sequence[str] = ("ucs",), confining_mpa: Sequence[float] = (),
-                       executor=None) -> list[dict[str, Any]]:
+                       executor=None, model: str = "parallel_bond",
+                       genesis: dict | None = None) -> list[dict[str, Any]]:
     """Run the lab programme once per packing seed (see
-    :func:`rocklab.analysis.diagnosis.simulate_seed`)."""
+    :func:`rocklab.analysis.diagnosis.simulate_seed`), with contact model ``model`` (registry
+    name) on specimens of the ``genesis`` options."""
+    from functools import partial
+
     from rocklab.analysis.diagnosis import simulate_seed
 
+    run = partial(simulate_seed, model=model, genesis=genesis)
     args = [(dict(params), int(s), fidelity, tuple(tests), tuple(confining_mpa)) for s in seeds]
     if executor is None:
-        return [simulate_seed(*a) for a in args]
-    return list(executor.map(simulate_seed, *zip(*args)))
+        return [run(*a) for a in args]
+    return list(executor.map(run, *zip(*args)))
 
 
 def engine_dataset(folder: str | Path, params: dict[str, float], seeds: Sequence[int] = (101, 102, 103),
                    fidelity: str = "tiny", tests: Sequence[str] = ("ucs",),
                    confining_mpa: Sequence[float] = (), noise_strain: float = 0.0,
                    noise_seed: int = 0, name: str = "synthetic-engine", curves: bool = True,
-                   overwrite: bool = True, executor=None) -> LabDataset:
+                   overwrite: bool = True, executor=None, model: str = "parallel_bond",
+                   genesis: dict | None = None) -> LabDataset:
     """A data set measured on the engine itself: one replicate specimen per packing seed.
 
-    ``params`` are :class:`~rocklab.contact.parallel_bond.ParallelBondParams` fields; switch an
-    extension on there (``crack_fraction``/``crack_closure_strain``, ``rolling_friction``,
-    ``strength_distribution``/``strength_cov``) to hide an effect. UCS specimens get their
+    ``params`` are the fields of ``model``'s parameters (by default
+    :class:`~rocklab.contact.parallel_bond.ParallelBondParams`); switch an extension on there
+    (``crack_fraction``/``crack_closure_strain``, ``rolling_friction``,
+    ``strength_distribution``/``strength_cov``) to hide an effect, or make the rock of another
+    model (``model="flat_joint"``, with its ``genesis`` options) to hide one by a mechanism no
+    parallel-bond extension fits. UCS specimens get their
     curves (with optional Gaussian strain noise), triaxial and Brazilian specimens their peak
     values. Summary properties are the means (UCS, TS, E).
     """
     from rocklab.analysis.calibration import FIDELITY
 
     w, h, d = FIDELITY[fidelity]
-    runs = simulate_specimens(params, seeds, fidelity, tests, confining_mpa, executor)
+    runs = simulate_specimens(params, seeds, fidelity, tests, confining_mpa, executor,
+                              model=model, genesis=genesis)
     rng = np.random.default_rng(noise_seed)
     specimens, curve_data = [], {}
     props: dict[str, float] = {}
@@ -283,7 +293,9 @@ def engine_dataset(folder: str | Path, params: dict[str, float], seeds: Sequence
                     "strength_distribution", "strength_cov")}
     ds = LabDataset.model_validate({
         "name": name, "rock": "synthetic",
-        "source": f"rocklab engine, {fidelity} fidelity, seeds {list(seeds)}, extensions {ext}",
+        "source": f"rocklab engine, {fidelity} fidelity, seeds {list(seeds)}, "
+                  + ("" if model == "parallel_bond" else f"model {model}, genesis {genesis or {}}, ")
+                  + f"extensions {ext}",
         "properties": props, "specimens": specimens})
     return write_dataset(ds, folder, curve_data, overwrite=overwrite)
 
