@@ -184,6 +184,17 @@ entries:
     The generated part only; the hand-written section from power_engine_tiny_run1.log is
     appended verbatim from power_engine_tiny_notes.md (entry power_engine_tiny_notes).
 
+- name: power_engine_fast
+  status: rendered
+  outputs: [validation/diagnosis/power_engine_fast.md]
+  raw: [validation/diagnosis/power_engine_fast.json, validation/diagnosis/power_engine_fast_counts.csv,
+        validation/diagnosis/power_baseline_fast.json]
+  render: python validation/diagnosis/power.py --baseline engine --fidelity fast --render
+  fresh:
+    full:
+      command: python validation/diagnosis/power.py --baseline engine --fidelity fast --reps 20 --null-reps 200
+      cost: "6 engine baseline seeds at the cheap fidelity (about 8 CPU min, cached in power_baseline_fast.json) plus the sweeps and 6 null programmes against it, about 10 CPU min"
+
 - name: interlock_fast
   status: rendered
   outputs: [validation/diagnosis/interlock_fast.md]

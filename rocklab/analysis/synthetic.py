@@ -456,9 +456,12 @@ def blind_dataset(folder: str | Path, *, toe_law: str = "walsh", eps_c: float = 
     confinement on ``envelope_law``, every strength (UCS, triaxial, Brazilian) times a factor of
     ``scatter_dist`` with CoV ``scatter_cov`` (:func:`strength_factors`). A null twin is the
     same call with ``eps_c=0``, ``envelope_law="mohr_coulomb"`` and the simulation's CoV.
-    ``envelope_bend_per_mpa`` [1/MPa] adds ``c sigma3^2`` to the envelope: the null twin of a
-    model whose own envelope bends (an engine baseline's fitted quadratic term), so that the rock
-    and the model differ in their linear parameters only.
+    ``envelope_bend_per_mpa`` [1/MPa] bends the envelope by ``c (sigma3^2 - a - b sigma3)``,
+    ``a + b sigma3`` the least-squares line of ``sigma3^2`` over the programme's levels (0 and
+    ``confinements``): the null twin of a model whose own envelope bends (an engine baseline's
+    fitted quadratic term ``c``). The bend is orthogonal to a line over those levels, so the
+    rock's Mohr–Coulomb fit keeps the friction angle and intercept of ``envelope_law``: rock and
+    model differ in their linear parameters only.
     Summary properties are not written: the diagnosis gets the specimens only.
     """
     rng = np.random.default_rng(seed)
@@ -466,9 +469,15 @@ def blind_dataset(folder: str | Path, *, toe_law: str = "walsh", eps_c: float = 
     curves = {}
     nu = n_curves if n_ucs_peaks is None else n_ucs_peaks
     fu = strength_factors(scatter_dist, scatter_cov, max(nu, n_curves), rng)
+    levels = np.array([0.0, *confinements], float)
+    line = np.polyfit(levels, levels ** 2, 1) if levels.size >= 2 else np.zeros(2)
+
+    def bend(s3: float) -> float:  # [MPa]; zero unless envelope_bend_per_mpa is set
+        return envelope_bend_per_mpa * (s3 ** 2 - float(np.polyval(line, s3))) if envelope_bend_per_mpa else 0.0
+
     for k in range(max(nu, n_curves)):
         sid = f"U{k + 1}"
-        u = ucs_mpa * fu[k]
+        u = (ucs_mpa + bend(0.0)) * fu[k]
         spec: dict[str, Any] = {"id": sid, "test": "ucs"}
         if k < n_curves:
             df = measured_curve(toe_law, eps_c, sigma_c_mpa, young_gpa, u,
@@ -480,8 +489,7 @@ def blind_dataset(folder: str | Path, *, toe_law: str = "walsh", eps_c: float = 
             spec["peak_stress_mpa"] = float(u)
         specimens.append(spec)
     for s3 in confinements:
-        mean = float(envelope_sigma1(s3, envelope_law, ucs_mpa, envelope_shape)
-                     + envelope_bend_per_mpa * s3 ** 2)
+        mean = float(envelope_sigma1(s3, envelope_law, ucs_mpa, envelope_shape) + bend(s3))
         for r, f in enumerate(strength_factors(scatter_dist, scatter_cov, replicates, rng)):
             specimens.append({"id": f"T{s3:g}{chr(97 + r)}".replace(".", "p"), "test": "triaxial",
                               "confining_mpa": float(s3), "peak_stress_mpa": float(mean * f)})
@@ -492,7 +500,7 @@ def blind_dataset(folder: str | Path, *, toe_law: str = "walsh", eps_c: float = 
         "name": name, "rock": "synthetic",
         "source": f"rocklab.analysis.synthetic.blind_dataset(toe={toe_law}:{eps_c:g}, "
                   f"envelope={envelope_law}:{envelope_shape:g}"
-                  + (f"+{envelope_bend_per_mpa:g}*s3^2" if envelope_bend_per_mpa else "")
+                  + (f", bend {envelope_bend_per_mpa:g}/MPa" if envelope_bend_per_mpa else "")
                   + f", scatter={scatter_dist}:"
                   f"{scatter_cov:g}, seed={seed})",
         "properties": {}, "specimens": specimens})

@@ -35,3 +35,14 @@ def test_the_record_and_its_rendering_agree(doc):
     for r in doc["rows"]:
         if r["kind"] == "null":
             assert f"| {r['data']} | {r['alpha']} | {r['detected']}/{r['reps']} |" in md
+
+
+def test_against_the_fast_engine_baseline_the_shape_null_raises_no_more_than_alpha():
+    """power_engine_fast.json: the rock bent like the baseline (same Mohr–Coulomb line) is the
+    null of the envelope checks; against a straight rock a convex residual is a real shape
+    difference (the baseline's envelope bends), so those rows carry no bound."""
+    doc = json.loads((DIAG / "power_engine_fast.json").read_text())
+    bent = [r for r in doc["rows"] if r["kind"] == "null" and "rock bent like the model" in r["data"]]
+    assert len(bent) == 6
+    for r in bent:
+        assert r["detected"] / r["reps"] <= r["alpha"], (r["data"], r["alpha"], r["detected"])

@@ -330,8 +330,8 @@ def write_md(rows, args, wall) -> None:
           "UCS, E and friction angle each 10–20 % off the generating rock. Engine runs for a grid "
           f"of {sum(r['kind'] == 'sweep' for r in rows) // 2} points x {args.reps} realisations were too expensive here; the "
           "checks see the engine only through its mean curve, its envelope and its seed spread, "
-          "which the surrogate fixes. `power_engine_tiny.md` repeats the grid against a fixed "
-          "engine baseline. The surrogate draws from a stream independent of the measured "
+          "which the surrogate fixes. `power_engine_tiny.md` and `power_engine_fast.md` repeat the grid against a fixed "
+          "engine baseline each. The surrogate draws from a stream independent of the measured "
           "data's (`rocklab.analysis.synthetic.simulated_side_seed`); in the earlier runs both "
           "sides took the same seed, which correlated their strengths and gave 16/200 false "
           "alarms on the 2-replicate null at family-wise alpha 0.05." if BASELINE is None else
@@ -364,7 +364,9 @@ def write_md(rows, args, wall) -> None:
             continue
         lo, hi = wilson(r["detected"], r["reps"])
         per = ", ".join(f"{e} {r['found_' + e]}" for e in EFFECTS if r["found_" + e])
-        L.append(f"| {r['data']} | {r['alpha']:g} | {r['detected']}/{r['reps']} | "
+        label = r["data"] + (", straight rock"
+                             if BASELINE is not None and "rock bent" not in r["data"] else "")
+        L.append(f"| {label} | {r['alpha']:g} | {r['detected']}/{r['reps']} | "
                  f"{r['detected'] / r['reps']:.3f} | {lo:.3f}–{hi:.3f} | {per or '–'} |")
     L += ["", "## Detection rate against effect size", ""]
     keys = []
