@@ -195,6 +195,17 @@ entries:
       command: python validation/diagnosis/power.py --baseline engine --fidelity fast --reps 20 --null-reps 200
       cost: "6 engine baseline seeds at the cheap fidelity (about 8 CPU min, cached in power_baseline_fast.json) plus the sweeps and 6 null programmes against it, about 10 CPU min"
 
+- name: interlock_flat_joint
+  status: rendered
+  outputs: [validation/diagnosis/interlock_flat_joint.md]
+  raw: [validation/diagnosis/interlock_flat_joint.jsonl, validation/diagnosis/interlock_flat_joint,
+        validation/diagnosis/interlock_fast.jsonl]
+  render: python validation/diagnosis/interlock_flat_joint.py report
+  fresh:
+    full:
+      command: python validation/diagnosis/interlock_flat_joint.py run
+      cost: "the flat-jointed data set (5 packing seeds, UCS, Brazilian, triaxial at 4 levels, cheap fidelity) and its diagnosis against the parallel bond (6 seeds), 21 CPU min; appends a line and rewrites interlock_flat_joint/"
+
 - name: interlock_fast
   status: rendered
   outputs: [validation/diagnosis/interlock_fast.md]

@@ -13,6 +13,12 @@ strength with confinement faster than the model's), for both strengths, and noth
 the null twin. A slow test re-runs one triaxial test of each side in the engine and asserts the
 kept peak bit for bit, so the kept data are what the current engine gives.
 
+**Hidden by another model** (issue 14, deliverable 1): flat-jointed engine data (the Barun
+main job's flat joint, ``validation/diagnosis/interlock_flat_joint.py``) against the same
+parallel-bond base: named as missing interlock through ``strength_ratio`` (UCS/TS 17.5 measured,
+5.8 simulated), with the flat joint proposed; the envelope checks are not testable there (48 MPa
+is 0.29 of its 164 MPa UCS).
+
 **Not found at tiny fidelity.** There rolling friction steepens and straightens the envelope
 (validation/diagnosis/sensitivity.md, "grain interlock"): a convex residual, if any, is within
 the seed scatter of ~100-particle specimens, and the friction angle (41-43 deg for mu_r >= 0.8)
@@ -146,3 +152,25 @@ def test_interlock_extension_recovers_the_hidden_rolling_friction(interlock_diag
     before, after = ext["friction_angle_before_deg"], ext["friction_angle_after_deg"]
     measured = d.measured.friction_angle_deg
     assert before < after and abs(measured - after) < abs(measured - before)
+
+
+FLAT = FAST.parent / "interlock_flat_joint"
+"""Grain interlock hidden by another model (issue 14, item 1): the engine with the flat joint of
+the Barun main job made the "measured" data (validation/diagnosis/interlock_flat_joint.py), the
+diagnosis simulated the parallel-bond BASE. The null twin is interlock_fast's mu_r 0 (same seeds,
+programme and base)."""
+
+
+def test_interlock_hidden_by_the_flat_joint_is_named_as_interlock():
+    meas = MeasuredView.from_dataset(load_dataset(FLAT / "data"))
+    sim = SimulatedSet.from_dict(json.loads((FLAT / "simulated.json").read_text()))
+    results = run_effects(meas, sim, 0.01)
+    found = [r for r in results if r.detected]
+    assert found, [r.reason for r in results]
+    assert {r.effect for r in found} <= INTERLOCK_FAMILY, [r.reason for r in found]
+    for r in found:  # every finding names the missing interlock as its cause
+        cause, ext = get_effect(r.effect).resolve(r)
+        assert "interlock" in cause or "interlock" in (ext.text if ext else ""), (r.effect, cause)
+    # and the replay gives what the run recorded
+    row = json.loads((FAST.parent / "interlock_flat_joint.jsonl").read_text().splitlines()[-1])
+    assert {r.effect: r.detected for r in results} == {k: v["detected"] for k, v in row["checks"].items()}
