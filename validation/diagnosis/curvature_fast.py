@@ -15,7 +15,7 @@ Three closed-form "measured" data sets diagnosed against the engine (calibrated 
 2. ``hb2``: the issue's example, 2 replicates at 5 confinements 10–50 MPa (0.1–0.5 sigma_ci)
    plus 2 UCS curves, Hoek–Brown m_i 15, Walsh-toe-free curves with measurement noise: at the
    edge of what 2 replicates hold (``power.md``: m_i 15 found in about half the data sets at
-   family-wise alpha 0.01, m_i 20 in all);
+   family-wise alpha 0.01, m_i 20 in 19 of 20);
 3. ``hb20``: 2 replicates at 6 confinements 10–50 MPa, Hoek–Brown m_i 20, otherwise as ``hb2``:
    curvature the data hold;
 4. ``null2``: its null twin (a straight Mohr–Coulomb envelope, phi 40 deg, the same 6
