@@ -75,6 +75,17 @@ def check_record(r) -> dict:
     return entry
 
 
+def verdict_cell(v: dict | None) -> str:
+    """A check's verdict for a report table: found/no with its p and Holm p, or not testable."""
+    if v is None or v["detected"] is None:
+        return "not testable"
+    cell = "found" if v["detected"] else "no"
+    if v.get("p_value") is not None:
+        cell += f" (p {v['p_value']:.2g}" + (
+            f", Holm {v['p_adjusted']:.2g})" if v.get("p_adjusted") is not None else ")")
+    return cell
+
+
 def measure(mu: float, seeds: list[int], sim_seeds: int) -> dict:
     import shutil
 
@@ -153,17 +164,7 @@ def report() -> str:
     for r in recs:
         c = r["checks"]
         t = c.get("envelope_convexity", c.get("envelope_curvature", {})).get("t")
-        cells = []
-        for e in effects:
-            v = c[e]
-            if v["detected"] is None:
-                cells.append("not testable")
-                continue
-            cell = "found" if v["detected"] else "no"
-            if v.get("p_value") is not None:
-                cell += f" (p {v['p_value']:.2g}" + (
-                    f", Holm {v['p_adjusted']:.2g})" if v.get("p_adjusted") is not None else ")")
-            cells.append(cell)
+        cells = [verdict_cell(c[e]) for e in effects]
         lines.append(f"| {r['rolling_friction']:g} | {r['measured_friction_angle_deg']:.1f}° | "
                      f"{r['simulated_friction_angle_mean']:.1f}° | "
                      + ("—" if t is None else f"{t:+.2f}") + " | "

@@ -114,17 +114,7 @@ def report() -> str:
          + " | CPU |", "|---|---|---|---|" + "---|" * (len(effects) + 1)]
 
     def row(label, rec):
-        cells = []
-        for e in effects:
-            v = rec["checks"].get(e)
-            if v is None or v["detected"] is None:
-                cells.append("not testable")
-                continue
-            cell = "found" if v["detected"] else "no"
-            if v.get("p_value") is not None:
-                cell += f" (p {v['p_value']:.2g}" + (
-                    f", Holm {v['p_adjusted']:.2g})" if v.get("p_adjusted") is not None else ")")
-            cells.append(cell)
+        cells = [interlock_fast.verdict_cell(rec["checks"].get(e)) for e in effects]
         return (f"| {label} | {rec['measured_friction_angle_deg']:.1f}° | "
                 f"{rec['simulated_friction_angle_mean']:.1f}° | "
                 + (", ".join(rec.get("findings", [])) or "none") + " | " + " | ".join(cells)
@@ -142,10 +132,8 @@ def report() -> str:
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    sub = ap.add_subparsers(dest="cmd", required=True)
-    r = sub.add_parser("run")
-    r.add_argument("--sim-seeds", type=int, default=6)
-    sub.add_parser("report")
+    ap.add_argument("cmd", choices=("run", "report"))
+    ap.add_argument("--sim-seeds", type=int, default=6, help="simulated seeds of the base (run)")
     args = ap.parse_args(argv)
     if args.cmd == "run":
         from rocklab.results.store import source_commit
