@@ -350,6 +350,10 @@ def write_md(rows, args, wall) -> None:
           "difference between rock and model, not a false alarm; the programmes marked \"rock "
           "bent like the model\" add the baseline's term to the rock's envelope, so that rock and "
           "model differ in their linear parameters only: they are the shape checks' null. The "
+          "sweeps hide their effect on a straight rock, so against a bent baseline the "
+          "envelope_convexity rates include the baseline's own bend (the straight-rock null "
+          "rows) and the envelope_curvature rates are lowered by it; where the bend's t is "
+          "small (|t| < 2) both are close to the shape alone. The "
           "engine runs are drawn once, so these rates hold for this baseline draw."), "",
          "Every data set: UCS curves with measurement errors (load cell 0.05 % FS + 0.2 % gain "
          "per specimen, strain gauge 5 µε at 1 µε resolution), UCS peaks, triaxial peaks at "
