@@ -117,3 +117,23 @@ def test_the_simulated_side_draws_independently_of_the_measured_side(tmp_path):
     assert np.corrcoef(measured, same)[0, 1] > 0.99  # the hazard the helper exists for
     # |r| of two independent samples of 150: sd 0.08, so 0.25 is a 3-sigma bound
     assert abs(np.corrcoef(measured, independent)[0, 1]) < 0.25
+
+
+def test_a_bent_null_keeps_the_mohr_coulomb_line_of_the_straight_one(tmp_path):
+    """envelope_bend_per_mpa bends the envelope orthogonally to a line over the programme's
+    levels: same friction angle and intercept, a quadratic term of the given size."""
+    from rocklab.mechanics import mohr_coulomb_fit
+
+    fits = {}
+    for bend in (0.0, -0.0121):
+        ds = blind_dataset(tmp_path / f"b{bend}", seed=1, confinements=CONF, scatter_cov=0.0,
+                           envelope_shape=26.0, envelope_bend_per_mpa=bend, n_curves=0,
+                           n_ucs_peaks=1, replicates=1, ucs_mpa=88.7)
+        view = MeasuredView.from_dataset(ds)
+        fits[bend] = (mohr_coulomb_fit(view.sigma3, view.sigma1),
+                      np.polyfit(view.sigma3, view.sigma1, 2)[0])
+    straight, bent = fits[0.0], fits[-0.0121]
+    assert bent[0]["friction_angle_deg"] == pytest.approx(straight[0]["friction_angle_deg"], abs=1e-9)
+    assert bent[0]["intercept_mpa"] == pytest.approx(straight[0]["intercept_mpa"], abs=1e-9)
+    assert straight[1] == pytest.approx(0.0, abs=1e-12)
+    assert bent[1] == pytest.approx(-0.0121, rel=1e-9)
