@@ -120,6 +120,34 @@ def measure(mu: float, seeds: list[int], sim_seeds: int) -> dict:
             "cpu_s": time.process_time() - cpu0}
 
 
+EXTEND_RAW = HERE / "interlock_fast_extend.jsonl"
+
+
+def extend(mu: float, sim_seeds: int, workers: int) -> dict:
+    """The diagnosis of the kept data set of ``mu`` again, now with its extensions: the fit runs
+    on the findings the diagnosis makes itself (not on one handed to it)."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    from rocklab.analysis.diagnosis import diagnose
+    from rocklab.data.dataset import load_dataset
+
+    sys.path.insert(0, str(ROOT / "tests" / "analysis"))
+    from test_diagnosis import BASE
+
+    cpu0 = time.process_time()
+    t0 = time.perf_counter()
+    with ProcessPoolExecutor(workers) as pool:
+        d = diagnose(load_dataset(folder_for(mu) / "data"), BASE, fidelity="fast",
+                     seeds=sim_seeds, extend=True, executor=pool,
+                     log=lambda m: print(f"[mu {mu:g}] {m}", flush=True))
+    keep = ("effect", "findings", "contact_model", "parameters", "held_out_gain", "verdict",
+            "cross_validation", "fit", "held_out")
+    return {"rolling_friction": mu, "findings": [r.effect for r in d.findings],
+            "extensions": [{k: e[k] for k in keep if k in e} for e in d.extensions],
+            "wall_s": time.perf_counter() - t0, "cpu_main_s": time.process_time() - cpu0,
+            "workers": workers}
+
+
 def load() -> list[dict]:
     if not RAW.exists():
         return []
@@ -190,10 +218,24 @@ def main(argv=None) -> None:
     r.add_argument("--mus", type=float, nargs="+", default=[0.0, 0.8, 1.5])
     r.add_argument("--seeds", default="101-105")
     r.add_argument("--sim-seeds", type=int, default=6)
+    x = sub.add_parser("extend", help="re-diagnose a kept data set with its extensions")
+    x.add_argument("--mu", type=float, default=0.8)
+    x.add_argument("--sim-seeds", type=int, default=6)
+    x.add_argument("--workers", type=int, default=2)
     sub.add_parser("report")
     args = ap.parse_args(argv)
     if args.cmd == "run":
         run(args)
+    if args.cmd == "extend":
+        from rocklab.results.store import source_commit
+
+        commit = source_commit()
+        rec = extend(args.mu, args.sim_seeds, args.workers)
+        rec.update(commit=commit["short"], dirty=commit["dirty"])
+        with EXTEND_RAW.open("a") as fh:
+            fh.write(json.dumps(rec, default=str) + "\n")
+        print(json.dumps(rec, default=str, indent=1))
+        return
     print(report())
 
 
