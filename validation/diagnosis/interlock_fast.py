@@ -140,8 +140,8 @@ def extend(mu: float, sim_seeds: int, workers: int) -> dict:
         d = diagnose(load_dataset(folder_for(mu) / "data"), BASE, fidelity="fast",
                      seeds=sim_seeds, extend=True, executor=pool,
                      log=lambda m: print(f"[mu {mu:g}] {m}", flush=True))
-    keep = ("effect", "findings", "contact_model", "parameters", "held_out_gain", "verdict",
-            "cross_validation", "fit", "held_out")
+    keep = ("effect", "findings", "contact_model", "parameters", "held_out_gain",
+            "held_out_gain_ci", "verdict", "cross_validation", "fit", "held_out")
     return {"rolling_friction": mu, "findings": [r.effect for r in d.findings],
             "extensions": [{k: e[k] for k in keep if k in e} for e in d.extensions],
             "wall_s": time.perf_counter() - t0, "cpu_main_s": time.process_time() - cpu0,
@@ -206,6 +206,28 @@ def report() -> str:
               "envelope's quadratic term (`rocklab.analysis.effects.curvature_lr_test`): "
               "`envelope_curvature` tests it for a concave residual, `envelope_convexity` for a "
               "convex one."]
+    ext_recs = [json.loads(x) for x in EXTEND_RAW.read_text().splitlines() if x.strip()] \
+        if EXTEND_RAW.exists() else []
+    if ext_recs:
+        lines += ["", "## The extension on the diagnosis's own findings", "",
+                  "`interlock_fast.py extend --mu MU`: the kept data set diagnosed again with "
+                  "`extend=True`, so the fit runs on the findings the diagnosis made (commit(s) "
+                  + ", ".join(sorted({r["commit"] for r in ext_recs})) + "; raw "
+                  "`interlock_fast_extend.jsonl`). Held-out gain: cross-validated, with its "
+                  "bootstrap 95 % interval; \"survives\" needs the interval to exclude zero.", "",
+                  "| hidden mu_r | findings | extension | fitted | held-out gain (95 % interval) "
+                  "| verdict | wall |", "|---|---|---|---|---|---|---|"]
+        for r in ext_recs:
+            for e in r["extensions"]:
+                ci = (e.get("cross_validation") or {}).get("ci")
+                gain = e.get("held_out_gain")
+                lines.append(
+                    f"| {r['rolling_friction']:g} | {', '.join(r['findings'])} | "
+                    f"{e.get('contact_model', '–')} | "
+                    + ", ".join(f"{k} {v:g}" for k, v in (e.get("parameters") or {}).items())
+                    + " | " + ("–" if gain is None else f"{gain:.3g}")
+                    + ("" if not ci else f" ({ci[0]:.3g} to {ci[1]:.3g})") + " | "
+                    f"{e.get('verdict', '–')} | {r['wall_s'] / 60:.0f} min on {r['workers']} workers |")
     text = "\n".join(lines) + "\n"
     OUT.write_text(text)
     return text
