@@ -209,7 +209,8 @@ entries:
 - name: interlock_fast
   status: rendered
   outputs: [validation/diagnosis/interlock_fast.md]
-  raw: [validation/diagnosis/interlock_fast.jsonl, validation/diagnosis/interlock_fast]
+  raw: [validation/diagnosis/interlock_fast.jsonl, validation/diagnosis/interlock_fast,
+        validation/diagnosis/interlock_fast_extend.jsonl]
   render: python validation/diagnosis/interlock_fast.py report
   fresh:
     full:

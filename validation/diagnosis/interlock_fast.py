@@ -213,9 +213,12 @@ def report() -> str:
                   "`interlock_fast.py extend --mu MU`: the kept data set diagnosed again with "
                   "`extend=True`, so the fit runs on the findings the diagnosis made (commit(s) "
                   + ", ".join(sorted({r["commit"] for r in ext_recs})) + "; raw "
-                  "`interlock_fast_extend.jsonl`). Held-out gain: cross-validated, with its "
-                  "bootstrap 95 % interval; \"survives\" needs the interval to exclude zero.", "",
-                  "| hidden mu_r | findings | extension | fitted | held-out gain (95 % interval) "
+                  "`interlock_fast_extend.jsonl`). Held-out gain: the drop of the squared misfit "
+                  "[MPa^2] on the level left out, leaving out one confinement level (the UCS "
+                  "included) at a time, with the percentile-bootstrap 95 % interval of its mean; "
+                  "\"survives\" needs the interval to exclude zero. The hidden mu_r 0.8 is a "
+                  "point of the fit's grid (0, 0.15, 0.4, 0.8, refined once).", "",
+                  "| hidden mu_r | findings | extension of | fitted | held-out gain (95 % interval) "
                   "| verdict | wall |", "|---|---|---|---|---|---|---|"]
         for r in ext_recs:
             for e in r["extensions"]:
@@ -223,10 +226,12 @@ def report() -> str:
                 gain = e.get("held_out_gain")
                 lines.append(
                     f"| {r['rolling_friction']:g} | {', '.join(r['findings'])} | "
-                    f"{e.get('contact_model', '–')} | "
+                    f"{e.get('effect', '–')} | "
                     + ", ".join(f"{k} {v:g}" for k, v in (e.get("parameters") or {}).items())
                     + " | " + ("–" if gain is None else f"{gain:.3g}")
-                    + ("" if not ci else f" ({ci[0]:.3g} to {ci[1]:.3g})") + " | "
+                    + ("" if not ci else f" ({ci[0]:.3g} to {ci[1]:.3g})")
+                    + ("" if (e.get("cross_validation") or {}).get("relative_gain") is None else
+                       f", {e['cross_validation']['relative_gain']:.0%} of the base's loss") + " | "
                     f"{e.get('verdict', '–')} | {r['wall_s'] / 60:.0f} min on {r['workers']} workers |")
     text = "\n".join(lines) + "\n"
     OUT.write_text(text)
