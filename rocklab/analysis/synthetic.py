@@ -472,8 +472,8 @@ def blind_dataset(folder: str | Path, *, toe_law: str = "walsh", eps_c: float = 
     levels = np.array([0.0, *confinements], float)
     line = np.polyfit(levels, levels ** 2, 1) if levels.size >= 2 else np.zeros(2)
 
-    def bend(s3: float) -> float:  # [MPa]; zero unless envelope_bend_per_mpa is set
-        return envelope_bend_per_mpa * (s3 ** 2 - float(np.polyval(line, s3))) if envelope_bend_per_mpa else 0.0
+    def bend(s3: float) -> float:  # [MPa]; exactly 0.0 for envelope_bend_per_mpa = 0
+        return envelope_bend_per_mpa * (s3 ** 2 - float(np.polyval(line, s3)))
 
     for k in range(max(nu, n_curves)):
         sid = f"U{k + 1}"
