@@ -37,8 +37,9 @@ Formulation
   merge-join, and a contact its law calls persistent (an intact bond) is never dropped.
 * Threads (``RunControl.threads > 1``, for one large specimen): the force phase runs in two
   ``prange`` loops, each contact's force and moments into per-contact arrays (the law writes
-  only its own contact's row), then each particle's sum over its contacts through a CSR
-  adjacency built at every rebuild, in ascending contact order; crack events go to per-block
+  only its own contact's row), then each particle's sum over its contacts in ascending contact
+  order: its contacts as ``j`` through a CSR built at every rebuild, then its contiguous run of
+  contacts as ``i`` (the list is sorted by ``i N + j``, ``i < j``); crack events go to per-block
   logs appended in contact order; the integration is a ``prange`` loop over particles. No
   atomics, and the numbers are the same for any thread count, bit for bit. The default
   (``threads = 1``) is the serial loop, unchanged.
@@ -139,6 +140,7 @@ def candidate_keys(x, y, r, skin, capacity):
     cell_of, start, order = _cell_list(x, y, xmin, ymin, cell, ncx, ncy)
     count = 0
     for p in range(n):
+        first = count  # p's keys start here: the keys come out grouped by p, ascending
         c = cell_of[p]
         cx = c % ncx
         cy = c // ncx
@@ -162,8 +164,16 @@ def candidate_keys(x, y, r, skin, capacity):
                         if count < capacity:
                             keys[count] = p * n + q
                         count += 1
-    if count <= capacity:
-        keys[:count] = np.sort(keys[:count])
+        # sort p's few keys (insertion sort): with the groups in ascending p, the whole list
+        # is then sorted, without a global sort (which cost a third of the search at 10^5)
+        if count <= capacity:
+            for a in range(first + 1, count):
+                k = keys[a]
+                b = a - 1
+                while b >= first and keys[b] > k:
+                    keys[b + 1] = keys[b]
+                    b -= 1
+                keys[b + 1] = k
     return keys, count
 
 

@@ -46,6 +46,12 @@ from __LAW_MODULE__ import release as law_release
 from __LAW_MODULE__ import stiffness as law_stiffness
 
 
+@njit(inline="always", cache=True)
+def big_key():
+    """A key above every pair's (the end of a list in the merge)."""
+    return np.iinfo(np.int64).max
+
+
 @njit(cache=True)
 def rebuild(P, W, C, WC, REF, counters, clock, eprm, lprm):
     """Rebuild the candidate lists, carry the contacts' state rows over, re-estimate dt.
@@ -102,42 +108,69 @@ def rebuild(P, W, C, WC, REF, counters, clock, eprm, lprm):
     if nwc > wcap:
         counters[C_REQUIRED_WALL_CAPACITY] = nwc
         return NEED_GROW
-    # merge-join old (sorted) and new (sorted) contact lists
-    m = nnew + nkeep_old
+    # merge old (sorted) and new (sorted) contact lists, in place: no scratch copy of the
+    # state rows (at 10^5 contacts a fresh copy, its zeroing and its page faults cost more
+    # than the candidate search). First the keys only: which old rows stay (a candidate
+    # again, or persistent) and how many new ones come in. Then the rows that stay are packed
+    # to the front in order (each moves down or not at all), and finally, from the back, each
+    # goes to its final place among the new rows (each moves up or not at all), the new rows
+    # starting from zeros (a fresh contact, by the law contract).
     nf = cf.shape[1]
     ns = cs.shape[1]
-    o_i = np.empty(m, dtype=np.int64)
-    o_j = np.empty(m, dtype=np.int64)
-    o_f = np.zeros((m, nf))
-    o_s = np.zeros((m, ns), dtype=np.int8)
-    big = np.iinfo(np.int64).max
+    keep = np.zeros(max(nold, 1), dtype=np.bool_)
     a = 0
     b = 0
-    out = 0
+    nkeep = 0
+    ninsert = 0
     while a < nold or b < nnew:
-        ko = c_i[a] * n + c_j[a] if a < nold else big
-        kn = keys[b] if b < nnew else big
+        ko = c_i[a] * n + c_j[a] if a < nold else big_key()
+        kn = keys[b] if b < nnew else big_key()
         if ko <= kn:
             if ko == kn or law_persistent(cf, cs, a):
-                o_i[out] = c_i[a]
-                o_j[out] = c_j[a]
-                for k in range(nf):
-                    o_f[out, k] = cf[a, k]
-                for k in range(ns):
-                    o_s[out, k] = cs[a, k]
-                out += 1
+                keep[a] = True
+                nkeep += 1
             if ko == kn:
                 b += 1
             a += 1
         else:
-            o_i[out] = kn // n
-            o_j[out] = kn % n
-            out += 1
+            ninsert += 1
             b += 1
-    c_i[:out] = o_i[:out]
-    c_j[:out] = o_j[:out]
-    cf[:out] = o_f[:out]
-    cs[:out] = o_s[:out]
+    w = 0
+    for a in range(nold):
+        if keep[a]:
+            if w != a:
+                c_i[w] = c_i[a]
+                c_j[w] = c_j[a]
+                for k in range(nf):
+                    cf[w, k] = cf[a, k]
+                for k in range(ns):
+                    cs[w, k] = cs[a, k]
+            w += 1
+    out = nkeep + ninsert
+    a = nkeep - 1
+    b = nnew - 1
+    for o in range(out - 1, -1, -1):
+        ko = c_i[a] * n + c_j[a] if a >= 0 else -1
+        kn = keys[b] if b >= 0 else -1
+        if ko >= kn:
+            if o != a:
+                c_i[o] = c_i[a]
+                c_j[o] = c_j[a]
+                for k in range(nf):
+                    cf[o, k] = cf[a, k]
+                for k in range(ns):
+                    cs[o, k] = cs[a, k]
+            if ko == kn:
+                b -= 1
+            a -= 1
+        else:
+            c_i[o] = kn // n
+            c_j[o] = kn % n
+            for k in range(nf):
+                cf[o, k] = 0.0
+            for k in range(ns):
+                cs[o, k] = 0
+            b -= 1
     counters[C_NCONTACTS] = out
     counters[C_NWALLCONTACTS] = nwc
     counters[C_NEED_REBUILD] = 0
@@ -254,27 +287,28 @@ def ball_contacts(nc, nev, step, time, dt, P, C, EV, eprm, lprm):
 
 @njit(cache=True)
 def build_adjacency(C, nc, n, TH):
-    """CSR adjacency of the first ``nc`` contacts over ``n`` particles into ``TH.adj_start`` and
-    ``TH.adj`` (see :class:`rocklab.engine.state.KernelThreads`): one counting pass and one
-    filling pass in contact order, so every particle's list is in ascending contact order,
-    the order in which the serial loop adds the contacts' forces. O(N + contacts), serial: it
-    runs at rebuilds, which are serial anyway, and costs about one step's force pass."""
-    start = TH.adj_start
-    adj = TH.adj
+    """The per-particle contact lists of the first ``nc`` contacts over ``n`` particles (see
+    :class:`rocklab.engine.state.KernelThreads`): ``TH.i_start``, where each particle's run of
+    contacts as ``i`` begins (the list is sorted by ``i N + j`` with ``i < j``, so that run is
+    contiguous), and the CSR ``TH.j_start``/``TH.j_contacts`` of its contacts as ``j``, in
+    ascending contact order. O(N + contacts), serial: it runs at rebuilds, which are serial
+    anyway, and costs less than one step's force pass."""
+    i_start = TH.i_start
+    j_start = TH.j_start
+    j_contacts = TH.j_contacts
     for p in range(n + 1):
-        start[p] = 0
+        i_start[p] = 0
+        j_start[p] = 0
     for c in range(nc):
-        start[C.i[c] + 1] += 1
-        start[C.j[c] + 1] += 1
+        i_start[C.i[c] + 1] += 1
+        j_start[C.j[c] + 1] += 1
     for p in range(n):
-        start[p + 1] += start[p]
-    fill = start[:n].copy()
+        i_start[p + 1] += i_start[p]
+        j_start[p + 1] += j_start[p]
+    fill = j_start[:n].copy()
     for c in range(nc):
-        i = C.i[c]
         j = C.j[c]
-        adj[fill[i]] = -c - 1
-        fill[i] += 1
-        adj[fill[j]] = c
+        j_contacts[fill[j]] = c
         fill[j] += 1
 
 
@@ -350,32 +384,33 @@ def ball_contact_forces(nc, step, time, dt, P, C, TH, eprm, lprm):
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy", parallel=True)
 def gather_forces(P, TH, gravity_x, gravity_y):
-    """Set ``P.fx, P.fy, P.mz`` to the body force plus the contact forces of this step, each
-    particle summing its contacts in ascending contact order (the CSR of ``TH``), one prange
-    iteration per particle: the sums the serial loop forms, in its order, for any thread
-    count."""
+    """Set ``P.fx, P.fy, P.mz`` to the body force plus the contact forces of this step, one
+    prange iteration per particle, in the order the serial loop adds them: the particle's
+    contacts as ``j`` (keys ``i' N + p`` with ``i' < p``) all come before its contacts as
+    ``i`` (keys ``p N + j``) in the sorted list, so the sum runs over the scattered ``j``
+    entries of the CSR first, then over the contiguous run of ``i`` rows. The same sums as
+    the serial loop, in its order, for any thread count."""
     mass = P.mass
     fx = P.fx
     fy = P.fy
     mz = P.mz
-    start = TH.adj_start
-    adj = TH.adj
+    i_start = TH.i_start
+    j_start = TH.j_start
+    j_contacts = TH.j_contacts
     force = TH.force
     for p in prange(len(mass)):
         ax = mass[p] * gravity_x
         ay = mass[p] * gravity_y
         am = 0.0
-        for k in range(start[p], start[p + 1]):
-            e = adj[k]
-            if e >= 0:
-                ax += force[e, 0]
-                ay += force[e, 1]
-                am += force[e, 3]
-            else:
-                c = -e - 1
-                ax -= force[c, 0]
-                ay -= force[c, 1]
-                am += force[c, 2]
+        for k in range(j_start[p], j_start[p + 1]):
+            c = j_contacts[k]
+            ax += force[c, 0]
+            ay += force[c, 1]
+            am += force[c, 3]
+        for c in range(i_start[p], i_start[p + 1]):
+            ax -= force[c, 0]
+            ay -= force[c, 1]
+            am += force[c, 2]
         fx[p] = ax
         fy[p] = ay
         mz[p] = am

@@ -148,20 +148,20 @@ class Model:
     def _thread_buffers(self, ev: dict, blocks: int) -> KernelThreads:
         """The threaded phase's work arrays (:class:`KernelThreads`), for ``blocks`` blocks,
         the current contact capacity and an event capacity of ``ev``'s; reallocated only when
-        one of them changes. Size: 48 bytes per contact of capacity, plus per block 73 bytes
+        one of them changes. Size: 36 bytes per contact of capacity and 16 per particle, plus per block 73 bytes
         per event of capacity (at 10^5 bonded disks, about 20 MB + 17 MB per block)."""
         n = len(self.particles)
         cap = self.contacts.capacity
         ecap = len(ev["step"])
         t = self._threads
-        if (t is None or len(t.adj_start) != n + 1 or len(t.force) != cap
+        if (t is None or len(t.i_start) != n + 1 or len(t.force) != cap
                 or t.ev[0].shape != (blocks, ecap)):
             ints = {"step", "particle_i", "particle_j"}
             scratch = tuple(np.zeros((blocks, ecap), dtype=np.int64 if name in ints else
                                      (np.int8 if name == "mode" else np.float64))
                             for name in EVENT_COLUMNS)
-            t = KernelThreads(np.zeros(n + 1, dtype=np.int64), np.zeros(2 * cap, dtype=np.int64),
-                              np.zeros((cap, 4)), scratch,
+            t = KernelThreads(np.zeros(n + 1, dtype=np.int64), np.zeros(n + 1, dtype=np.int64),
+                              np.zeros(cap, dtype=np.int32), np.zeros((cap, 4)), scratch,
                               np.zeros(blocks, dtype=np.int64))
             self._threads = t
         return t

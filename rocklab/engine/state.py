@@ -112,25 +112,30 @@ class KernelThreads(NamedTuple):
     ``None`` instead for the serial contact loop).
 
     The threaded phase computes each contact's force into per-contact arrays (one ``prange``
-    loop over blocks of contiguous contacts), then sums them per particle through a CSR
-    adjacency (a second ``prange`` loop over particles): no two threads write the same element,
-    so no atomics are needed, and every particle adds its contributions in ascending contact
+    loop over blocks of contiguous contacts), then sums them per particle through per-particle
+    contact lists (a second ``prange`` loop over particles): no two threads write the same
+    element, so no atomics are needed, and every particle adds its contributions in ascending contact
     order, whatever the thread count, so the result is bit-identical for any count.
 
     Attributes
     ----------
-    adj_start : int64 (N + 1,)
-        CSR row starts: particle ``p``'s contacts are ``adj[adj_start[p]:adj_start[p + 1]]``.
-    adj : int64 (2 * capacity,)
-        Contact entries in ascending contact order per particle: ``c`` where the particle is
-        the contact's ``j``, ``-c - 1`` where it is ``i`` (the side tells the sign of the force).
-        Rebuilt by the kernel at every neighbour rebuild and at the start of every call.
+    i_start : int64 (N + 1,)
+        Particle ``p``'s contacts as ``i`` are the rows ``i_start[p]:i_start[p + 1]``: the
+        contact list is sorted by ``i N + j`` with ``i < j``, so they are contiguous, and they
+        come after all of ``p``'s contacts as ``j`` (keys ``i' N + p`` with ``i' < p``).
+    j_start, j_contacts : int64 (N + 1,), int32 (capacity,)
+        CSR of each particle's contacts as ``j``, in ascending contact order: particle ``p``'s
+        are ``j_contacts[j_start[p]:j_start[p + 1]]``. With ``i_start`` this is every
+        particle's contacts in ascending contact order, the order in which the serial loop adds
+        their forces. Rebuilt by the kernel at every neighbour rebuild and at the start of
+        every call.
     force : float64 (capacity, 4)
         Row ``c``: the force of contact ``c`` on its ``j`` particle this step, ``x`` and ``y``
         [N] (``i`` gets the opposite), then its moments on ``i`` and on ``j``, lever arms
         included [N m]; zeros for a contact whose disks were apart (released). One row per
         contact, not one array per component, because the per-particle sum reads the rows in
-        adjacency order, that is scattered: one cache line per contact instead of four. Adding
+        the order of each particle's ``j`` list, that is scattered: one cache line per contact
+        instead of four. Adding
         the zeros of a released contact leaves a sum bit for bit as skipping it would (a sum
         of finite values starting from +0.0 or a non-zero value is never -0.0).
     ev : tuple of 10 arrays (blocks, event capacity)
@@ -143,8 +148,9 @@ class KernelThreads(NamedTuple):
         Events each block logged this step.
     """
 
-    adj_start: np.ndarray
-    adj: np.ndarray
+    i_start: np.ndarray
+    j_start: np.ndarray
+    j_contacts: np.ndarray
     force: np.ndarray
     ev: tuple
     block_nev: np.ndarray
