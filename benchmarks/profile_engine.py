@@ -17,6 +17,15 @@ b. ``rebuild``: cost of one neighbour rebuild (forced rebuild + 1 step minus 1 s
    YADE packing.
 c. ``python``: Python-side overhead per ``Model.advance`` call (advance(1) x 1000 against
    advance(1000)).
+d. ``phases``: where a step's time goes, in ns per contact-update per phase, for the 10k YADE
+   packing (Morton order, unbreakable bonds, particle platens at 0.2 % per 2,000 steps, as
+   ``engine_throughput.py --packing``) and the paper specimen (real bonds, particle platens):
+   the contact-force loop alone (the kernel's ``ball_contacts``, called once per step on a copy
+   of the model), the rest of a step without a rebuild (integration, walls, bookkeeping: a
+   whole step minus the force loop), the neighbour rebuild (per rebuild, and spread over the
+   steps between rebuilds of the loaded run) and the Python overhead of a ``Model.advance``
+   call (spread over the benchmark's chunks of 50 steps). Contact-update = one entry of the
+   live contact list in one step (the benchmarks' metric).
 The section ``variants`` (experimental kernel copies from ``kernel_variants.py``) measured the
 proposals of history.md §5-6 against the kernel of 47e978b-e1ddf26. Those proposals are now in
 the engine or were rejected (results.md, "Update" section), and the patches no longer applied
@@ -162,6 +171,77 @@ def section_python():
                 1e6 * (med["1000_calls_1_step"] - med["one_call_1000_steps"]) / (n - 1)}
 
 
+def _force_loop_ms(model, steps: int) -> float:
+    """Thread CPU time of the kernel's serial contact-force loop alone, ``steps`` calls on a copy
+    of ``model`` [ms per call] (forces accumulate into the copy's arrays, which is harmless:
+    nothing reads them)."""
+    m = B.clone(model)
+    m.prepare()
+    mod = K.for_law(m.material.law_module)
+    ev = m._event_buffers()
+    P, W, C, WC, REF, EV, hist, counters, clock, eprm, lprm = m._kernel_args(
+        m.particles, m.walls, m.contacts, m.wall_contacts, ev, np.zeros((0, len(m.walls), 4)))
+    nc = m.contacts.count
+    dt = float(clock[K.T_DT])
+    mod.ball_contacts(nc, 0, 0, 0.0, dt, P, C, EV, eprm, lprm)
+    return 1e3 * cpu_time(lambda: [mod.ball_contacts(nc, 0, 0, 0.0, dt, P, C, EV, eprm, lprm)
+                                   for _ in range(steps)]) / steps
+
+
+def phases_of(model, steps: int, rounds: int, chunk: int = 50) -> dict:
+    """Per-phase cost of ``model`` (see section d of the module docstring)."""
+    whole, force, n_reb = [], [], []
+    for _ in range(rounds):
+        m = B.clone(model)
+        r0 = m.n_rebuilds
+        whole.append(1e3 * cpu_time(lambda: [m.advance(chunk) for _ in range(steps // chunk)])
+                     / (chunk * (steps // chunk)))
+        n_reb.append(m.n_rebuilds - r0)
+        force.append(_force_loop_ms(model, steps))
+    reb = rebuild_cost(model)
+    py = section_python_overhead(model)
+    nc = model.contacts.count
+    steps_run = chunk * (steps // chunk)
+    rebuilds_per_step = float(np.median(n_reb)) / steps_run
+    ms_whole = float(np.median(whole))
+    ms_force = float(np.median(force))
+    ms_rebuild_per_step = reb["ms_per_rebuild"] * rebuilds_per_step
+    ms_python_per_step = 1e-3 * py / chunk
+    ms_rest = ms_whole - ms_force - ms_rebuild_per_step - ms_python_per_step
+    per = 1e6 / nc  # ms per step -> ns per contact-update
+    return {"n_particles": len(model.particles), "n_contacts": nc, "steps": steps_run,
+            "rounds": rounds, "ms_per_step_whole": ms_whole,
+            "rebuilds_per_step": rebuilds_per_step, "ms_per_rebuild": reb["ms_per_rebuild"],
+            "ms_candidate_keys": reb["ms_candidate_keys"],
+            "ns_per_contact_update": {
+                "whole_step": ms_whole * per,
+                "contact_forces": ms_force * per,
+                "integration_walls_bookkeeping": ms_rest * per,
+                "neighbour_rebuild_spread": ms_rebuild_per_step * per,
+                "python_per_advance_call_spread": ms_python_per_step * per}}
+
+
+def section_python_overhead(model) -> float:
+    """Python overhead of one ``Model.advance`` call on ``model`` [us]."""
+    m1, m2 = B.clone(model), B.clone(model)
+    n = 300
+    a = cpu_time(lambda: m1.advance(n))
+    b = cpu_time(lambda: [m2.advance(1) for _ in range(n)])
+    return 1e6 * (b - a) / (n - 1)
+
+
+def section_phases(steps, rounds):
+    pack = packing("morton")
+    B.set_particle_platens(pack, 2.0e-3, 2000)
+    pack.advance(100)
+    paper, _ = B.paper_model(strong=False)
+    B.set_particle_platens(paper, 1.6 * float(np.mean(paper.particles.radius)), steps)
+    paper.advance(100)
+    return {"section": "phases",
+            "results": {"yade_packing_morton": phases_of(pack, steps, rounds),
+                        "paper_specimen": phases_of(paper, steps, rounds)}}
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--steps", type=int, default=2000)
@@ -176,6 +256,8 @@ def main(argv=None):
         print(json.dumps(section_rebuild()), flush=True)
     if "c" in secs:
         print(json.dumps(section_python()), flush=True)
+    if "d" in secs:
+        print(json.dumps(section_phases(a.steps, a.rounds)), flush=True)
 
 
 if __name__ == "__main__":
