@@ -21,6 +21,9 @@ ROOT = HERE.parent
 RESULTS = HERE / "results"
 OUT = HERE / "results.md"
 THREADS = RESULTS / "session5" / "threads_100000_idle.json"
+PAIRED = RESULTS / "session9" / "paired"
+PHASES = RESULTS / "session9"  # phases_{before,after}_<k>.jsonl of profile_engine.py --sections d
+BANDWIDTH = RESULTS / "session9" / "memory_bandwidth.json"
 MODELS = RESULTS / "session4" / "model_throughput.json"
 THROUGHPUT = {"pack10k, Morton order": RESULTS / "session3" / "throughput_pack10k_morton_1proc.json",
               "pack10k, file order": RESULTS / "session3" / "throughput_pack10k_file_1proc.json",
@@ -153,6 +156,70 @@ def yade() -> list[str]:
     return ["## Side by side with YADE", "", body.strip(), ""]
 
 
+def paired() -> list[str]:
+    sys.path.insert(0, str(HERE))
+    import summarize_paired
+
+    return ["## The engine before and after this session's change, in one run", "",
+            summarize_paired.render(PAIRED).replace(str(ROOT) + "/", ""), ""]
+
+
+PHASE_NAMES = {"contact_forces": "contact-force loop", "integration_walls_bookkeeping":
+               "integration, walls, bookkeeping (the rest)", "neighbour_rebuild_spread":
+               "neighbour rebuild (spread over the steps)", "python_per_advance_call_spread":
+               "Python, per `advance` call (spread over 50 steps)", "whole_step": "whole step"}
+
+
+def phases() -> list[str]:
+    runs = {}
+    for f in sorted(PHASES.glob("phases_*_*.jsonl")):
+        tag = f.stem.split("_")[1]
+        lines = [json.loads(x) for x in f.read_text().splitlines() if x.strip()]
+        runs.setdefault(tag, []).append((f, lines[0]["machine"], lines[1]["results"]))
+    cases = list(runs["after"][0][2])
+    out = ["## Where a step's time goes (ns per contact-update, one core)", "",
+           "`python benchmarks/profile_engine.py --sections d --steps 1000 --rounds 3`, run "
+           "twice on the code after (commit "
+           f"{runs['after'][0][1]['engine']['git_head']}), then twice on the code before "
+           f"(commit {runs['before'][0][1]['engine']['git_head']}, in a worktree) (raw "
+           "`results/session9/phases_*.jsonl`; "
+           f"{_host(runs['after'][0][1])}). Median of the rounds of each run; the rest of the "
+           "step is the whole step minus the other phases, so it carries their noise.", ""]
+    for case in cases:
+        n = runs["after"][0][2][case]
+        out += [f"**{case}** ({n['n_particles']:,} disks, {n['n_contacts']:,} contacts)", "",
+                "| phase | " + " | ".join(f"{tag} {k + 1}" for tag in ("before", "after")
+                                           for k in range(len(runs[tag]))) + " |",
+                "|---|" + "---|" * sum(len(v) for v in runs.values())]
+        for key, label in PHASE_NAMES.items():
+            cells = [f"{r[2][case]['ns_per_contact_update'][key]:.2f}"
+                     for tag in ("before", "after") for r in runs[tag]]
+            out.append(f"| {label} | " + " | ".join(cells) + " |")
+        cells = [f"{r[2][case]['ms_per_rebuild']:.2f}" for tag in ("before", "after")
+                 for r in runs[tag]]
+        out += [f"| ms per rebuild | " + " | ".join(cells) + " |", ""]
+    return out
+
+
+def bandwidth() -> list[str]:
+    d = json.loads(BANDWIDTH.read_text())
+    med = d["median"]
+    return ["## What a second thread can add on this machine", "",
+            f"`python benchmarks/memory_bandwidth.py --rounds {d['rounds']} --out "
+            f"{_rel(BANDWIDTH)}` ({_host(d['machine'])}): STREAM triad and a register-only "
+            "recurrence, medians of the rounds.", "",
+            "| case | 1 thread | 2 threads | 2 / 1 |", "|---|---|---|---|",
+            f"| DRAM triad (3 x 64 MB), GB/s | {med['dram_1']:.1f} | {med['dram_2']:.1f} | "
+            f"{d['dram_ratio_2_threads_vs_1']:.2f}x |",
+            f"| cache-sized triad (3 x 2.4 MB), GB/s | {med['l3_1']:.1f} | {med['l3_2']:.1f} | "
+            f"{d['l3_ratio_2_threads_vs_1']:.2f}x |",
+            f"| register-only recurrence, G iterations/s | {med['compute_1']:.3f} | "
+            f"{med['compute_2']:.3f} | {d['compute_ratio_2_threads_vs_1']:.2f}x |", "",
+            "Arithmetic doubles on two threads; streaming memory does not. The threaded force "
+            "phase at 10^5 disks moves its contact state (about 40 MB per step, read and "
+            "written) besides its arithmetic, so its 2-thread ratio lies between the two.", ""]
+
+
 def render() -> str:
     lines = ["# Engine benchmark results", "",
              "Rendered by `python benchmarks/render_results.py` from the raw files under "
@@ -160,7 +227,8 @@ def render() -> str:
              "latest measurement of each benchmark. A figure from a shared host is only "
              "comparable with figures of the same run; ratios of interleaved runs are the "
              "robust ones. Earlier rounds: `history.md`.", ""]
-    for part in (threads_ab, threads, models, throughput, yade, loading):
+    for part in (paired, phases, bandwidth, threads_ab, threads, models, throughput, yade,
+                 loading):
         lines += part()
     return "\n".join(lines).rstrip() + "\n"
 

@@ -208,6 +208,25 @@ def _stages(test, params) -> list | None:
     return list(stages(params)) if stages is not None else None
 
 
+def _unit_order(jobs, units) -> list[int]:
+    """The order in which the units (``(job index, stage or None)``) go to the pool: longest
+    first, as far as it can be told. Multi-stage tests' stages first, by descending
+    ``stage_cost(params, stage)`` where the test declares it (the triaxial: by confinement),
+    then the whole tests in spec order. Longest first (Graham's LPT rule) keeps a long stage
+    from starting last on a worker while the other idles: the main job's wall time on 2
+    workers was set by its 10 and 20 MPa stages running one after the other (885 s, where
+    the CPU time was 1,441 s). Results do not depend on the order."""
+    def key(u):
+        j, stage = units[u]
+        if stage is None:
+            return (1, 0.0, u)
+        _, test, params = jobs[j]
+        cost = getattr(test, "stage_cost", None)
+        return (0, -float(cost(params, stage)) if cost is not None else 0.0, u)
+
+    return sorted(range(len(units)), key=key)
+
+
 def _n_units(jobs) -> int:
     return sum(len(_stages(test, params) or [None]) for _, test, params in jobs)
 
@@ -278,10 +297,7 @@ def _run_parallel(ctx: TestContext, jobs, workers: int, on_test_done) -> list[Te
     emitted = 0
     try:
         futures = {}
-        # longest first: stages and whole tests in spec order is close enough here, but
-        # multi-stage tests' stages go first so the pool ends evenly
-        order = sorted(range(len(units)), key=lambda u: units[u][1] is None)
-        for u in order:
+        for u in _unit_order(jobs, units):
             j, stage = units[u]
             info, test, params = jobs[j]
             started.setdefault(j, time.perf_counter())

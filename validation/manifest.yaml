@@ -360,6 +360,13 @@ entries:
       command: python validation/quasistatic/stop_rule.py run --gaps 0.001
       cost: "38 triaxial tests (3 confinements each) at the cheap fidelity, about 20 CPU min; `extract validation/l32/servo` adds the L32 study's paper-geometry curves from its .h5 files (not committed); both append to stop_rule.jsonl"
 
+- name: ucs_post_peak
+  status: rendered
+  mode: embedded
+  outputs: [validation/quasistatic/ucs_post_peak.md]
+  raw: [validation/calibration/barun_main_job/steps, validation/quasistatic/adaptive_loading/curves]
+  render: python validation/quasistatic/ucs_post_peak.py
+
 - name: rate_halving
   status: rendered
   outputs: [validation/quasistatic/rate_halving.md, validation/quasistatic/rate_halving_adaptive.md,

@@ -1,0 +1,45 @@
+"""The run's schedule of lab tests on the worker pool (rocklab.runner)."""
+from __future__ import annotations
+
+from rocklab import plugins
+from rocklab.runner import _stages, _unit_order
+
+
+def _jobs(*entries):
+    jobs = []
+    for name, extra in entries:
+        info = plugins.labtests.info(name)
+        test = info.obj()
+        jobs.append((info, test, test.Params(specimen="s", **extra)))
+    return jobs
+
+
+def _units(jobs):
+    units = []
+    for j, (_, test, params) in enumerate(jobs):
+        stages = _stages(test, params)
+        units += [(j, s) for s in stages] if stages is not None else [(j, None)]
+    return units
+
+
+def test_longest_first_puts_the_highest_confinement_first_and_whole_tests_after():
+    jobs = _jobs(("ucs", {}), ("brazilian", {}), ("triaxial", {"confining_mpa": [5, 10, 20]}))
+    units = _units(jobs)
+    order = [units[u] for u in _unit_order(jobs, units)]
+    # the triaxial's stages by descending confinement (its stage_cost), then UCS, Brazilian
+    assert order == [(2, 20.0), (2, 10.0), (2, 5.0), (0, None), (1, None)]
+
+
+class _NoCost:
+    """A multi-stage test that declares no stage cost (a third-party plugin, say)."""
+
+    def stages(self, params):
+        return ["a", "b", "c"]
+
+
+def test_stages_without_a_cost_keep_their_order_ahead_of_whole_tests():
+    info, ucs, params = _jobs(("ucs", {}))[0]
+    jobs = [(info, ucs, params), (None, _NoCost(), None)]
+    units = [(0, None), (1, "a"), (1, "b"), (1, "c")]
+    assert [units[u] for u in _unit_order(jobs, units)] == [(1, "a"), (1, "b"), (1, "c"),
+                                                             (0, None)]
