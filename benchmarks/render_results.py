@@ -23,7 +23,9 @@ OUT = HERE / "results.md"
 THREADS = RESULTS / "session5" / "threads_100000_idle.json"
 PAIRED = RESULTS / "session9" / "paired"
 PHASES = RESULTS / "session9"  # phases_{before,after}_<k>.jsonl of profile_engine.py --sections d
-BANDWIDTH = RESULTS / "session9" / "memory_bandwidth.json"
+BANDWIDTH = RESULTS / "session9" / "memory_bandwidth_*.json"
+MAIN_JOB = RESULTS / "session9" / "main_job_lpt.json"
+MAIN_JOB_BEFORE = RESULTS / "session9" / "main_job_spec_order.json"
 MODELS = RESULTS / "session4" / "model_throughput.json"
 THROUGHPUT = {"pack10k, Morton order": RESULTS / "session3" / "throughput_pack10k_morton_1proc.json",
               "pack10k, file order": RESULTS / "session3" / "throughput_pack10k_file_1proc.json",
@@ -202,22 +204,45 @@ def phases() -> list[str]:
 
 
 def bandwidth() -> list[str]:
-    d = json.loads(BANDWIDTH.read_text())
-    med = d["median"]
-    return ["## What a second thread can add on this machine", "",
-            f"`python benchmarks/memory_bandwidth.py --rounds {d['rounds']} --out "
-            f"{_rel(BANDWIDTH)}` ({_host(d['machine'])}): STREAM triad and a register-only "
-            "recurrence, medians of the rounds.", "",
-            "| case | 1 thread | 2 threads | 2 / 1 |", "|---|---|---|---|",
-            f"| DRAM triad (3 x 64 MB), GB/s | {med['dram_1']:.1f} | {med['dram_2']:.1f} | "
-            f"{d['dram_ratio_2_threads_vs_1']:.2f}x |",
-            f"| cache-sized triad (3 x 2.4 MB), GB/s | {med['l3_1']:.1f} | {med['l3_2']:.1f} | "
-            f"{d['l3_ratio_2_threads_vs_1']:.2f}x |",
-            f"| register-only recurrence, G iterations/s | {med['compute_1']:.3f} | "
-            f"{med['compute_2']:.3f} | {d['compute_ratio_2_threads_vs_1']:.2f}x |", "",
-            "Arithmetic doubles on two threads; streaming memory does not. The threaded force "
+    files = sorted(BANDWIDTH.parent.glob(BANDWIDTH.name))
+    out = ["## What a second thread can add on this machine", "",
+           "`python benchmarks/memory_bandwidth.py --rounds 5 --out ...` (raw "
+           "`results/session9/memory_bandwidth_*.json`): STREAM triad and a register-only "
+           "recurrence, medians of the rounds (min-max of the 2-thread rounds in brackets), one "
+           "row per run.", "",
+           "| run | host | DRAM triad GB/s, 1 / 2 threads | 2 / 1 | cache-sized triad GB/s, "
+           "1 / 2 threads | 2 / 1 | recurrence, 2 / 1 |", "|---|---|---|---|---|---|---|"]
+    for f in files:
+        d = json.loads(f.read_text())
+        med, mm = d["median"], d["min_max"]
+        out.append(
+            f"| {f.stem.rsplit('_', 1)[-1]} | {_host(d['machine'])} | {med['dram_1']:.1f} / "
+            f"{med['dram_2']:.1f} ({mm['dram_2'][0]:.1f}-{mm['dram_2'][1]:.1f}) | "
+            f"{d['dram_ratio_2_threads_vs_1']:.2f}x | {med['l3_1']:.1f} / {med['l3_2']:.1f} "
+            f"({mm['l3_2'][0]:.1f}-{mm['l3_2'][1]:.1f}) | {d['l3_ratio_2_threads_vs_1']:.2f}x | "
+            f"{d['compute_ratio_2_threads_vs_1']:.2f}x |")
+    out += ["", "Arithmetic doubles on two threads every time; what two threads get from memory "
+            "changes from run to run (the host's other guests share it). The threaded force "
             "phase at 10^5 disks moves its contact state (about 40 MB per step, read and "
-            "written) besides its arithmetic, so its 2-thread ratio lies between the two.", ""]
+            "written) besides its arithmetic, so its 2-thread ratio follows the memory's.", ""]
+    return out
+
+
+def main_job() -> list[str]:
+    d = json.loads(MAIN_JOB.read_text())
+    b = json.loads(MAIN_JOB_BEFORE.read_text())
+    tests = ", ".join(f"{t['test']} {t['steps']:,} steps" for t in d["tests"])
+    stages = ", ".join(f"{k.removeprefix('c')} MPa {v:,}" for k, v in d["triaxial_stage_steps"].items())
+    same = all(d["same_as_record"].values())
+    return ["## The main job on this machine", "",
+            f"`python benchmarks/main_job.py --workers {d['workers']} --json benchmarks/{_rel(MAIN_JOB)}` "
+            f"({_host(d['machine'])}; specimens {'cached' if d['specimens_cached'] else 'made fresh'}): "
+            f"**{d['wall_s']:.0f} s wall**, {d['cpu_s']:.0f} s CPU, largest process "
+            f"{d['peak_rss_mb_largest_process']:.0f} MB. {tests} (triaxial stages: {stages}). "
+            f"The six properties are the same numbers as `{d['record']}`: "
+            f"{'yes' if same else 'NO'}.", "",
+            f"The same command before the pool took the longest units first ({_rel(MAIN_JOB_BEFORE)}: "
+            f"{b['how']}): {b['provenance_wall_s']:.0f} s wall, {b['user_s']:.0f} s CPU.", ""]
 
 
 def render() -> str:
@@ -227,7 +252,7 @@ def render() -> str:
              "latest measurement of each benchmark. A figure from a shared host is only "
              "comparable with figures of the same run; ratios of interleaved runs are the "
              "robust ones. Earlier rounds: `history.md`.", ""]
-    for part in (paired, phases, bandwidth, threads_ab, threads, models, throughput, yade,
+    for part in (main_job, paired, phases, bandwidth, threads_ab, threads, models, throughput, yade,
                  loading):
         lines += part()
     return "\n".join(lines).rstrip() + "\n"

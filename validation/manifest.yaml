@@ -455,7 +455,8 @@ entries:
         benchmarks/results/session3/throughput_paper_1proc.json,
         benchmarks/results/yade_cohfrict_1thread.txt,
         benchmarks/results/throughput_pack10k_morton_next_to_yade.jsonl,
-        benchmarks/results/throughput_pack10k_file_next_to_yade.jsonl, benchmarks/results/session4]
+        benchmarks/results/throughput_pack10k_file_next_to_yade.jsonl, benchmarks/results/session4,
+        benchmarks/results/session7, benchmarks/results/session9]
   render: python benchmarks/render_results.py
   fresh:
     full:
