@@ -10,6 +10,7 @@ before numba is imported, unless the caller already set them.
 from __future__ import annotations
 
 import copy
+import json
 import math
 import os
 import platform
@@ -109,6 +110,15 @@ def engine_fingerprint() -> dict:
         out["engine_files_modified_vs_head"] = bool(dirty)
     except (OSError, subprocess.SubprocessError):
         pass
+    return out
+
+
+def emit_json(out: dict, path=None) -> dict:
+    """Print ``out`` as indented JSON and, with ``path``, write the same text there."""
+    text = json.dumps(out, indent=1)
+    print(text)
+    if path:
+        Path(path).write_text(text + "\n")
     return out
 
 

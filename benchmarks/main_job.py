@@ -96,11 +96,7 @@ def main(argv=None) -> dict:
            "properties": {k: summary[k] for k in PROPERTIES},
            "same_as_record": {k: summary[k] == record[k] for k in PROPERTIES},
            "record": RECORD.relative_to(ROOT).as_posix(), "machine": machine}
-    text = json.dumps(out, indent=1)
-    print(text)
-    if a.json:
-        Path(a.json).write_text(text + "\n")
-    return out
+    return B.emit_json(out, a.json)
 
 
 if __name__ == "__main__":

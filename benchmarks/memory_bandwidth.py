@@ -26,7 +26,6 @@ the ``dram`` ratio needs the work to be compute-bound, not memory-bound.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 import time
@@ -48,7 +47,7 @@ def main(argv=None) -> dict:
     # numba sizes its pool when it starts; bench_common would make it 1
     os.environ["NUMBA_NUM_THREADS"] = str(max(counts))
     sys.path.insert(0, str(HERE))
-    import bench_common as B  # noqa: F401  (cache folders, single-threaded BLAS)
+    import bench_common as B  # cache folders, single-threaded BLAS, emit_json
 
     import numba
     import numpy as np
@@ -106,11 +105,7 @@ def main(argv=None) -> dict:
             for t in counts:
                 if t > 1:
                     out[f"{k}_ratio_{t}_threads_vs_1"] = med[f"{k}_{t}"] / med[f"{k}_1"]
-    text = json.dumps(out, indent=1)
-    print(text)
-    if a.out:
-        Path(a.out).write_text(text + "\n")
-    return out
+    return B.emit_json(out, a.out)
 
 
 if __name__ == "__main__":

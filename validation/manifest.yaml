@@ -476,7 +476,8 @@ entries:
   raw: [validation/calibration/barun_main_job/steps, validation/calibration/barun_main_job/summary.json,
         validation/paper/step6_pfc5/summary.json, validation/paper/reference_set/report.json,
         validation/l32/comparison.json, rocklab/data/paper/dang2021_table7_actual_vs_simulated.csv,
-        rocklab/data/paper/dang2021_table6_calibration_steps.csv]
+        rocklab/data/paper/dang2021_table6_calibration_steps.csv,
+        benchmarks/results/session9/main_job_lpt.json]
   render: python validation/readme_figures.py
   notes: >-
     The README's measured figures are the tables of "Results at a glance", printed by the

@@ -55,10 +55,14 @@ def main_job_block() -> str:
              _row("the paper's PFC2D calibration (Table 7)", pfc)]
     run = json.loads((HERE / "calibration" / "barun_main_job" / "summary.json").read_text())
     prov = run["provenance"]
-    lines += ["", "| the main job's committed run (seed 1) | worker processes | wall |",
+    bench = json.loads((HERE.parent / "benchmarks" / "results" / "session9"
+                        / "main_job_lpt.json").read_text())
+    lines += ["", "| the main job (seed 1) | worker processes | wall |",
               "|---|---|---|",
-              f"| `rocklab run specs/barun_dolomite.yaml` | {prov['workers']} | "
-              f"{prov['wall_s'] / 60:.0f} min |"]
+              f"| the committed run, `rocklab run specs/barun_dolomite.yaml` (an earlier "
+              f"session) | {prov['workers']} | {prov['wall_s'] / 60:.0f} min |",
+              f"| `python benchmarks/main_job.py` (the same command, this host alone; the same "
+              f"six numbers) | {bench['workers']} | {bench['wall_s'] / 60:.0f} min |"]
     return "\n".join(lines)
 
 

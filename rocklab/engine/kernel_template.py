@@ -52,6 +52,17 @@ def big_key():
     return np.iinfo(np.int64).max
 
 
+@njit(inline="always", cache=True)
+def move_row(C, src, dst):
+    """Copy contact ``src`` (its pair and its state row) to row ``dst`` (the rebuild's merge)."""
+    C.i[dst] = C.i[src]
+    C.j[dst] = C.j[src]
+    for k in range(C.cf.shape[1]):
+        C.cf[dst, k] = C.cf[src, k]
+    for k in range(C.cs.shape[1]):
+        C.cs[dst, k] = C.cs[src, k]
+
+
 @njit(cache=True)
 def rebuild(P, W, C, WC, REF, counters, clock, eprm, lprm):
     """Rebuild the candidate lists, carry the contacts' state rows over, re-estimate dt.
@@ -139,12 +150,7 @@ def rebuild(P, W, C, WC, REF, counters, clock, eprm, lprm):
     for a in range(nold):
         if keep[a]:
             if w != a:
-                c_i[w] = c_i[a]
-                c_j[w] = c_j[a]
-                for k in range(nf):
-                    cf[w, k] = cf[a, k]
-                for k in range(ns):
-                    cs[w, k] = cs[a, k]
+                move_row(C, a, w)
             w += 1
     out = nkeep + ninsert
     a = nkeep - 1
@@ -154,12 +160,7 @@ def rebuild(P, W, C, WC, REF, counters, clock, eprm, lprm):
         kn = keys[b] if b >= 0 else -1
         if ko >= kn:
             if o != a:
-                c_i[o] = c_i[a]
-                c_j[o] = c_j[a]
-                for k in range(nf):
-                    cf[o, k] = cf[a, k]
-                for k in range(ns):
-                    cs[o, k] = cs[a, k]
+                move_row(C, a, o)
             if ko == kn:
                 b -= 1
             a -= 1
