@@ -21,7 +21,7 @@ ROOT = HERE.parent
 RESULTS = HERE / "results"
 OUT = HERE / "results.md"
 THREADS = RESULTS / "session5" / "threads_100000_idle.json"
-PAIRED = RESULTS / "session9" / "paired"
+PAIRED = (RESULTS / "session9" / "paired_1", RESULTS / "session9" / "paired_2")
 PHASES = RESULTS / "session9"  # phases_{before,after}_<k>.jsonl of profile_engine.py --sections d
 BANDWIDTH = RESULTS / "session9" / "memory_bandwidth_*.json"
 MAIN_JOB = RESULTS / "session9" / "main_job_lpt.json"
@@ -162,8 +162,15 @@ def paired() -> list[str]:
     sys.path.insert(0, str(HERE))
     import summarize_paired
 
-    return ["## The engine before and after this session's change, in one run", "",
-            summarize_paired.render(PAIRED).replace(str(ROOT) + "/", ""), ""]
+    out = ["## The engine before and after this session's change, in one run", "",
+           "Two paired runs, 75 min apart on the same host. The UCS peak is the same number "
+           "in both trees of every pair. On the 10^5 threaded case the two runs disagree "
+           "(after/before 1.33 in the first, 0.90 in the second): that is the host's spread, "
+           "not the change (history.md, 2026-12-18).", ""]
+    for folder in PAIRED:
+        out += [f"**{folder.name}**", "", summarize_paired.render(folder).replace(
+            str(ROOT) + "/", "").replace("/paired ", f"/{folder.name} "), ""]
+    return out
 
 
 PHASE_NAMES = {"contact_forces": "contact-force loop", "integration_walls_bookkeeping":
