@@ -200,7 +200,8 @@ def _run_once(spec, progress, on_test_done, specimen_loader, workers: int) -> Ru
 
 # ---------------------------------------------------------------------------------------------
 # parallel execution: one task per test, or per stage of a test with ``stages``/``run_stage``/
-# ``combine`` (see rocklab.labtests.triaxial)
+# ``combine`` (see rocklab.labtests.triaxial); an optional ``stage_cost(params, stage)`` orders
+# the stages, longest first (_unit_order)
 
 
 def _stages(test, params) -> list | None:
