@@ -214,9 +214,10 @@ def _unit_order(jobs, units) -> list[int]:
     first, as far as it can be told. Multi-stage tests' stages first, by descending
     ``stage_cost(params, stage)`` where the test declares it (the triaxial: by confinement),
     then the whole tests in spec order. Longest first (Graham's LPT rule) keeps a long stage
-    from starting last on a worker while the other idles: the main job's wall time on 2
-    workers was set by its 10 and 20 MPa stages running one after the other (885 s, where
-    the CPU time was 1,441 s). Results do not depend on the order."""
+    from starting last on a worker while the other idles: in spec order the main job took
+    885 s on 2 workers for 1,441 s of CPU, its 5 and 20 MPa stages (1,334,500 of its 2.24 M
+    steps) one after the other on one worker; longest first, 790 s for 1,560 s
+    (benchmarks/results/session9/main_job_*.json). Results do not depend on the order."""
     def key(u):
         j, stage = units[u]
         if stage is None:
