@@ -82,8 +82,8 @@ class TriaxialTest:
         """Relative expected cost of the stage at ``sigma3`` MPa, for the runner's schedule
         (longest first): a higher confinement takes more steps, as its peak comes at a larger
         strain and the stop rule runs to a multiple of it. The main job at the paper's
-        geometry: 486,750 / 602,750 / 847,750 steps at 5 / 10 / 20 MPa (results/session9 of
-        benchmarks). Only the order matters."""
+        geometry: 486,750 / 602,750 / 847,750 steps at 5 / 10 / 20 MPa
+        (benchmarks/results/session9/main_job_lpt.json). Only the order matters."""
         return float(sigma3)
 
     def run_stage(self, ctx: TestContext, params: TriaxialParams, sigma3: float) -> dict:
