@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The engine against an earlier commit, measured in one run (issue 16 item 5: "reported paired
-# with the old code in one run"): OLD_REV in a git worktree and the current tree, alternately,
-# PAIRS times, each time
+# with the old code in one run"): OLD_REV in a git worktree and the current tree, PAIRS times,
+# the first tree of a pair alternating (old first in odd pairs), each time
 #   engine_throughput.py on the 10,000-disk benchmark packing (Morton order, 2,000 steps x 3),
 #   ucs_paper_specimen.py (the paper specimen's UCS test, constant 0.05 m/s, to 70 % post-peak),
 #   threads.py at 10^5 disks (serial, threaded-1, threaded-2; one round of 300 steps).
@@ -24,8 +24,13 @@ one() {  # tree tag pair
    python benchmarks/threads.py --n 100000 --steps 300 --rounds 1 \
        --out "$OUT/threads_$2_$3.json" > /dev/null)
 }
+# the tree that goes first alternates (ABBA...), so a drift of the host within a pair does not
+# always favour the same tree
 for k in $(seq 1 "$PAIRS"); do
-  one "$OLD" before "$k"
-  one "$PWD" after "$k"
+  if [ $((k % 2)) -eq 1 ]; then
+    one "$OLD" before "$k"; one "$PWD" after "$k"
+  else
+    one "$PWD" after "$k"; one "$OLD" before "$k"
+  fi
 done
 echo "{\"old_rev\": \"$OLD_REV\", \"new_rev\": \"$(git rev-parse --short HEAD)\", \"dirty\": $([ -z "$(git status --porcelain rocklab)" ] && echo false || echo true), \"pairs\": $PAIRS}" > "$OUT/paired.json"

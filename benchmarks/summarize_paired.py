@@ -52,7 +52,7 @@ def render(folder: Path) -> str:
     lines = [f"`bash benchmarks/paired.sh {meta['old_rev']} {folder.as_posix()} {meta['pairs']}`: "
              f"before = commit {meta['old_rev']}, after = commit {meta['new_rev']}"
              f"{' (engine files modified)' if meta['dirty'] else ''}; one run of each benchmark "
-             "per tree and pair, alternately.", "",
+             "per tree and pair.", "",
              "| pair | tree | pack10k M/s | UCS steps | UCS wall s | UCS peak MPa | "
              "10^5 serial M/s | 10^5 threaded-2 M/s | threaded-2/serial | RSS serial / threaded-2 MB |",
              "|---|---|---|---|---|---|---|---|---|---|"]
