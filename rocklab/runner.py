@@ -180,7 +180,7 @@ def _run_once(spec, progress, on_test_done, specimen_loader, workers: int) -> Ru
         test = info.obj()
         params = test.Params(**entry.model_dump(exclude={"test"}))
         jobs.append((info, test, params))
-    if workers > 1 and _n_units(jobs) > 1:
+    if workers > 1 and len(_units(jobs)) > 1:
         results = _run_parallel(ctx, jobs, workers, on_test_done)
     else:
         results = []
@@ -229,8 +229,14 @@ def _unit_order(jobs, units) -> list[int]:
     return sorted(range(len(units)), key=key)
 
 
-def _n_units(jobs) -> int:
-    return sum(len(_stages(test, params) or [None]) for _, test, params in jobs)
+def _units(jobs) -> list[tuple[int, object]]:
+    """The pool's tasks: ``(job index, stage)`` per stage of a multi-stage test, ``(job index,
+    None)`` per whole test."""
+    units = []
+    for j, (_, test, params) in enumerate(jobs):
+        stages = _stages(test, params)
+        units += [(j, s) for s in stages] if stages is not None else [(j, None)]
+    return units
 
 
 class _QueueProgress:
@@ -274,10 +280,7 @@ def _run_parallel(ctx: TestContext, jobs, workers: int, on_test_done) -> list[Te
         sspec = ctx.specimens[name]
         if sspec.key() not in specimens:
             specimens[sspec.key()] = ctx.specimen(name)
-    units = []  # (job index, stage or None)
-    for j, (_, test, params) in enumerate(jobs):
-        stages = _stages(test, params)
-        units += [(j, s) for s in stages] if stages is not None else [(j, None)]
+    units = _units(jobs)
     show = not isinstance(ctx.progress, _NoProgress)
     mpctx = mp.get_context("spawn")  # no fork: the parent may run threads (progress display)
     manager = mpctx.Manager() if show else None

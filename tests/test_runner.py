@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 from rocklab import plugins
-from rocklab.runner import _stages, _unit_order
+from rocklab.runner import _unit_order, _units
 
 
 def _jobs(*entries):
@@ -12,14 +12,6 @@ def _jobs(*entries):
         test = info.obj()
         jobs.append((info, test, test.Params(specimen="s", **extra)))
     return jobs
-
-
-def _units(jobs):
-    units = []
-    for j, (_, test, params) in enumerate(jobs):
-        stages = _stages(test, params)
-        units += [(j, s) for s in stages] if stages is not None else [(j, None)]
-    return units
 
 
 def test_longest_first_puts_the_highest_confinement_first_and_whole_tests_after():
