@@ -16,10 +16,19 @@ OLD=${PAIRED_OLD_TREE:-/tmp/rocklab_paired_$OLD_REV}
 PACK=$(realpath "${BENCH_PACKING:-../shared/bench/pack2d_N10000.txt}")
 [ -d "$OLD" ] || git worktree add -q --detach "$OLD" "$OLD_REV"
 mkdir -p "$OUT"
+REPO=$PWD
 one() {  # tree tag pair
   (cd "$1" && export PYTHONPATH="$1" ROCKLAB_BENCH_PACKING="$PACK" &&
    python benchmarks/engine_throughput.py --packing "$PACK" --order morton --steps 2000 \
        --repeats 3 --json > "$OUT/throughput_$2_$3.json" &&
+   # the script names the packing relative to its own tree: name it as this repository sees it
+   python - "$OUT/throughput_$2_$3.json" "$(realpath --relative-to="$REPO" "$PACK")" <<'PY' &&
+import json, sys
+path, packing = sys.argv[1:]
+doc = json.load(open(path))
+doc["setup"]["packing"] = packing
+json.dump(doc, open(path, "w"))
+PY
    python benchmarks/ucs_paper_specimen.py > "$OUT/ucs_$2_$3.json" &&
    python benchmarks/threads.py --n 100000 --steps 300 --rounds 1 \
        --out "$OUT/threads_$2_$3.json" > /dev/null)
@@ -28,9 +37,9 @@ one() {  # tree tag pair
 # always favour the same tree
 for k in $(seq 1 "$PAIRS"); do
   if [ $((k % 2)) -eq 1 ]; then
-    one "$OLD" before "$k"; one "$PWD" after "$k"
+    one "$OLD" before "$k"; one "$REPO" after "$k"
   else
-    one "$PWD" after "$k"; one "$OLD" before "$k"
+    one "$REPO" after "$k"; one "$OLD" before "$k"
   fi
 done
 echo "{\"old_rev\": \"$OLD_REV\", \"new_rev\": \"$(git rev-parse --short HEAD)\", \"dirty\": $([ -z "$(git status --porcelain rocklab)" ] && echo false || echo true), \"pairs\": $PAIRS}" > "$OUT/paired.json"
