@@ -379,6 +379,19 @@ entries:
       command: python validation/quasistatic/rate_halving.py --loading adaptive
       cost: "UCS + Brazilian at the paper's geometry at two speeds, about 20 min on one core; rewrites the files in place"
 
+- name: rate_ensemble
+  status: rendered
+  mode: embedded
+  outputs: [validation/quasistatic/rate_ensemble.md]
+  raw: [validation/quasistatic/rate_ensemble.jsonl]
+  render: python validation/quasistatic/rate_ensemble.py --render
+  fresh:
+    full:
+      command: python validation/quasistatic/rate_ensemble.py --seeds 1 12
+      cost: "UCS + Brazilian at the paper's geometry at 0.1, 0.05 and 0.025 m/s on 12 packings, about 45 CPU min; appends to rate_ensemble.jsonl (rows already there are skipped: delete the file to recompute); the committed file also holds the runs of the commands in rate_ensemble.md"
+  notes: >-
+    The tables are rendered; the findings around them are prose.
+
 - name: adaptive_loading
   status: rendered
   mode: embedded

@@ -40,3 +40,9 @@ def steps():
 def stop_rule():
     """validation/quasistatic/stop_rule.py"""
     return _script("validation/quasistatic/stop_rule.py")
+
+
+@pytest.fixture(scope="module")
+def rate_ensemble():
+    """validation/quasistatic/rate_ensemble.py"""
+    return _script("validation/quasistatic/rate_ensemble.py")

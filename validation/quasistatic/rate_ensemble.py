@@ -1,0 +1,255 @@
+"""Rate effect of the platen velocity on an ensemble of packings (issue 16, item 3).
+
+``adaptive_loading.md`` (finding 1) showed that one run of the paper specimen cannot resolve the
+rate-halving rule: closing 1 % faster moves its UCS by 5-7 %, more than the rule's 2 %. So this
+script runs the same test at each velocity on many packings (seeds 1..N of the paper's Table 3
+geometry, the paper's Table 6 step-6 micro-parameters, damping 0.7) and compares the velocities
+seed by seed: the mean of the paired differences and its 95 % confidence interval (Student t).
+
+Verdict per property and halving (rule: |dUCS| < 2 %, |dE| < 1 %, |dnu| < 2 %, |dTS| reported):
+
+* ``holds``: the whole 95 % interval of the mean change lies inside the limit;
+* ``fails``: the whole interval lies outside it (a rate effect larger than the rule);
+* ``unresolved``: the interval straddles the limit (more seeds needed).
+
+Raw rows go to ``rate_ensemble.jsonl`` as each test ends; a re-run skips the rows already there
+(resumable). ``--render`` prints the tables of ``rate_ensemble.md`` from the rows, no
+simulation (``validation/manifest.yaml``, mode ``embedded``: the prose around them is written
+by hand).
+
+Usage: python validation/quasistatic/rate_ensemble.py [--seeds 1 12] [--velocities 0.1 0.05 0.025]
+       [--loading constant] [--tests ucs brazilian] [--workers 2]
+       python validation/quasistatic/rate_ensemble.py --render
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+
+import numpy as np
+from scipy import stats
+
+HERE = Path(__file__).resolve().parent
+RAW = HERE / "rate_ensemble.jsonl"
+LIMITS = {"ucs_mpa": 2.0, "young_gpa": 1.0, "poisson": 2.0}
+DEFAULT_V = 0.05  # LabTestParams.platen_velocity_m_s's default [m/s]
+KEYS = ("ucs_mpa", "young_gpa", "poisson", "tensile_strength_mpa")
+TEST_OUTPUTS = {"ucs": ("ucs_mpa", "young_gpa", "poisson"),
+                "brazilian": ("tensile_strength_mpa",)}
+
+
+def unit_key(u: dict) -> tuple:
+    return (u["test"], u["loading"], float(u["platen_velocity_m_s"]), int(u["seed"]))
+
+
+def run_unit(unit: dict) -> dict:
+    """One lab test on one packing (runs in a worker process, one numba thread)."""
+    from rocklab.contact.parallel_bond import MODEL, ParallelBondParams
+    from rocklab.engine.state import RunControl
+    from rocklab.genesis.specimen import SpecimenSpec
+    from rocklab.labtests.base import TestContext
+    from rocklab.labtests.brazilian import BrazilianTest
+    from rocklab.labtests.ucs import UCSTest
+    sys.path.insert(0, str(HERE))
+    from rate_halving import STEP6  # the paper's step-6 micro-parameters, beside this script
+
+    seed = int(unit["seed"])
+    specimens = {
+        "rect": SpecimenSpec(shape="rectangle", length_mm=80, width_mm=40, r_min_mm=0.3,
+                             r_ratio=1.66, density_kg_m3=2950, seed=seed),
+        "disk": SpecimenSpec(shape="disk", diameter_mm=40, r_min_mm=0.3, r_ratio=1.66,
+                             density_kg_m3=2950, seed=seed),
+    }
+    ctx = TestContext(specimens, MODEL.material(ParallelBondParams(**STEP6)),
+                      RunControl(damping=0.7), seed=seed)
+    test = {"ucs": UCSTest, "brazilian": BrazilianTest}[unit["test"]]
+    params = test.Params(specimen="rect" if unit["test"] == "ucs" else "disk",
+                         platen_velocity_m_s=unit["platen_velocity_m_s"],
+                         loading=unit["loading"], frames=0)
+    t0 = time.perf_counter()
+    r = test().run(ctx, params)
+    bad = [k for k in TEST_OUTPUTS[unit["test"]] if not math.isfinite(r.summary[k])]
+    if bad:
+        raise RuntimeError(f"{unit}: non-finite {bad}")
+    return dict(unit, steps=int(r.steps), wall_s=time.perf_counter() - t0,
+                peak_axial_strain=float(r.summary.get("peak_axial_strain", float("nan"))),
+                **{k: float(r.summary[k]) for k in TEST_OUTPUTS[unit["test"]]})
+
+
+def read_rows(path: Path = RAW) -> list[dict]:
+    if not path.exists():
+        return []
+    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+
+
+def paired_changes(rows: list[dict], loading: str, fast: float, slow: float,
+                   slow_loading: str | None = None) -> dict:
+    """Per property: the seed-paired change (slow - fast) / fast in %, its mean, sd, 95 % CI.
+
+    ``fast`` is the velocity under ``loading``; ``slow`` the velocity under ``slow_loading``
+    (default: the same loading). Only seeds run in both conditions are paired."""
+    slow_loading = loading if slow_loading is None else slow_loading
+    by = {(r["test"], r["loading"], r["platen_velocity_m_s"], r["seed"]): r for r in rows}
+    out = {}
+    for test, keys in TEST_OUTPUTS.items():
+        seeds = sorted({s for (t, lo, v, s) in by if t == test and lo == loading and v == fast}
+                       & {s for (t, lo, v, s) in by
+                          if t == test and lo == slow_loading and v == slow})
+        for k in keys:
+            d = np.array([100 * (by[(test, slow_loading, slow, s)][k]
+                                 - by[(test, loading, fast, s)][k])
+                          / by[(test, loading, fast, s)][k] for s in seeds])
+            if len(d) < 2:
+                continue
+            mean, sd = float(d.mean()), float(d.std(ddof=1))
+            half = float(stats.t.ppf(0.975, len(d) - 1) * sd / math.sqrt(len(d)))
+            lo_, hi_ = mean - half, mean + half
+            lim = LIMITS.get(k)
+            if lim is None:
+                verdict = "reported"
+            elif -lim < lo_ and hi_ < lim:
+                verdict = "holds"
+            elif lo_ >= lim or hi_ <= -lim:
+                verdict = "fails"
+            else:
+                verdict = "unresolved"
+            out[k] = dict(n_seeds=len(d), mean_percent=mean, sd_percent=sd,
+                          ci95_low_percent=lo_, ci95_high_percent=hi_, limit_percent=lim,
+                          verdict=verdict)
+    return out
+
+
+def summarize(rows: list[dict]) -> dict:
+    conds = sorted({(r["test"], r["loading"], r["platen_velocity_m_s"]) for r in rows},
+                   key=lambda c: (c[0], c[1], -c[2]))
+    conditions = []
+    for test, loading, v in conds:
+        sel = [r for r in rows if (r["test"], r["loading"], r["platen_velocity_m_s"]) ==
+               (test, loading, v)]
+        c = dict(test=test, loading=loading, platen_velocity_m_s=v, n_seeds=len(sel),
+                 steps_mean=float(np.mean([r["steps"] for r in sel])),
+                 wall_s_median=float(np.median([r["wall_s"] for r in sel])))
+        for k in TEST_OUTPUTS[test]:
+            vals = np.array([r[k] for r in sel])
+            c[f"{k}_mean"] = float(vals.mean())
+            c[f"{k}_sd"] = float(vals.std(ddof=1)) if len(vals) > 1 else float("nan")
+        conditions.append(c)
+    halvings = []
+    for loading in sorted({r["loading"] for r in rows}):
+        vs = sorted({r["platen_velocity_m_s"] for r in rows if r["loading"] == loading},
+                    reverse=True)
+        for fast in vs:
+            slow = fast / 2
+            if any(math.isclose(slow, v) for v in vs):
+                slow = next(v for v in vs if math.isclose(slow, v))
+                halvings.append(dict(loading=loading, from_m_s=fast, to_m_s=slow,
+                                     changes=paired_changes(rows, loading, fast, slow)))
+    # every other condition against the default (constant loading at the default velocity),
+    # as (condition - default) / default: what a faster schedule changes (the constant ones at
+    # twice and half the default are already the halvings above)
+    against = []
+    halved = {("constant", 2 * DEFAULT_V), ("constant", DEFAULT_V), ("constant", DEFAULT_V / 2)}
+    for test, loading, v in conds:
+        if not any(lo == loading and math.isclose(v, w) for lo, w in halved) and any(
+                (c[1], c[2]) == ("constant", DEFAULT_V) for c in conds):
+            if not any(a["loading"] == loading and a["platen_velocity_m_s"] == v
+                       for a in against):
+                ch = paired_changes(rows, "constant", DEFAULT_V, v, slow_loading=loading)
+                against.append(dict(loading=loading, platen_velocity_m_s=v, changes=ch))
+    return dict(machine=platform.processor() or platform.machine(),
+                material="paper Table 6 step 6 (parallel bond), Table 3 geometry, damping 0.7",
+                rule="|dUCS| < 2 %, |dE| < 1 %, |dnu| < 2 % when the velocity is halved; "
+                     "verdict on the 95 % CI of the seed-paired mean change",
+                conditions=conditions, halvings=halvings, against_default=against)
+
+
+def markdown(doc: dict) -> str:
+    lines = ["# Rate effect of the platen velocity, on an ensemble of packings",
+             "",
+             "Written by `rate_ensemble.py` from `rate_ensemble.jsonl` (one row per test). "
+             f"Material: {doc['material']}. Packings: seeds of the paper's specimens. "
+             f"Rule: {doc['rule']}.",
+             "",
+             "## Per velocity (mean ± sd over seeds)",
+             "",
+             "| test | loading | v (m/s) | seeds | steps (mean) | wall s (median) | outputs |",
+             "|---|---|---|---|---|---|---|"]
+    for c in doc["conditions"]:
+        outs = ", ".join(f"{k} {c[f'{k}_mean']:.4g} ± {c[f'{k}_sd']:.2g}"
+                         for k in TEST_OUTPUTS[c["test"]])
+        lines.append(f"| {c['test']} | {c['loading']} | {c['platen_velocity_m_s']:g} | "
+                     f"{c['n_seeds']} | {c['steps_mean']:,.0f} | {c['wall_s_median']:.1f} | "
+                     f"{outs} |")
+    lines += ["", "## Halving the velocity: seed-paired change (slow − fast)/fast", "",
+              "| loading | from → to (m/s) | property | seeds | mean % | sd % | 95 % CI % | "
+              "limit % | verdict |",
+              "|---|---|---|---|---|---|---|---|---|"]
+    for h in doc["halvings"]:
+        for k, c in h["changes"].items():
+            lim = "—" if c["limit_percent"] is None else f"{c['limit_percent']:g}"
+            lines.append(f"| {h['loading']} | {h['from_m_s']:g} → {h['to_m_s']:g} | {k} | "
+                         f"{c['n_seeds']} | {c['mean_percent']:+.2f} | {c['sd_percent']:.2f} | "
+                         f"[{c['ci95_low_percent']:+.2f}, {c['ci95_high_percent']:+.2f}] | "
+                         f"{lim} | {c['verdict']} |")
+    if doc.get("against_default"):
+        lines += ["", f"## Against the default (constant, {DEFAULT_V:g} m/s): seed-paired change "
+                  "(schedule − default)/default", "",
+                  "| loading | v (m/s) | property | seeds | mean % | sd % | 95 % CI % | limit % | "
+                  "verdict |",
+                  "|---|---|---|---|---|---|---|---|---|"]
+        for a in doc["against_default"]:
+            for k, c in a["changes"].items():
+                lim = "—" if c["limit_percent"] is None else f"{c['limit_percent']:g}"
+                lines.append(f"| {a['loading']} | {a['platen_velocity_m_s']:g} | {k} | "
+                             f"{c['n_seeds']} | {c['mean_percent']:+.2f} | "
+                             f"{c['sd_percent']:.2f} | [{c['ci95_low_percent']:+.2f}, "
+                             f"{c['ci95_high_percent']:+.2f}] | {lim} | {c['verdict']} |")
+    return "\n".join(lines) + "\n"
+
+
+def render() -> None:
+    """Print the tables (blank-line separated blocks) that ``rate_ensemble.md`` embeds."""
+    print(markdown(summarize(read_rows())), end="")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--seeds", type=int, nargs=2, default=[1, 12], metavar=("FIRST", "LAST"))
+    ap.add_argument("--velocities", type=float, nargs="+", default=[0.1, 0.05, 0.025])
+    ap.add_argument("--loading", nargs="+", default=["constant"],
+                    choices=["constant", "adaptive"])
+    ap.add_argument("--tests", nargs="+", default=["ucs", "brazilian"],
+                    choices=sorted(TEST_OUTPUTS))
+    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    ap.add_argument("--render", action="store_true", help="only print the tables")
+    args = ap.parse_args()
+    if args.render:
+        render()
+        return
+    done = {unit_key(r) for r in read_rows()}
+    units = [dict(test=t, loading=lo, platen_velocity_m_s=v, seed=s)
+             for s in range(args.seeds[0], args.seeds[1] + 1)
+             for t in args.tests for lo in args.loading for v in args.velocities]
+    units = [u for u in units if unit_key(u) not in done]
+    # seed order first (a cut-off run leaves whole seeds), the slowest test of a seed first
+    units.sort(key=lambda u: (u["seed"], u["test"] != "ucs", u["platen_velocity_m_s"]))
+    os.environ["NUMBA_NUM_THREADS"] = "1"
+    with ProcessPoolExecutor(args.workers) as pool, RAW.open("a") as fh:
+        futs = {pool.submit(run_unit, u): u for u in units}
+        for f in as_completed(futs):
+            row = f.result()
+            fh.write(json.dumps(row) + "\n")
+            fh.flush()
+            print(json.dumps(row), flush=True)
+    render()
+
+
+if __name__ == "__main__":
+    main()
