@@ -170,6 +170,26 @@ def summarize(rows: list[dict]) -> dict:
                 conditions=conditions, halvings=halvings, against_default=against)
 
 
+def _change_cells(c: dict) -> str:
+    """The table cells of one paired change: seeds, mean, sd, 95 % CI, limit, verdict."""
+    lim = "—" if c["limit_percent"] is None else f"{c['limit_percent']:g}"
+    return (f"{c['n_seeds']} | {c['mean_percent']:+.2f} | {c['sd_percent']:.2f} | "
+            f"[{c['ci95_low_percent']:+.2f}, {c['ci95_high_percent']:+.2f}] | {lim} | "
+            f"{c['verdict']} |")
+
+
+def _change_table(title: str, lead_header: str, groups: list[tuple[str, dict]]) -> list[str]:
+    """A section of paired changes: one row per (group, property); ``lead_header`` and each
+    group's lead cells name what was compared."""
+    ncols = lead_header.count("|") + 7
+    lines = ["", f"## {title}", "",
+             lead_header + "| property | seeds | mean % | sd % | 95 % CI % | limit % | verdict |",
+             "|" + "---|" * ncols]
+    for lead, changes in groups:
+        lines += [f"{lead}| {k} | " + _change_cells(c) for k, c in changes.items()]
+    return lines
+
+
 def markdown(doc: dict) -> str:
     lines = ["# Rate effect of the platen velocity, on an ensemble of packings",
              "",
@@ -187,30 +207,18 @@ def markdown(doc: dict) -> str:
         lines.append(f"| {c['test']} | {c['loading']} | {c['platen_velocity_m_s']:g} | "
                      f"{c['n_seeds']} | {c['steps_mean']:,.0f} | {c['wall_s_median']:.1f} | "
                      f"{outs} |")
-    lines += ["", "## Halving the velocity: seed-paired change (slow − fast)/fast", "",
-              "| loading | from → to (m/s) | property | seeds | mean % | sd % | 95 % CI % | "
-              "limit % | verdict |",
-              "|---|---|---|---|---|---|---|---|---|"]
-    for h in doc["halvings"]:
-        for k, c in h["changes"].items():
-            lim = "—" if c["limit_percent"] is None else f"{c['limit_percent']:g}"
-            lines.append(f"| {h['loading']} | {h['from_m_s']:g} → {h['to_m_s']:g} | {k} | "
-                         f"{c['n_seeds']} | {c['mean_percent']:+.2f} | {c['sd_percent']:.2f} | "
-                         f"[{c['ci95_low_percent']:+.2f}, {c['ci95_high_percent']:+.2f}] | "
-                         f"{lim} | {c['verdict']} |")
+    lines += _change_table(
+        "Halving the velocity: seed-paired change (slow − fast)/fast",
+        "| loading | from → to (m/s) ",
+        [(f"| {h['loading']} | {h['from_m_s']:g} → {h['to_m_s']:g} ", h["changes"])
+         for h in doc["halvings"]])
     if doc.get("against_default"):
-        lines += ["", f"## Against the default (constant, {DEFAULT_V:g} m/s): seed-paired change "
-                  "(schedule − default)/default", "",
-                  "| loading | v (m/s) | property | seeds | mean % | sd % | 95 % CI % | limit % | "
-                  "verdict |",
-                  "|---|---|---|---|---|---|---|---|---|"]
-        for a in doc["against_default"]:
-            for k, c in a["changes"].items():
-                lim = "—" if c["limit_percent"] is None else f"{c['limit_percent']:g}"
-                lines.append(f"| {a['loading']} | {a['platen_velocity_m_s']:g} | {k} | "
-                             f"{c['n_seeds']} | {c['mean_percent']:+.2f} | "
-                             f"{c['sd_percent']:.2f} | [{c['ci95_low_percent']:+.2f}, "
-                             f"{c['ci95_high_percent']:+.2f}] | {lim} | {c['verdict']} |")
+        lines += _change_table(
+            f"Against the default (constant, {DEFAULT_V:g} m/s): seed-paired change "
+            "(schedule − default)/default",
+            "| loading | v (m/s) ",
+            [(f"| {a['loading']} | {a['platen_velocity_m_s']:g} ", a["changes"])
+             for a in doc["against_default"]])
     return "\n".join(lines) + "\n"
 
 
