@@ -83,3 +83,23 @@ def test_other_schedules_are_compared_with_the_default_on_the_same_seeds(rate_en
     u = a["changes"]["ucs_mpa"]
     assert u["n_seeds"] == 2
     assert u["mean_percent"] == pytest.approx(100 * (0.5 / 59 + 0.5 / 60) / 2)
+
+
+def test_the_confined_peak_is_held_to_the_ucs_limit(rate_ensemble):
+    t = "triaxial_10"
+    assert rate_ensemble.TEST_OUTPUTS[t] == ("sigma1_peak_mpa",)
+    rows = []
+    for seed, (fast, slow) in enumerate([(140.0, 130.0), (142.0, 131.0), (139.0, 129.5)], 1):
+        for v, peak in ((0.1, fast), (0.05, slow)):
+            rows.append(dict(test=t, loading="constant", platen_velocity_m_s=v, seed=seed,
+                             steps=1000, wall_s=1.0, sigma1_peak_mpa=peak))
+    # the same peaks at 20 MPa, 5 % higher: each confinement is its own row
+    rows += [dict(r, test="triaxial_20", sigma1_peak_mpa=1.05 * r["sigma1_peak_mpa"])
+             for r in rows]
+    (h,) = rate_ensemble.summarize(rows)["halvings"]
+    c = h["changes"]["sigma1_peak_mpa at 10 MPa"]
+    assert c["limit_percent"] == rate_ensemble.LIMITS["ucs_mpa"]
+    assert c["mean_percent"] < -6 and c["verdict"] == "fails"
+    c20 = h["changes"]["sigma1_peak_mpa at 20 MPa"]
+    assert c20["n_seeds"] == 3
+    assert c20["mean_percent"] == pytest.approx(c["mean_percent"])

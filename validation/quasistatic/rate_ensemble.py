@@ -6,6 +6,9 @@ script runs the same test at each velocity on many packings (seeds 1..N of the p
 geometry, the paper's Table 6 step-6 micro-parameters, damping 0.7) and compares the velocities
 seed by seed: the mean of the paired differences and its 95 % confidence interval (Student t).
 
+``triaxial_5``, ``triaxial_10``, ``triaxial_20`` are the paper's triaxial at one of its
+confinements (MPa), whose output is the peak axial stress sigma_1 at that confinement.
+
 Verdict per property and halving (rule: |dUCS| < 2 %, |dE| < 1 %, |dnu| < 2 %, |dTS| reported):
 
 * ``holds``: the whole 95 % interval of the mean change lies inside the limit;
@@ -18,7 +21,7 @@ simulation (``validation/manifest.yaml``, mode ``embedded``: the prose around th
 by hand).
 
 Usage: python validation/quasistatic/rate_ensemble.py [--seeds 1 12] [--velocities 0.1 0.05 0.025]
-       [--loading constant] [--tests ucs brazilian] [--workers 2]
+       [--loading constant] [--tests ucs brazilian triaxial_10] [--workers 2]
        python validation/quasistatic/rate_ensemble.py --render
 """
 from __future__ import annotations
@@ -38,11 +41,14 @@ from scipy import stats
 
 HERE = Path(__file__).resolve().parent
 RAW = HERE / "rate_ensemble.jsonl"
-LIMITS = {"ucs_mpa": 2.0, "young_gpa": 1.0, "poisson": 2.0}
+# the rule's limits; the confined peak is held to the UCS's (the rule names no confined test)
+LIMITS = {"ucs_mpa": 2.0, "young_gpa": 1.0, "poisson": 2.0, "sigma1_peak_mpa": 2.0}
 DEFAULT_V = 0.05  # LabTestParams.platen_velocity_m_s's default [m/s]
-KEYS = ("ucs_mpa", "young_gpa", "poisson", "tensile_strength_mpa")
+# the paper's confinements (5, 10, 20 MPa), each as a one-stage triaxial "triaxial_<MPa>"
+TRIAXIAL_CONFINING_MPA = (5.0, 10.0, 20.0)
 TEST_OUTPUTS = {"ucs": ("ucs_mpa", "young_gpa", "poisson"),
-                "brazilian": ("tensile_strength_mpa",)}
+                "brazilian": ("tensile_strength_mpa",),
+                **{f"triaxial_{s3:g}": ("sigma1_peak_mpa",) for s3 in TRIAXIAL_CONFINING_MPA}}
 
 
 def unit_key(u: dict) -> tuple:
@@ -56,6 +62,7 @@ def run_unit(unit: dict) -> dict:
     from rocklab.genesis.specimen import SpecimenSpec
     from rocklab.labtests.base import TestContext
     from rocklab.labtests.brazilian import BrazilianTest
+    from rocklab.labtests.triaxial import TriaxialTest
     from rocklab.labtests.ucs import UCSTest
     sys.path.insert(0, str(HERE))
     from rate_halving import STEP6  # the paper's step-6 micro-parameters, beside this script
@@ -69,24 +76,44 @@ def run_unit(unit: dict) -> dict:
     }
     ctx = TestContext(specimens, MODEL.material(ParallelBondParams(**STEP6)),
                       RunControl(damping=0.7), seed=seed)
-    test = {"ucs": UCSTest, "brazilian": BrazilianTest}[unit["test"]]
-    params = test.Params(specimen="rect" if unit["test"] == "ucs" else "disk",
-                         platen_velocity_m_s=unit["platen_velocity_m_s"],
-                         loading=unit["loading"], frames=0)
+    name = unit["test"]
+    common = dict(platen_velocity_m_s=unit["platen_velocity_m_s"], loading=unit["loading"],
+                  frames=0)
+    if name == "ucs":
+        test, params = UCSTest(), UCSTest.Params(specimen="rect", **common)
+    elif name == "brazilian":
+        test, params = BrazilianTest(), BrazilianTest.Params(specimen="disk", **common)
+    else:
+        sigma3 = float(name.split("_", 1)[1])
+        test = TriaxialTest()
+        params = TriaxialTest.Params(specimen="rect", confining_mpa=[sigma3], **common)
     t0 = time.perf_counter()
-    r = test().run(ctx, params)
-    bad = [k for k in TEST_OUTPUTS[unit["test"]] if not math.isfinite(r.summary[k])]
+    r = test.run(ctx, params)
+    if name.startswith("triaxial_"):  # the one stage's entries, without its prefix ("c10_")
+        prefix = f"c{sigma3:g}_".replace(".", "p")
+        summary = {k[len(prefix):]: v for k, v in r.summary.items() if k.startswith(prefix)}
+    else:
+        summary = r.summary
+    bad = [k for k in TEST_OUTPUTS[name] if not math.isfinite(summary[k])]
     if bad:
         raise RuntimeError(f"{unit}: non-finite {bad}")
     return dict(unit, steps=int(r.steps), wall_s=time.perf_counter() - t0,
-                peak_axial_strain=float(r.summary.get("peak_axial_strain", float("nan"))),
-                **{k: float(r.summary[k]) for k in TEST_OUTPUTS[unit["test"]]})
+                peak_axial_strain=float(summary.get("peak_axial_strain", float("nan"))),
+                **{k: float(summary[k]) for k in TEST_OUTPUTS[name]})
 
 
 def read_rows(path: Path = RAW) -> list[dict]:
     if not path.exists():
         return []
     return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+
+
+def change_label(test: str, key: str) -> str:
+    """How a property is named among the changes: the triaxials' peaks by their confinement
+    (three tests share the key ``sigma1_peak_mpa``)."""
+    if test.startswith("triaxial_"):
+        return f"{key} at {test.split('_', 1)[1]} MPa"
+    return key
 
 
 def paired_changes(rows: list[dict], loading: str, fast: float, slow: float,
@@ -120,7 +147,7 @@ def paired_changes(rows: list[dict], loading: str, fast: float, slow: float,
                 verdict = "fails"
             else:
                 verdict = "unresolved"
-            out[k] = dict(n_seeds=len(d), mean_percent=mean, sd_percent=sd,
+            out[change_label(test, k)] = dict(n_seeds=len(d), mean_percent=mean, sd_percent=sd,
                           ci95_low_percent=lo_, ci95_high_percent=hi_, limit_percent=lim,
                           verdict=verdict)
     return out
@@ -247,7 +274,7 @@ def main() -> None:
              for t in args.tests for lo in args.loading for v in args.velocities]
     units = [u for u in units if unit_key(u) not in done]
     # seed order first (a cut-off run leaves whole seeds), the slowest test of a seed first
-    units.sort(key=lambda u: (u["seed"], u["test"] != "ucs", u["platen_velocity_m_s"]))
+    units.sort(key=lambda u: (u["seed"], u["test"] == "brazilian", u["platen_velocity_m_s"]))
     os.environ["NUMBA_NUM_THREADS"] = "1"
     with ProcessPoolExecutor(args.workers) as pool, RAW.open("a") as fh:
         futs = {pool.submit(run_unit, u): u for u in units}
