@@ -168,8 +168,7 @@ def paired() -> list[str]:
            "(after/before 1.33 in the first, 0.90 in the second): that is the host's spread, "
            "not the change (history.md, 2026-12-18).", ""]
     for folder in PAIRED:
-        out += [f"**{folder.name}**", "", summarize_paired.render(folder).replace(
-            str(ROOT) + "/", "").replace("/paired ", f"/{folder.name} "), ""]
+        out += [f"**{folder.name}**", "", summarize_paired.render(folder), ""]
     return out
 
 

@@ -4,7 +4,7 @@ Usage::
 
     python benchmarks/summarize_paired.py OUT_DIR     # prints Markdown
 
-Per pair (one run of each benchmark on the old tree, then on the current one): the 10,000-disk
+Per pair (one run of each benchmark on each tree; ``paired.sh`` alternates which goes first): the 10,000-disk
 packing's contact-updates per second, the paper specimen's UCS test (steps, wall time, the peak
 stress, which must be the same number, bit for bit, when the engine change keeps the numbers),
 and at 10^5 disks the serial and threaded rates with the threaded-2/serial ratio. The ratios
@@ -17,6 +17,8 @@ import json
 import statistics as st
 import sys
 from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def _load(folder: Path, name: str) -> dict:
@@ -49,7 +51,9 @@ def rows(folder: Path) -> list[dict]:
 def render(folder: Path) -> str:
     meta = _load(folder, "paired.json")
     rs = rows(folder)
-    lines = [f"`bash benchmarks/paired.sh {meta['old_rev']} {folder.as_posix()} {meta['pairs']}`: "
+    shown = folder.resolve()  # as the command names it: from the repository root when inside it
+    shown = shown.relative_to(ROOT) if shown.is_relative_to(ROOT) else shown
+    lines = [f"`bash benchmarks/paired.sh {meta['old_rev']} {shown.as_posix()} {meta['pairs']}`: "
              f"before = commit {meta['old_rev']}, after = commit {meta['new_rev']}"
              f"{' (engine files modified)' if meta['dirty'] else ''}; one run of each benchmark "
              "per tree and pair.", "",

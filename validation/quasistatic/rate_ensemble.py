@@ -30,7 +30,6 @@ import argparse
 import json
 import math
 import os
-import platform
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -65,15 +64,12 @@ def run_unit(unit: dict) -> dict:
     from rocklab.labtests.triaxial import TriaxialTest
     from rocklab.labtests.ucs import UCSTest
     sys.path.insert(0, str(HERE))
-    from rate_halving import STEP6  # the paper's step-6 micro-parameters, beside this script
+    # the paper's step-6 micro-parameters and Table 3 specimens, beside this script
+    from rate_halving import SPECIMENS, STEP6
 
     seed = int(unit["seed"])
-    specimens = {
-        "rect": SpecimenSpec(shape="rectangle", length_mm=80, width_mm=40, r_min_mm=0.3,
-                             r_ratio=1.66, density_kg_m3=2950, seed=seed),
-        "disk": SpecimenSpec(shape="disk", diameter_mm=40, r_min_mm=0.3, r_ratio=1.66,
-                             density_kg_m3=2950, seed=seed),
-    }
+    specimens = {name: SpecimenSpec(**dict(spec.model_dump(), seed=seed))
+                 for name, spec in SPECIMENS.items()}
     ctx = TestContext(specimens, MODEL.material(ParallelBondParams(**STEP6)),
                       RunControl(damping=0.7), seed=seed)
     name = unit["test"]
@@ -181,17 +177,15 @@ def summarize(rows: list[dict]) -> dict:
     # every other condition against the default (constant loading at the default velocity),
     # as (condition - default) / default: what a faster schedule changes (the constant ones at
     # twice and half the default are already the halvings above)
-    against = []
     halved = {("constant", 2 * DEFAULT_V), ("constant", DEFAULT_V), ("constant", DEFAULT_V / 2)}
-    for test, loading, v in conds:
-        if not any(lo == loading and math.isclose(v, w) for lo, w in halved) and any(
-                (c[1], c[2]) == ("constant", DEFAULT_V) for c in conds):
-            if not any(a["loading"] == loading and a["platen_velocity_m_s"] == v
-                       for a in against):
-                ch = paired_changes(rows, "constant", DEFAULT_V, v, slow_loading=loading)
-                against.append(dict(loading=loading, platen_velocity_m_s=v, changes=ch))
-    return dict(machine=platform.processor() or platform.machine(),
-                material="paper Table 6 step 6 (parallel bond), Table 3 geometry, damping 0.7",
+    schedules = sorted({(lo, v) for _, lo, v in conds}, key=lambda s: (s[0], -s[1]))
+    against = []
+    if ("constant", DEFAULT_V) in schedules:
+        against = [dict(loading=lo, platen_velocity_m_s=v,
+                        changes=paired_changes(rows, "constant", DEFAULT_V, v, slow_loading=lo))
+                   for lo, v in schedules
+                   if not any(lo == h_lo and math.isclose(v, h_v) for h_lo, h_v in halved)]
+    return dict(material="paper Table 6 step 6 (parallel bond), Table 3 geometry, damping 0.7",
                 rule="|dUCS| < 2 %, |dE| < 1 %, |dnu| < 2 % when the velocity is halved; "
                      "verdict on the 95 % CI of the seed-paired mean change",
                 conditions=conditions, halvings=halvings, against_default=against)
