@@ -1,8 +1,14 @@
-"""Property-based fuzzing of what users type: specs, data sets and analysis tables (issue 15).
+"""Property-based fuzzing of what users type: run specs, study specs, data sets, analysis tables
+and command-line options (issues 15 and 33).
 
 Every generated input is either accepted or refused with a SpecError / DatasetError / exit 2
 that names where the problem is; nothing else (no traceback, no other exception). No engine
 run; the whole module takes well under a minute.
+
+The examples come from the hypothesis profile of ``tests/conftest.py``: ``ci`` (derandomized,
+the same draw on every machine for the pinned hypothesis version) unless ``--hypothesis-profile
+explore`` asks for ten times as many random ones. Every counterexample found is pinned below as
+an ``@example``, and the bool-as-number class is checked exhaustively, leaf by leaf.
 """
 from __future__ import annotations
 
@@ -12,7 +18,9 @@ import tempfile
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from unittest import mock
+
+from hypothesis import example, given
 from hypothesis import strategies as st
 from typer.testing import CliRunner
 
@@ -20,9 +28,6 @@ from rocklab.cli import app
 from rocklab.data.dataset import DatasetError, load_dataset
 from rocklab.spec.loader import SpecError, dump_yaml, load_yaml
 from rocklab.spec.models import load_run_spec
-
-FUZZ = settings(max_examples=40, deadline=None, derandomize=True,
-                suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 
 RUN = {
     "schema_version": 1,
@@ -91,8 +96,11 @@ def _non_number(v) -> bool:
 RUN_LEAVES = [loc for loc in _leaves(RUN) if loc[-1] not in ("test", "model", "shape")]
 
 
-@FUZZ
 @given(loc=st.sampled_from(RUN_LEAVES), value=BAD_VALUES)
+# found on a fresh clone (issue 33): a bool specimen size was read as 1 mm, then blamed on the size
+@example(loc=("specimens", "rect", "length_mm"), value=True)
+@example(loc=("specimens", "rect", "width_mm"), value=True)
+@example(loc=("specimens", "disk", "diameter_mm"), value=True)
 def test_a_bad_value_anywhere_in_a_run_spec_is_a_located_spec_error(loc, value):
     p = _write(dump_yaml(_set(RUN, loc, value)))
     try:
@@ -117,7 +125,6 @@ def RUN_from(loc):
     return cur
 
 
-@FUZZ
 @given(loc=st.sampled_from(RUN_LEAVES), key=st.text(min_size=1, max_size=12))
 def test_an_unknown_key_is_named(loc, key):
     parent = RUN_from(loc[:-1])
@@ -134,7 +141,6 @@ def test_an_unknown_key_is_named(loc, key):
     assert any(repr(key) in i.message and i.line is not None for i in exc.value.issues), str(exc.value)
 
 
-@FUZZ
 @given(text=st.text(max_size=300))
 def test_any_text_is_yaml_or_a_spec_error(text):
     p = _write(text)
@@ -144,7 +150,6 @@ def test_any_text_is_yaml_or_a_spec_error(text):
         assert exc.file == str(p)
 
 
-@FUZZ
 @given(text=st.text(alphabet=st.sampled_from(list("ab:-[]{}&*!|>'\"#\n ,.0123456789")),
                     max_size=200))
 def test_yaml_punctuation_soup_is_yaml_or_a_spec_error(text):
@@ -162,7 +167,6 @@ def test_yaml_punctuation_soup_is_yaml_or_a_spec_error(text):
 DS_LEAVES = list(_leaves(DATASET))
 
 
-@FUZZ
 @given(loc=st.sampled_from(DS_LEAVES), value=BAD_VALUES)
 def test_a_bad_value_in_a_data_set_is_a_located_dataset_error(loc, value):
     p = _write(dump_yaml(_set(DATASET, loc, value)), "dataset.yaml")
@@ -177,7 +181,6 @@ CELL = st.one_of(st.sampled_from(["", "nan", "inf", "-inf", "x", "1e400", "0", "
                  st.floats(allow_nan=True, allow_infinity=True).map(repr))
 
 
-@FUZZ
 @given(cells=st.lists(st.tuples(CELL, CELL), min_size=0, max_size=6),
        header=st.sampled_from(["axial_strain,axial_stress_mpa",
                                "axial_strain,axial_stress_mpa,lateral_strain",
@@ -198,8 +201,6 @@ NUM = st.one_of(st.floats(allow_nan=True, allow_infinity=True, width=32),
                 st.sampled_from([0.0, 1.0, 1.0, 2.0]))
 
 
-@settings(max_examples=25, deadline=None, derandomize=True,
-          suppress_health_check=[HealthCheck.too_slow])
 @given(rows=st.lists(st.tuples(st.sampled_from([1, 2, 3]), st.sampled_from([1, 2]), NUM),
                      min_size=0, max_size=12),
        cmd=st.sampled_from(["anova", "regression"]),
@@ -214,3 +215,152 @@ def test_analyze_on_any_table_exits_0_or_2_without_traceback(rows, cmd, header):
     assert res.exit_code in (0, 2), res.output
     if res.exit_code == 2:
         assert str(p) in res.stderr and "Traceback" not in res.output
+
+
+# ---- bools where numbers are meant: every numeric leaf, exhaustively (issue 33) -------------
+STUDY = {
+    "schema_version": 1, "name": "fuzz-study",
+    "base": copy.deepcopy(RUN),
+    "design": {"kind": "full_factorial",
+               "factors": {"pb_tensile_mpa": [45.0, 85.0], "emod_gpa": [10.0, 25.0]}},
+    "replicates": 1,
+    "responses": ["ucs_mpa"],
+    "options": {"retries": 1, "hdf5": False},
+}
+
+
+def _numeric_leaves(data):
+    out = []
+    for loc in _leaves(data):
+        cur = data
+        for el in loc:
+            cur = cur[el]
+        if isinstance(cur, (int, float)) and not isinstance(cur, bool):
+            out.append(loc)
+    return out
+
+
+def _spec_path(text_path) -> str:
+    """A SpecIssue path without the discriminated unions' tags (``tests[0].ucs.x``)."""
+    return (text_path.replace(".ucs", "").replace(".triaxial", "").replace(".brazilian", "")
+            .replace(".parallel_bond", ""))
+
+
+@pytest.mark.parametrize("flag", [True, False])
+@pytest.mark.parametrize("loc", _numeric_leaves(RUN), ids=lambda loc: ".".join(map(str, loc)))
+def test_a_bool_for_any_number_of_a_run_spec_names_that_field(loc, flag):
+    from rocklab.spec.loader import format_path
+
+    p = _write(dump_yaml(_set(RUN, loc, flag)))
+    with pytest.raises(SpecError) as exc:
+        load_run_spec(p)
+    assert [_spec_path(i.path) for i in exc.value.issues] == [format_path(loc)], str(exc.value)
+    assert f"(got {flag!r})" in str(exc.value), str(exc.value)  # says what was given
+
+
+@pytest.mark.parametrize("loc", _numeric_leaves(STUDY), ids=lambda loc: ".".join(map(str, loc)))
+def test_a_bool_for_any_number_of_a_study_names_that_field(loc):
+    from rocklab.spec.loader import format_path
+    from rocklab.study.spec import load_study
+
+    p = _write(dump_yaml(_set(STUDY, loc, True)), "study.yaml")
+    with pytest.raises(SpecError) as exc:
+        load_study(p)
+    assert format_path(loc) in {_spec_path(i.path) for i in exc.value.issues} or \
+        format_path(loc[1:]) in {_spec_path(i.path) for i in exc.value.issues}, str(exc.value)
+    assert "(got True)" in str(exc.value), str(exc.value)
+
+
+def test_the_study_template_itself_loads():
+    from rocklab.study.spec import load_study
+
+    load_study(_write(dump_yaml(STUDY), "study.yaml"))  # the fuzzed values start from a valid study
+
+
+@pytest.mark.parametrize("loc", _numeric_leaves(DATASET), ids=lambda loc: ".".join(map(str, loc)))
+def test_a_bool_for_any_number_of_a_data_set_is_refused_at_that_field(loc):
+    p = _write(dump_yaml(_set(DATASET, loc, True)), "dataset.yaml")
+    with pytest.raises(DatasetError) as exc:
+        load_dataset(p.parent)
+    assert str(loc[-1]) in str(exc.value) and "number" in str(exc.value), str(exc.value)
+
+
+# ---- study specs --------------------------------------------------------------------------
+STUDY_LEAVES = [loc for loc in _leaves(STUDY) if loc[-1] not in ("test", "model", "shape", "kind")]
+
+
+@given(loc=st.sampled_from(STUDY_LEAVES), value=BAD_VALUES)
+def test_a_bad_value_anywhere_in_a_study_is_a_located_spec_error(loc, value):
+    from rocklab.study.spec import load_study
+
+    p = _write(dump_yaml(_set(STUDY, loc, value)), "study.yaml")
+    try:
+        load_study(p)
+    except SpecError as exc:
+        for issue in exc.issues:
+            assert issue.file and issue.path is not None, issue
+        assert str(p) in str(exc) or "<inline>" in str(exc) or exc.issues, str(exc)
+
+
+# ---- command-line options ------------------------------------------------------------------
+class _Accepted(Exception):
+    """Raised where a command would start its real work: every option was accepted."""
+
+
+def _accept(*args, **kwargs):
+    raise _Accepted
+
+
+OPTION_TEXT = st.one_of(
+    st.sampled_from(["true", "false", "nan", "inf", "-inf", "-1", "0", "1e400", "", "x", "3",
+                     "0.5", "2.0", "1e-300", str(2**64), "paper", "tiny", "none", "auto"]),
+    st.text(max_size=8),
+    st.integers(min_value=-(2**70), max_value=2**70).map(str),
+    st.floats(allow_nan=True, allow_infinity=True).map(repr),
+)
+CALIBRATE_OPTIONS = ["--model", "--seeds", "--fidelity", "--verify", "--max-iterations",
+                     "--verify-iterations", "--tolerance", "--workers"]
+DIAGNOSE_OPTIONS = ["--fidelity", "--seeds", "--alpha"]
+RUN_OPTIONS = ["--workers", "--threads"]
+
+
+def _invoke_until_work(args, targets):
+    with mock.patch.multiple("rocklab.cli.commands", _executor=_accept), \
+            mock.patch("rocklab.analysis.diagnosis.diagnose", _accept), \
+            mock.patch("rocklab.runner.run_spec", _accept):
+        return runner.invoke(app, args)
+
+
+@given(option=st.sampled_from(CALIBRATE_OPTIONS), value=OPTION_TEXT)
+def test_any_calibrate_option_value_is_accepted_or_a_named_refusal(option, value):
+    from rocklab.data.reference import barun_dataset_path
+
+    res = _invoke_until_work(["calibrate", str(barun_dataset_path()), option, value], ())
+    _accepted_or_named(res, option)
+
+
+@given(option=st.sampled_from(DIAGNOSE_OPTIONS), value=OPTION_TEXT)
+def test_any_diagnose_option_value_is_accepted_or_a_named_refusal(option, value):
+    from rocklab.data.reference import barun_dataset_path
+
+    res = _invoke_until_work(["diagnose", str(barun_dataset_path()), option, value], ())
+    _accepted_or_named(res, option)
+
+
+@given(option=st.sampled_from(RUN_OPTIONS), value=OPTION_TEXT)
+def test_any_run_option_value_is_accepted_or_a_named_refusal(option, value):
+    folder = Path(tempfile.mkdtemp(prefix="rocklab-fuzz-"))
+    spec = folder / "spec.yaml"
+    spec.write_text(dump_yaml(RUN))
+    res = _invoke_until_work(["run", str(spec), "--out", str(folder / "out"), "--quiet",
+                              option, value], ())
+    _accepted_or_named(res, option)
+
+
+def _accepted_or_named(res, option):
+    if isinstance(res.exception, _Accepted):
+        return
+    assert res.exception is None or isinstance(res.exception, SystemExit), repr(res.exception)
+    assert res.exit_code == 2, (res.exit_code, res.output)
+    assert "Traceback" not in res.output
+    assert option in res.output or option.lstrip("-") in res.output, res.output

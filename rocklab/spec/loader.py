@@ -31,7 +31,7 @@ import os
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterable, Mapping, Sequence, Union, get_args, get_origin
+from typing import Any, Iterable, Literal, Mapping, Sequence, Union, get_args, get_origin
 
 from pydantic import BaseModel, TypeAdapter, ValidationError
 from ruamel.yaml import YAML
@@ -561,6 +561,12 @@ def validate(
     file = str(path)
     bad = [SpecIssue(file, linemap.nearest(loc), format_path(loc), msg, loc=loc, value=v)
            for loc, v, msg in _bad_numbers(data, ())]
+    # A bool where the model's type takes a number, found from the type before validation, so
+    # that no validator downstream (a size check, say) sees ``true`` as 1.0 and blames another
+    # field: one rule at the boundary for every model, not a check per field.
+    bad += [SpecIssue(file, linemap.nearest(loc), format_path(loc),
+                      f"must be {kind}, not true/false (got {v!r})", loc=loc, value=v)
+            for loc, v, kind in _bools_where_numbers(model_cls, data, ())]
     if bad:
         raise SpecError.from_issues(bad)
     try:
@@ -591,6 +597,102 @@ def _bad_numbers(data: Any, loc: Loc) -> Iterable[tuple[Loc, Any, str]]:
     elif isinstance(data, int) and not isinstance(data, bool) and abs(data) > INT64_MAX:
         yield loc, data, (f"must fit a 64-bit integer, |value| <= {INT64_MAX} "
                           f"(got {_fmt_value(data)})")
+
+
+_NUMBER_TYPES = (int, float)
+
+
+def _takes_number(tp: Any) -> bool:
+    """Whether a field of type ``tp`` would read a bool as a number (and takes no bool)."""
+    tp = _strip_annotated(tp)
+    if tp is bool:
+        return False
+    if isinstance(tp, type):
+        return issubclass(tp, _NUMBER_TYPES) and not issubclass(tp, bool)
+    if get_origin(tp) is Union or type(tp).__name__ == "UnionType":
+        members = [_strip_annotated(a) for a in get_args(tp) if a is not type(None)]
+        if any(m is bool for m in members):
+            return False
+        return any(_takes_number(m) for m in members)
+    return False
+
+
+def _integer_only(tp: Any) -> bool:
+    """Whether every numeric member of ``tp`` is an integer type."""
+    tp = _strip_annotated(tp)
+    if isinstance(tp, type):
+        return issubclass(tp, int)
+    members = [_strip_annotated(a) for a in get_args(tp) if a is not type(None)]
+    return all(_integer_only(m) for m in members if _takes_number(m))
+
+
+def _union_member(tp: Any, data: Any) -> Any:
+    """The member of a union that ``data`` is meant for (by a Literal tag, or the only model)."""
+    members = [_strip_annotated(a) for a in get_args(tp) if a is not type(None)]
+    if isinstance(data, Mapping):
+        models = [m for m in members if isinstance(m, type) and issubclass(m, BaseModel)]
+        for m in models:
+            for name, f in m.model_fields.items():
+                tag = _strip_annotated(f.annotation)
+                key = f.alias or name
+                if get_origin(tag) is Literal and key in data:
+                    try:
+                        if data[key] in get_args(tag):
+                            return m
+                    except TypeError:  # an unhashable tag value
+                        pass
+        if len(models) == 1:
+            return models[0]
+        dicts = [m for m in members if get_origin(m) in (dict, Mapping)]
+        return dicts[0] if len(dicts) == 1 and not models else None
+    if isinstance(data, list):
+        seqs = [m for m in members if get_origin(m) in (list, tuple, set, frozenset, Sequence)]
+        return seqs[0] if len(seqs) == 1 else None
+    return None
+
+
+def _bools_where_numbers(tp: Any, data: Any, loc: Loc) -> Iterable[tuple[Loc, Any, str]]:
+    """``true``/``false`` in ``data`` where the type ``tp`` (walked alongside) takes a number.
+
+    Walks models (fields by name or alias), mappings, sequences and unions (the member chosen by
+    its ``Literal`` tag, as a discriminated union chooses it). Where the type is unknown the walk
+    stops; :func:`_bools_read_as_numbers` still checks the validated object there.
+    """
+    tp = _strip_annotated(tp)
+    if tp is None or tp is Any:
+        return
+    if isinstance(data, bool):
+        if _takes_number(tp):
+            yield loc, data, "an integer" if _integer_only(tp) else "a number"
+        return
+    origin = get_origin(tp)
+    if origin is Union or type(tp).__name__ == "UnionType":
+        member = _union_member(tp, data)
+        if member is not None:
+            yield from _bools_where_numbers(member, data, loc)
+        return
+    if isinstance(data, Mapping):
+        if isinstance(tp, type) and issubclass(tp, BaseModel):
+            fields = tp.model_fields
+            by_alias = {f.alias: f for f in fields.values() if f.alias}
+            for k, v in data.items():
+                f = fields.get(k) if isinstance(k, str) else None
+                f = f or by_alias.get(k)
+                if f is not None:
+                    yield from _bools_where_numbers(f.annotation, v, loc + (k,))
+        elif origin in (dict, Mapping):
+            args = get_args(tp)
+            if len(args) == 2:
+                for k, v in data.items():
+                    yield from _bools_where_numbers(args[1], v, loc + (k,))
+    elif isinstance(data, list) and origin in (list, tuple, set, frozenset, Sequence):
+        args = get_args(tp)
+        if origin is tuple and args and args[-1] is not Ellipsis:
+            for i, v in enumerate(data[:len(args)]):
+                yield from _bools_where_numbers(args[i], v, loc + (i,))
+        elif args:
+            for i, v in enumerate(data):
+                yield from _bools_where_numbers(args[0], v, loc + (i,))
 
 
 _NOTHING = object()
