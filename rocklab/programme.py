@@ -1,10 +1,15 @@
-"""The lab programme: the fidelity ladder and one packing seed's run of UCS, Brazilian and
-triaxial tests, through the registries.
+"""The lab programme: the fidelity ladder, and a builder of the run spec that one packing seed of
+a data set's lab programme is.
 
 Calibration, the discrepancy analysis and studies all simulate "the lab programme of a data
-set" many times, at a chosen specimen size (the fidelity) and packing seed. This module is the
-one place that does it: the contact model comes from ``rocklab.contact_models`` by name, the
-tests from ``rocklab.labtests``, so a third-party model or test runs here as a built-in does.
+set" many times, at a chosen specimen size (the fidelity, or the data set's own geometry) and
+packing seed. None of them runs a test itself: a :class:`Programme` builds the
+:class:`~rocklab.spec.models` run spec of one seed (:meth:`Programme.run_spec`), and
+:func:`rocklab.runner.run_spec` runs it, as it runs ``rocklab run``. The contact model comes
+from ``rocklab.contact_models`` by name and the tests from ``rocklab.labtests``, each test on
+the specimen of its declared shape, so a third-party test (the point-load plugin's direct
+tension, say) runs here as a built-in does, and its declared properties
+(:class:`rocklab.labtests.base.LabTest` ``produces``) are calibration targets like any other.
 
 Fidelity
 --------
@@ -29,17 +34,20 @@ import numpy as np
 
 from rocklab.labtests.base import FAILURE_KEYS, LOCALIZED_INDEX  # noqa: F401 (re-exported)
 
-#: the UCS test's other readings of E and nu, kept by :func:`run_seed` (``ucs_measures``; the
+#: the UCS test's other readings of E and nu, kept in a seed's record (``ucs_measures``; the
 #: reported ``young_gpa`` is the paper's secant from the origin at 50 % of the peak): the tangent
 #: E between 40 and 60 % of the peak, the secant E to the peak [GPa], and nu from the measurement
 #: circle, the side gauges and the tangent (:func:`rocklab.labtests.base.moduli_at_half_peak`)
 UCS_MEASURES = ("tangent_young_gpa", "secant_young_gpa", "poisson_circle", "poisson_gauges",
                 "tangent_poisson")
 
+#: where a programme's run spec says it came from (in messages of a spec it could not build)
+PROGRAMME_SOURCE = "<lab programme>"
+
 
 @dataclass(frozen=True)
 class Fidelity:
-    """Specimen sizes of one rung of the ladder [mm]."""
+    """Specimen sizes of one rung of the ladder, or of a data set's own specimens [mm]."""
 
     name: str
     rect_width_mm: float
@@ -64,10 +72,29 @@ def fidelity(name: str | Fidelity) -> Fidelity:
     return FIDELITIES[name]
 
 
+def specimens(fid: str | Fidelity, seed: int, genesis: dict[str, Any] | None = None) -> dict:
+    """The rectangle and disk :class:`~rocklab.genesis.specimen.SpecimenSpec` of a fidelity;
+    ``genesis`` holds SpecimenSpec fields other than the geometry and seed (e.g.
+    ``installation_gap_ratio``, ``genesis``) applied to both."""
+    from rocklab.genesis.specimen import SpecimenSpec
+
+    return {name: SpecimenSpec(**fields)
+            for name, fields in _specimen_fields(fidelity(fid), seed, genesis).items()}
+
+
+def _specimen_fields(f: Fidelity, seed: int, genesis: dict[str, Any] | None) -> dict:
+    extra = dict(genesis or {})
+    return {"rect": {"shape": "rectangle", "width_mm": f.rect_width_mm,
+                     "length_mm": f.rect_length_mm, "seed": int(seed), **extra},
+            "disk": {"shape": "disk", "diameter_mm": f.disk_diameter_mm, "seed": int(seed),
+                     **extra}}
+
+
 @dataclass(frozen=True)
 class Programme:
-    """Which tests a seed runs: ``tests`` among ucs, brazilian, triaxial; the triaxial
-    confinements [MPa]; the platen speed [m/s]; how theta and C are fitted
+    """Which tests a seed runs (lab-test registry names; each on the rectangle or the disk, by
+    the test's declared ``shape``); the confinements [MPa] of a test that takes
+    ``confining_mpa``; the platen speed [m/s]; how theta and C are fitted
     (:data:`rocklab.mechanics.ENVELOPE_FITS`)."""
 
     tests: tuple[str, ...] = ("ucs", "brazilian", "triaxial")
@@ -77,91 +104,112 @@ class Programme:
 
     @property
     def n_tests(self) -> int:
-        """Lab tests per seed (a triaxial test counts once per confinement)."""
-        return sum(len(self.confining_mpa) if t == "triaxial" else 1 for t in self.tests)
+        """Lab tests per seed (a confined test counts once per confinement)."""
+        return sum(len(self.confining_mpa) if _confined(t) else 1 for t in self._run_tests())
+
+    def _run_tests(self) -> list[str]:
+        # a confined test without confinements is not run (a programme of the unconfined tests)
+        return [t for t in self.tests if not (_confined(t) and not self.confining_mpa)]
+
+    def spec_data(self, model: str, params: dict[str, Any], seed: int,
+                  geometry: str | Fidelity, genesis: dict[str, Any] | None = None) -> dict:
+        """The run spec of one packing seed, as plain data (what a spec file would hold):
+        contact model ``model`` with ``params``, specimens of ``geometry`` (a fidelity's name or
+        a :class:`Fidelity`, e.g. a data set's specimen sizes) made with the ``genesis``
+        options, packing and bond-draw seed ``seed``; no frames."""
+        f = fidelity(geometry)
+        from rocklab import plugins
+
+        tests, used = [], set()
+        for name in self._run_tests():
+            specimen = "disk" if plugins.labtests.get(name).shape == "disk" else "rect"
+            entry: dict[str, Any] = {"test": name, "specimen": specimen,
+                                     "platen_velocity_m_s": float(self.platen_velocity_m_s),
+                                     "frames": 0}
+            if _confined(name):
+                entry["confining_mpa"] = [float(s) for s in self.confining_mpa]
+            tests.append(entry)
+            used.add(specimen)
+        fields = _specimen_fields(f, seed, genesis)
+        return {"schema_version": 1, "name": f"programme-{f.name}-seed{int(seed)}",
+                "specimens": {k: v for k, v in fields.items() if k in used},
+                "material": {"model": model, **params}, "tests": tests,
+                "run": {"seed": int(seed), "envelope_fit": self.envelope_fit}}
+
+    def run_spec(self, model: str, params: dict[str, Any], seed: int,
+                 geometry: str | Fidelity, genesis: dict[str, Any] | None = None):
+        """The validated run spec of :meth:`spec_data` (a SpecError names the field at fault,
+        in :data:`PROGRAMME_SOURCE`)."""
+        return validated_spec(self.spec_data(model, params, seed, geometry, genesis))
 
 
-def specimens(fid: str | Fidelity, seed: int, genesis: dict[str, Any] | None = None) -> dict:
-    """The rectangle and disk :class:`~rocklab.genesis.specimen.SpecimenSpec` of a fidelity;
-    ``genesis`` holds SpecimenSpec fields other than the geometry and seed (e.g.
-    ``installation_gap_ratio``, ``genesis``) applied to both."""
-    from rocklab.genesis.specimen import SpecimenSpec
-
-    f = fidelity(fid)
-    extra = dict(genesis or {})
-    return {"rect": SpecimenSpec(shape="rectangle", width_mm=f.rect_width_mm,
-                                 length_mm=f.rect_length_mm, seed=seed, **extra),
-            "disk": SpecimenSpec(shape="disk", diameter_mm=f.disk_diameter_mm, seed=seed,
-                                 **extra)}
-
-
-def material(model: str, params: dict[str, float]):
-    """The engine material of contact model ``model`` (by registry name) with ``params``."""
+def _confined(test: str) -> bool:
+    """Whether a lab test takes confining stresses (its Params have ``confining_mpa``)."""
     from rocklab import plugins
 
-    plugin = plugins.contact_models.get(model)
-    return plugin.material(plugin.Params(**params))
+    return "confining_mpa" in plugins.labtests.get(test).Params.model_fields
 
 
-def run_seed(model: str, params: dict[str, float], seed: int, fid: str | Fidelity,
-             programme: Programme = Programme(), curves: bool = False,
-             genesis: dict[str, Any] | None = None) -> dict[str, Any]:
-    """Run the lab programme on one packing seed; top level so process pools can pickle it.
-    ``genesis``: specimen fields applied to every specimen (:func:`specimens`).
+def validated_spec(data: dict):
+    """A run spec from plain data, validated as a spec file is (:data:`PROGRAMME_SOURCE`)."""
+    from rocklab.spec.loader import validate
+    from rocklab.spec.models import build_run_model
+
+    return validate(build_run_model(), data, PROGRAMME_SOURCE)
+
+
+def run_programme(spec_data: dict, curves: bool = False) -> dict[str, Any]:
+    """Run one seed's programme spec (:meth:`Programme.spec_data`) with
+    :func:`rocklab.runner.run_spec`, and return its :func:`seed_record`. Top level and fed plain
+    data, so that process pools and dask executors can ship it (the run-spec model is built
+    from the installed plugins, in the worker)."""
+    from rocklab.runner import run_spec
+
+    t0 = time.perf_counter()
+    spec = validated_spec(spec_data)
+    record = seed_record(run_spec(spec), curves=curves)
+    record["wall_s"] = time.perf_counter() - t0
+    return record
+
+
+def seed_record(outcome, curves: bool = False) -> dict[str, Any]:
+    """What calibration and diagnosis keep of one seed's run (a
+    :class:`rocklab.runner.RunOutcome` of a programme's spec).
 
     Returns
     -------
     dict
-        ``seed``, ``fidelity``, ``model``; ``properties``: ``ucs_mpa``, ``young_gpa``,
-        ``poisson``, ``tensile_strength_mpa``, ``friction_angle_deg``, ``cohesion_mpa``,
-        ``sigma1_at_<s3>_mpa`` (those the programme's tests give); ``ucs_failure``: crack
-        counts by mode, localization index and band angle of the UCS test; ``ucs_measures``:
-        the UCS test's :data:`UCS_MEASURES`; ``triaxial``:
-        {sigma3: sigma1 peak} [MPa]; with ``curves`` the UCS curve (``ucs_curve``: axial
-        strain, axial stress [MPa], lateral strain); ``n_tests``; ``wall_s``.
+        ``seed``, ``model``; ``properties``: the
+        run's properties (:func:`rocklab.runner.properties_of`) and ``sigma1_at_<s3>_mpa`` per
+        confinement [MPa]; ``ucs_failure``: crack counts by mode, localization index and band
+        angle of the UCS test; ``ucs_measures``: the UCS test's :data:`UCS_MEASURES`;
+        ``triaxial``: {sigma3: sigma1 peak} [MPa]; with ``curves`` the UCS curve
+        (``ucs_curve``: axial strain, axial stress [MPa], lateral strain); ``n_tests`` (a
+        confined test once per confinement); ``wall_s``.
     """
-    from rocklab import plugins
-    from rocklab.labtests.base import TestContext
-    from rocklab.mechanics import rock_envelope
+    from rocklab.runner import envelope_points
 
-    t0 = time.perf_counter()
-    f = fidelity(fid)
-    ctx = TestContext(specimens(f, seed, genesis), material(model, params), seed=seed)
-    common = dict(platen_velocity_m_s=programme.platen_velocity_m_s, frames=0)
-    props: dict[str, float] = {}
-    out: dict[str, Any] = {"seed": int(seed), "fidelity": f.name, "model": model}
-    if "ucs" in programme.tests:
-        test = plugins.labtests.get("ucs")
-        r = test().run(ctx, test.Params(specimen="rect", **common))
-        s = r.summary
-        props.update(ucs_mpa=float(s["ucs_mpa"]), young_gpa=float(s["young_gpa"]),
-                     poisson=float(s["poisson"]))
-        out["ucs_failure"] = {k: float(s[k]) for k in FAILURE_KEYS}
+    spec = outcome.spec
+    props = dict(outcome.properties)
+    peaks = envelope_points(outcome.tests)
+    for s3, s1 in peaks.items():
+        props[f"sigma1_at_{s3:g}_mpa"] = s1
+    out: dict[str, Any] = {"seed": int(spec.run.seed), "model": spec.material.model,
+                           "properties": props}
+    ucs = next((r for r in outcome.tests if r.test == "ucs"), None)
+    if ucs is not None:
+        out["ucs_failure"] = {k: float(ucs.summary[k]) for k in FAILURE_KEYS}
         # the other readings of E and nu, for studies of how the way a property is measured
         # changes the offsets to another code
-        out["ucs_measures"] = {k: float(s[k]) for k in UCS_MEASURES}
+        out["ucs_measures"] = {k: float(ucs.summary[k]) for k in UCS_MEASURES}
         if curves:
-            out["ucs_curve"] = {k: np.asarray(r.curves[k]).tolist()
+            out["ucs_curve"] = {k: np.asarray(ucs.curves[k]).tolist()
                                 for k in ("axial_strain", "axial_stress_mpa", "lateral_strain")
-                                if k in r.curves}
-    if "brazilian" in programme.tests:
-        test = plugins.labtests.get("brazilian")
-        b = test().run(ctx, test.Params(specimen="disk", **common)).summary
-        props["tensile_strength_mpa"] = float(b["tensile_strength_mpa"])
-    if "triaxial" in programme.tests and programme.confining_mpa:
-        test = plugins.labtests.get("triaxial")
-        t = test().run(ctx, test.Params(specimen="rect", confining_mpa=list(programme.confining_mpa),
-                                        **common)).summary
-        out["triaxial"] = {}
-        for s3 in programme.confining_mpa:
-            peak = float(t[f"c{s3:g}_".replace(".", "p") + "sigma1_peak_mpa"])
-            props[f"sigma1_at_{s3:g}_mpa"] = peak
-            out["triaxial"][float(s3)] = peak
-        env = rock_envelope(props.get("ucs_mpa"), list(out["triaxial"]),
-                            list(out["triaxial"].values()), programme.envelope_fit)
-        props.update(friction_angle_deg=float(env["friction_angle_deg"]),
-                     cohesion_mpa=float(env["cohesion_mpa"]))
-    out["properties"] = props
-    out["n_tests"] = programme.n_tests
-    out["wall_s"] = time.perf_counter() - t0
+                                if k in ucs.curves}
+    if peaks:
+        out["triaxial"] = dict(peaks)
+    out["n_tests"] = sum(len(r.params["confining_mpa"]) if "confining_mpa" in r.params else 1
+                         for r in outcome.tests)
+    out["wall_s"] = float(outcome.wall_s)
     return out
+

@@ -21,14 +21,6 @@ from rocklab.data.dataset import PROPERTY_KEYS
 from rocklab.engine.state import RunControl
 from rocklab.labtests.base import TestContext, TestResult, _NoProgress
 
-#: which test produces each summary property of the data-set format (PROPERTY_KEYS order)
-PROPERTY_SOURCES = dict(zip(PROPERTY_KEYS, (("ucs", "ucs_mpa"),
-                                            ("brazilian", "tensile_strength_mpa"),
-                                            ("ucs", "young_gpa"), ("ucs", "poisson"),
-                                            ("triaxial", "friction_angle_deg"),
-                                            ("triaxial", "cohesion_mpa"))))
-
-
 @dataclass
 class RunOutcome:
     spec: Any
@@ -82,25 +74,50 @@ def run_provenance(spec) -> dict:
     return provenance(spec, infos)
 
 
+def property_sources() -> dict[str, list[tuple[str, str]]]:
+    """Which installed lab tests give each macro-property: ``{property: [(test, summary key),
+    ...]}`` from the tests' ``produces`` declarations (:class:`rocklab.labtests.base.LabTest`),
+    the data-set format's properties (:data:`PROPERTY_KEYS`) first, then the plugins' own."""
+    out: dict[str, list[tuple[str, str]]] = {}
+    for name in plugins.labtests.names():
+        for prop, key in getattr(plugins.labtests.get(name), "produces", {}).items():
+            out.setdefault(prop, []).append((name, key))
+    order = [k for k in PROPERTY_KEYS if k in out] + [k for k in out if k not in PROPERTY_KEYS]
+    return {k: out[k] for k in order}
+
+
 def properties_of(tests: list[TestResult], envelope_fit: str = "with_ucs") -> dict[str, float]:
-    """Macro-properties under the data-set format's keys, from the tests that produce them;
+    """Macro-properties of a run, each from the first test that declares it (``produces``);
     theta and C from the rock's envelope (:func:`rocklab.mechanics.rock_envelope`: the UCS
-    with the triaxial peaks, or the triaxial peaks alone)."""
+    with the confined peaks of a test with ``envelope_points``, or those peaks alone)."""
     from rocklab.mechanics import rock_envelope
 
-    out = {}
-    for key, (test, summary_key) in PROPERTY_SOURCES.items():
+    out: dict[str, float] = {}
+    for prop in property_sources():
         for res in tests:
-            if res.test == test and summary_key in res.summary:
-                out[key] = float(res.summary[summary_key])
+            key = getattr(plugins.labtests.get(res.test), "produces", {}).get(prop)
+            if key is not None and key in res.summary:
+                out[prop] = float(res.summary[key])
                 break
-    tri = next((r for r in tests if r.test == "triaxial"
+    tri = next((r for r in tests if getattr(plugins.labtests.get(r.test), "envelope_points", False)
                 and "envelope_sigma3_mpa" in r.curves), None)
     if tri is not None and len(tri.curves["envelope_sigma3_mpa"]) >= 2:
         env = rock_envelope(out.get("ucs_mpa"), tri.curves["envelope_sigma3_mpa"],
                             tri.curves["envelope_sigma1_mpa"], envelope_fit)
         out["friction_angle_deg"] = float(env["friction_angle_deg"])
         out["cohesion_mpa"] = float(env["cohesion_mpa"])
+    return out
+
+
+def envelope_points(tests: list[TestResult]) -> dict[float, float]:
+    """The confined peaks of a run, ``{sigma_3: sigma_1 peak}`` [MPa], from the tests that
+    declare ``envelope_points``."""
+    out: dict[float, float] = {}
+    for res in tests:
+        if getattr(plugins.labtests.get(res.test), "envelope_points", False) and \
+                "envelope_sigma3_mpa" in res.curves:
+            for s3, s1 in zip(res.curves["envelope_sigma3_mpa"], res.curves["envelope_sigma1_mpa"]):
+                out[float(s3)] = float(s1)
     return out
 
 
@@ -357,7 +374,7 @@ def _run_parallel(ctx: TestContext, jobs, workers: int, on_test_done) -> list[Te
 def comparison_table(measured: dict[str, float], simulated: dict[str, float]) -> list[dict]:
     """Rows of the paper's Table 7: measured, simulated and error % per property."""
     rows = []
-    for key in PROPERTY_SOURCES:
+    for key in property_sources():
         m = measured.get(key)
         s = simulated.get(key)
         if m is None and s is None:

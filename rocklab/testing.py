@@ -422,6 +422,13 @@ def check_lab_test(cls: Any, *, smoke: bool = True, params: Mapping[str, Any] | 
                f"`outputs` must be a non-empty tuple of distinct non-empty str; got {outputs!r}")
     shape = getattr(cls, "shape", None)
     ck.require("shape", shape in _SHAPES, f"`shape` must be one of {_SHAPES}; got {shape!r}")
+    # optional: the macro-properties the test gives (rocklab.labtests.base.LabTest), each a
+    # declared output, so that calibration and studies find them by name
+    produces = getattr(cls, "produces", {})
+    ck.require("produces", isinstance(produces, dict)
+               and all(isinstance(k, str) and k and isinstance(v, str) and v in (outputs or ())
+                       for k, v in produces.items()),
+               f"`produces` must map property names to keys of `outputs`; got {produces!r}")
 
     extra = _conformance_params(cls, params)
     fields = Params.model_fields

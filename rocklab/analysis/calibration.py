@@ -30,14 +30,15 @@ import math
 import time
 from concurrent.futures import Executor
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Annotated, Any, Callable, Optional
 
 import numpy as np
 import pandas as pd
+from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from rocklab.data.dataset import PROPERTY_KEYS
 from rocklab.mechanics import envelope_intercept_ratio
-from rocklab.programme import FIDELITIES, LOCALIZED_INDEX, Programme, run_seed
+from rocklab.programme import FIDELITIES, LOCALIZED_INDEX, Programme, run_programme
 
 TARGET_KEYS = PROPERTY_KEYS
 
@@ -366,13 +367,11 @@ class CalibrationResult:
         return max(e.values()) if e else math.inf
 
 
-def _evaluate_seed(params: dict, seed: int, fidelity: str, confining: tuple[float, ...],
-                   tests: tuple[str, ...], velocity: float,
-                   model: str = "parallel_bond", genesis: dict | None = None) -> dict[str, float]:
-    """The properties of one packing seed (:func:`rocklab.programme.run_seed`, with the
-    specimen ``genesis`` options); top level so process pools can pickle it."""
-    out = run_seed(model, params, seed, fidelity, Programme(tuple(tests), tuple(confining),
-                                                             velocity), genesis=genesis)
+def _evaluate_seed(spec_data: dict) -> dict[str, float]:
+    """The properties of one packing seed's programme spec (:meth:`Programme.spec_data`, run
+    by :func:`rocklab.programme.run_programme`), with the UCS test's failure pattern as
+    ``ucs_<key>``; top level so process pools can pickle it."""
+    out = run_programme(spec_data)
     props = dict(out["properties"])
     for k, v in out.get("ucs_failure", {}).items():
         props[f"ucs_{k}"] = float(v)
@@ -412,64 +411,115 @@ def balanced_targets(targets: dict[str, float], base: dict[str, float]) -> tuple
     return best[1], best[2]
 
 
+class CalibrationOptions(BaseModel):
+    """How a calibration searches: validated once, where a user gives them (the ``calibrate``
+    command's options, or a caller's), then trusted by :class:`Calibrator`.
+
+    Field names are the command's options (``--max-iterations`` is ``max_iterations``), so an
+    error names the option at fault.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    model: str = Field("parallel_bond", min_length=1,
+                       description="contact model (registry name) whose family is searched")
+    seeds: tuple[Annotated[int, Field(ge=0, le=2**63 - 1)], ...] = Field(
+        (1, 2, 3), min_length=1, description="packing seeds averaged per evaluation")
+    fidelity: str = Field("fast", description="specimen size of the search "
+                                              "(rocklab.programme.FIDELITIES)")
+    verify_fidelity: Optional[str] = Field(
+        None, description="geometry the result is verified at (None: no verification)")
+    verify_iterations: int = Field(2, ge=0, le=100, description="exact-scaling corrections at "
+                                                                "the verification geometry")
+    confining_mpa: tuple[Annotated[float, Field(gt=0, le=1000)], ...] = Field(
+        (5.0, 10.0, 20.0), description="confinements of the confined tests [MPa]")
+    tolerance_percent: float = Field(5.0, gt=0, le=100, description="target error [%]")
+    max_iterations: int = Field(8, ge=1, le=1000, description="search evaluations at most")
+    platen_velocity_m_s: float = Field(0.05, gt=0, le=5.0, description="platen speed [m/s]")
+    tests: Optional[tuple[str, ...]] = Field(
+        None, description="lab tests run per seed (default: those whose declared properties "
+                          "are targets)")
+    start: Optional[dict[str, float]] = Field(
+        None, description="micro-parameters the search starts from (default: the family's)")
+    genesis: dict[str, Any] = Field(
+        default_factory=dict, description="specimen genesis options of every specimen "
+                                          "(SpecimenSpec fields, e.g. installation_gap_ratio)")
+
+    @field_validator("fidelity", "verify_fidelity")
+    @classmethod
+    def _known_fidelity(cls, v):
+        if v is not None and v not in FIDELITIES:
+            raise ValueError(f"must be one of {', '.join(FIDELITIES)}")
+        return v
+
+    @field_validator("seeds")
+    @classmethod
+    def _distinct(cls, v):
+        if len(set(v)) != len(v):
+            raise ValueError(f"packing seeds repeat: {list(v)}")
+        return v
+
+
 class Calibrator:
     """Iterative calibration on the simulator (see the module docstring).
 
     Parameters
     ----------
     targets : dict
-        Measured properties under the data-set keys.
-    model : str
-        Contact model (registry name) whose family is searched.
-    seeds : sequence of int
-        Packing seeds averaged per evaluation (at least 3 for a real calibration).
-    fidelity : {"tiny", "fast", "standard", "paper"}
-        Specimen size of the search (the paper's is 40 x 80 mm).
-    verify_fidelity : str, optional
-        Geometry the result is verified at (``paper`` for Barun); None skips verification.
-    verify_iterations : int
-        Exact-scaling corrections allowed at the verification geometry.
+        Measured properties: the data-set keys, or any property an installed lab test declares
+        (:func:`rocklab.runner.property_sources`).
+    options : CalibrationOptions
+        How to search (validated): the family, the seeds (at least 3 for a real calibration),
+        the search and verification geometries, the tolerance and the budget.
     executor : concurrent.futures.Executor, optional
         Where seeds run (a process pool, or a dask ``Client.get_executor()``); serial if None.
+    log : callable
+        Where progress lines go.
+    design, design_columns : optional
+        A reach table other than the family's measured one, and its column names.
     """
 
-    def __init__(self, targets: dict[str, float], seeds=(1, 2, 3), fidelity: str = "fast",
-                 confining_mpa=(5.0, 10.0, 20.0), tolerance_percent: float = 5.0,
-                 max_iterations: int = 8, executor: Executor | None = None,
-                 start: dict[str, float] | None = None, platen_velocity_m_s: float = 0.05,
-                 log=print, tests: tuple[str, ...] | None = None, model: str = "parallel_bond",
-                 verify_fidelity: str | None = None, verify_iterations: int = 2,
-                 design: pd.DataFrame | None = None, design_columns: dict | None = None,
-                 genesis: dict | None = None):
-        self.targets = {k: float(v) for k, v in targets.items() if k in TARGET_KEYS}
-        self.seeds = tuple(seeds)
-        self.fidelity = fidelity
-        self.confining_mpa = tuple(confining_mpa)
-        self.tolerance_percent = tolerance_percent
-        self.max_iterations = max_iterations
+    def __init__(self, targets: dict[str, float],
+                 options: CalibrationOptions = CalibrationOptions(), *,
+                 executor: Executor | None = None, log=print,
+                 design: pd.DataFrame | None = None, design_columns: dict | None = None):
+        from rocklab.runner import property_sources
+
+        # any property an installed lab test declares (a plugin's own, such as the point-load
+        # plugin's direct_tensile_strength_mpa, as well as the data-set format's)
+        produced = property_sources()
+        self.targets = {k: float(v) for k, v in targets.items() if k in produced}
+        self.options = options
+        self.seeds = tuple(options.seeds)
+        self.fidelity = options.fidelity
+        self.confining_mpa = tuple(options.confining_mpa)
+        self.tolerance_percent = options.tolerance_percent
+        self.max_iterations = options.max_iterations
+        self.start = dict(options.start) if options.start is not None else None
+        self.velocity = options.platen_velocity_m_s
+        self.tests = options.tests
+        self.model = options.model
+        self.family = family(options.model)
+        self.verify_fidelity = options.verify_fidelity
+        self.verify_iterations = options.verify_iterations
+        self.genesis = dict(options.genesis)
         self.executor = executor
-        self.start = start
-        self.velocity = platen_velocity_m_s
         self.log = log
-        self.tests = tests
-        self.model = model
-        self.family = family(model)
-        self.verify_fidelity = verify_fidelity
-        self.verify_iterations = verify_iterations
         self.design = design
         self.design_columns = design_columns
-        self.genesis = dict(genesis or {})
 
     def _tests(self) -> tuple[str, ...]:
+        """The lab tests that give the targets: each target's first producer among the installed
+        tests (their ``produces`` declarations, :func:`rocklab.runner.property_sources`)."""
         if self.tests is not None:
             return self.tests
-        t = []
-        if any(k in self.targets for k in ("ucs_mpa", "young_gpa", "poisson")):
-            t.append("ucs")
-        if "tensile_strength_mpa" in self.targets:
-            t.append("brazilian")
-        if any(k in self.targets for k in ("friction_angle_deg", "cohesion_mpa")):
-            t.append("triaxial")
+        from rocklab.runner import property_sources
+
+        sources = property_sources()
+        t: list[str] = []
+        for key in sources:  # the data-set format's order: ucs, brazilian, triaxial
+            if key in self.targets and sources[key][0][0] not in t:
+                t.append(sources[key][0][0])
         return tuple(t)
 
     def evaluate(self, params: dict[str, float], fidelity: str | None = None,
@@ -477,12 +527,13 @@ class Calibrator:
         t0 = time.perf_counter()
         fidelity = fidelity or self.fidelity
         tests = self._tests()
-        args = [(params, s, fidelity, self.confining_mpa, tests, self.velocity, self.model,
-                 self.genesis or None) for s in self.seeds]
+        programme = Programme(tests, self.confining_mpa, self.velocity)
+        specs = [programme.spec_data(self.model, params, s, fidelity, self.genesis or None)
+                 for s in self.seeds]
         if self.executor is None:
-            per_seed = [_evaluate_seed(*a) for a in args]
+            per_seed = [_evaluate_seed(d) for d in specs]
         else:
-            per_seed = list(self.executor.map(_evaluate_seed, *zip(*args)))
+            per_seed = list(self.executor.map(_evaluate_seed, specs))
         keys = per_seed[0].keys()
         mean = {k: float(np.mean([r[k] for r in per_seed])) for k in keys}
         spread = {k: float(np.std([r[k] for r in per_seed], ddof=1)) if len(per_seed) > 1 else 0.0
@@ -496,8 +547,7 @@ class Calibrator:
             # the macroscopic fracture is what forms after the peak (failure_pattern)
             failure["localized"] = bool(failure.get("crack_localization_post_peak", 0.0)
                                         >= LOCALIZED_INDEX)
-        n_tests = len(self.seeds) * sum(len(self.confining_mpa) if t == "triaxial" else 1
-                                        for t in tests)
+        n_tests = len(self.seeds) * programme.n_tests
         return Evaluation(dict(params), mean, spread, per_seed, n_tests,
                           time.perf_counter() - t0, fidelity=fidelity, model=self.model,
                           failure=failure, stage=stage)

@@ -14,7 +14,7 @@ from typing import Optional
 import typer
 
 from rocklab.cli.common import (bad_input, check_output_dir, err, failed, input_errors, out,
-                                warn)
+                                validated_options, warn)
 
 export_app = typer.Typer(no_args_is_help=True, help="Export results for other tools.")
 
@@ -235,7 +235,7 @@ class _ConsoleStream:
 def _print_outcome(outcome, comparison) -> None:
     from rich.table import Table
 
-    from rocklab.runner import PROPERTY_SOURCES
+    from rocklab.runner import property_sources
 
     if comparison:
         table = Table(title=f"{outcome.spec.name}: measured vs simulated (cf. Dang et al. 2021 Table 7)")
@@ -257,7 +257,7 @@ def _print_outcome(outcome, comparison) -> None:
         table = Table(title=f"{outcome.spec.name}: simulated properties")
         table.add_column("property")
         table.add_column("value", justify="right")
-        for key in PROPERTY_SOURCES:
+        for key in property_sources():
             if key in outcome.properties:
                 table.add_row(key, f"{outcome.properties[key]:.4g}")
         out.print(table)
@@ -414,17 +414,17 @@ def calibrate(
                               "porosity) are kept at every fidelity"),
 ):
     """Find micro-parameters whose simulated UCS, TS, E, nu, theta and C match DATASET."""
-    from rocklab.analysis.calibration import FAMILIES, FIDELITY
+    from rocklab.analysis.calibration import FAMILIES, CalibrationOptions
 
-    if fidelity not in FIDELITY:
-        bad_input(f"must be one of {', '.join(FIDELITY)}", field="--fidelity", value=fidelity)
-    if verify != "none" and verify not in FIDELITY:
-        bad_input(f"must be none or one of {', '.join(FIDELITY)}", field="--verify", value=verify)
     if model != "auto" and model not in FAMILIES:
         bad_input(f"must be auto or one of {', '.join(FAMILIES)}", field="--model", value=model)
-    if not (math.isfinite(tolerance) and 0 < tolerance <= 100):
-        bad_input("must be a target error in percent, > 0 and <= 100", field="--tolerance",
-                  value=tolerance)
+    flags = {"verify_fidelity": "--verify", "tolerance_percent": "--tolerance",
+             "seeds": "--seeds"}
+    # the options' one check: the model the calibrator takes (exit 2 naming the option)
+    options = validated_options(CalibrationOptions, dict(
+        seeds=tuple(range(1, seeds + 1)), fidelity=fidelity,
+        verify_fidelity=None if verify == "none" else verify, max_iterations=max_iterations,
+        verify_iterations=verify_iterations, tolerance_percent=tolerance), flags)
     if out_dir is not None:
         if out_dir.exists() and not out_dir.is_dir():
             bad_input("names an existing file, not a folder", field="--out", value=str(out_dir))
@@ -467,13 +467,10 @@ def calibrate(
     results = {}
     try:
         for name in models:
-            cal = Calibrator(targets, seeds=tuple(range(1, seeds + 1)), fidelity=fidelity,
-                             start=start_params if name == start_model else None,
-                             confining_mpa=confining, tolerance_percent=tolerance,
-                             max_iterations=max_iterations, executor=executor, model=name,
-                             verify_fidelity=None if verify == "none" else verify,
-                             verify_iterations=verify_iterations, genesis=genesis,
-                             log=lambda m: err.print(m, highlight=False, markup=False))
+            cal = Calibrator(targets, options.model_copy(update=dict(
+                model=name, start=start_params if name == start_model else None,
+                confining_mpa=tuple(confining), genesis=dict(genesis))),
+                executor=executor, log=lambda m: err.print(m, highlight=False, markup=False))
             results[name] = cal.run()
     finally:
         closer()

@@ -91,6 +91,21 @@ def input_errors(prefix: str = "") -> Iterator[None]:
         raise
 
 
+def validated_options(model_cls: Any, values: dict[str, Any], flags: dict[str, str]) -> Any:
+    """Command-line options validated by their pydantic model, as a spec file is: exit 2 naming
+    the option (``flags``: field -> ``--option``) and the value given."""
+    from pydantic import ValidationError
+
+    try:
+        return model_cls(**values)
+    except ValidationError as exc:
+        e = exc.errors()[0]
+        name = str(e["loc"][0]) if e.get("loc") else ""
+        msg = e["msg"].removeprefix("Value error, ")
+        bad_input(msg, field=flags.get(name, "--" + name.replace("_", "-")),
+                  value=e.get("input", _UNSET) if not isinstance(e.get("input"), dict) else _UNSET)
+
+
 def check_output_dir(path: Path, option: str = "--out") -> Path:
     """An output folder that exists as a folder or can be made; exit 2 otherwise."""
     path = Path(path)

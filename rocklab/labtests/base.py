@@ -164,6 +164,18 @@ class TestContext:
 
 
 class LabTest(Protocol):
+    """What the runner needs of a lab test plugin.
+
+    ``produces`` (optional, default none) declares the macro-properties the test gives: a
+    property name (the data-set format's keys, ``ucs_mpa``, ..., or a name of the plugin's own
+    such as ``direct_tensile_strength_mpa``) -> the key of the test's summary that holds it. A
+    test with ``envelope_points = True`` (optional) also leaves the peak envelope in its curves
+    (``envelope_sigma3_mpa``, ``envelope_sigma1_mpa`` [MPa]), from which the runner fits the
+    rock's theta and C with the UCS (:func:`rocklab.runner.properties_of`). Calibration,
+    diagnosis and studies find a property's test through these declarations alone, so a
+    third-party test's property is a calibration target like a built-in one.
+    """
+
     name: ClassVar[str]
     Params: ClassVar[type[BaseModel]]
     outputs: ClassVar[tuple[str, ...]]

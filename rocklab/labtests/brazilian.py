@@ -33,6 +33,7 @@ class BrazilianTest:
     shape: ClassVar[str] = "disk"
     outputs: ClassVar[tuple[str, ...]] = ("tensile_strength_mpa", "peak_load_kn_per_m",
                                            "n_cracks_tensile", "n_cracks_shear")
+    produces: ClassVar[dict[str, str]] = {"tensile_strength_mpa": "tensile_strength_mpa"}
 
     def run(self, ctx: TestContext, params: BrazilianParams) -> TestResult:
         t0 = time.perf_counter()

@@ -54,7 +54,9 @@ class TriaxialParams(LabTestParams):
         return sorted(v)
 
 
-def _stage_key(sigma3: float) -> str:
+def stage_key(sigma3: float) -> str:
+    """The prefix of one confinement's summary and curve keys (``c10_`` at 10 MPa, ``c2p5_``
+    at 2.5 MPa)."""
     return f"c{sigma3:g}_".replace(".", "p")
 
 
@@ -66,6 +68,11 @@ class TriaxialTest:
     shape: ClassVar[str] = "rectangle"
     outputs: ClassVar[tuple[str, ...]] = ("friction_angle_deg", "cohesion_mpa", "mc_slope_k",
                                            "mc_intercept_mpa", "hb_sigma_ci_mpa", "hb_m_i")
+    # theta and C of the confined peaks alone; with envelope_points the runner refits them
+    # through the UCS where the spec asks (run.envelope_fit: with_ucs)
+    produces: ClassVar[dict[str, str]] = {"friction_angle_deg": "friction_angle_deg",
+                                          "cohesion_mpa": "cohesion_mpa"}
+    envelope_points: ClassVar[bool] = True
 
     def run(self, ctx: TestContext, params: TriaxialParams) -> TestResult:
         t0 = time.perf_counter()
@@ -106,7 +113,7 @@ class TriaxialTest:
         info = {}
         for part in parts:
             sigma3 = part["sigma3_mpa"]
-            key = _stage_key(sigma3)
+            key = stage_key(sigma3)
             record, fr = part["record"], part["frames"]
             info = part["specimen_info"]
             arr = record.arrays()

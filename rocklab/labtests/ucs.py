@@ -68,6 +68,8 @@ class UCSTest:
         "ucs_mpa", "young_gpa", "poisson", "tangent_young_gpa", "secant_young_gpa",
         "tangent_poisson", "poisson_circle", "poisson_gauges", "peak_axial_strain",
         "n_cracks_tensile", "n_cracks_shear", "n_cracks_post_peak")
+    produces: ClassVar[dict[str, str]] = {"ucs_mpa": "ucs_mpa", "young_gpa": "young_gpa",
+                                          "poisson": "poisson"}
     # the localization indices and band angles of FAILURE_KEYS are in the summary too, but not
     # declared outputs: below 10 cracks they are NaN (no pattern to measure)
 

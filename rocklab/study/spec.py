@@ -93,14 +93,16 @@ __all__ = [
 ]
 
 
-def _responses() -> dict[str, tuple[str, str]]:
-    from rocklab.runner import PROPERTY_SOURCES
+def _responses() -> dict[str, tuple[str, ...]]:
+    from rocklab.runner import property_sources
 
-    return dict(PROPERTY_SOURCES)
+    return {prop: tuple(test for test, _ in sources)
+            for prop, sources in property_sources().items()}
 
 
-#: response name -> (lab test that produces it, summary key) -- rocklab.runner.PROPERTY_SOURCES
-RESPONSES: dict[str, tuple[str, str]] = _responses()
+#: response name -> the lab tests that produce it (their ``produces`` declarations,
+#: :func:`rocklab.runner.property_sources`)
+RESPONSES: dict[str, tuple[str, ...]] = _responses()
 
 _NAME = r"^[A-Za-z0-9_.-]+$"
 
@@ -506,10 +508,10 @@ def resolve_study(spec: StudySpec, file: str = "<inline>", lines: LineMap | None
         if r not in RESPONSES:
             _fail(file, lines, ("responses", k),
                   f"unknown response {r!r}; available: {', '.join(RESPONSES)}")
-        needed = RESPONSES[r][0]
-        if needed not in tests_in_base:
+        needed = RESPONSES[r]
+        if not any(t in tests_in_base for t in needed):
             _fail(file, lines, ("responses", k),
-                  f"response {r!r} needs a {needed} test, but the base spec "
+                  f"response {r!r} needs a {' or '.join(needed)} test, but the base spec "
                   f"({base_source}) has only: {', '.join(tests_in_base)}")
 
     design = _design_table(spec.design, file, lines, Path(study_dir))

@@ -5,7 +5,8 @@ import math
 
 import pytest
 
-from rocklab.analysis.calibration import Calibrator, reachability, regression_start
+from rocklab.analysis.calibration import (CalibrationOptions, Calibrator, reachability,
+                                         regression_start)
 
 TRUTH = dict(emod_gpa=20.0, kratio=2.0, pb_emod_gpa=12.0, pb_kratio=2.0, pb_tensile_mpa=60.0,
              strength_ratio=1.0, friction=0.5, pb_friction_angle_deg=30.0,
@@ -17,14 +18,15 @@ def test_calibration_recovers_hidden_targets_within_5_percent():
     # "measured" = the engine itself at TRUTH, averaged over the same three packings; TS is left
     # out here: 10 mm disks (tiny fidelity) hold ~200 particles and their TS scatters by tens
     # of per cent between seeds
-    probe = Calibrator({"ucs_mpa": 1, "young_gpa": 1, "poisson": 0.2}, seeds=SEEDS,
-                       fidelity="tiny", tests=("ucs",), log=lambda m: None)
+    probe = Calibrator({"ucs_mpa": 1, "young_gpa": 1, "poisson": 0.2}, CalibrationOptions(
+        seeds=SEEDS, fidelity="tiny", tests=("ucs",)), log=lambda m: None)
     truth = probe.evaluate(TRUTH)
     targets = {k: truth.mean[k] for k in ("ucs_mpa", "young_gpa", "poisson")}
     start = dict(TRUTH, emod_gpa=8.0, pb_emod_gpa=4.8, kratio=1.3, pb_kratio=1.3,
                  pb_tensile_mpa=25.0)
-    cal = Calibrator(targets, seeds=SEEDS, fidelity="tiny", start=start, max_iterations=6,
-                     tests=("ucs",), log=lambda m: None)
+    cal = Calibrator(targets, CalibrationOptions(seeds=SEEDS, fidelity="tiny", start=start,
+                                                 max_iterations=6, tests=("ucs",)),
+                     log=lambda m: None)
     res = cal.run()
     assert res.converged, res.errors_percent()
     assert max(res.errors_percent().values()) <= 5.0
@@ -107,7 +109,7 @@ def test_shape_step_solves_coupled_dimensionless_targets_with_a_negative_slope(m
 
     targets = {"ucs_mpa": 150.0, "tensile_strength_mpa": 150.0 / 20.4, "young_gpa": 24.0,
                "poisson": 0.238, "friction_angle_deg": 50.0}
-    cal = Calibrator(targets, max_iterations=12, log=lambda m: None)
+    cal = Calibrator(targets, CalibrationOptions(max_iterations=12), log=lambda m: None)
     monkeypatch.setattr(cal, "evaluate", fake)
     res = cal.run()
     assert res.converged, res.errors_percent()
@@ -124,9 +126,9 @@ def test_genesis_options_reach_every_specimen_and_switch_off_the_default_reach_t
 
     seen = []
 
-    def fake_seed(params, seed, fidelity, confining, tests, velocity, model="parallel_bond",
-                  genesis=None):
-        seen.append(genesis)
+    def fake_seed(spec_data):
+        rect = dict(spec_data["specimens"]["rect"])
+        seen.append({k: rect[k] for k in gap if k in rect} or None)
         return {"ucs_mpa": 100.0, "young_gpa": 20.0, "poisson": 0.25,
                 "tensile_strength_mpa": 10.0}  # UCS/TS 10: below the table's reach too
 
@@ -134,14 +136,16 @@ def test_genesis_options_reach_every_specimen_and_switch_off_the_default_reach_t
     targets = {"ucs_mpa": 159.65, "tensile_strength_mpa": 7.84, "young_gpa": 24.16,
                "poisson": 0.238}
     gap = {"installation_gap_ratio": 0.5}
-    res = Calibrator(targets, seeds=(1, 2), max_iterations=1, tests=("ucs", "brazilian"),
-                     log=lambda m: None, genesis=gap).run()
+    res = Calibrator(targets, CalibrationOptions(seeds=(1, 2), max_iterations=1,
+                                                 tests=("ucs", "brazilian"), genesis=gap),
+                     log=lambda m: None).run()
     assert seen == [gap, gap]
     assert res.genesis == gap
     assert res.reachability == [] and res.unreachable == ()
     # the default genesis judges against the measured table (UCS/TS 20.4 beyond its 17.2)
     seen.clear()
-    res0 = Calibrator(targets, seeds=(1,), max_iterations=1, tests=("ucs", "brazilian"),
+    res0 = Calibrator(targets, CalibrationOptions(seeds=(1,), max_iterations=1,
+                                                  tests=("ucs", "brazilian")),
                       log=lambda m: None).run()
     assert seen == [None] and "tensile_strength_mpa" in res0.unreachable
     spec = calmod.material_spec(res.final.params, "x", "fast", "ds", genesis=gap)

@@ -121,3 +121,23 @@ def test_progress_is_reported_in_tension():
                                                               chunk_steps=100))
     assert seen and all(name == "direct_tension" for name, _, _ in seen)
     assert max(s for _, _, s in seen) > 0 and seen[-1][1] > 0
+
+
+def test_its_property_is_a_calibration_target_with_no_change_to_rocklab():
+    """A third party's declared property (``produces``) reaches rocklab's calibration: the
+    calibrator runs this plugin's test for it, at the search geometry, and scores against it
+    (issue 30 item 1)."""
+    from rocklab.analysis.calibration import CalibrationOptions, Calibrator
+    from rocklab.runner import property_sources
+
+    assert property_sources()["direct_tensile_strength_mpa"] == [
+        ("direct_tension", "direct_tensile_strength_mpa")]
+    cal = Calibrator({"direct_tensile_strength_mpa": 5.0, "young_gpa": 20.0},
+                     CalibrationOptions(seeds=(1,), fidelity="tiny", max_iterations=1),
+                     log=lambda m: None)
+    assert cal._tests() == ("ucs", "direct_tension")
+    res = cal.run()
+    simulated = res.final.mean["direct_tensile_strength_mpa"]
+    assert simulated > 0 and res.n_simulated_tests == 2
+    error = res.errors_percent()["direct_tensile_strength_mpa"]
+    assert error == pytest.approx(100 * abs(simulated - 5.0) / 5.0)

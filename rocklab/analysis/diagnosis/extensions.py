@@ -402,7 +402,7 @@ def extend_flat_joint(run, effects_found: list[str]) -> dict:
     after (the flat joint) on both. ``run`` is a :class:`~.catalogue.ExtensionRun`."""
     import time
 
-    from rocklab.analysis.calibration import Calibrator
+    from rocklab.analysis.calibration import CalibrationOptions, Calibrator
     from rocklab.analysis.diagnosis.simulation import count_tests
 
     t0, c0 = time.perf_counter(), time.process_time()
@@ -410,10 +410,10 @@ def extend_flat_joint(run, effects_found: list[str]) -> dict:
     fit_t = {k: targets[k] for k in FLAT_JOINT_FIT if k in targets}
     held_t = _measured_envelope(run.meas)
     conf = tuple(run.conf) or (5.0, 10.0, 20.0)
-    cal = Calibrator(fit_t, seeds=tuple(run.seeds[:3]), fidelity=run.fidelity,
-                     confining_mpa=conf, max_iterations=FLAT_JOINT_ITERATIONS,
-                     executor=run.executor, model="flat_joint", genesis=run.genesis or None,
-                     log=run.log)
+    cal = Calibrator(fit_t, CalibrationOptions(
+        seeds=tuple(run.seeds[:3]), fidelity=run.fidelity, confining_mpa=conf,
+        max_iterations=FLAT_JOINT_ITERATIONS, model="flat_joint", genesis=run.genesis or {}),
+        executor=run.executor, log=run.log)
     res = cal.run()
     count_tests(res.n_simulated_tests)
     params = dict(res.final.params)

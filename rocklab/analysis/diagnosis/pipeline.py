@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Callable, Sequence
 
 from rocklab.analysis import effects as fx
-from rocklab.analysis.calibration import FIDELITY, Calibrator
+from rocklab.analysis.calibration import FIDELITY, CalibrationOptions, Calibrator
 from rocklab.analysis.diagnosis import report
 from rocklab.analysis.diagnosis.catalogue import CATALOGUE, ExtensionRun, get_effect
 from rocklab.analysis.diagnosis.checks import CheckContext, holm
@@ -217,9 +217,9 @@ def diagnose(dataset, material: dict | str | Path | None = None, *, fidelity: st
             raise ValueError("the data set holds nothing to calibrate to (no summary values, no "
                              "specimens); pass a material")
         log(f"calibrating to {sorted(targets)} at {fidelity} fidelity ...")
-        cal = Calibrator(targets, seeds=tuple(seeds[: max(3, min(len(seeds), 3))]), fidelity=fidelity,
-                         confining_mpa=conf or (5.0, 10.0, 20.0), executor=executor,
-                         max_iterations=calibration_iterations, log=log)
+        cal = Calibrator(targets, CalibrationOptions(
+            seeds=tuple(seeds[:3]), fidelity=fidelity, confining_mpa=conf or (5.0, 10.0, 20.0),
+            max_iterations=calibration_iterations), executor=executor, log=log)
         res = cal.run()
         params = dict(res.final.params)
         source = f"calibrated ({fidelity}, {len(res.history)} iterations, converged={res.converged})"

@@ -1,7 +1,8 @@
 """The simulated side of a diagnosis: the lab programme run once per packing seed.
 
 :func:`simulate_seed` is the one place the diagnosis runs the engine, through the shared lab
-programme (:mod:`rocklab.programme`); :class:`SimulatedSet` holds its runs.
+programme (:mod:`rocklab.programme`, run by :func:`rocklab.runner.run_spec`);
+:class:`SimulatedSet` holds its runs.
 """
 from __future__ import annotations
 
@@ -22,10 +23,11 @@ __all__ = ["PLATEN_VELOCITY_M_S", "simulate_seed", "SimulatedSet", "simulate", "
 def simulate_seed(params: dict, seed: int, fidelity: str, tests: tuple[str, ...],
                   confining: tuple[float, ...], velocity: float = PLATEN_VELOCITY_M_S,
                   model: str = "parallel_bond", genesis: dict | None = None) -> dict[str, Any]:
-    """One packing seed of the lab programme (:func:`rocklab.programme.run_seed`, the one
-    runner of calibration, diagnosis and studies); top level so process pools can pickle it.
-    ``model`` is the contact model (registry name), ``genesis`` the specimen genesis options
-    (:data:`rocklab.genesis.specimen.GENESIS_FIELDS`) applied to every specimen.
+    """One packing seed of the lab programme (a :class:`rocklab.programme.Programme`'s run
+    spec, run by :func:`rocklab.runner.run_spec` as every lab programme is); top level so
+    process pools can pickle it. ``model`` is the contact model (registry name), ``genesis``
+    the specimen genesis options (:data:`rocklab.genesis.specimen.GENESIS_FIELDS`) applied to
+    every specimen.
 
     Returns
     -------
@@ -33,12 +35,12 @@ def simulate_seed(params: dict, seed: int, fidelity: str, tests: tuple[str, ...]
         ``seed``; ``ucs``: {strain, stress, ucs_mpa, young_gpa, poisson} when run;
         ``tensile_strength_mpa``; ``triaxial``: {sigma3: sigma1 peak}.
     """
-    from rocklab.programme import Programme, run_seed
+    from rocklab.programme import Programme, run_programme
 
     conf = tuple(confining) if "triaxial" in tests else ()
-    run = run_seed(model, params, seed, fidelity,
-                   Programme(tuple(t for t in tests if t != "triaxial" or conf), conf, velocity),
-                   curves="ucs" in tests, genesis=genesis or None)
+    programme = Programme(tuple(t for t in tests if t != "triaxial" or conf), conf, velocity)
+    run = run_programme(programme.spec_data(model, params, seed, fidelity, genesis or None),
+                        curves="ucs" in tests)
     props = run["properties"]
     out: dict[str, Any] = {"seed": int(seed)}
     if "ucs" in tests:

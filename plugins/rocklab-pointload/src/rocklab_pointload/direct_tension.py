@@ -81,6 +81,10 @@ class DirectTensionTest:
     outputs: ClassVar[tuple[str, ...]] = (
         "direct_tensile_strength_mpa", "peak_force_kn_per_m", "peak_axial_strain",
         "tensile_young_gpa", "n_cracks_tensile", "n_cracks_shear")
+    # the macro-property this test gives: rocklab's runner, studies and calibration find it
+    # through this declaration (a calibration target like the data-set format's properties)
+    produces: ClassVar[dict[str, str]] = {
+        "direct_tensile_strength_mpa": "direct_tensile_strength_mpa"}
 
     def run(self, ctx: TestContext, params: DirectTensionParams) -> TestResult:
         t0 = time.perf_counter()
