@@ -372,8 +372,8 @@ def test_half_made_study_folder_gets_one_message_from_run_and_resume(tmp_path):
     folder.mkdir()
     (folder / "plan.json").write_text("{}")
     smoke = Path(__file__).parents[1] / "specs" / "study_smoke.yaml"
-    run = _bad(["study", "run", smoke, "--out", folder, "--workers", "0"], "plan.json but no study.yaml")
-    resume = _bad(["study", "resume", folder, "--workers", "0"], "plan.json but no study.yaml")
+    run = _bad(["study", "run", smoke, "--out", folder, "--workers", "1"], "plan.json but no study.yaml")
+    resume = _bad(["study", "resume", folder, "--workers", "1"], "plan.json but no study.yaml")
     assert run.stderr == resume.stderr
 
 

@@ -101,6 +101,9 @@ RUN_LEAVES = [loc for loc in _leaves(RUN) if loc[-1] not in ("test", "model", "s
 @example(loc=("specimens", "rect", "length_mm"), value=True)
 @example(loc=("specimens", "rect", "width_mm"), value=True)
 @example(loc=("specimens", "disk", "diameter_mm"), value=True)
+# found by the explore profile (issue 33): a size of 1e300 mm overflowed (** 2) into a traceback
+@example(loc=("specimens", "disk", "diameter_mm"), value=1e300)
+@example(loc=("specimens", "rect", "length_mm"), value=1e300)
 def test_a_bad_value_anywhere_in_a_run_spec_is_a_located_spec_error(loc, value):
     p = _write(dump_yaml(_set(RUN, loc, value)))
     try:
@@ -126,6 +129,9 @@ def RUN_from(loc):
 
 
 @given(loc=st.sampled_from(RUN_LEAVES), key=st.text(min_size=1, max_size=12))
+# found by the explore profile (issue 33): dump_yaml wrote NEL raw, read back as a space
+@example(loc=("schema_version",), key="\x85")
+@example(loc=("run", "seed"), key="a\u2028b")
 def test_an_unknown_key_is_named(loc, key):
     parent = RUN_from(loc[:-1])
     if not isinstance(parent, dict) or key in parent:
@@ -332,6 +338,9 @@ def _invoke_until_work(args, targets):
 
 
 @given(option=st.sampled_from(CALIBRATE_OPTIONS), value=OPTION_TEXT)
+# found by this property (issue 33): --seeds 2**64 overflowed range() into a traceback
+@example(option="--seeds", value=str(2**64))
+@example(option="--max-iterations", value=str(10**12))
 def test_any_calibrate_option_value_is_accepted_or_a_named_refusal(option, value):
     from rocklab.data.reference import barun_dataset_path
 

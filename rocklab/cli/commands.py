@@ -13,8 +13,8 @@ from typing import Optional
 
 import typer
 
-from rocklab.cli.common import (bad_input, check_output_dir, err, failed, input_errors, out,
-                                validated_options, warn)
+from rocklab.cli.common import (MAX_WORKERS, bad_input, check_output_dir, err, failed,
+                                input_errors, out, validated_options, warn)
 
 export_app = typer.Typer(no_args_is_help=True, help="Export results for other tools.")
 
@@ -120,9 +120,10 @@ def run(
     force: bool = typer.Option(False, "--force", help="overwrite an existing output"),
     quiet: bool = typer.Option(False, "--quiet", help="no progress display"),
     workers: Optional[int] = typer.Option(
-        None, "--workers", min=1,
-        help="worker processes for the lab tests (and triaxial confinements); default: one "
-             "per core (one per THREADS cores). Results are the same numbers for any count"),
+        None, "--workers", min=1, max=MAX_WORKERS,
+        help="worker processes for the lab tests (and triaxial confinements): 1 runs in this "
+             "process, N > 1 in N processes; default: one per core (one per THREADS cores). "
+             "Results are the same numbers for any count"),
     threads: Optional[int] = typer.Option(
         None, "--threads", min=1, max=1024,
         help="engine threads per lab test (overrides the spec's run.threads; default 1, the "
@@ -394,17 +395,22 @@ def calibrate(
     model: str = typer.Option("parallel_bond", "--model",
                               help="contact model family: parallel_bond | flat_joint | auto "
                                    "(auto tries each and keeps the best)"),
-    seeds: int = typer.Option(3, "--seeds", min=1, help="packing seeds averaged per evaluation"),
+    seeds: int = typer.Option(3, "--seeds", min=1, max=32,
+                              help="packing seeds averaged per evaluation (1 to 32)"),
     fidelity: str = typer.Option("fast", "--fidelity", help="search at: tiny | fast | standard | paper"),
     verify: str = typer.Option("paper", "--verify",
                                help="verify the result at: paper (the data set's geometry, Dang "
                                     "et al. Table 3) | standard | fast | tiny | none"),
-    max_iterations: int = typer.Option(8, "--max-iterations", min=1),
+    max_iterations: int = typer.Option(8, "--max-iterations", min=1, max=1000,
+                                       help="search evaluations at most"),
     verify_iterations: int = typer.Option(
-        1, "--verify-iterations", min=0,
+        1, "--verify-iterations", min=0, max=100,
         help="exact-scaling corrections of moduli and strengths at the --verify geometry"),
     tolerance: float = typer.Option(5.0, "--tolerance", help="target error [%], > 0"),
-    workers: int = typer.Option(0, "--workers", min=0, help="parallel processes (0: one per core)"),
+    workers: Optional[int] = typer.Option(
+        None, "--workers", min=1, max=MAX_WORKERS,
+        help="worker processes of the search (a local dask cluster): 1 runs in this process, "
+             "N > 1 in N processes; default: one per core"),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", help="dask scheduler address"),
     force: bool = typer.Option(False, "--force"),
     start: Optional[Path] = typer.Option(
@@ -563,18 +569,21 @@ def _report_calibration(results: dict, fidelity: str, seeds: int, ds, dataset: P
     return best
 
 
-def _executor(workers: int, scheduler: Optional[str]):
-    """A dask executor: the given scheduler, or a LocalCluster of single-threaded workers."""
+def _executor(workers: Optional[int], scheduler: Optional[str]):
+    """A dask executor: the given scheduler, or a LocalCluster of ``workers`` single-threaded
+    workers (default one per core); none (this process) for one worker."""
     import os
 
-    if workers == 1 and scheduler is None:
+    from rocklab.runner import default_workers
+
+    n = workers if workers is not None else default_workers()
+    if n == 1 and scheduler is None:
         return None, (lambda: None)
     from dask.distributed import Client, LocalCluster
 
     if scheduler:
         client = Client(scheduler)
         return client.get_executor(), client.close
-    n = workers or max(1, os.cpu_count() or 1)
     os.environ["NUMBA_NUM_THREADS"] = "1"  # numba threads x workers must not exceed the cores
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                            dashboard_address=None)

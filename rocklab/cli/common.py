@@ -91,6 +91,10 @@ def input_errors(prefix: str = "") -> Iterator[None]:
         raise
 
 
+MAX_WORKERS = 1024
+"""Most worker processes a command may start (far beyond any machine; more is a typo)."""
+
+
 def validated_options(model_cls: Any, values: dict[str, Any], flags: dict[str, str]) -> Any:
     """Command-line options validated by their pydantic model, as a spec file is: exit 2 naming
     the option (``flags``: field -> ``--option``) and the value given."""

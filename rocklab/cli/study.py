@@ -6,8 +6,9 @@ Mounted by :mod:`rocklab.cli` as ``app.add_typer(study_app, name="study")``::
     rocklab study resume DIR [--scheduler ADDR] [--workers N] [--quiet] [--retry-failed]
     rocklab study status DIR [--json]
 
-``--workers 0`` runs in this process, one run after another (debugging). Without
-``--scheduler``/``--workers`` a local cluster with one single-threaded worker per core is used.
+``--workers 1`` runs in this process, one run after another (as ``rocklab run --workers 1``
+and ``rocklab calibrate --workers 1`` do). Without ``--scheduler``/``--workers`` a local
+cluster with one single-threaded worker per core is used.
 
 Exit codes: 0 every run finished ok; 1 the study finished but some runs failed (their errors
 are in DIR/runs/<run_id>.json and DIR/results.csv); 2 bad input (study spec, folder, options);
@@ -22,15 +23,15 @@ from typing import Optional
 import typer
 
 from rocklab.cli.common import bad_input as _bad_input
-from rocklab.cli.common import err, out
+from rocklab.cli.common import MAX_WORKERS, err, out
 
 study_app = typer.Typer(no_args_is_help=True,
                         help="Parameter studies: designs of run specs, run resumably on dask.")
 
 
-def _check_workers(workers: Optional[int]) -> None:
-    if workers is not None and workers < 0:
-        _bad_input(f"--workers must be >= 0 (got {workers})")
+def _runner_workers(workers: Optional[int]) -> Optional[int]:
+    """The study runner's worker count for ``--workers``: 1 (this process) is its 0."""
+    return 0 if workers == 1 else workers
 
 
 def _report(report) -> None:
@@ -73,9 +74,10 @@ def run_cmd(
     out_dir: Path = typer.Option(..., "--out", help="new folder for the study store"),
     scheduler: Optional[str] = typer.Option(None, "--scheduler",
                                             help="address of an existing dask scheduler"),
-    workers: Optional[int] = typer.Option(None, "--workers",
-                                          help="local worker processes (default: one per "
-                                               "core); 0 = in this process"),
+    workers: Optional[int] = typer.Option(
+        None, "--workers", min=1, max=MAX_WORKERS,
+        help="local worker processes: 1 runs in this process, N > 1 a local cluster of N; "
+             "default: one per core"),
     quiet: bool = typer.Option(False, "--quiet", help="no progress bar"),
     settings: Optional[list[str]] = typer.Option(
         None, "--set", help="FIELD.PATH=VALUE set in the study file before it is checked, "
@@ -87,7 +89,6 @@ def run_cmd(
     from rocklab.study.runner import run_study
     from rocklab.study.spec import load_study
 
-    _check_workers(workers)
     study = study_file
     if settings:
         try:
@@ -95,7 +96,7 @@ def run_cmd(
         except SpecError as exc:
             _bad_input(str(exc))
     _execute(run_study, out_dir, study=study, out=out_dir, scheduler=scheduler,
-             workers=workers, quiet=quiet, console=err)
+             workers=_runner_workers(workers), quiet=quiet, console=err)
 
 
 @study_app.command("resume")
@@ -103,8 +104,10 @@ def resume_cmd(
     study_dir: Path = typer.Argument(..., help="study folder (made by `rocklab study run`)"),
     scheduler: Optional[str] = typer.Option(None, "--scheduler",
                                             help="address of an existing dask scheduler"),
-    workers: Optional[int] = typer.Option(None, "--workers",
-                                          help="local worker processes; 0 = in this process"),
+    workers: Optional[int] = typer.Option(
+        None, "--workers", min=1, max=MAX_WORKERS,
+        help="local worker processes: 1 runs in this process, N > 1 a local cluster of N; "
+             "default: one per core"),
     quiet: bool = typer.Option(False, "--quiet", help="no progress bar"),
     retry_failed: bool = typer.Option(False, "--retry-failed",
                                       help="also re-run the runs recorded as failed"),
@@ -112,8 +115,8 @@ def resume_cmd(
     """Continue a study: execute only the runs that have no record yet."""
     from rocklab.study.runner import resume_study
 
-    _check_workers(workers)
-    _execute(resume_study, study_dir, out=study_dir, scheduler=scheduler, workers=workers,
+    _execute(resume_study, study_dir, out=study_dir, scheduler=scheduler,
+             workers=_runner_workers(workers),
              quiet=quiet, retry_failed=retry_failed, console=err)
 
 

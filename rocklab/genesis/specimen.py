@@ -123,18 +123,28 @@ def genesis_fingerprint() -> str:
     return h.hexdigest()[:16]
 
 
+MAX_SIZE_MM = 1e4
+"""Largest specimen dimension a spec may give [mm] (10 m)."""
+
+
 class SpecimenSpec(BaseModel):
     """A specimen as the paper's Table 3 describes it (sizes in mm)."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
+    # upper bounds: far beyond any lab specimen or mineral (a larger value is a typo, and the
+    # engine's SI arithmetic must not overflow on it)
     shape: Literal["rectangle", "disk"] = "rectangle"
-    length_mm: float | None = Field(None, gt=0, description="height L of a rectangle [mm]")
-    width_mm: float | None = Field(None, gt=0, description="width W of a rectangle [mm]")
-    diameter_mm: float | None = Field(None, gt=0, description="diameter D of a disk [mm]")
-    r_min_mm: float = Field(0.3, gt=0, description="minimum particle radius R_min [mm]")
-    r_ratio: float = Field(1.66, ge=1.0, description="R_max / R_min [-]")
-    density_kg_m3: float = Field(2950.0, gt=0, description="particle density [kg/m^3]")
+    length_mm: float | None = Field(None, gt=0, le=MAX_SIZE_MM,
+                                    description="height L of a rectangle [mm]")
+    width_mm: float | None = Field(None, gt=0, le=MAX_SIZE_MM,
+                                   description="width W of a rectangle [mm]")
+    diameter_mm: float | None = Field(None, gt=0, le=MAX_SIZE_MM,
+                                      description="diameter D of a disk [mm]")
+    r_min_mm: float = Field(0.3, gt=0, le=MAX_SIZE_MM,
+                            description="minimum particle radius R_min [mm]")
+    r_ratio: float = Field(1.66, ge=1.0, le=100.0, description="R_max / R_min [-]")
+    density_kg_m3: float = Field(2950.0, gt=0, le=1e5, description="particle density [kg/m^3]")
     porosity: float = Field(0.16, gt=0, lt=1, description="target porosity of the packing [-]")
     genesis: Literal["servo", "distribute", "distribute_servo", "pfc5"] = Field(
         "servo", description="packing procedure: 'servo' (radius expansion, then the vessel "

@@ -860,6 +860,16 @@ def _to_plain(x: Any) -> Any:
     return x
 
 
+#: characters a YAML reader takes for line breaks (NEL, LS, PS) or drops (BOM) inside a plain or
+#: single-quoted scalar; a string holding one is written double-quoted, where they are escaped
+_YAML_FRAGILE = frozenset("\x85\u2028\u2029\ufeff")
+
+
+def _represent_str(representer, data: str):
+    style = '"' if any(c in _YAML_FRAGILE for c in data) else None
+    return representer.represent_scalar("tag:yaml.org,2002:str", data, style=style)
+
+
 def dump_yaml(data: Any) -> str:
     """Dump plain data to YAML text with ruamel's safe dumper.
 
@@ -882,6 +892,7 @@ def dump_yaml(data: Any) -> str:
     yaml.allow_unicode = True
     yaml.width = 4096
     yaml.representer.sort_base_mapping_type_on_output = False
+    yaml.representer.add_representer(str, _represent_str)
     buf = io.StringIO()
     yaml.dump(_to_plain(data), buf)
     return buf.getvalue()

@@ -48,7 +48,7 @@ def estimated_particles(s: SpecimenSpec) -> float:
     if s.shape == "rectangle":
         area_mm2 = (s.length_mm or 0.0) * (s.width_mm or 0.0)
     else:
-        area_mm2 = math.pi * (s.diameter_mm or 0.0) ** 2 / 4
+        area_mm2 = math.pi * (s.diameter_mm or 0.0) * (s.diameter_mm or 0.0) / 4
     r_mean_mm = s.r_min_mm * (1 + s.r_ratio) / 2
     return area_mm2 * (1 - s.porosity) / (math.pi * r_mean_mm**2)
 

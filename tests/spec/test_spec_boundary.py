@@ -95,9 +95,15 @@ def test_seed_must_fit_int64(tmp_path):
 
 
 def test_absurd_specimen_size_is_refused_before_packing(tmp_path):
+    # beyond any lab specimen (10 m): refused by its bound, before any arithmetic on it
     err = _error(tmp_path, BASE.replace("length_mm: 20", "length_mm: 1.0e9"))
     assert err.path == "specimens.rect.length_mm" and err.line == 4
-    assert str(MAX_PARTICLES) in err.message and "1e+09" in err.message
+    assert err.message == "must be <= 10000 (got 1000000000.0)"
+    # within the bound but too many particles: refused by the particle count
+    err = _error(tmp_path, BASE.replace("length_mm: 20, width_mm: 10",
+                                        "length_mm: 9000, width_mm: 9000"))
+    assert err.path == "specimens.rect.length_mm" and err.line == 4
+    assert str(MAX_PARTICLES) in err.message and "9000" in err.message
 
 
 def test_unknown_specimen_is_reported_at_its_own_line(tmp_path):

@@ -187,7 +187,7 @@ def test_in_process_gives_the_same_results_as_the_cluster(smoke_cluster_run, tmp
 def test_kill_9_mid_study_then_resume_loses_and_duplicates_nothing(smoke_cluster_run, tmp_path):
     out = tmp_path / "killed"
     cmd = [sys.executable, "-c", "from rocklab.cli.study import study_app; study_app()",
-           "run", str(SMOKE), "--out", str(out), "--workers", "0", "--quiet"]
+           "run", str(SMOKE), "--out", str(out), "--workers", "1", "--quiet"]
     proc = subprocess.Popen(cmd, env=dict(os.environ), stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE)
     t0 = time.monotonic()
@@ -209,7 +209,7 @@ def test_kill_9_mid_study_then_resume_loses_and_duplicates_nothing(smoke_cluster
     assert st["ok"] == len(before) and st["pending"] == 4 - len(before) and not st["running"]
     assert_table_matches_run_files(out)          # status rebuilt results.csv from the files
 
-    res = cli.invoke(study_app, ["resume", str(out), "--workers", "0", "--quiet"])
+    res = cli.invoke(study_app, ["resume", str(out), "--workers", "1", "--quiet"])
     assert res.exit_code == 0, res.output
     assert run_files(out) == ["d001_r1", "d002_r1", "d003_r1", "d004_r1"]
     counts = executions(out)
@@ -310,7 +310,7 @@ def test_store_refuses_a_second_runner_and_an_existing_study(tmp_path):
         assert study_status(out)["running"]
     with pytest.raises(StudyStoreError, match="not a study folder"):
         resume_study(tmp_path, workers=0)
-    res = cli.invoke(study_app, ["run", str(SMOKE), "--out", str(out), "--workers", "0"])
+    res = cli.invoke(study_app, ["run", str(SMOKE), "--out", str(out), "--workers", "1"])
     assert res.exit_code == 2 and "resume" in res.output
 
 
@@ -411,7 +411,7 @@ def test_bad_study_specs_fail_before_anything_runs(case, tmp_path):
     with pytest.raises(SpecError):
         run_study(study, out, workers=0, execute=fake_ok)
     assert not out.exists()                                # nothing was created or run
-    res = cli.invoke(study_app, ["run", str(study), "--out", str(out), "--workers", "0"])
+    res = cli.invoke(study_app, ["run", str(study), "--out", str(out), "--workers", "1"])
     assert res.exit_code == 2 and f"{study}:{line}" in res.output.replace("\n", "")
 
 
@@ -481,7 +481,7 @@ def test_bad_study_settings_name_the_setting_and_run_nothing(setting, message, t
     with pytest.raises(SpecError, match=message):
         load_study(L32, [setting])
     res = cli.invoke(study_app, ["run", str(L32), "--out", str(tmp_path / "s"),
-                                 "--set", setting, "--workers", "0"])
+                                 "--set", setting, "--workers", "1"])
     assert res.exit_code == 2 and "Traceback" not in res.output
     assert not (tmp_path / "s").exists()
 
