@@ -6,7 +6,7 @@ report says which fidelity produced it. This script checks exactly that.
 
 Usage::
 
-    NUMBA_CACHE_DIR=/tmp/nc python benchmarks/diagnose_fast.py [--out DIR] [--tensile] \
+    NUMBA_CACHE_DIR=/tmp/nc python -m benchmarks.diagnose_fast [--out DIR] [--tensile] \
         [--eps-c 3e-4] [--m-i 15] [--keep-specimen-cache] [--cpu K]
 
 What it does:

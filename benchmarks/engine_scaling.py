@@ -2,7 +2,7 @@
 
 Usage::
 
-    python benchmarks/engine_scaling.py [--sizes 1000,2000,...] [--steps 0] [--repeats 3]
+    python -m benchmarks.engine_scaling [--sizes 1000,2000,...] [--steps 0] [--repeats 3]
         [--order morton|file] [--generator tile|genesis]
 
 Packings (``--generator``):
@@ -35,13 +35,10 @@ import json
 import subprocess
 import sys
 import time
-from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
-import bench_common as B  # noqa: E402
+from benchmarks import bench_common as B
 
-import numpy as np  # noqa: E402
+import numpy as np
 
 DEFAULT_SIZES = "1000,2000,5000,10000,20000,50000,100000"
 
@@ -133,10 +130,10 @@ def main(argv=None):
     sizes = [int(float(s)) for s in a.sizes.split(",")]
     rows = []
     for n in sizes:
-        cmd = [sys.executable, str(Path(__file__).resolve()), "--one", str(n),
+        cmd = [sys.executable, "-m", "benchmarks.engine_scaling", "--one", str(n),
                "--steps", str(a.steps), "--repeats", str(a.repeats), "--order", a.order,
                "--generator", a.generator]
-        out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+        out = subprocess.run(cmd, check=True, capture_output=True, text=True, cwd=B.REPO).stdout
         row = json.loads(out.strip().splitlines()[-1])
         rows.append(row)
         print(json.dumps(row), flush=True)

@@ -2,7 +2,7 @@
 
 Usage::
 
-    python benchmarks/engine_throughput.py [--packing FILE] [--steps N] [--threads K] \
+    python -m benchmarks.engine_throughput [--packing FILE] [--steps N] [--threads K] \
         [--repeats R] [--order morton|file] [--model parallel_bond|flat_joint] --json
 
 * without ``--packing``: the paper's 80 x 40 mm specimen (rocklab genesis, cached) with the
@@ -48,14 +48,11 @@ import argparse
 import json
 import multiprocessing as mp
 import os
-import sys
 import time
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import bench_common as B  # noqa: E402
+from benchmarks import bench_common as B
 
-import numpy as np  # noqa: E402
+import numpy as np
 
 WARMUP_STEPS = 100
 

@@ -2,7 +2,7 @@
 
 Usage::
 
-    python benchmarks/main_job.py [--workers 2] [--out DIR] [--json FILE]
+    python -m benchmarks.main_job [--workers 2] [--out DIR] [--json FILE]
 
 Runs the README's main-job command in a subprocess with ``--workers`` worker processes (the
 default of ``rocklab run`` is one per core), into ``--out`` (a temporary folder by default), and
@@ -69,8 +69,7 @@ def main(argv=None) -> dict:
     ap.add_argument("--out", default=None, help="results folder (default: a temporary one)")
     ap.add_argument("--json", default=None, help="write the figures to this file as well")
     a = ap.parse_args(argv)
-    sys.path.insert(0, str(HERE))
-    import bench_common as B
+    from benchmarks import bench_common as B
 
     out_dir = Path(a.out) if a.out else Path(tempfile.mkdtemp(prefix="rocklab_main_job_"))
     cached = _specimens_cached()

@@ -2,7 +2,7 @@
 
 Usage::
 
-    python benchmarks/memory_bandwidth.py [--rounds 5] [--threads 1,2] [--out FILE]
+    python -m benchmarks.memory_bandwidth [--rounds 5] [--threads 1,2] [--out FILE]
 
 The STREAM triad ``a[i] = b[i] + s c[i]`` (McCalpin's STREAM benchmark; 3 arrays of float64, 24
 bytes moved per element, write-allocate traffic not counted, as STREAM counts it) as a numba
@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 import time
 from pathlib import Path
 
@@ -46,8 +45,7 @@ def main(argv=None) -> dict:
 
     # numba sizes its pool when it starts; bench_common would make it 1
     os.environ["NUMBA_NUM_THREADS"] = str(max(counts))
-    sys.path.insert(0, str(HERE))
-    import bench_common as B  # cache folders, single-threaded BLAS, emit_json
+    from benchmarks import bench_common as B  # cache folders, single-threaded BLAS, emit_json
 
     import numba
     import numpy as np

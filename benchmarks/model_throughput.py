@@ -3,7 +3,7 @@ run (issue 11 item 6: the flat joint at least half the parallel bond's rate).
 
 Usage::
 
-    python benchmarks/model_throughput.py [--steps N] [--rounds R] [--out FILE.json]
+    python -m benchmarks.model_throughput [--steps N] [--rounds R] [--out FILE.json]
 
 Both models run on the same packing (``../shared/bench/pack2d_N10000.txt``, Morton order,
 every pair closer than 1.05 (R1+R2) bonded, unbreakable strengths, two particle platens adding
@@ -15,14 +15,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import bench_common as B  # noqa: E402
-import engine_throughput as T  # noqa: E402
+from benchmarks import bench_common as B
+from benchmarks import engine_throughput as T
 
-import numpy as np  # noqa: E402
+import numpy as np
 
 MODELS = ("parallel_bond", "flat_joint")
 

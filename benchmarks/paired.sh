@@ -6,7 +6,7 @@
 #   ucs_paper_specimen.py (the paper specimen's UCS test, constant 0.05 m/s, to 70 % post-peak),
 #   threads.py at 10^5 disks (serial, threaded-1, threaded-2; one round of 300 steps).
 # Usage: bash benchmarks/paired.sh OLD_REV OUT_DIR [PAIRS]
-#   then: python benchmarks/summarize_paired.py OUT_DIR
+#   then: python -m benchmarks.summarize_paired OUT_DIR
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OLD_REV=$1
@@ -19,7 +19,7 @@ mkdir -p "$OUT"
 REPO=$PWD
 one() {  # tree tag pair
   (cd "$1" && export PYTHONPATH="$1" ROCKLAB_BENCH_PACKING="$PACK" &&
-   python benchmarks/engine_throughput.py --packing "$PACK" --order morton --steps 2000 \
+   python -m benchmarks.engine_throughput --packing "$PACK" --order morton --steps 2000 \
        --repeats 3 --json > "$OUT/throughput_$2_$3.json" &&
    # the script names the packing relative to its own tree: name it as this repository sees it
    python - "$OUT/throughput_$2_$3.json" "$(realpath --relative-to="$REPO" "$PACK")" <<'PY' &&
@@ -29,8 +29,8 @@ doc = json.load(open(path))
 doc["setup"]["packing"] = packing
 json.dump(doc, open(path, "w"))
 PY
-   python benchmarks/ucs_paper_specimen.py > "$OUT/ucs_$2_$3.json" &&
-   python benchmarks/threads.py --n 100000 --steps 300 --rounds 1 \
+   python -m benchmarks.ucs_paper_specimen > "$OUT/ucs_$2_$3.json" &&
+   python -m benchmarks.threads --n 100000 --steps 300 --rounds 1 \
        --out "$OUT/threads_$2_$3.json" > /dev/null)
 }
 # the tree that goes first alternates (ABBA...), so a drift of the host within a pair does not

@@ -2,7 +2,7 @@
 
 Usage::
 
-    python benchmarks/profile_engine.py [--steps 2000] [--rounds 5] [--sections a,b,c]
+    python -m benchmarks.profile_engine [--steps 2000] [--rounds 5] [--sections a,b,c]
 
 Sections (all timings are thread CPU time per step, median and min over ``--rounds``
 interleaved rounds, each round on a fresh copy of the same warmed-up model, so background load
@@ -35,16 +35,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import bench_common as B  # noqa: E402
+from benchmarks import bench_common as B
 
-import numpy as np  # noqa: E402
+import numpy as np
 
-from rocklab.engine import kernel as K  # noqa: E402
+from rocklab.engine import kernel as K
 
 
 def cpu_time(fn) -> float:
@@ -91,7 +88,7 @@ def engine_step(m, n):
 
 
 def section_loading(steps, rounds):
-    import ucs_paper_specimen as U
+    from benchmarks import ucs_paper_specimen as U
 
     base, _ = B.paper_model(strong=False)
     base.advance(100)

@@ -1,7 +1,7 @@
 """Render ``benchmarks/results.md``: the latest measurement of each engine benchmark, from the
 raw files under ``benchmarks/results/`` only.
 
-    python benchmarks/render_results.py
+    python -m benchmarks.render_results
 
 Each section names its raw file, the rocklab commit the benchmark recorded, the host and its
 load. Earlier rounds (older commits, other hosts) are in ``benchmarks/history.md``, a notebook
@@ -11,10 +11,11 @@ from __future__ import annotations
 
 import json
 import statistics
-import sys
 from pathlib import Path
 
 import numpy as np
+
+from validation.report import publish
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -140,8 +141,7 @@ def throughput() -> list[str]:
 
 
 def loading() -> list[str]:
-    sys.path.insert(0, str(HERE))
-    import summarize_ucs_loading  # noqa: E402  (its own renderer; validate all checks it)
+    from benchmarks import summarize_ucs_loading  # its own renderer; validate all checks it
 
     return ["## Loading schedules of the UCS test on the paper specimen", "",
             "`python benchmarks/ucs_loading.py --repeats 3` (raw `results/session4/ucs_*_*.json`, "
@@ -150,8 +150,7 @@ def loading() -> list[str]:
 
 
 def yade() -> list[str]:
-    sys.path.insert(0, str(ROOT / "validation" / "yade"))
-    import speed  # noqa: E402
+    from validation.yade import speed
 
     text = speed.render()
     body = text.split("\n", 2)[2]  # without its own heading
@@ -159,8 +158,7 @@ def yade() -> list[str]:
 
 
 def paired() -> list[str]:
-    sys.path.insert(0, str(HERE))
-    import summarize_paired
+    from benchmarks import summarize_paired
 
     out = ["## The engine before and after this session's change, in one run", "",
            "Two paired runs, 75 min apart on the same host. The UCS peak is the same number "
@@ -265,9 +263,7 @@ def render() -> str:
 
 
 def main() -> None:
-    text = render()
-    OUT.write_text(text)
-    print(text)
+    publish(OUT, render())
 
 
 if __name__ == "__main__":

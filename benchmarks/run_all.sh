@@ -9,6 +9,7 @@ set -euo pipefail
 HERE="$(cd "$(dirname "$0")" && pwd)"
 OUT="${OUT:-$HERE/results}"
 mkdir -p "$OUT"
+OUT="$(cd "$OUT" && pwd)"
 export NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-/tmp/nb_bench}"
 export ROCKLAB_CACHE_DIR="${ROCKLAB_CACHE_DIR:-/tmp/rocklab_bench_cache}"
 PACK="${PACK:-$(cd "$(dirname "$0")/../.." && pwd)/shared/bench/pack2d_N10000.txt}"
@@ -16,6 +17,7 @@ ONLY="${ONLY:-throughput yade scaling ucs profile}"
 MAX_LOAD="${MAX_LOAD:-100}"
 WAIT_S="${WAIT_S:-0}"
 PY="${PYTHON:-python}"
+cd "$HERE/.."  # the benchmarks are modules of the repository's `benchmarks` package
 
 wait_quiet() {
   local t0=$SECONDS
@@ -32,12 +34,12 @@ has() { [[ " $ONLY " == *" $1 "* ]]; }
 
 if has throughput; then
   wait_quiet
-  $PY "$HERE/engine_throughput.py" --steps 2000 --repeats 5 --json > "$OUT/throughput_paper_1proc.json"
-  $PY "$HERE/engine_throughput.py" --packing "$PACK" --order file --steps 2000 --repeats 5 --json > "$OUT/throughput_pack10k_file_1proc.json"
-  $PY "$HERE/engine_throughput.py" --packing "$PACK" --order morton --steps 2000 --repeats 5 --json > "$OUT/throughput_pack10k_morton_1proc.json"
+  $PY -m benchmarks.engine_throughput --steps 2000 --repeats 5 --json > "$OUT/throughput_paper_1proc.json"
+  $PY -m benchmarks.engine_throughput --packing "$PACK" --order file --steps 2000 --repeats 5 --json > "$OUT/throughput_pack10k_file_1proc.json"
+  $PY -m benchmarks.engine_throughput --packing "$PACK" --order morton --steps 2000 --repeats 5 --json > "$OUT/throughput_pack10k_morton_1proc.json"
   wait_quiet
-  $PY "$HERE/engine_throughput.py" --steps 2000 --repeats 5 --threads 2 --json > "$OUT/throughput_paper_2proc.json"
-  $PY "$HERE/engine_throughput.py" --packing "$PACK" --order file --steps 2000 --repeats 5 --threads 2 --json > "$OUT/throughput_pack10k_file_2proc.json"
+  $PY -m benchmarks.engine_throughput --steps 2000 --repeats 5 --threads 2 --json > "$OUT/throughput_paper_2proc.json"
+  $PY -m benchmarks.engine_throughput --packing "$PACK" --order file --steps 2000 --repeats 5 --threads 2 --json > "$OUT/throughput_pack10k_file_2proc.json"
 fi
 
 if has yade && command -v yade >/dev/null; then
@@ -52,28 +54,28 @@ if has yade && command -v yade >/dev/null; then
   # host's speed drifts by up to 1.7x within minutes): compare the ratios of pairs
   for i in 1 2 3 4; do
     (cd "$tmp" && yade -j1 -n -x yade_bench2d.py 2>&1 | grep -E "^RESULT") >> "$OUT/yade_cohfrict_1thread.txt"
-    $PY "$HERE/engine_throughput.py" --packing "$PACK" --order morton --steps 2000 --repeats 1 --json >> "$OUT/throughput_pack10k_morton_next_to_yade.jsonl"
-    $PY "$HERE/engine_throughput.py" --packing "$PACK" --order file --steps 2000 --repeats 1 --json >> "$OUT/throughput_pack10k_file_next_to_yade.jsonl"
+    $PY -m benchmarks.engine_throughput --packing "$PACK" --order morton --steps 2000 --repeats 1 --json >> "$OUT/throughput_pack10k_morton_next_to_yade.jsonl"
+    $PY -m benchmarks.engine_throughput --packing "$PACK" --order file --steps 2000 --repeats 1 --json >> "$OUT/throughput_pack10k_file_next_to_yade.jsonl"
   done
   rm -rf "$tmp"
 fi
 
 if has scaling; then
   wait_quiet
-  $PY "$HERE/engine_scaling.py" --repeats 3 > "$OUT/scaling_morton.jsonl"
-  $PY "$HERE/engine_scaling.py" --repeats 3 --order file --sizes 1000,10000,100000 > "$OUT/scaling_file.jsonl"
-  $PY "$HERE/engine_scaling.py" --repeats 3 --generator genesis --sizes 1000 > "$OUT/scaling_genesis_1k.jsonl"
+  $PY -m benchmarks.engine_scaling --repeats 3 > "$OUT/scaling_morton.jsonl"
+  $PY -m benchmarks.engine_scaling --repeats 3 --order file --sizes 1000,10000,100000 > "$OUT/scaling_file.jsonl"
+  $PY -m benchmarks.engine_scaling --repeats 3 --generator genesis --sizes 1000 > "$OUT/scaling_genesis_1k.jsonl"
 fi
 
 if has ucs; then
   for i in 1 2 3; do
     wait_quiet
-    $PY "$HERE/ucs_paper_specimen.py" --curve "$OUT/ucs_curve_$i.csv" > "$OUT/ucs_$i.json"
+    $PY -m benchmarks.ucs_paper_specimen --curve "$OUT/ucs_curve_$i.csv" > "$OUT/ucs_$i.json"
   done
 fi
 
 if has profile; then
   wait_quiet
-  $PY "$HERE/profile_engine.py" --sections a,b,c --steps 1000 --rounds 9 > "$OUT/profile_abc.jsonl"
+  $PY -m benchmarks.profile_engine --sections a,b,c --steps 1000 --rounds 9 > "$OUT/profile_abc.jsonl"
 fi
 echo "done: $OUT" >&2

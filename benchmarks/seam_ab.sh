@@ -12,9 +12,9 @@ PACK=${BENCH_PACKING:-../shared/bench/pack2d_N10000.txt}
 [ -d "$OLD" ] || git worktree add -q --detach "$OLD" d1d0fce
 mkdir -p "$OUT"
 for r in $(seq 1 "$ROUNDS"); do
-  (cd "$OLD" && PYTHONPATH="$OLD" python benchmarks/engine_throughput.py --packing "$(realpath -m "$OLDPWD/$PACK")" \
+  (cd "$OLD" && PYTHONPATH="$OLD" python -m benchmarks.engine_throughput --packing "$(realpath -m "$OLDPWD/$PACK")" \
       --steps "$STEPS" --repeats 3 --json) > "$OUT/pre_seam_$r.json"
-  python benchmarks/engine_throughput.py --packing "$PACK" --steps "$STEPS" --repeats 3 --json \
+  python -m benchmarks.engine_throughput --packing "$PACK" --steps "$STEPS" --repeats 3 --json \
       > "$OUT/seam_$r.json"
 done
 python - "$OUT" <<'PY'

@@ -2,7 +2,7 @@
 
 Usage::
 
-    python benchmarks/summarize_paired.py OUT_DIR     # prints Markdown
+    python -m benchmarks.summarize_paired OUT_DIR     # prints Markdown
 
 Per pair (one run of each benchmark on each tree; ``paired.sh`` alternates which goes first): the 10,000-disk
 packing's contact-updates per second, the paper specimen's UCS test (steps, wall time, the peak

@@ -1,6 +1,6 @@
 """Markdown tables from the raw JSON that run_all.sh leaves in benchmarks/results/.
 
-    python benchmarks/summarize_results.py [results_dir]
+    python -m benchmarks.summarize_results [results_dir]
 """
 from __future__ import annotations
 

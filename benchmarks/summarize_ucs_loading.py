@@ -1,6 +1,6 @@
 """Markdown table of ``ucs_loading.py``'s raw files (median over rounds, ranges beside).
 
-Usage: python benchmarks/summarize_ucs_loading.py [benchmarks/results/session4]
+Usage: python -m benchmarks.summarize_ucs_loading [benchmarks/results/session4]
 """
 from __future__ import annotations
 

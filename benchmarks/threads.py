@@ -2,7 +2,7 @@
 
 Usage::
 
-    python benchmarks/threads.py [--n 100000] [--steps 300] [--rounds 5] [--threads 1,2]
+    python -m benchmarks.threads [--n 100000] [--steps 300] [--rounds 5] [--threads 1,2]
         [--model parallel_bond|flat_joint] [--out FILE]
 
 Specimen: a square window of ``--n`` disks cut from the periodic YADE packing, tiled
@@ -53,7 +53,7 @@ def _specimen(n: int):
     """(x, y, r, pairs) of the n-disk bonded window, from the cache or made and cached."""
     import numpy as np
 
-    import bench_common as B
+    from benchmarks import bench_common as B
 
     h = hashlib.sha256(Path(B.YADE_PACKING).read_bytes())
     h.update(f"{n} {B.BOND_FACTOR} morton".encode())
@@ -76,7 +76,7 @@ def one_case(n: int, threads: int, steps: int, model: str) -> dict:
     import numba
     import numpy as np
 
-    import bench_common as B
+    from benchmarks import bench_common as B
     from rocklab.engine.model import Model
     from rocklab.engine.state import Particles, RunControl, Walls
 
@@ -106,9 +106,9 @@ def one_case(n: int, threads: int, steps: int, model: str) -> dict:
 
 def _spawn(n: int, threads: int, numba_threads: int, steps: int, model: str) -> dict:
     env = dict(os.environ, NUMBA_NUM_THREADS=str(numba_threads))
-    cmd = [sys.executable, str(Path(__file__).resolve()), "--one", str(threads), "--n", str(n),
+    cmd = [sys.executable, "-m", "benchmarks.threads", "--one", str(threads), "--n", str(n),
            "--steps", str(steps), "--model", model]
-    res = subprocess.run(cmd, env=env, capture_output=True, text=True)
+    res = subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=HERE.parent)
     if res.returncode != 0:
         raise RuntimeError(f"case threads={threads} failed:\n{res.stderr[-3000:]}")
     return json.loads(res.stdout.strip().splitlines()[-1])
@@ -124,8 +124,7 @@ def main(argv=None) -> dict:
     ap.add_argument("--out", default=None, help="JSON file (default benchmarks/results/...)")
     ap.add_argument("--one", type=int, default=None, help=argparse.SUPPRESS)
     a = ap.parse_args(argv)
-    sys.path.insert(0, str(HERE))
-    import bench_common as B  # sets the cache folders and single-threaded BLAS, as every bench
+    from benchmarks import bench_common as B  # sets the cache folders and single-threaded BLAS, as every bench
 
     if a.one is not None:
         out = one_case(a.n, a.one, a.steps, a.model)

@@ -2,7 +2,7 @@
 
 Usage::
 
-    python benchmarks/ucs_loading.py [--repeats 3] [--out benchmarks/results/session4]
+    python -m benchmarks.ucs_loading [--repeats 3] [--out benchmarks/results/session4]
         [--cases bench constant adaptive]
 
 Cases, run interleaved (one of each per round, ``--repeats`` rounds) in this process:
@@ -23,18 +23,17 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import sys
 import time
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
-import bench_common as B  # noqa: E402
+from benchmarks import bench_common as B
 
-from rocklab.runner import control_from_spec, material_from_spec  # noqa: E402
-from rocklab.spec.models import load_run_spec  # noqa: E402
-from rocklab.labtests.base import TestContext  # noqa: E402
-from rocklab.labtests.ucs import UCSTest  # noqa: E402
+HERE = Path(__file__).resolve().parent
+
+from rocklab.runner import control_from_spec, material_from_spec
+from rocklab.spec.models import load_run_spec
+from rocklab.labtests.base import TestContext
+from rocklab.labtests.ucs import UCSTest
 
 SPEC = HERE.parent / "specs" / "barun_dolomite_paper_step6.yaml"
 KEYS = ("ucs_mpa", "young_gpa", "poisson", "tangent_young_gpa", "peak_axial_strain",
@@ -61,7 +60,7 @@ def run_bench() -> dict:
     import contextlib
     import io
 
-    import ucs_paper_specimen
+    from benchmarks import ucs_paper_specimen
 
     with contextlib.redirect_stdout(io.StringIO()):
         out = ucs_paper_specimen.main([])

@@ -2,7 +2,7 @@
 
 Usage::
 
-    python benchmarks/ucs_paper_specimen.py [--velocity 0.05] [--post-peak 0.7] [--chunk 500]
+    python -m benchmarks.ucs_paper_specimen [--velocity 0.05] [--post-peak 0.7] [--chunk 500]
         [--curve FILE.csv]
 
 The model is built as in engine_throughput.py (the paper's 80 x 40 mm specimen from rocklab
@@ -24,17 +24,14 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import bench_common as B  # noqa: E402
+from benchmarks import bench_common as B
 
-import numpy as np  # noqa: E402
+import numpy as np
 
-from rocklab.engine.model import Model  # noqa: E402
-from rocklab.engine.state import Walls  # noqa: E402
+from rocklab.engine.model import Model
+from rocklab.engine.state import Walls
 
 MAX_STEPS = 3_000_000
 MAX_WALL_S = 540.0

@@ -25,9 +25,9 @@ def test_engine_throughput_json_contract(tmp_path):
     pack = tmp_path / "hex.txt"
     n = _hex_packing(pack)
     out = subprocess.run(
-        [sys.executable, str(ROOT / "benchmarks" / "engine_throughput.py"), "--packing", str(pack),
+        [sys.executable, "-m", "benchmarks.engine_throughput", "--packing", str(pack),
          "--steps", "50", "--repeats", "1", "--order", "file", "--json"],
-        capture_output=True, text=True, check=True, timeout=600)
+        capture_output=True, text=True, check=True, timeout=600, cwd=ROOT)
     doc = json.loads(out.stdout)
     for key in ("contact_updates_per_s", "n_particles", "n_contacts", "steps", "wall_s",
                 "threads"):

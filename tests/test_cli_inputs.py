@@ -148,12 +148,15 @@ def test_result_commands_on_non_results_exit_2(tmp_path, kind, cmd):
 
 
 def _fakes():
-    sys.path.insert(0, str(Path(__file__).parent / "results"))
-    try:
-        import _fakes
-    finally:
-        sys.path.pop(0)
-    return _fakes
+    """tests/results/_fakes.py (the results tests' fake runs), loaded from its file: that
+    folder is on the path only while pytest collects it."""
+    import importlib.util
+
+    path = Path(__file__).parent / "results" / "_fakes.py"
+    spec = importlib.util.spec_from_file_location("_fakes", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 def _incomplete_result(tmp_path) -> Path:

@@ -6,8 +6,10 @@
 #
 # One entry per report. Paths are relative to the repository root, and so are the commands,
 # which run with the root as working folder (`python` is the interpreter running rocklab,
-# `rocklab` is `python -m rocklab.cli`). The check re-renders in the repository itself and
-# ALWAYS puts the committed bytes of `outputs` and `also_writes` back afterwards.
+# `rocklab` is `python -m rocklab.cli`; the scripts are modules of the `validation` and
+# `benchmarks` packages, `python -m validation.<folder>.<script>`). The check re-renders in the
+# repository itself and ALWAYS puts the committed bytes of `outputs` and `also_writes` back
+# afterwards.
 #
 # Fields:
 #   name         unique; what `--only` selects
@@ -49,11 +51,12 @@ entries:
   status: rendered
   outputs: [validation/calibration/barun_main_job/steps.md]
   raw: [validation/calibration/barun_main_job/steps]
-  render: python validation/calibration/barun_main_job/steps.py report
+  render: python -m validation.calibration.barun_main_job.steps report
   notes: >-
     A new step is recomputed by `rocklab run steps/STEP.yaml --out RUN_DIR` (one programme at the
-    paper's geometry, about 35 min on 2 cores) and kept by `steps.py extract STEP RUN_DIR
-    steps/STEP.yaml`; nothing is compared automatically.
+    paper's geometry, about 35 min on 2 cores) and kept by
+    `python -m validation.calibration.barun_main_job.steps extract STEP RUN_DIR steps/STEP.yaml`;
+    nothing is compared automatically.
 
 - name: reach_map
   status: rendered
@@ -63,7 +66,7 @@ entries:
         validation/calibration/barun_fast_trust_region/calibration.json,
         validation/calibration/barun_flat_joint_gap05/calibration.json,
         rocklab/data/reach]
-  render: python validation/calibration/reach_map.py --tolerance 8.4
+  render: python -m validation.calibration.reach_map --tolerance 8.4
   also_writes: [validation/calibration/reach_map.png, validation/calibration/reach_map.svg]
   volatile: ['\(commit [0-9a-f]{7,40}\)', '"commit": "[0-9a-f]{7,40}"']
 
@@ -102,7 +105,7 @@ entries:
   outputs: [validation/diagnosis/barun.md]
   raw: [validation/diagnosis/barun_pb_fast/findings.json, validation/diagnosis/barun_pb_fast/run.json,
         rocklab/data/reach, validation/calibration/reach_map.md]
-  render: python validation/diagnosis/barun.py
+  render: python -m validation.diagnosis.barun
 
 - name: diagnosis_barun_run
   status: fresh_only
@@ -111,7 +114,7 @@ entries:
   raw: [rocklab/data/datasets/barun_dolomite, specs/barun_dolomite_parallel_bond_2026-12-13.yaml]
   fresh:
     full:
-      command: python validation/diagnosis/barun.py --run
+      command: python -m validation.diagnosis.barun --run
       cost: "fast fidelity, 3 seeds, flat-joint extension: 15-30 min on one core; rewrites barun_pb_fast/ in place"
 
 - name: real_rocks
@@ -123,7 +126,7 @@ entries:
   raw: [rocklab/data/datasets/carrara_marble, rocklab/data/datasets/dunnville_sandstone]
   fresh:
     ci:
-      command: python validation/diagnosis/real_rocks.py --fidelity tiny --seeds 4
+      command: python -m validation.diagnosis.real_rocks --fidelity tiny --seeds 4
       cost: "42 lab tests per rock at tiny fidelity, about 4 min wall per rock on the shared machine; rewrites the files in place"
   notes: >-
     The .md is written from the live diagnosis (simulated peaks per seed), which findings.json
@@ -133,40 +136,40 @@ entries:
   status: rendered
   outputs: [validation/diagnosis/curvature_fast.md]
   raw: [validation/diagnosis/curvature_fast.jsonl]
-  render: python validation/diagnosis/curvature_fast.py --fidelity fast --report
+  render: python -m validation.diagnosis.curvature_fast --fidelity fast --report
   fresh:
     full:
-      command: python validation/diagnosis/curvature_fast.py --fidelity fast
+      command: python -m validation.diagnosis.curvature_fast --fidelity fast
       cost: "nine calibrated diagnoses at fast fidelity, about 3 CPU min each (hb20_10seeds 6); appends the data sets not yet in curvature_fast.jsonl"
 
 - name: lr_calibration
   status: rendered
   outputs: [validation/diagnosis/lr_calibration.md]
   raw: [validation/diagnosis/lr_calibration.json]
-  render: python validation/diagnosis/lr_calibration.py report
+  render: python -m validation.diagnosis.lr_calibration report
   fresh:
     full:
-      command: python validation/diagnosis/lr_calibration.py run
+      command: python -m validation.diagnosis.lr_calibration run
       cost: "closed form, 9 cases x 4000 Gaussian nulls, about 2 CPU min; rewrites lr_calibration.json"
 
 - name: curvature_bound
   status: rendered
   outputs: [validation/diagnosis/curvature_bound.md]
   raw: [validation/diagnosis/curvature_bound.json]
-  render: python validation/diagnosis/curvature_bound.py report
+  render: python -m validation.diagnosis.curvature_bound report
   fresh:
     full:
-      command: python validation/diagnosis/curvature_bound.py run
+      command: python -m validation.diagnosis.curvature_bound run
       cost: "closed form, 48 designs x 500 Gaussian realisations plus the engine case hb20 of curvature_fast.jsonl, about 1 CPU min; rewrites curvature_bound.json"
 
 - name: power
   status: rendered
   outputs: [validation/diagnosis/power.md]
   raw: [validation/diagnosis/power.json, validation/diagnosis/power_counts.csv]
-  render: python validation/diagnosis/power.py --render
+  render: python -m validation.diagnosis.power --render
   fresh:
     full:
-      command: python validation/diagnosis/power.py --reps 20 --null-reps 1000
+      command: python -m validation.diagnosis.power --reps 20 --null-reps 1000
       cost: "closed-form surrogate, about 16 min on one core (4,300 diagnosed data sets); rewrites the raw files in place"
 
 - name: power_engine_tiny
@@ -175,10 +178,10 @@ entries:
   raw: [validation/diagnosis/power_engine_tiny.json, validation/diagnosis/power_engine_tiny_counts.csv,
         validation/diagnosis/power_baseline_tiny.json, validation/diagnosis/power_engine_tiny_notes.md,
         validation/diagnosis/power_engine_tiny_run1.log]
-  render: python validation/diagnosis/power.py --baseline engine --fidelity tiny --render
+  render: python -m validation.diagnosis.power --baseline engine --fidelity tiny --render
   fresh:
     full:
-      command: python validation/diagnosis/power.py --baseline engine --fidelity tiny --effects strength_scatter
+      command: python -m validation.diagnosis.power --baseline engine --fidelity tiny --effects strength_scatter
       cost: "6 engine baseline seeds at tiny fidelity (cached in power_baseline_tiny.json) plus the sweeps; about an hour"
   notes: >-
     The generated part only; the hand-written section from power_engine_tiny_run1.log is
@@ -189,10 +192,10 @@ entries:
   outputs: [validation/diagnosis/power_engine_fast.md]
   raw: [validation/diagnosis/power_engine_fast.json, validation/diagnosis/power_engine_fast_counts.csv,
         validation/diagnosis/power_baseline_fast.json]
-  render: python validation/diagnosis/power.py --baseline engine --fidelity fast --render
+  render: python -m validation.diagnosis.power --baseline engine --fidelity fast --render
   fresh:
     full:
-      command: python validation/diagnosis/power.py --baseline engine --fidelity fast --reps 20 --null-reps 200
+      command: python -m validation.diagnosis.power --baseline engine --fidelity fast --reps 20 --null-reps 200
       cost: "6 engine baseline seeds at the cheap fidelity (about 8 CPU min, cached in power_baseline_fast.json) plus the sweeps and 6 null programmes against it, about 10 CPU min"
 
 - name: interlock_flat_joint
@@ -200,10 +203,10 @@ entries:
   outputs: [validation/diagnosis/interlock_flat_joint.md]
   raw: [validation/diagnosis/interlock_flat_joint.jsonl, validation/diagnosis/interlock_flat_joint,
         validation/diagnosis/interlock_fast.jsonl]
-  render: python validation/diagnosis/interlock_flat_joint.py report
+  render: python -m validation.diagnosis.interlock_flat_joint report
   fresh:
     full:
-      command: python validation/diagnosis/interlock_flat_joint.py run
+      command: python -m validation.diagnosis.interlock_flat_joint run
       cost: "the flat-jointed data set (5 packing seeds, UCS, Brazilian, triaxial at 4 levels, cheap fidelity) and its diagnosis against the parallel bond (6 seeds), 21 CPU min; appends a line and rewrites interlock_flat_joint/"
 
 - name: interlock_fast
@@ -211,17 +214,17 @@ entries:
   outputs: [validation/diagnosis/interlock_fast.md]
   raw: [validation/diagnosis/interlock_fast.jsonl, validation/diagnosis/interlock_fast,
         validation/diagnosis/interlock_fast_extend.jsonl]
-  render: python validation/diagnosis/interlock_fast.py report
+  render: python -m validation.diagnosis.interlock_fast report
   fresh:
     full:
-      command: python validation/diagnosis/interlock_fast.py run
+      command: python -m validation.diagnosis.interlock_fast run
       cost: "three engine data sets (hidden rolling friction 0, 0.8, 1.5; 5 packing seeds) diagnosed at the cheap fidelity, about 12 CPU min each; appends to interlock_fast.jsonl and rewrites interlock_fast/mu_*/ (the engine data each diagnosis saw, which tests/analysis/test_diagnosis_interlock.py replays)"
 
 - name: power_engine_tiny_notes
   status: rendered
   outputs: [validation/diagnosis/power_engine_tiny_notes.md]
   raw: [validation/diagnosis/power_engine_tiny_run1.log]
-  render: python validation/diagnosis/power_engine_tiny_notes.py
+  render: python -m validation.diagnosis.power_engine_tiny_notes
   notes: >-
     The counts of a stopped first engine-baseline run, parsed from its log (that run wrote no
     other raw file).
@@ -230,20 +233,20 @@ entries:
   status: rendered
   outputs: [validation/diagnosis/sensitivity.md]
   raw: [validation/diagnosis/sensitivity.json, validation/diagnosis/interlock_tiny.json]
-  render: python validation/diagnosis/sensitivity.py report
+  render: python -m validation.diagnosis.sensitivity report
   fresh:
     full:
-      command: python validation/diagnosis/sensitivity.py run --reps 40
-      cost: "closed-form, about 2 CPU min; python validation/diagnosis/interlock_tiny.py (engine, tiny fidelity, about 3 CPU min) rewrites interlock_tiny.json; both overwrite their raw file"
+      command: python -m validation.diagnosis.sensitivity run --reps 40
+      cost: "closed-form, about 2 CPU min; python -m validation.diagnosis.interlock_tiny (engine, tiny fidelity, about 3 CPU min) rewrites interlock_tiny.json; both overwrite their raw file"
 
 - name: timing
   status: rendered
   outputs: [validation/diagnosis/timing.md]
   raw: [validation/diagnosis/timing/runs.jsonl]
-  render: python validation/diagnosis/timing.py report
+  render: python -m validation.diagnosis.timing report
   fresh:
     full:
-      command: python validation/diagnosis/timing.py run
+      command: python -m validation.diagnosis.timing run
       cost: "four diagnoses at fast fidelity on one pinned core, about 8 CPU min; appends to timing/runs.jsonl"
 
 # ---------------------------------------------------------------------------- L32 studies
@@ -254,7 +257,7 @@ entries:
   raw: [validation/flat_joint/study/results.csv, validation/flat_joint/study/plan.json,
         validation/flat_joint/study/runs, validation/flat_joint/study/attempts,
         validation/flat_joint/study/study.yaml]
-  render: python validation/flat_joint/analyse.py
+  render: python -m validation.flat_joint.analyse
   also_writes: [validation/flat_joint/fstats.png, validation/flat_joint/fstats.svg]
   volatile: ['\(commit [0-9a-f]{7,40}\)']
   json_rtol: 1.0e-9
@@ -269,7 +272,7 @@ entries:
   raw: [validation/l32/study/results.csv, validation/l32/study/plan.json, validation/l32/study/runs,
         validation/l32/study/attempts, validation/l32/study/study.yaml, validation/l32/servo,
         validation/l32/pfc5]
-  render: python validation/l32/compare.py
+  render: python -m validation.l32.compare
   json_rtol: 1.0e-9
   fresh:
     full:
@@ -289,7 +292,7 @@ entries:
   outputs: [validation/paper/anova_regression.md, validation/paper/anova_table5.json,
             validation/paper/regression_table5.json]
   raw: [rocklab/data/paper/dang2021_table5_orthogonal_L32.csv]
-  render: python validation/paper/make_anova_report.py
+  render: python -m validation.paper.make_anova_report
   also_writes: [validation/paper/fstats_table5.png, validation/paper/fstats_table5.svg]
   json_rtol: 1.0e-9
 
@@ -297,10 +300,10 @@ entries:
   status: rendered
   outputs: [validation/paper/reference_set/report.md, validation/paper/reference_set/report.json]
   raw: [validation/paper/reference_set]
-  render: python validation/paper/reference_set.py report
+  render: python -m validation.paper.reference_set report
   json_rtol: 1.0e-9
   notes: >-
-    A genesis option is recomputed by `python validation/paper/reference_set.py run --label LABEL
+    A genesis option is recomputed by `python -m validation.paper.reference_set run --label LABEL
     --fidelity fast --genesis KEY=VALUE ...` (the 38 published PFC2D runs, about 12 CPU minutes
     at fast fidelity); runs.jsonl is appended run by run and resumes.
 
@@ -309,12 +312,12 @@ entries:
   outputs: [validation/paper/genesis_search/report.md, validation/paper/genesis_search/report.json]
   raw: [validation/paper/genesis_search/servo, validation/paper/genesis_search/distribute,
         validation/paper/genesis_search/distribute_servo]
-  render: python validation/paper/genesis_search.py analyse
+  render: python -m validation.paper.genesis_search analyse
   json_rtol: 1.0e-9
   notes: >-
     The three studies are recomputed by `rocklab study run validation/paper/genesis_search/PROC/study.yaml
     --out validation/paper/genesis_search/PROC/study` (112 + 56 + 28 programmes at fast fidelity,
-    about 80 CPU minutes); `genesis_search.py plan` rewrites their design and spec files.
+    about 80 CPU minutes); `python -m validation.paper.genesis_search plan` rewrites their design and spec files.
 
 - name: paper_step6_runs
   status: fresh_only
@@ -340,10 +343,10 @@ entries:
         validation/paper/step6_gap03/summary.json, validation/l32/comparison.json,
         validation/paper/reference_set/report.json, validation/paper/genesis_search/report.json,
         validation/paper/genesis_search/servo, rocklab/data/paper/dang2021_table6_calibration_steps.csv]
-  render: python validation/paper/engine_vs_pfc.py
+  render: python -m validation.paper.engine_vs_pfc
   fresh:
     full:
-      command: python validation/paper/installation_gap.py run
+      command: python -m validation.paper.installation_gap run
       cost: "seven gaps x (UCS + Brazilian) at the paper's geometry, about 1.5 CPU min per gap; appends to installation_gap/runs.jsonl (gaps already there are skipped: delete the file to recompute)"
   notes: >-
     The other raw files are made by their own entries (paper_step6_runs, l32_comparison,
@@ -354,10 +357,10 @@ entries:
   status: rendered
   outputs: [validation/quasistatic/stop_rule.md]
   raw: [validation/quasistatic/stop_rule.jsonl]
-  render: python validation/quasistatic/stop_rule.py report
+  render: python -m validation.quasistatic.stop_rule report
   fresh:
     full:
-      command: python validation/quasistatic/stop_rule.py run --gaps 0.001
+      command: python -m validation.quasistatic.stop_rule run --gaps 0.001
       cost: "38 triaxial tests (3 confinements each) at the cheap fidelity, about 20 CPU min; `extract validation/l32/servo` adds the L32 study's paper-geometry curves from its .h5 files (not committed); both append to stop_rule.jsonl"
 
 - name: ucs_post_peak
@@ -365,7 +368,7 @@ entries:
   mode: embedded
   outputs: [validation/quasistatic/ucs_post_peak.md]
   raw: [validation/calibration/barun_main_job/steps, validation/quasistatic/adaptive_loading/curves]
-  render: python validation/quasistatic/ucs_post_peak.py
+  render: python -m validation.quasistatic.ucs_post_peak
 
 - name: rate_halving
   status: rendered
@@ -373,10 +376,10 @@ entries:
             validation/quasistatic/rate_halving_constant.md]
   raw: [validation/quasistatic/rate_halving.json, validation/quasistatic/rate_halving_adaptive.json,
         validation/quasistatic/rate_halving_constant.json]
-  render: python validation/quasistatic/rate_halving.py --render validation/quasistatic/rate_halving.json validation/quasistatic/rate_halving_adaptive.json validation/quasistatic/rate_halving_constant.json
+  render: python -m validation.quasistatic.rate_halving --render validation/quasistatic/rate_halving.json validation/quasistatic/rate_halving_adaptive.json validation/quasistatic/rate_halving_constant.json
   fresh:
     full:
-      command: python validation/quasistatic/rate_halving.py --loading adaptive
+      command: python -m validation.quasistatic.rate_halving --loading adaptive
       cost: "UCS + Brazilian at the paper's geometry at two speeds, about 20 min on one core; rewrites the files in place"
 
 - name: rate_ensemble
@@ -384,10 +387,10 @@ entries:
   mode: embedded
   outputs: [validation/quasistatic/rate_ensemble.md]
   raw: [validation/quasistatic/rate_ensemble.jsonl]
-  render: python validation/quasistatic/rate_ensemble.py --render
+  render: python -m validation.quasistatic.rate_ensemble --render
   fresh:
     full:
-      command: python validation/quasistatic/rate_ensemble.py --seeds 1 12
+      command: python -m validation.quasistatic.rate_ensemble --seeds 1 12
       cost: "UCS + Brazilian at the paper's geometry at 0.1, 0.05 and 0.025 m/s on 12 packings, about 45 CPU min; appends to rate_ensemble.jsonl (rows already there are skipped: delete the file to recompute); the committed file also holds the runs of the commands in rate_ensemble.md"
   notes: >-
     The tables are rendered; the findings around them are prose.
@@ -397,7 +400,7 @@ entries:
   mode: embedded
   outputs: [validation/quasistatic/adaptive_loading.md]
   raw: [validation/quasistatic/adaptive_loading/runs.jsonl]
-  render: python validation/quasistatic/adaptive_loading/summarize.py
+  render: python -m validation.quasistatic.adaptive_loading.summarize
   notes: >-
     The tables (runs, ensembles, adaptive vs constant) are rendered; the findings around them
     are prose. The curves (adaptive_loading/curves/*.npz) are kept for the figures of the text.
@@ -427,7 +430,7 @@ entries:
             validation/yade/examples/two_particle_shear.json, validation/yade/examples/two_particle_shear_compression.json,
             validation/yade/examples/two_particle_tension.json]
   raw: [validation/yade/make_examples.py]
-  render: python validation/yade/make_examples.py
+  render: python -m validation.yade.make_examples
 
 - name: yade_speed
   status: rendered
@@ -435,7 +438,7 @@ entries:
   raw: [benchmarks/results/yade_cohfrict_1thread.txt,
         benchmarks/results/throughput_pack10k_morton_next_to_yade.jsonl,
         benchmarks/results/throughput_pack10k_file_next_to_yade.jsonl]
-  render: python validation/yade/speed.py
+  render: python -m validation.yade.speed
   fresh:
     full:
       command: "ONLY=yade bash benchmarks/run_all.sh"
@@ -455,7 +458,7 @@ entries:
   mode: embedded
   outputs: [benchmarks/results.md]
   raw: [benchmarks/results/session4]
-  render: python benchmarks/summarize_ucs_loading.py benchmarks/results/session4
+  render: python -m benchmarks.summarize_ucs_loading benchmarks/results/session4
   notes: The loading-schedule table of the 2026-12-17 08:40 update only.
 
 - name: benchmarks_results
@@ -470,7 +473,7 @@ entries:
         benchmarks/results/throughput_pack10k_morton_next_to_yade.jsonl,
         benchmarks/results/throughput_pack10k_file_next_to_yade.jsonl, benchmarks/results/session4,
         benchmarks/results/session7, benchmarks/results/session9]
-  render: python benchmarks/render_results.py
+  render: python -m benchmarks.render_results
   fresh:
     full:
       command: sh benchmarks/run_all.sh
@@ -491,7 +494,7 @@ entries:
         validation/l32/comparison.json, rocklab/data/paper/dang2021_table7_actual_vs_simulated.csv,
         rocklab/data/paper/dang2021_table6_calibration_steps.csv,
         benchmarks/results/session9/main_job_lpt.json]
-  render: python validation/readme_figures.py
+  render: python -m validation.readme_figures
   notes: >-
     The README's measured figures are the tables of "Results at a glance", printed by the
     render; the rest of the README is prose without measured figures (parameters, designs).

@@ -1,6 +1,6 @@
 """Print the figure blocks the top-level README.md quotes, from committed raw files only.
 
-    python validation/readme_figures.py
+    python -m validation.readme_figures
 
 Each block is a markdown table separated by a blank line; `rocklab validate all` checks (mode
 ``embedded``) that every block appears verbatim in README.md, so a README figure cannot drift
@@ -12,8 +12,11 @@ the paper's Table 7 (``rocklab.data.reference``), ``validation/paper/step6_pfc5/
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
+
+from validation.calibration.barun_main_job import steps  # the main job's own report
+from validation.paper import engine_vs_pfc  # the preset comparison
+from validation.report import pct
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -25,10 +28,6 @@ TABLE_COLUMN = {"ucs_mpa": "UCS_MPa", "tensile_strength_mpa": "TS_MPa", "young_g
                 "poisson": "nu", "friction_angle_deg": "theta_deg", "cohesion_mpa": "C_MPa"}
 
 
-def pct(fraction: float) -> str:
-    return f"{100 * fraction:+.1f} %".replace("-", "−")
-
-
 def _row(label: str, offsets: dict[str, float]) -> str:
     worst = max(abs(v) for v in offsets.values())
     return (f"| {label} | " + " | ".join(pct(offsets[k]) for k in KEYS)
@@ -36,9 +35,6 @@ def _row(label: str, offsets: dict[str, float]) -> str:
 
 
 def main_job_block() -> str:
-    sys.path.insert(0, str(HERE / "calibration" / "barun_main_job"))
-    import steps  # noqa: E402  (the main job's own report script)
-
     from rocklab.data.reference import paper_table
 
     measured = steps.MEASURED
@@ -61,7 +57,7 @@ def main_job_block() -> str:
               "|---|---|---|",
               f"| the committed run, `rocklab run specs/barun_dolomite.yaml` (an earlier "
               f"session) | {prov['workers']} | {prov['wall_s'] / 60:.0f} min |",
-              f"| `python benchmarks/main_job.py` (the same command, this host alone; the same "
+              f"| `python -m benchmarks.main_job` (the same command, this host alone; the same "
               f"six numbers) | {bench['workers']} | {bench['wall_s'] / 60:.0f} min |"]
     return "\n".join(lines)
 
@@ -82,9 +78,6 @@ def pfc_block() -> str:
 
     # the preset's row of engine_vs_pfc.md section 4b (TS from the paper's disk, made as the
     # preset makes it; the rest from the cheap fidelity), chosen by the preset's own fields
-    sys.path.insert(0, str(HERE / "paper"))
-    import engine_vs_pfc  # noqa: E402  (sibling script: the preset comparison)
-
     pfc5 = GENESIS_PRESETS["pfc5"]
     carved = pfc5.get("disk_genesis", "vessel") == "carved"
     row = engine_vs_pfc.candidate_row(ref, pfc5["installation_gap_ratio"],

@@ -16,10 +16,7 @@ from rocklab.analysis.diagnosis import diagnose
 from rocklab.analysis.synthetic import engine_dataset
 from rocklab.cli.diagnose import diagnose as diagnose_cmd
 from rocklab.spec.loader import dump_yaml
-
-BASE = dict(emod_gpa=20.0, kratio=2.0, pb_emod_gpa=12.0, pb_kratio=2.0, pb_tensile_mpa=60.0,
-            strength_ratio=1.0, friction=0.5, pb_friction_angle_deg=30.0,
-            pb_radius_multiplier=1.0)
+from validation.materials import BASE
 HIDDEN_CCS = 0.004  # crack_closure_strain of the hidden effect (crack_fraction 0.1)
 
 

@@ -41,7 +41,7 @@ from rocklab.analysis.diagnosis import (MeasuredView, SimulatedSet, _extend_inte
 from rocklab.data.dataset import load_dataset
 from rocklab.analysis.synthetic import engine_dataset
 
-from test_diagnosis import BASE
+from validation.materials import BASE
 
 HIDDEN_MU = 0.4  # rolling_friction of the hidden effect (the extension searches a grid 0, 0.15, 0.4,
 # 0.8 and refines it once around its minimum)

@@ -31,8 +31,7 @@ from rocklab.engine.model import Model, ParameterError
 from rocklab.engine.state import Particles, RunControl, Walls
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
-import threads_case as case  # noqa: E402
+import threads_case as case  # this folder's case script, on the path under pytest (rootdir mode)
 
 REFERENCE_TEMPLATE = HERE / "reference" / "serial_kernel_template_b53dc3e.py"
 STEPS = 2000

@@ -537,16 +537,12 @@ def test_the_pfc5_preset_is_the_best_option_of_the_committed_reference_set():
     reference_set/report.json: TS from the paper's disk, the rest from the cheap fidelity), not
     a hand-typed guess; its procedure and installation stress are those of the candidates
     (servo, rocklab's default installation stress)."""
-    import importlib.util
     import json
 
     from rocklab.genesis.specimen import GENESIS_PRESETS
+    from validation.paper import engine_vs_pfc as evp
 
     root = Path(__file__).resolve().parents[2]
-    path = root / "validation" / "paper" / "engine_vs_pfc.py"
-    spec = importlib.util.spec_from_file_location("engine_vs_pfc", path)
-    evp = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(evp)
     doc = json.loads((root / "validation" / "paper" / "reference_set" / "report.json").read_text())
     rows = evp.preset_comparison(doc)
     assert len(rows) >= 2, "the committed reference set compares fewer than two gaps"

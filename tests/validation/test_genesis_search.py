@@ -7,7 +7,7 @@ import pytest
 
 
 def test_the_design_crosses_every_genesis_option_with_the_screening_runs(gs):
-    rs = gs._reference()
+    rs = gs.rs
     table = rs.reference_table()
     runs = gs.screening_runs(table)
     assert runs[:6] == [f"t6:{k}" for k in range(1, 7)] and len(set(runs)) == 14
@@ -29,7 +29,7 @@ def test_the_design_crosses_every_genesis_option_with_the_screening_runs(gs):
 
 def _fake_results(gs, table, gap_effect):
     """Runs whose UCS is PFC's times (1 + gap_effect * gap); every other response PFC's."""
-    rs = gs._reference()
+    rs = gs.rs
     ref = table.set_index("id")
     rows = []
     for procedure, (second, levels) in gs.SECOND.items():
@@ -54,7 +54,7 @@ def _fake_results(gs, table, gap_effect):
 
 
 def test_the_summary_names_the_best_option_and_what_the_gap_explains(gs):
-    table = gs._reference().reference_table()
+    table = gs.rs.reference_table()
     # t6:2 and t6:3 have no theta/C in the paper: those responses skip them
     res = _fake_results(gs, table, gap_effect=-1.0)
     doc = gs.summarize(res, table)
@@ -77,13 +77,13 @@ def test_the_summary_names_the_best_option_and_what_the_gap_explains(gs):
 
 
 def test_an_option_with_failed_runs_is_reported_and_not_judged(gs):
-    table = gs._reference().reference_table()
+    table = gs.rs.reference_table()
     res = _fake_results(gs, table, gap_effect=-1.0)
     # every distribute run at the smallest gap fails, as a broken specimen would
     bad = (res["procedure"] == "distribute") & (res["installation_gap_ratio"] == 0.001)
     res.loc[bad, "status"] = "failed"
     res.loc[bad, "error"] = "RuntimeError: triaxial: confinement 5.0 MPa not reached (stresses 0)"
-    for k in gs._reference().RESPONSES:
+    for k in gs.rs.RESPONSES:
         res.loc[bad, k] = np.nan
     doc = gs.summarize(res, table)
     e = doc["options"]["distribute g=0.001 n=0.16"]

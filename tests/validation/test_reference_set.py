@@ -86,9 +86,8 @@ def test_a_run_set_of_one_test_gives_only_that_response(rs):
 def test_the_preset_comparison_takes_ts_from_the_paper_disk(tmp_path):
     """engine_vs_pfc.py: each candidate's six medians come from its cheap-fidelity run set,
     except TS, which comes from its paper-disk run set; the best is the smallest worst."""
-    from conftest import _script
+    from validation.paper import engine_vs_pfc as evp
 
-    evp = _script("validation/paper/engine_vs_pfc.py")
     resp = lambda **m: {k: {"median_offset": m.get(k, 0.0), "spearman_rho": 0.9}
                         for k in evp.RESPONSES}
     doc = {"servo": {"responses": resp(ucs_mpa=-0.5, tensile_strength_mpa=0.5), "anova": {}},

@@ -13,7 +13,7 @@ in the box. theta and C are the paper's fit, through the UCS and the triaxial pe
 ``genesis``, e.g. a larger installation gap) is mapped as a family of its own.
 
 Writes ``reach_map.md``, ``reach_map.png``/``.svg`` and ``reach_map.json`` beside this script.
-Run: ``python validation/calibration/reach_map.py [--tolerance 8.4]``.
+Run: ``python -m validation.calibration.reach_map [--tolerance 8.4]``.
 """
 from __future__ import annotations
 

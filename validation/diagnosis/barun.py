@@ -1,8 +1,8 @@
 """The diagnosis on the Barun dolomite (issue 11, item 4): run it, and write ``barun.md``.
 
-    python validation/diagnosis/barun.py --run   # re-run the diagnosis (fast fidelity, 3 seeds,
+    python -m validation.diagnosis.barun --run   # re-run the diagnosis (fast fidelity, 3 seeds,
                                                   # with the flat-joint extension; ~15-30 min)
-    python validation/diagnosis/barun.py         # rewrite barun.md from the committed outputs
+    python -m validation.diagnosis.barun         # rewrite barun.md from the committed outputs
 
 The run is ``rocklab diagnose rocklab/data/datasets/barun_dolomite --material
 specs/barun_dolomite_parallel_bond_2026-12-13.yaml --fidelity fast --seeds 3 --extend`` in one process (no workers), so
@@ -16,11 +16,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import subprocess
 import sys
 import time
 from pathlib import Path
+
+from validation.report import fmt
 
 REPO = Path(__file__).resolve().parents[2]
 HERE = Path(__file__).resolve().parent
@@ -67,10 +68,6 @@ def run() -> None:
     _write(d, time.process_time() - c0, time.perf_counter() - t0, "extended")
 
 
-def _f(v, fmt=".3g") -> str:
-    return "–" if v is None or (isinstance(v, float) and not math.isfinite(v)) else format(v, fmt)
-
-
 def _reach_lines(doc: dict) -> list[str]:
     checks = doc["checks"]
     sr = checks["strength_ratio"]["evidence"]
@@ -79,15 +76,15 @@ def _reach_lines(doc: dict) -> list[str]:
     return [
         "| quantity | Barun (Table 1) | reach of the parallel bond | with the 10 % margin | "
         "found |", "|---|---|---|---|---|",
-        f"| UCS/TS | {_f(u['value'])} | {_f(u['reachable_range'][0])}–"
-        f"{_f(u['reachable_range'][1])} | {_f(u['range_with_margin'][0])}–"
-        f"{_f(u['range_with_margin'][1])} | {checks['strength_ratio']['detected']} |",
-        f"| R = 2C·√q/UCS | {_f(r['value'])} | {_f(r['reachable_range'][0])}–"
-        f"{_f(r['reachable_range'][1])} | {_f(r['range_with_margin'][0])}–"
-        f"{_f(r['range_with_margin'][1])} | {checks['envelope_intercept']['detected']} |", "",
+        f"| UCS/TS | {fmt(u['value'])} | {fmt(u['reachable_range'][0])}–"
+        f"{fmt(u['reachable_range'][1])} | {fmt(u['range_with_margin'][0])}–"
+        f"{fmt(u['range_with_margin'][1])} | {checks['strength_ratio']['detected']} |",
+        f"| R = 2C·√q/UCS | {fmt(r['value'])} | {fmt(r['reachable_range'][0])}–"
+        f"{fmt(r['reachable_range'][1])} | {fmt(r['range_with_margin'][0])}–"
+        f"{fmt(r['range_with_margin'][1])} | {checks['envelope_intercept']['detected']} |", "",
         f"Reach source: {sr['design']}, widened by what the diagnosed material itself reached "
-        f"(UCS/TS {_f(sr.get('simulated_ucs_over_ts'))}, R "
-        f"{_f(ei.get('simulated_intercept_ratio'))} at {doc['fidelity']} fidelity)."]
+        f"(UCS/TS {fmt(sr.get('simulated_ucs_over_ts'))}, R "
+        f"{fmt(ei.get('simulated_intercept_ratio'))} at {doc['fidelity']} fidelity)."]
 
 
 def _gain_table(ext: dict) -> list[str]:
@@ -96,11 +93,11 @@ def _gain_table(ext: dict) -> list[str]:
     for part, seen in (("fit", "yes"), ("held_out", "**no**")):
         p = ext[part]
         for k in p["on"]:
-            rows.append(f"| {NAMES[k]} | {seen} | {_f(p['measured'][k], '.4g')} | "
-                        f"{_f(p['simulated_before'].get(k), '.4g')} | "
-                        f"{_f(p['errors_before_percent'].get(k), '+.1f')} % | "
-                        f"{_f(p['simulated_after'].get(k), '.4g')} | "
-                        f"{_f(p['errors_after_percent'].get(k), '+.1f')} % |")
+            rows.append(f"| {NAMES[k]} | {seen} | {fmt(p['measured'][k], '.4g')} | "
+                        f"{fmt(p['simulated_before'].get(k), '.4g')} | "
+                        f"{fmt(p['errors_before_percent'].get(k), '+.1f')} % | "
+                        f"{fmt(p['simulated_after'].get(k), '.4g')} | "
+                        f"{fmt(p['errors_after_percent'].get(k), '+.1f')} % |")
     return rows
 
 
@@ -147,21 +144,21 @@ def _extension_lines(doc: dict, ext: dict, run_info: dict) -> list[str]:
          "the comparison favours it.", ""]
     L += _gain_table(ext)
     L += ["", f"**Verdict: {ext['verdict']}.**", "",
-          f"UCS/TS: parallel bond {_f(ext['ucs_over_ts_before'])}, flat joint "
-          f"{_f(ext['ucs_over_ts_after'])}. R: measured {_f(ext['intercept_ratio_measured'])}, "
-          f"parallel bond {_f(ext['intercept_ratio_before'])}, flat joint "
-          f"{_f(ext['intercept_ratio_after'])}.", "",
-          "Flat-joint parameters: " + ", ".join(f"{k} {_f(v, '.4g')}" for k, v in
+          f"UCS/TS: parallel bond {fmt(ext['ucs_over_ts_before'])}, flat joint "
+          f"{fmt(ext['ucs_over_ts_after'])}. R: measured {fmt(ext['intercept_ratio_measured'])}, "
+          f"parallel bond {fmt(ext['intercept_ratio_before'])}, flat joint "
+          f"{fmt(ext['intercept_ratio_after'])}.", "",
+          "Flat-joint parameters: " + ", ".join(f"{k} {fmt(v, '.4g')}" for k, v in
                                                 ext["parameters"].items()) + ".", ""]
     base_tests = doc["n_simulated_tests"] - ext["n_simulated_tests"]
     cpu_ext = ext.get("cpu_s")
     L += ["## Cost", "", "| figure | lab tests | CPU s |", "|---|---|---|",
           f"| base simulation (UCS, Brazilian, triaxial 5/10/20 MPa × {len(doc['seeds'])} seeds) "
-          f"| {base_tests} | {_f(run_info['cpu_s'] - cpu_ext, '.0f')} |",
+          f"| {base_tests} | {fmt(run_info['cpu_s'] - cpu_ext, '.0f')} |",
           f"| flat-joint fit ({cal['iterations']} evaluations) and prediction of θ, C | "
           f"{ext['n_simulated_tests']} ({cal['n_simulated_tests']} + "
-          f"{ext['n_simulated_tests'] - cal['n_simulated_tests']}) | {_f(cpu_ext, '.0f')} |",
-          f"| total | {doc['n_simulated_tests']} | {_f(run_info['cpu_s'], '.0f')} |", "",
+          f"{ext['n_simulated_tests'] - cal['n_simulated_tests']}) | {fmt(cpu_ext, '.0f')} |",
+          f"| total | {doc['n_simulated_tests']} | {fmt(run_info['cpu_s'], '.0f')} |", "",
           "A triaxial test counts once per confinement. CPU seconds are the process time of the "
           "one process that ran everything (kernel compilation included).", ""]
     return L
@@ -179,7 +176,7 @@ def _not_measured_lines(doc: dict, run_info: dict) -> list[str]:
             "(`tests/analysis/test_diagnosis_barun.py`).", "",
             "## Cost", "", "| figure | lab tests | CPU s |", "|---|---|---|",
             f"| base simulation (UCS, Brazilian, triaxial 5/10/20 MPa × {len(doc['seeds'])} seeds) "
-            f"and the checks | {doc['n_simulated_tests']} | {_f(run_info['cpu_s'], '.0f')} |", "",
+            f"and the checks | {doc['n_simulated_tests']} | {fmt(run_info['cpu_s'], '.0f')} |", "",
             "A triaxial test counts once per confinement. CPU seconds are the process time of the "
             "one process that ran everything (kernel compilation included; specimens were "
             "partly cached).", ""]

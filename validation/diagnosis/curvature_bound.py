@@ -1,7 +1,7 @@
 """What curvature the data can hold: rocklab's test against the best possible one (issue 14, item 4).
 
-    python validation/diagnosis/curvature_bound.py run [--draws 500]   # curvature_bound.json
-    python validation/diagnosis/curvature_bound.py report              # curvature_bound.md
+    python -m validation.diagnosis.curvature_bound run [--draws 500]   # curvature_bound.json
+    python -m validation.diagnosis.curvature_bound report              # curvature_bound.md
 
 Closed-form Hoek–Brown "measured" peaks (sigma_ci 100 MPa, m_i 10–30), log-normal replicate
 scatter of CoV 3, 4 or 6 %, 2 or 3 replicates per confinement, at the confinements of
@@ -227,6 +227,6 @@ def report() -> str:
 
 
 if __name__ == "__main__":
-    from draws_cli import main  # this folder's shared command line (the script's own dir)
+    from validation.diagnosis.draws_cli import main  # the folder's shared command line
 
     main(__doc__, run, report, draws=500)

@@ -1,9 +1,9 @@
 """Hidden curvature at an engine fidelity, with the likelihood-ratio test (issue 14, item 4).
 
-Run:  nice -n 10 python validation/diagnosis/curvature_fast.py [--fidelity fast] [--sets hb20 ...]
+Run:  nice -n 10 python -m validation.diagnosis.curvature_fast [--fidelity fast] [--sets hb20 ...]
       -> one JSON line per data set appended to validation/diagnosis/curvature_<fidelity>.jsonl
          (a set already there is skipped; delete its line to re-run it), then the .md
-      python validation/diagnosis/curvature_fast.py --report   # the .md from the .jsonl only
+      python -m validation.diagnosis.curvature_fast --report   # the .md from the .jsonl only
 
 Three closed-form "measured" data sets diagnosed against the engine (calibrated first, as
 ``rocklab diagnose`` does without ``--material``), decisions at the default family-wise alpha
@@ -44,6 +44,7 @@ from pathlib import Path
 
 from rocklab.analysis.diagnosis import diagnose
 from rocklab.analysis.synthetic import blind_dataset, programme_dataset
+from validation.report import fmt
 
 HERE = Path(__file__).parent
 SIX_LEVELS = (10.0, 18.0, 26.0, 34.0, 42.0, 50.0)
@@ -153,11 +154,10 @@ def _write(rows: list[dict], fidelity: str) -> None:
          "| data set | findings | curvature found | LR t | df | p (one-sided) | Holm p | F-test p "
          "| simulated tests | CPU [s] |",
          "|---|---|---|---|---|---|---|---|---|---|"]
-    f = lambda v: "–" if v is None else f"{v:.3g}"
     for r in rows:
         L.append(f"| {r['data_set']} | {', '.join(r['findings']) or 'none'} | "
-                 f"{r['curvature_found']} | {f(r['t'])} | {f(r['df'])} | {f(r['p_one_sided'])} | "
-                 f"{f(r['holm_p'])} ({r['holm_family_size']}) | {f(r['f_test_p'])} | "
+                 f"{r['curvature_found']} | {fmt(r['t'])} | {fmt(r['df'])} | {fmt(r['p_one_sided'])} | "
+                 f"{fmt(r['holm_p'])} ({r['holm_family_size']}) | {fmt(r['f_test_p'])} | "
                  f"{r['simulated_tests']} | {r['cpu_s']:.0f} |")
     L.append("")
     (HERE / f"curvature_{fidelity}.md").write_text("\n".join(L))

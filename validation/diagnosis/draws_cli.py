@@ -1,7 +1,7 @@
 """The command line the seeded Monte-Carlo scripts of this folder share:
 
-    python <script>.py run [--draws N]   # the raw JSON
-    python <script>.py report            # the .md from the raw JSON
+    python -m validation.diagnosis.<script> run [--draws N]   # the raw JSON
+    python -m validation.diagnosis.<script> report            # the .md from the raw JSON
 
 ``run`` writes the raw file and then reports, as ``report`` alone does (used by
 ``lr_calibration.py`` and ``curvature_bound.py``).

@@ -1,7 +1,7 @@
 """Grain interlock hidden in engine data at the cheap fidelity: what the diagnosis sees (issue 14).
 
-    python validation/diagnosis/interlock_fast.py run [--mus 0 0.8 1.5] [--seeds 101-105]
-    python validation/diagnosis/interlock_fast.py report        # interlock_fast.md
+    python -m validation.diagnosis.interlock_fast run [--mus 0 0.8 1.5] [--seeds 101-105]
+    python -m validation.diagnosis.interlock_fast report        # interlock_fast.md
 
 ``run``: for each hidden rolling friction mu_r (0 is the null twin), a "measured" data set from
 the engine itself (the BASE material of ``tests/analysis/test_diagnosis.py`` with
@@ -23,9 +23,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
 from pathlib import Path
+
+from validation.materials import BASE
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
@@ -94,9 +95,6 @@ def measure(mu: float, seeds: list[int], sim_seeds: int) -> dict:
     from rocklab.analysis.diagnosis import diagnose
     from rocklab.analysis.synthetic import engine_dataset
 
-    sys.path.insert(0, str(ROOT / "tests" / "analysis"))
-    from test_diagnosis import BASE
-
     cpu0 = time.process_time()
     folder = folder_for(mu)
     if folder.exists():
@@ -130,9 +128,6 @@ def extend(mu: float, sim_seeds: int, workers: int) -> dict:
 
     from rocklab.analysis.diagnosis import diagnose
     from rocklab.data.dataset import load_dataset
-
-    sys.path.insert(0, str(ROOT / "tests" / "analysis"))
-    from test_diagnosis import BASE
 
     cpu0 = time.process_time()
     t0 = time.perf_counter()

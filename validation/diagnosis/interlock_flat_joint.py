@@ -1,8 +1,8 @@
 """Grain interlock hidden by another model: flat-jointed engine data diagnosed against the
 parallel bond (issue 14, item 1: "grain interlock by engine data from a different model").
 
-    python validation/diagnosis/interlock_flat_joint.py run       # engine, about 40 CPU min
-    python validation/diagnosis/interlock_flat_joint.py report    # interlock_flat_joint.md
+    python -m validation.diagnosis.interlock_flat_joint run       # engine, about 40 CPU min
+    python -m validation.diagnosis.interlock_flat_joint report    # interlock_flat_joint.md
 
 ``run``: the "measured" data set is the engine with the flat joint of the Barun main job
 (``specs/barun_dolomite.yaml``: its material and its installation gap), packing seeds 101-105 at
@@ -23,9 +23,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
 from pathlib import Path
+
+from validation.diagnosis import interlock_fast  # the shared programme, record and replay
+from validation.materials import BASE
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
@@ -35,8 +37,6 @@ OUT = HERE / "interlock_flat_joint.md"
 SPEC = ROOT / "specs" / "barun_dolomite.yaml"
 SEEDS = list(range(101, 106))
 
-sys.path.insert(0, str(HERE))
-import interlock_fast  # noqa: E402  (the shared programme, record and replay)
 
 
 def rock() -> tuple[dict, dict]:
@@ -55,9 +55,6 @@ def measure(sim_seeds: int) -> dict:
 
     from rocklab.analysis.diagnosis import diagnose
     from rocklab.analysis.synthetic import engine_dataset
-
-    sys.path.insert(0, str(ROOT / "tests" / "analysis"))
-    from test_diagnosis import BASE
 
     cpu0 = time.process_time()
     if FOLDER.exists():

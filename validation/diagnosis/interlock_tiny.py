@@ -1,6 +1,6 @@
 """What rolling friction (grain interlock) does to the lab programme at tiny fidelity.
 
-Run:  python validation/diagnosis/interlock_tiny.py [--seeds 101-105]
+Run:  python -m validation.diagnosis.interlock_tiny [--seeds 101-105]
       -> interlock_tiny.json (raw: every seed's UCS, TS, E, peaks, theta), then
          ``sensitivity.py report`` renders its "grain interlock" section of sensitivity.md
 
@@ -15,15 +15,15 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 from scipy import stats
 
+from validation.materials import BASE
+
 HERE = Path(__file__).parent
-ROOT = HERE.parents[1]
 MUS = (0.0, 0.1, 0.2, 0.4, 0.8, 1.5, 2.0)
 CONF = (8.0, 16.0, 32.0, 48.0)
 HEADING = "## grain interlock (rolling friction; engine data, tiny fidelity)"
@@ -32,9 +32,6 @@ HEADING = "## grain interlock (rolling friction; engine data, tiny fidelity)"
 def sweep(seeds, mus=MUS, conf=CONF):
     from rocklab.analysis.diagnosis import simulate_seed
     from rocklab.mechanics import mohr_coulomb_fit
-
-    sys.path.insert(0, str(ROOT / "tests" / "analysis"))
-    from test_diagnosis import BASE
 
     rows = {}
     for mu in mus:
@@ -114,7 +111,4 @@ if __name__ == "__main__":
     ap.add_argument("--seeds", default="101-105", help="first-last packing seed")
     a, b = map(int, ap.parse_args().seeds.split("-"))
     main(list(range(a, b + 1)))
-    sys.path.insert(0, str(HERE))
-    import sensitivity  # noqa: E402
-
-    print(sensitivity.report())
+    print("wrote interlock_tiny.json; `python -m validation.diagnosis.sensitivity report` renders it")

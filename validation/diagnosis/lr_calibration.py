@@ -1,7 +1,7 @@
 """Type-I error of the curvature likelihood-ratio test on Gaussian nulls (issue 14, item 4).
 
-    python validation/diagnosis/lr_calibration.py run [--draws 4000]   # lr_calibration.json
-    python validation/diagnosis/lr_calibration.py report               # lr_calibration.md
+    python -m validation.diagnosis.lr_calibration run [--draws 4000]   # lr_calibration.json
+    python -m validation.diagnosis.lr_calibration report               # lr_calibration.md
 
 Straight envelopes on both sides (measured: 100 MPa + 4.6 sigma3; simulated: 90 MPa + 5.29
 sigma3, a miscalibrated base), log-normal scatter of CoV ``cov_measured`` (replicates) and 4 %
@@ -107,6 +107,6 @@ def report() -> str:
 
 
 if __name__ == "__main__":
-    from draws_cli import main  # this folder's shared command line (the script's own dir)
+    from validation.diagnosis.draws_cli import main  # the folder's shared command line
 
     main(__doc__, run, report, draws=4000)

@@ -1,11 +1,11 @@
 """Power and false alarms of the diagnosis, measured (issue 14, deliverable 2).
 
-Run:  nice -n 10 python validation/diagnosis/power.py [--reps 20] [--null-reps 200]
+Run:  nice -n 10 python -m validation.diagnosis.power [--reps 20] [--null-reps 200]
       -> validation/diagnosis/power_counts.csv (raw counts), power.json, power.md
-      nice -n 10 python validation/diagnosis/power.py --baseline engine --fidelity tiny [--reps 20]
+      nice -n 10 python -m validation.diagnosis.power --baseline engine --fidelity tiny [--reps 20]
       -> the same with a fixed engine baseline: power_engine_<fidelity>_counts.csv, .json, .md
          (the baseline runs cached in power_baseline_<fidelity>.json)
-      python validation/diagnosis/power.py [--baseline engine --fidelity tiny] --render
+      python -m validation.diagnosis.power [--baseline engine --fidelity tiny] --render
       -> only re-writes the .md from the committed .json (no simulation); a
          ``<prefix>_notes.md`` beside it (findings of a run that kept no counts of its own,
          rendered from its log by ``<prefix>_notes.py``) is appended verbatim
@@ -47,15 +47,15 @@ from pathlib import Path
 
 import numpy as np
 
-from rocklab.analysis.diagnosis import MeasuredView, SimulatedSet, run_effects
+from rocklab.analysis.diagnosis import CATALOGUE, MeasuredView, SimulatedSet, run_effects
 from rocklab.analysis.synthetic import blind_dataset, simulated_side_seed, surrogate_runs
+from validation.materials import BASE
 
 HERE = Path(__file__).parent
 CONF = (10.0, 20.0, 30.0, 40.0, 50.0)
 ALPHAS = (0.05, 0.01)
 POWER = 0.8
-EFFECTS = ("crack_closure", "envelope_curvature", "envelope_convexity", "strength_scatter",
-           "strength_ratio")
+EFFECTS = tuple(CATALOGUE)  # every check a diagnosis runs, in report order
 
 # effect -> list of (mechanism, size parameter, sizes, data-quantity label, blind_dataset kwargs)
 SWEEPS = [
@@ -125,8 +125,6 @@ def _seed_cov(runs: list[dict]) -> float:
 
 def engine_baseline(fidelity: str, seeds: int = 6) -> dict:
     """Run (or read from its cache) the fixed engine baseline; see the module docstring."""
-    import sys
-
     from rocklab.analysis.diagnosis import SimulatedSet, simulate_seed
     from rocklab.mechanics import mohr_coulomb_fit
 
@@ -136,9 +134,6 @@ def engine_baseline(fidelity: str, seeds: int = 6) -> dict:
         doc["seed_cov"] = _seed_cov(doc["runs"])
         doc.update(_bend(doc["runs"]))
         return doc
-    sys.path.insert(0, str(HERE.parents[1] / "tests" / "analysis"))
-    from test_diagnosis import BASE  # the material the engine tests use
-
     t0 = time.perf_counter()
     first = [simulate_seed(dict(BASE), s, fidelity, ("ucs",), ()) for s in range(1, seeds + 1)]
     u0 = float(np.mean([r["ucs"]["ucs_mpa"] for r in first]))
@@ -367,7 +362,10 @@ def write_md(rows, args, wall) -> None:
         if r["kind"] != "null":
             continue
         lo, hi = wilson(r["detected"], r["reps"])
-        per = ", ".join(f"{e} {r['found_' + e]}" for e in EFFECTS if r["found_" + e])
+        # the effects the row counted: a record keeps the catalogue of its run (power.json
+        # predates envelope_intercept)
+        per = ", ".join(f"{k[len('found_'):]} {n}" for k, n in r.items()
+                        if k.startswith("found_") and n)
         label = r["data"] + (", straight rock"
                              if BASELINE is not None and "rock bent" not in r["data"] else "")
         L.append(f"| {label} | {r['alpha']:g} | {r['detected']}/{r['reps']} | "

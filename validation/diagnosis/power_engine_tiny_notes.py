@@ -1,12 +1,14 @@
 """Render ``power_engine_tiny_notes.md`` from the log of the first engine-baseline power run
 (``power_engine_tiny_run1.log``, the raw file: that run was stopped before it wrote its own).
 
-    python validation/diagnosis/power_engine_tiny_notes.py
+    python -m validation.diagnosis.power_engine_tiny_notes
 """
 from __future__ import annotations
 
 import re
 from pathlib import Path
+
+from validation.report import publish
 
 HERE = Path(__file__).resolve().parent
 LOG = HERE / "power_engine_tiny_run1.log"
@@ -57,9 +59,7 @@ def render(header: str, rows: list[dict]) -> str:
 
 
 def main() -> None:
-    text = render(*parse(LOG.read_text()))
-    OUT.write_text(text)
-    print(text)
+    publish(OUT, render(*parse(LOG.read_text())))
 
 
 if __name__ == "__main__":

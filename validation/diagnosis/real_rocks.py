@@ -1,6 +1,6 @@
 """Diagnose the real rocks shipped with rocklab and write ``validation/diagnosis/<rock>.md``.
 
-Run:  nice -n 10 python validation/diagnosis/real_rocks.py --fidelity tiny [--seeds 4] [--rock carrara_marble]
+Run:  nice -n 10 python -m validation.diagnosis.real_rocks --fidelity tiny [--seeds 4] [--rock carrara_marble]
       -> validation/diagnosis/<rock>.md and validation/diagnosis/<rock>_<fidelity>/ (report.md,
          findings.json, one figure per finding)
 
@@ -25,13 +25,10 @@ from scipy import stats
 from rocklab.analysis.diagnosis import diagnose
 from rocklab.analysis.diagnosis.report import answer_lines
 from rocklab.data.dataset import load_dataset
+from validation.report import fmt
 
 HERE = Path(__file__).parent
 ROCKS = ("carrara_marble", "dunnville_sandstone")
-
-
-def _fmt(v) -> str:
-    return "–" if v is None else f"{v:.3g}" if isinstance(v, float) else str(v)
 
 
 def run(rock: str, fidelity: str, seeds: int | None) -> None:
@@ -92,7 +89,7 @@ def run(rock: str, fidelity: str, seeds: int | None) -> None:
               f"- parameters fitted: {json.dumps(e.get('parameters', {}))}",
               f"- searched: {e.get('searched', '–')}",
               f"- on the data used to fit: {json.dumps({k: v for k, v in (e.get('fit') or {}).items() if not isinstance(v, (list, dict))})}",
-              f"- cross-validated held-out gain: {_fmt(cv.get('held_out_gain'))} "
+              f"- cross-validated held-out gain: {fmt(cv.get('held_out_gain'))} "
               f"{cv.get('ci', '')} ({cv.get('loss', '')}; folds {cv.get('n_folds', '–')})",
               f"- **verdict: {e.get('verdict')}**", ""]
     L += ["## Notes", ""] + [f"- {n}" for n in d.notes]

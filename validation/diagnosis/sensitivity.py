@@ -1,7 +1,7 @@
 """Detection thresholds of the diagnosis checks (closed-form synthetic data, seeded).
 
-Run:  python validation/diagnosis/sensitivity.py run [--reps N]   -> sensitivity.json (raw)
-      python validation/diagnosis/sensitivity.py report           -> sensitivity.md
+Run:  python -m validation.diagnosis.sensitivity run [--reps N]   -> sensitivity.json (raw)
+      python -m validation.diagnosis.sensitivity report           -> sensitivity.md
 
 ``run`` measures, for each check, an effect-size sweep at fixed noise and sampling: the
 detection rate over ``reps`` noise seeds, written with the commit to ``sensitivity.json``.
@@ -12,7 +12,6 @@ minimum detectable effect); zero effect gives the false-positive rate.
 from __future__ import annotations
 
 import argparse
-import math
 import time
 from pathlib import Path
 
@@ -21,6 +20,7 @@ import numpy as np
 from rocklab.analysis.effects import (crack_closure_test, envelope_curvature_test,
                                       strength_scatter_test)
 from rocklab.analysis.synthetic import hoek_brown_sigma1, toe_curve
+from validation.diagnosis import interlock_tiny
 
 HERE = Path(__file__).parent
 POWER = 0.8
@@ -153,8 +153,6 @@ def render(doc: dict, interlock: dict | None) -> str:
           "values). With replicates a one-sided t test of log(UCS/TS) against the range edge "
           "gives the p-value; with summary values only the comparison is deterministic.", ""]
     if interlock is not None:
-        import interlock_tiny  # the sibling script renders its own section
-
         L += [interlock_tiny.section(interlock)]
     return "\n".join(L).rstrip() + "\n"
 
@@ -172,9 +170,6 @@ def report() -> str:
 
 
 if __name__ == "__main__":
-    import sys
-
-    sys.path.insert(0, str(HERE))
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
     r = sub.add_parser("run", help="measure the detection rates (sensitivity.json), then report")

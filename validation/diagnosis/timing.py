@@ -1,8 +1,8 @@
 """Render ``timing.md`` (``rocklab diagnose --fidelity fast``, calibration included, on one core)
 from the raw runs of ``benchmarks/diagnose_fast.py``.
 
-    python validation/diagnosis/timing.py run      # 3 warm runs, 1 with a TS target, then report
-    python validation/diagnosis/timing.py report   # timing.md from timing/runs.jsonl
+    python -m validation.diagnosis.timing run      # 3 warm runs, 1 with a TS target, then report
+    python -m validation.diagnosis.timing report   # timing.md from timing/runs.jsonl
 
 ``run`` calls the benchmark with ``--append timing/runs.jsonl`` (one JSON object per run, with
 the commit, the machine and its load); ``report`` reads only that file.
@@ -16,6 +16,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+from validation.report import publish
+
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
 RAW = HERE / "timing" / "runs.jsonl"
@@ -27,7 +29,7 @@ PLAN = [("warm", []), ("warm", []), ("warm", []), ("warm, TS target", ["--tensil
 def run() -> None:
     for label, extra in PLAN:
         with tempfile.TemporaryDirectory(prefix="diagnose_fast_") as work:
-            subprocess.run([sys.executable, str(ROOT / "benchmarks" / "diagnose_fast.py"),
+            subprocess.run([sys.executable, "-m", "benchmarks.diagnose_fast",
                             "--out", work, "--append", str(RAW), "--label", label, *extra],
                            check=True, cwd=ROOT, stdout=subprocess.DEVNULL)
 
@@ -88,9 +90,7 @@ def main(argv=None) -> None:
         run()
     elif argv[:1] != ["report"]:
         raise SystemExit(__doc__)
-    text = render(load())
-    (HERE / "timing.md").write_text(text)
-    print(text)
+    publish(HERE / "timing.md", render(load()))
 
 
 if __name__ == "__main__":

@@ -10,7 +10,7 @@ script:
 * ``anova_regression.md``              significance sets and fitted equations, regenerated
 * ``../../rocklab/data/reach/flat_joint.csv``  the macro-properties this family reached
 
-Run: ``python validation/flat_joint/analyse.py``
+Run: ``python -m validation.flat_joint.analyse``
 """
 from __future__ import annotations
 

@@ -8,8 +8,8 @@ response the Spearman rank correlation and the median relative difference with T
 whether ANOVA on our results finds the paper's significant factors. Works on a partial study
 (the runs finished so far).
 
-    python validation/l32/compare.py                 # every study folder below, in this order
-    python validation/l32/compare.py servo pfc5      # only these
+    python -m validation.l32.compare                 # every study folder below, in this order
+    python -m validation.l32.compare servo pfc5      # only these
 """
 from __future__ import annotations
 

@@ -1,7 +1,7 @@
 """Render ``engine_vs_pfc.md``: rocklab's engine against the paper's PFC2D results with the
 same micro-parameters (Dang et al. 2021, Tables 5 and 6), from committed raw files only.
 
-    python validation/paper/engine_vs_pfc.py
+    python -m validation.paper.engine_vs_pfc
 
 Sources (each section names its own): ``installation_gap/runs.jsonl``
 (``installation_gap.py run``), ``step6_pfc5/summary.json``, ``step6_gap01/summary.json`` and
@@ -14,10 +14,12 @@ values, which come from ``rocklab.data.reference`` (Tables 5 and 6).
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
+
+from validation.paper import genesis_search, installation_gap, reference_set
+from validation.report import pct, publish
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
@@ -32,26 +34,6 @@ LABEL = {"ucs_mpa": "UCS", "tensile_strength_mpa": "TS", "young_gpa": "E", "pois
          "friction_angle_deg": "θ", "cohesion_mpa": "C"}
 UNIT = {"ucs_mpa": "MPa", "tensile_strength_mpa": "MPa", "young_gpa": "GPa", "poisson": "",
         "friction_angle_deg": "°", "cohesion_mpa": "MPa"}
-
-def _scripts():
-    """The sibling scripts whose loaders and tables this report uses: genesis_search,
-    installation_gap and reference_set (imported from this folder, the one place it is put on
-    the path)."""
-    if str(HERE) not in sys.path:
-        sys.path.insert(0, str(HERE))
-    import genesis_search  # noqa: E402
-    import installation_gap  # noqa: E402
-    import reference_set  # noqa: E402
-
-    return genesis_search, installation_gap, reference_set
-
-
-def pct(fraction: float) -> str:
-    """+12.3 % / −4.5 % (a relative offset given as a fraction)."""
-    if fraction is None or not np.isfinite(fraction):
-        return "—"
-    return f"{100 * fraction:+.1f} %".replace("-", "−")
-
 
 def num(x: float, digits: int) -> str:
     return f"{x:.{digits}f}".replace("-", "−")
@@ -400,7 +382,6 @@ def ts_anatomy(label: str) -> dict | None:
     raw = HERE / "reference_set" / label / "runs.jsonl"
     if not raw.exists():
         return None
-    reference_set = _scripts()[2]  # the 38-run table
 
     rows = [json.loads(x) for x in raw.read_text().splitlines() if x.strip()]
     ours = pd.DataFrame([{"id": r["id"], "ts": r["properties"]["tensile_strength_mpa"]}
@@ -668,8 +649,7 @@ def _over_38(ref: dict) -> list[str]:
 
 
 def render() -> str:
-    gs, gap_mod, _ = _scripts()
-    pfc = gap_mod.pfc_step6()
+    pfc = installation_gap.pfc_step6()
     ref = json.loads((HERE / "reference_set" / "report.json").read_text())
     search = json.loads((HERE / "genesis_search" / "report.json").read_text())
     lines = ["# rocklab's engine against the paper's PFC2D results (same micro-parameters)", "",
@@ -678,22 +658,20 @@ def render() -> str:
              "The laws themselves agree with closed forms and with YADE on identical specimens "
              "(`validation/yade/ci/results.md`); the differences below come from the "
              "specimens and how they load their bonds.", ""]
-    lines += section_gap(gap_mod, pfc)
+    lines += section_gap(installation_gap, pfc)
     lines += section_programme(pfc)
     lines += section_l32()
     lines += section_reference(ref)
     lines += section_preset(ref)
     lines += section_ts([disk for _, disk, _, g in PRESET_CANDIDATES if g == "vessel"]
                         + list(CARVED))
-    lines += section_search(gs, gap_mod, search)
-    lines += section_why(gap_mod, pfc, ref, search)
+    lines += section_search(genesis_search, installation_gap, search)
+    lines += section_why(installation_gap, pfc, ref, search)
     return "\n".join(lines).rstrip() + "\n"
 
 
 def main() -> None:
-    text = render()
-    OUT.write_text(text)
-    print(text)
+    publish(OUT, render())
 
 
 if __name__ == "__main__":

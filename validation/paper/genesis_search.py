@@ -23,14 +23,14 @@ fidelity (``fast``: 16 x 32 mm rectangle, 20 mm disk, the paper's particle sizes
 run through the project's own study runner (``rocklab study run``, table designs with factors
 mapped to ``specimens.<field>``), resumable.
 
-    python validation/paper/genesis_search.py plan        # writes genesis_search/<procedure>/
+    python -m validation.paper.genesis_search plan        # writes genesis_search/<procedure>/
     rocklab study run validation/paper/genesis_search/servo/study.yaml \\
         --out validation/paper/genesis_search/servo/study --workers 2 --quiet
     rocklab study run validation/paper/genesis_search/distribute/study.yaml \\
         --out validation/paper/genesis_search/distribute/study --workers 2 --quiet
     rocklab study run validation/paper/genesis_search/distribute_servo/study.yaml \\
         --out validation/paper/genesis_search/distribute_servo/study --workers 2 --quiet
-    python validation/paper/genesis_search.py analyse     # report.md / report.json
+    python -m validation.paper.genesis_search analyse     # report.md / report.json
 
 ``analyse`` reads the studies' ``runs/*.json`` (raw: every property, each test's whole summary,
 provenance with the commit) and writes, per genesis option, the median offset rocklab/PFC2D - 1
@@ -45,11 +45,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
+
+from validation.paper import reference_set as rs
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
@@ -67,13 +68,6 @@ FIDELITY = "fast"
 #: other readings of the UCS test (its summary keys) -> the paper's column they estimate
 READINGS = {"tangent_young_gpa": "E_GPa", "secant_young_gpa": "E_GPa",
             "poisson_gauges": "nu", "tangent_poisson": "nu"}
-
-
-def _reference():
-    sys.path.insert(0, str(HERE))
-    import reference_set as rs  # noqa: E402  (the sibling script: the 38 runs, the mapping)
-
-    return rs
 
 
 def screening_runs(table: pd.DataFrame) -> list[str]:
@@ -109,7 +103,6 @@ def _base_spec(procedure: str) -> dict:
 def design_table(procedure: str) -> pd.DataFrame:
     """The design points of one procedure: genesis options x screening runs (``reference``
     names the reference run; it is not a factor)."""
-    rs = _reference()
     table = rs.reference_table().set_index("id")
     mapping = rs.parameter_mapping()
     second, levels = SECOND[procedure]
@@ -126,7 +119,6 @@ def design_table(procedure: str) -> pd.DataFrame:
 def plan(args) -> None:
     from ruamel.yaml import YAML
 
-    rs = _reference()
     mapping = rs.parameter_mapping()
     yaml = YAML()
     yaml.default_flow_style = None
@@ -210,7 +202,6 @@ def option_label(procedure: str, gap: float, second: str, level: float) -> str:
 def summarize(results: pd.DataFrame, table: pd.DataFrame) -> dict:
     """Per option: median offset, median |offset|, Spearman rho per response; the variance
     shares of the genesis factors; the measurement readings; the best option."""
-    rs = _reference()
     ref = table.set_index("id")
     doc = {"n_runs": int(len(results)), "options": {}, "variance_share": {}}
     keys = ["procedure", "installation_gap_ratio", "second_factor", "second_level"]
@@ -318,7 +309,6 @@ def _variance_shares(long: pd.DataFrame) -> dict:
 
 
 def analyse(args) -> None:
-    rs = _reference()
     table = rs.reference_table()
     results = load_results()
     if results.empty:
@@ -398,5 +388,4 @@ def main(argv=None) -> None:
 
 
 if __name__ == "__main__":
-    sys.path.insert(0, str(ROOT))
     main()

@@ -2,8 +2,8 @@
 80 x 40 mm rectangle and 40 mm disk, packing seed 1) for several bond installation gaps
 g_i / R_mean: UCS, E and nu from one UCS test, TS from one Brazilian test per gap.
 
-    python validation/paper/installation_gap.py run 0.001 0.05 0.1 0.2 0.3 0.4 0.5
-    python validation/paper/installation_gap.py report       # the table, from the raw file
+    python -m validation.paper.installation_gap run 0.001 0.05 0.1 0.2 0.3 0.4 0.5
+    python -m validation.paper.installation_gap report       # the table, from the raw file
 
 ``run`` appends one JSON line per finished gap to ``installation_gap/runs.jsonl`` (the raw
 file; gaps already there are skipped, so it resumes), with the commit it ran on. ``report``
@@ -18,6 +18,8 @@ import sys
 import time
 from pathlib import Path
 
+from validation.report import pct
+
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
 RAW = HERE / "installation_gap" / "runs.jsonl"
@@ -27,8 +29,7 @@ def pfc_step6() -> dict:
     (``rocklab.data.reference``: the paper's table as package data)."""
     from rocklab.data.reference import paper_table
 
-    sys.path.insert(0, str(HERE))
-    from reference_set import RESPONSES  # noqa: E402  (response -> the paper's column)
+    from validation.paper.reference_set import RESPONSES  # response -> the paper's column
 
     t6 = paper_table("table6")
     row = t6[t6["step"] == t6["step"].max()].iloc[0]
@@ -128,7 +129,7 @@ def run(gaps: list[float]) -> None:
 
 
 def _pct(ours: float, pfc: float) -> str:
-    return f"{100 * (ours / pfc - 1):+.1f} %".replace("-", "\u2212")
+    return pct(ours / pfc - 1)
 
 
 def table(records: list[dict]) -> str:

@@ -7,7 +7,7 @@ Writes, next to this script:
 * ``fstats_table5.png/.svg``  the F-statistic chart (the paper's Figure 4)
 * ``anova_regression.md``     the comparison with the paper's text, in plain words
 
-Run: ``python validation/paper/make_anova_report.py [TABLE5.csv]``
+Run: ``python -m validation.paper.make_anova_report [TABLE5.csv]``
 """
 from __future__ import annotations
 

@@ -6,9 +6,9 @@ t5:1-32) and Table 6 (the six calibration steps, t6:1-6; steps 2 and 3 lack some
 Their PFC2D responses are the paper's; the micro-parameter names map onto the parallel bond's
 fields by ``specs/study_l32_paper.yaml`` (``mapping``).
 
-    python validation/paper/reference_set.py run --label gap0.001 --fidelity fast \\
+    python -m validation.paper.reference_set run --label gap0.001 --fidelity fast \\
         --runs t6:1-6,t5:1-32 --genesis installation_gap_ratio=0.001
-    python validation/paper/reference_set.py report        # every label found
+    python -m validation.paper.reference_set report        # every label found
 
 ``run`` appends one JSON line per finished run to ``reference_set/<label>/runs.jsonl`` (raw:
 micro-parameters, genesis, every property, UCS failure, CPU and wall seconds, the commit), and
@@ -23,7 +23,6 @@ import json
 import math
 import os
 import subprocess
-import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -342,5 +341,4 @@ def main(argv=None) -> None:
 
 
 if __name__ == "__main__":
-    sys.path.insert(0, str(ROOT))
     main()

@@ -20,9 +20,9 @@ Raw rows go to ``rate_ensemble.jsonl`` as each test ends; a re-run skips the row
 simulation (``validation/manifest.yaml``, mode ``embedded``: the prose around them is written
 by hand).
 
-Usage: python validation/quasistatic/rate_ensemble.py [--seeds 1 12] [--velocities 0.1 0.05 0.025]
+Usage: python -m validation.quasistatic.rate_ensemble [--seeds 1 12] [--velocities 0.1 0.05 0.025]
        [--loading constant] [--tests ucs brazilian triaxial_10] [--workers 2]
-       python validation/quasistatic/rate_ensemble.py --render
+       python -m validation.quasistatic.rate_ensemble --render
 """
 from __future__ import annotations
 
@@ -30,7 +30,6 @@ import argparse
 import json
 import math
 import os
-import sys
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
@@ -63,9 +62,8 @@ def run_unit(unit: dict) -> dict:
     from rocklab.labtests.brazilian import BrazilianTest
     from rocklab.labtests.triaxial import TriaxialTest
     from rocklab.labtests.ucs import UCSTest
-    sys.path.insert(0, str(HERE))
-    # the paper's step-6 micro-parameters and Table 3 specimens, beside this script
-    from rate_halving import SPECIMENS, STEP6
+    # the paper's step-6 micro-parameters and Table 3 specimens
+    from validation.quasistatic.rate_halving import SPECIMENS, STEP6
 
     seed = int(unit["seed"])
     specimens = {name: SpecimenSpec(**dict(spec.model_dump(), seed=seed))

@@ -8,9 +8,9 @@ base platen velocity of ``--velocities`` (default: the default v and v/2), and w
 nu and TS when the whole schedule is halved. The acceptance rule (notes-performance §5.5,
 check 5, and issue 16): |dUCS| < 2 %, |dE| < 1 %, |dnu| < 2 %.
 
-Usage: python validation/quasistatic/rate_halving.py [--loading adaptive] [--velocities 0.05 0.025]
+Usage: python -m validation.quasistatic.rate_halving [--loading adaptive] [--velocities 0.05 0.025]
        [--material step6] [--tests ucs brazilian]
-       python validation/quasistatic/rate_halving.py --render validation/quasistatic/rate_halving*.json
+       python -m validation.quasistatic.rate_halving --render validation/quasistatic/rate_halving*.json
            (re-writes each .md from its committed raw .json, no simulation)
 """
 from __future__ import annotations

@@ -1,8 +1,8 @@
 """When can a confined test stop after its peak without changing the peak? (issue 16, item 3)
 
-    python validation/quasistatic/stop_rule.py run [--runs all] [--gaps 0.001 0.1]
-    python validation/quasistatic/stop_rule.py extract validation/l32/servo   # a study's .h5
-    python validation/quasistatic/stop_rule.py report     # stop_rule.md from stop_rule.jsonl
+    python -m validation.quasistatic.stop_rule run [--runs all] [--gaps 0.001 0.1]
+    python -m validation.quasistatic.stop_rule extract validation/l32/servo   # a study's .h5
+    python -m validation.quasistatic.stop_rule report     # stop_rule.md from stop_rule.jsonl
 
 ``run`` loads triaxial tests (5/10/20 MPa, the paper's confinements) at the cheap fidelity with
 each of the 38 published PFC2D materials of Dang et al. 2021 (``validation/paper/
@@ -26,11 +26,12 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
+
+from validation.paper import reference_set as rs  # the 38 published runs, their mapping
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
@@ -38,13 +39,6 @@ RAW = HERE / "stop_rule.jsonl"
 OUT = HERE / "stop_rule.md"
 CONFINING_MPA = (5.0, 10.0, 20.0)
 FACTORS = (1.05, 1.1, 1.2, 1.3, 1.5, 2.0)
-
-
-def _reference():
-    sys.path.insert(0, str(ROOT / "validation" / "paper"))
-    import reference_set  # noqa: E402  (the 38 published runs and their parameter mapping)
-
-    return reference_set
 
 
 def measure(run_id: str, params: dict, gap: float) -> dict:
@@ -77,7 +71,6 @@ def measure(run_id: str, params: dict, gap: float) -> dict:
 def run(args) -> None:
     from rocklab.results.store import source_commit
 
-    rs = _reference()
     table = rs.select(rs.reference_table(), args.runs)
     mapping = rs.parameter_mapping()
     done = {(r["id"], r["gap_ratio"]) for r in load() if r.get("fidelity") == "fast"}

@@ -1,7 +1,7 @@
 """How many of a UCS test's steps come after its peak, and what an earlier stop would save
 (issue 16, item 3: "stop post-peak as soon as the test's outputs are fixed").
 
-    python validation/quasistatic/ucs_post_peak.py      # prints ucs_post_peak.md's text
+    python -m validation.quasistatic.ucs_post_peak      # prints ucs_post_peak.md's text
 
 Replays stop rules on committed UCS curves of the paper's 80 x 40 mm specimen, measurement by
 measurement, as :func:`rocklab.labtests.base.stop_rule_met` applies them: a rule with fraction

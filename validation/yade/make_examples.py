@@ -1,6 +1,6 @@
 """Generate small example inputs for yade_runner.py (plain python3 + numpy, no YADE needed).
 
-    python3 validation/yade/make_examples.py            # writes validation/yade/examples/*.json
+    python3 -m validation.yade.make_examples            # writes validation/yade/examples/*.json
 
 Micro-parameters follow notes-pbm-and-yade.md (E* = Ebar* = 17.5 GPa, kappa = 2.5, lambda = 1,
 t = 1 m, rho = 2950) mapped to contact-level PBM values exactly as rocklab would export them:

@@ -2,7 +2,7 @@
 from the raw files ``ONLY=yade bash benchmarks/run_all.sh`` writes.
 
     ONLY=yade bash benchmarks/run_all.sh       # 4 interleaved pairs, about 5 min
-    python validation/yade/speed.py            # speed.md from benchmarks/results/
+    python -m validation.yade.speed            # speed.md from benchmarks/results/
 
 Raw files (``benchmarks/results/``): ``yade_cohfrict_1thread.txt`` (one ``RESULT`` line per YADE
 run of the shared ``yade_bench2d.py``) and ``throughput_pack10k_{morton,file}_next_to_yade.jsonl``
@@ -16,6 +16,8 @@ import json
 import re
 import statistics
 from pathlib import Path
+
+from validation.report import publish
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
@@ -85,9 +87,7 @@ def render() -> str:
 
 
 def main() -> None:
-    text = render()
-    OUT.write_text(text)
-    print(text)
+    publish(OUT, render())
 
 
 if __name__ == "__main__":

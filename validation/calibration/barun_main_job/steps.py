@@ -15,9 +15,9 @@ intercept ratio R = 2C sqrt(q)/UCS, UCS/TS, and how nu at half the peak splits i
 elastic part (nu at 10 % of the peak, against the regular-lattice value (kappa-1)/(3 kappa+1))
 and the part that pre-peak cracking adds.
 
-    python validation/calibration/barun_main_job/steps.py extract step4 RUN_DIR SPEC.yaml
-    python validation/calibration/barun_main_job/steps.py verify step6 SPEC.yaml RUN_DIR [...]
-    python validation/calibration/barun_main_job/steps.py report
+    python -m validation.calibration.barun_main_job.steps extract step4 RUN_DIR SPEC.yaml
+    python -m validation.calibration.barun_main_job.steps verify step6 SPEC.yaml RUN_DIR [...]
+    python -m validation.calibration.barun_main_job.steps report
 
 ``verify`` keeps the summaries of runs of a step's material on other packing seeds
 (``run.packing_seeds``); ``report`` adds, per verified step, each seed's properties and the

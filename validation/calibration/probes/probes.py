@@ -1,11 +1,14 @@
 """One-seed probes at fast fidelity (16 x 32 mm, 20 mm disk) behind the Barun calibrations of
 2026-12-17 (issue 11); each writes JSON lines to stdout.
 
-    python probes.py gap 0.001 0.3 0.5                 # step-6 PB, installation gap g_i / R
-    python probes.py nu 0.5 85 0.8                     # UCS only: nu along the curve, gauges
-                                                       # and measurement circle, cracks
-    python probes.py pb 0.5 40,2.0 60,1.5              # step-6 PB at g_i with phi_bar,K_sigma
-    python probes.py fj 0.5 kratio=1.8 fj_cohesion_mpa=392   # flat joint at g_i, one change each
+    python -m validation.calibration.probes.probes gap 0.001 0.3 0.5
+        # step-6 PB, installation gap g_i / R
+    python -m validation.calibration.probes.probes nu 0.5 85 0.8
+        # UCS only: nu along the curve, gauges and measurement circle, cracks
+    python -m validation.calibration.probes.probes pb 0.5 40,2.0 60,1.5
+        # step-6 PB at g_i with phi_bar,K_sigma
+    python -m validation.calibration.probes.probes fj 0.5 kratio=1.8 fj_cohesion_mpa=392
+        # flat joint at g_i, one change each
 
 The committed outputs: ``gap_fast.jsonl`` (commit 71b5356, side-gauge nu), ``scan_fast.jsonl``
 and ``nu_circle_fast.jsonl`` (circle nu), ``fj_gap05_fast.jsonl`` (circle nu). ``R`` in them is

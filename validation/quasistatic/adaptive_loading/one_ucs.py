@@ -1,6 +1,6 @@
 """One UCS test of the paper specimen (80 x 40 mm, seed 1, damping 0.7): raw data for adaptive_loading.md.
 
-Usage: python one_ucs.py {step6|barun} VELOCITY_M_S TAG ['{"loading": "adaptive"}']
+Usage: python -m validation.quasistatic.adaptive_loading.one_ucs {step6|barun} VELOCITY_M_S TAG ['{"loading": "adaptive"}']
 Prints one JSON line (steps, wall_s, UCS, E, nu, ...); writes the curves to curves/curve_TAG.npz.
 """
 import sys, json, time

@@ -4,7 +4,7 @@ The platens close at multiples of 0.05 m/s chosen by the stress as a fraction of
 (an oracle, for the experiment only): BANDS = [[fraction_upto, multiple], ...]; POST = multiple
 once the load fell below 0.9 of the running peak after cracking.
 
-Usage: python staged_ucs.py TAG PEAK_MPA BANDS_JSON [POST]
+Usage: python -m validation.quasistatic.adaptive_loading.staged_ucs TAG PEAK_MPA BANDS_JSON [POST]
 """
 import sys, json, time
 from pathlib import Path

@@ -1,6 +1,6 @@
 """Tables of runs.jsonl (raw lines of one_ucs.py / staged_ucs.py) for adaptive_loading.md.
 
-Usage: python summarize.py
+Usage: python -m validation.quasistatic.adaptive_loading.summarize
 """
 from __future__ import annotations
 

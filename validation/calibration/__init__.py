@@ -1,0 +1,1 @@
+"""Calibration runs of the Barun dolomite and the reports made from them."""

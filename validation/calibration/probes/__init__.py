@@ -1,0 +1,1 @@
+"""Probes of the calibration's response surface."""

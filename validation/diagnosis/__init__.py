@@ -1,0 +1,1 @@
+"""Validation of ``rocklab diagnose``: power, thresholds, engine data and real rocks."""

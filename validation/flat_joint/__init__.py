@@ -1,0 +1,1 @@
+"""The flat-joint model's L32 study and its ANOVA."""

@@ -1,0 +1,1 @@
+"""The L32 orthogonal study at the paper's geometry, compared with PFC2D."""

@@ -1,0 +1,1 @@
+"""Quasi-static loading: loading rates, stop rules and the post-peak branch."""

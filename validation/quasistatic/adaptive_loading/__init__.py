@@ -1,0 +1,1 @@
+"""The adaptive loading schedule, measured on the UCS test."""
