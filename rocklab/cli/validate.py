@@ -23,8 +23,9 @@ reproduced); 1 at least one check failed, a committed figure is stale, or a run 
     rocklab validate all [--size ci|full] [--render-only] [--only NAME ...] [--manifest PATH]
                          [--json FILE]
 
-``all`` checks every committed report listed in ``validation/manifest.yaml`` (issue 15, see
-:mod:`rocklab.crosscheck.manifest`): each ``rendered`` entry is re-rendered from its committed
+``all`` checks every committed report listed in ``validation/manifest.yaml`` (issue 15) with
+the checkout's runner ``validation/manifest.py``, found from the current folder up (exit 2
+outside a checkout): each ``rendered`` entry is re-rendered from its committed
 raw files in the repository (cwd = the folder holding ``validation/``) and compared byte for
 byte with the committed report, whose bytes are always put back; ``no_raw`` entries are listed
 in the summary with their reason; without ``--render-only`` each entry with a fresh command at
@@ -108,6 +109,36 @@ def yade(
         raise typer.Exit(1)
 
 
+def _checkout(start: Path) -> Path:
+    """The rocklab checkout holding ``start``: the nearest folder, ``start`` or above, with
+    ``validation/manifest.yaml`` and its runner ``validation/manifest.py`` (exit 2: none)."""
+    start = start.resolve()
+    for folder in (start, *start.parents):
+        if (folder / "validation" / "manifest.yaml").is_file() \
+                and (folder / "validation" / "manifest.py").is_file():
+            return folder
+    bad_input(f"validate all needs a rocklab checkout (validation/manifest.yaml not found under "
+              f"{start} or above)")
+
+
+def _runner(root: Path):
+    """The manifest runner of the checkout at ``root`` (``validation/manifest.py``), loaded from
+    its file: the checkout need not be on the path, and an installed rocklab ships no runner."""
+    import importlib.util
+    import sys
+
+    name = "validation.manifest"
+    path = root / "validation" / "manifest.py"
+    loaded = sys.modules.get(name)
+    if loaded is not None and Path(loaded.__file__).resolve() == path:
+        return loaded  # the same file already imported (the tests import it as a package)
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module  # dataclasses resolve their annotations through sys.modules
+    spec.loader.exec_module(module)
+    return module
+
+
 _MARK = {"ok": "ok    ", "STALE": "STALE ", "ERROR": "ERROR ", "FAIL": "FAIL  ", "NO RAW": "NO RAW",
          "SKIP": "SKIP  ", "FRESH ONLY": "FRESH "}
 
@@ -119,16 +150,21 @@ def all_(
                                      help="only re-render from the committed raw files (no fresh run)"),
     only: Optional[List[str]] = typer.Option(None, "--only",
                                              help="entry name(s) to check (repeat or comma-separate)"),
-    manifest: Path = typer.Option(Path("validation/manifest.yaml"), "--manifest",
-                                  help="the manifest; paths in it are relative to its ../.."),
+    manifest: Optional[Path] = typer.Option(None, "--manifest",
+                                            help="the manifest; paths in it are relative to its "
+                                                 "../.. (default: validation/manifest.yaml of the "
+                                                 "checkout holding the current folder)"),
     json_out: Optional[Path] = typer.Option(None, "--json", help="write a JSON summary here"),
 ):
     """Re-render every committed validation report from its raw files and flag stale ones."""
     import json
 
     from rocklab.cli.common import check_output_file
-    from rocklab.crosscheck import manifest as M
 
+    root = _checkout(Path.cwd())
+    M = _runner(root)
+    if manifest is None:
+        manifest = root / "validation" / "manifest.yaml"
     if size not in M.SIZES:
         bad_input(f"must be one of {', '.join(M.SIZES)}", field="--size", value=size)
     if json_out is not None:

@@ -22,7 +22,7 @@ import pytest
 from typer.testing import CliRunner
 
 from rocklab.cli import app
-from rocklab.crosscheck import manifest as M
+from validation import manifest as M
 
 REPO = Path(__file__).resolve().parents[2]
 MANIFEST = REPO / "validation" / "manifest.yaml"
@@ -162,7 +162,7 @@ def test_a_prose_report_may_state_no_measured_figure(tmp_path):
     """status prose: ok while the guide holds no number with a measurement's unit or a
     percentage outside code and the allowed design values; a figure typed in fails, exit 1,
     naming the file and the figure."""
-    from rocklab.crosscheck.manifest import prose_figures
+    from validation.manifest import prose_figures
 
     text = ("Confinements 5, 10 and 20 MPa (the design). Run `rocklab run x --timeout 30 s`:\n"
             "```\nUCS 126.8 MPa\n```\nSee comparison.md for the offsets.\n")
@@ -336,6 +336,14 @@ def test_missing_manifest_exits_2(tmp_path):
     res = _all(tmp_path / "validation" / "manifest.yaml", "--render-only")
     assert res.exit_code == 2 and "manifest not found" in res.stderr
     assert str(tmp_path / "validation" / "manifest.yaml") in res.stderr
+
+
+def test_outside_a_checkout_exits_2(tmp_path, monkeypatch):
+    """The runner is the checkout's (validation/manifest.py): elsewhere there is none to run."""
+    monkeypatch.chdir(tmp_path)
+    res = runner.invoke(app, ["validate", "all", "--render-only"])
+    assert res.exit_code == 2
+    assert "validate all needs a rocklab checkout" in res.stderr and str(tmp_path) in res.stderr
 
 
 def test_help_stays_light():

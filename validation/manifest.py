@@ -1,5 +1,9 @@
 """``rocklab validate all``: every committed validation figure, re-rendered and compared (issue 15).
 
+The runner lives beside the manifest it reads because it only makes sense in a checkout (the
+reports, their raw files and the scripts that render them are not installed with rocklab); the
+command (:mod:`rocklab.cli.validate`) loads it from the checkout holding the current folder.
+
 The manifest (``validation/manifest.yaml``) has one entry per committed report: its ``outputs``,
 the committed ``raw`` files it is made from, the ``render`` command that re-writes the outputs
 from those raw files without new computation, optionally a ``fresh`` command per size that
