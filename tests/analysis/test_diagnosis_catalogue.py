@@ -1,17 +1,16 @@
-"""One Effect object per effect (issue 12): check, cause and extension together; the old
-parallel dicts still importable; an effect whose extension does not exist yet; the interlock
-findings (strength ratio, envelope intercept) sent to the flat joint (issue 11)."""
+"""One Effect object per effect (issue 12): check, cause and extension together;
+an effect whose extension does not exist yet; the interlock findings (strength ratio, envelope intercept) sent to the flat joint (issue 11)."""
 from __future__ import annotations
 
 import pytest
 
-from rocklab.analysis import effects as fx
+from rocklab.analysis.diagnosis import effects as fx
 from rocklab.analysis.diagnosis import (CATALOGUE, FLAT_JOINT, Effect, Extension, get_effect,
                                         register_effect)
 from rocklab.analysis.diagnosis.checks import family_reach
 from rocklab.analysis.diagnosis.catalogue import ExtensionRun
 from rocklab.analysis.diagnosis.pipeline import fit_extensions
-from rocklab.analysis.effects import EffectResult
+from rocklab.analysis.diagnosis.effects import EffectResult
 
 
 def test_catalogue_holds_each_effect_with_its_check_cause_and_extension():
@@ -20,11 +19,8 @@ def test_catalogue_holds_each_effect_with_its_check_cause_and_extension():
     for name, eff in CATALOGUE.items():
         assert eff.name == name and callable(eff.check) and eff.cause
         assert eff.extension is not None and eff.extension.available
-    # the former parallel dicts are views of the catalogue
-    assert fx.EFFECTS == tuple(CATALOGUE)
-    assert fx.CAUSES["strength_scatter"] == CATALOGUE["strength_scatter"].cause
-    assert fx.EXTENSIONS["crack_closure"]["contact_model"] == "pb_microcracks"
-    assert fx.EXTENSIONS["envelope_curvature"]["parameters"] == ["rolling_friction"]
+    assert CATALOGUE["crack_closure"].extension.contact_model == "pb_microcracks"
+    assert CATALOGUE["envelope_curvature"].extension.parameters == ("rolling_friction",)
     # a convex residual (confined strength gained faster than the model's) is interlock: the
     # rolling-resistance extension, fitted to the confined peaks
     assert CATALOGUE["envelope_convexity"].extension.contact_model == "pb_rolling"

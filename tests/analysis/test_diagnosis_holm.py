@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from rocklab.analysis.diagnosis.checks import holm
-from rocklab.analysis.effects import EffectResult
+from rocklab.analysis.diagnosis.effects import EffectResult
 
 
 def _r(name, p, met=True, detected=None, **ev):

@@ -1,4 +1,4 @@
-"""Closed-form checks of rocklab.analysis.effects and the synthetic generators (fast)."""
+"""Closed-form checks of rocklab.analysis.diagnosis.effects and the synthetic generators (fast)."""
 from __future__ import annotations
 
 import math
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from rocklab.analysis.diagnosis import MeasuredView, SimulatedSet, run_effects
-from rocklab.analysis.effects import (crack_closure_test, envelope_curvature_test, fit_closure,
+from rocklab.analysis.diagnosis.effects import (crack_closure_test, envelope_curvature_test, fit_closure,
                                       strength_ratio_test, strength_scatter_test)
 from rocklab.analysis.synthetic import (envelope_dataset, hoek_brown_sigma1, programme_dataset,
                                         scatter_dataset, toe_curve, toe_dataset)
@@ -167,7 +167,7 @@ def test_strength_ratio_against_the_reachable_range():
 
 
 def test_intercept_ratio_against_the_reachable_range():
-    from rocklab.analysis.effects import intercept_ratio_test
+    from rocklab.analysis.diagnosis.effects import intercept_ratio_test
 
     r = intercept_ratio_test(0.824, design_range=(1.06, 1.21), simulated_ratio=1.1)
     assert r.detected is True and r.evidence["intercept_ratio"]["direction"] == "below"
@@ -291,7 +291,7 @@ def test_malformed_curve_is_a_dataset_error_naming_file_row_and_column(tmp_path)
 def test_curvature_lr_test_finds_hoek_brown_with_2_replicates_where_the_f_test_does_not():
     # 2 replicates at 0 and 5 confinements up to 0.5 sigma_ci (issue 14's example), m_i = 10,
     # 3 % scatter; the simulation: a straight line, 6 seeds with 4 % spread, at the same levels
-    from rocklab.analysis.effects import curvature_lr_test
+    from rocklab.analysis.diagnosis.effects import curvature_lr_test
 
     levels = np.array([0, 10, 20, 30, 40, 50.0])
     lr_hits = f_hits = 0
@@ -323,7 +323,7 @@ def test_curvature_power_bound_is_the_power_of_the_known_variance_test():
     # ||P_perp d||_W is N(||P_perp d||_W, 1) under the alternative, N(0, 1) under the line
     from scipy import stats
 
-    from rocklab.analysis.effects import curvature_power_bound
+    from rocklab.analysis.diagnosis.effects import curvature_power_bound
 
     x = np.array([0.0, 10, 18, 26, 34, 42, 50])
     hb = hoek_brown_sigma1(x, 100.0, 15.0)
@@ -347,7 +347,7 @@ def test_curvature_power_bound_is_the_power_of_the_known_variance_test():
 def test_detectable_quadratic_is_found_at_its_power():
     # curvature of exactly the detectable size (its standard error from the true variances)
     # is found by the test about 80 % of the time
-    from rocklab.analysis.effects import curvature_lr_test, detectable_quadratic, quadratic_wls
+    from rocklab.analysis.diagnosis.effects import curvature_lr_test, detectable_quadratic, quadratic_wls
 
     levels = np.array([0.0, 10, 20, 30, 40, 50])
     rng = np.random.default_rng(0)
@@ -393,7 +393,7 @@ def _convex_case(q, slope=4.0, seed=1):
 
 
 def test_envelope_convexity_finds_a_convex_residual_and_not_a_slope_or_a_concave_one():
-    from rocklab.analysis.effects import envelope_convexity_test
+    from rocklab.analysis.diagnosis.effects import envelope_convexity_test
 
     found = envelope_convexity_test(*_convex_case(0.02))
     assert found.detected is True and found.evidence["likelihood_ratio"]["quadratic_coef"] > 0
@@ -410,7 +410,7 @@ def test_envelope_convexity_finds_a_convex_residual_and_not_a_slope_or_a_concave
 
 
 def test_envelope_convexity_is_not_testable_without_the_data_it_needs():
-    from rocklab.analysis.effects import envelope_convexity_test
+    from rocklab.analysis.diagnosis.effects import envelope_convexity_test
 
     s3, s1, t3, t1 = _convex_case(0.02)
     assert envelope_convexity_test(s3, s1, None, None).detected is None

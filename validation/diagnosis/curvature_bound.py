@@ -11,9 +11,9 @@ best a calibration of a model without curvature can do), 5 seeds with 4 % spread
 fidelity's, ``curvature_fast.md``). For each design:
 
 * ``bound``: the power of the most powerful test with the variances known and the alternative's
-  shape known (:func:`rocklab.analysis.effects.curvature_power_bound`). No test does better.
+  shape known (:func:`rocklab.analysis.diagnosis.effects.curvature_power_bound`). No test does better.
 * ``rocklab``: the share of ``draws`` realisations in which
-  :func:`rocklab.analysis.effects.curvature_lr_test` (the test the diagnosis runs) gives a
+  :func:`rocklab.analysis.diagnosis.effects.curvature_lr_test` (the test the diagnosis runs) gives a
   one-sided p below the level.
 
 The level is 0.01 / 3, the first Holm step of the 3-check family the hb data sets of
@@ -56,7 +56,7 @@ def point(rng, levels, m_i, cov, reps, draws, *, sim_quadratic=0.0, sim_cov=SIM_
     """One design: the bound and rocklab's detection rate. The simulated envelope is the
     Hoek–Brown means' straight line plus ``sim_quadratic`` sigma3^2, or ``sim_means`` [MPa] at
     ``levels`` as given (an engine run's level means, its whole shape)."""
-    from rocklab.analysis.effects import curvature_lr_test, curvature_power_bound
+    from rocklab.analysis.diagnosis.effects import curvature_lr_test, curvature_power_bound
 
     x = np.asarray(levels)
     hb = hoek_brown(x, m_i)

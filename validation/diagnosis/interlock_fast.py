@@ -54,7 +54,7 @@ def load_simulated(path: Path):
 
 def replay(folder: Path, alpha: float = 0.01) -> list:
     """The diagnosis's checks (the whole catalogue, Holm across it, family-wise ``alpha``) on the
-    engine data kept in ``folder``: a list of :class:`~rocklab.analysis.effects.EffectResult`."""
+    engine data kept in ``folder``: a list of :class:`~rocklab.analysis.diagnosis.effects.EffectResult`."""
     from rocklab.analysis.diagnosis.measured import MeasuredView
     from rocklab.analysis.diagnosis.pipeline import run_effects
     from rocklab.data.dataset import load_dataset

@@ -6,7 +6,7 @@
 Straight envelopes on both sides (measured: 100 MPa + 4.6 sigma3; simulated: 90 MPa + 5.29
 sigma3, a miscalibrated base), log-normal scatter of CoV ``cov_measured`` (replicates) and 4 %
 (simulated seeds), 5 confinements 10-50 MPa. For each case the share of draws whose one-sided
-p-value of :func:`rocklab.analysis.effects.curvature_lr_test` falls below 0.0083 (0.05 / 6, the
+p-value of :func:`rocklab.analysis.diagnosis.effects.curvature_lr_test` falls below 0.0083 (0.05 / 6, the
 first Holm step of a six-check family), 0.01 and 0.05, for two variance treatments:
 
 * ``separate``: the test as rocklab runs it (each side's pooled CoV, Welch–Satterthwaite df);
@@ -43,7 +43,7 @@ def _draw(rng, n: int, cov: float, slope: float, intercept: float):
 def pooled_p(m3, m1, t3, t1) -> float:
     """The one-sided (concave) p of the pooled-when-equal variant, from the separate test's
     level means (same weighted least squares, common CoV)."""
-    from rocklab.analysis.effects import curvature_lr_test, quadratic_wls
+    from rocklab.analysis.diagnosis.effects import curvature_lr_test, quadratic_wls
 
     r = curvature_lr_test(m3, m1, t3, t1)
     vm, vs = r["cov_measured"] ** 2, r["cov_simulated"] ** 2
@@ -63,7 +63,7 @@ def pooled_p(m3, m1, t3, t1) -> float:
 
 
 def run(draws: int) -> dict:
-    from rocklab.analysis.effects import curvature_lr_test
+    from rocklab.analysis.diagnosis.effects import curvature_lr_test
 
     rng = np.random.default_rng(1)
     rows = []

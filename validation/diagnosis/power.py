@@ -162,7 +162,7 @@ def _bend(runs: list[dict]) -> dict:
     """The baseline's own envelope bend: the quadratic term [1/MPa] of a weighted fit of
     ``1, sigma3, sigma3^2`` to its level means (weights: seed variance / seeds) and its t."""
     from rocklab.analysis.diagnosis import SimulatedSet
-    from rocklab.analysis.effects import quadratic_wls
+    from rocklab.analysis.diagnosis.effects import quadratic_wls
 
     t3, t1 = SimulatedSet({}, runs, "").peaks()
     levels = np.unique(t3)

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rocklab.analysis.effects import (crack_closure_test, envelope_curvature_test,
+from rocklab.analysis.diagnosis.effects import (crack_closure_test, envelope_curvature_test,
                                       strength_scatter_test)
 from rocklab.analysis.synthetic import hoek_brown_sigma1, toe_curve
 

@@ -1,9 +1,7 @@
 """One :class:`Effect` per model deficiency: its check, its accepted cause, its extension.
 
-This replaces the parallel dicts ``EFFECTS``/``CAUSES``/``EXTENSIONS`` of
-:mod:`rocklab.analysis.effects` (which are still importable there, built from here). A new
-effect (for example an envelope-slope or dilatancy check for grain interlock) is one
-:func:`register_effect` call; its extension may be one that does not run yet (``fit=None``), and is
+A new effect (for example an envelope-slope or
+dilatancy check for grain interlock) is one :func:`register_effect` call; its extension may be one that does not run yet (``fit=None``), and is
 then named in the report without a fitted gain. The strength-ratio and envelope-intercept
 findings share :data:`FLAT_JOINT`, which is fitted once for both.
 
@@ -14,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
-from rocklab.analysis.effects import EffectResult
+from rocklab.analysis.diagnosis.effects import EffectResult
 from rocklab.analysis.diagnosis import checks, extensions
 from rocklab.analysis.diagnosis.measured import MeasuredView
 from rocklab.analysis.diagnosis.simulation import SimulatedSet

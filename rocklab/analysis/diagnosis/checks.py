@@ -1,8 +1,8 @@
 """The checks of one measured/simulated pair, one function per effect.
 
 Each ``check_*`` takes a :class:`~.measured.MeasuredView`, a :class:`~.simulation.SimulatedSet`
-and a :class:`CheckContext` and returns an :class:`~rocklab.analysis.effects.EffectResult`; the
-statistics themselves live in :mod:`rocklab.analysis.effects`. Which check belongs to which
+and a :class:`CheckContext` and returns an :class:`~.effects.EffectResult`; the
+statistics themselves live in :mod:`.effects`. Which check belongs to which
 effect (with its cause and extension) is :mod:`.catalogue`.
 """
 from __future__ import annotations
@@ -15,8 +15,8 @@ import numpy as np
 from scipy import stats
 from statsmodels.stats.multitest import multipletests
 
-from rocklab.analysis import effects as fx
-from rocklab.analysis.effects import EffectResult
+from rocklab.analysis.diagnosis import effects as fx
+from rocklab.analysis.diagnosis.effects import EffectResult
 from rocklab.analysis.diagnosis.measured import MeasuredView
 from rocklab.analysis.diagnosis.simulation import SimulatedSet
 
@@ -141,7 +141,7 @@ def check_crack_closure(meas: MeasuredView, sim: SimulatedSet, ctx: CheckContext
 
 def _envelope_shape(test, effect: str, meas: MeasuredView, sim: SimulatedSet,
                     ctx: CheckContext) -> EffectResult:
-    """``test`` (an envelope-shape test of :mod:`rocklab.analysis.effects`) on the measured
+    """``test`` (an envelope-shape test of :mod:`.effects`) on the measured
     peaks against the simulated ones."""
     if not meas.sigma3.size:
         return EffectResult(effect, None, {},

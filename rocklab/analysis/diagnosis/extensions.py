@@ -12,7 +12,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from rocklab.analysis import effects as fx
+from rocklab.analysis.diagnosis import effects as fx
 from rocklab.analysis.diagnosis.checks import CheckContext, check_crack_closure
 from rocklab.analysis.diagnosis.gain import cross_validated_gain
 from rocklab.analysis.diagnosis.material import rescale

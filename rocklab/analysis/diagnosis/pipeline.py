@@ -18,17 +18,17 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Sequence
 
-from rocklab.analysis import effects as fx
 from rocklab.analysis.calibration import FIDELITY, Calibrator
 from rocklab.analysis.diagnosis import report
 from rocklab.analysis.diagnosis.catalogue import CATALOGUE, ExtensionRun, get_effect
 from rocklab.analysis.diagnosis.checks import CheckContext, holm
+from rocklab.analysis.diagnosis.effects import EffectResult
 from rocklab.analysis.diagnosis.material import rescale as rescale_material
 from rocklab.analysis.diagnosis.material import spec_material
 from rocklab.analysis.diagnosis.measured import MeasuredView
 from rocklab.analysis.diagnosis.simulation import SimulatedSet, sim_summary, simulate, tests_simulated
-from rocklab.analysis.effects import EffectResult
 from rocklab.data.dataset import LabDataset, load_dataset
+from rocklab.jsonio import jsonable
 
 __all__ = ["DEFAULT_SEEDS", "Diagnosis", "dataset_label", "diagnose", "run_effects",
            "fit_extensions"]
@@ -146,7 +146,7 @@ class Diagnosis:
                "wall_s": self.wall_s, "n_simulated_tests": self.n_simulated_tests}
         if self.calibration is not None:
             doc["calibration"] = self.calibration
-        return fx._jsonable(doc)
+        return jsonable(doc)
 
     def write(self, out_dir: str | Path) -> list[Path]:
         """Write findings.json, report.md and the figures; returns the files written."""

@@ -8,9 +8,10 @@ from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
-from rocklab.analysis import effects as fx
+from rocklab.analysis.diagnosis import effects as fx
 from rocklab.analysis.diagnosis.catalogue import get_effect
 from rocklab.analysis.diagnosis.simulation import sim_summary
+from rocklab.jsonio import jsonable
 from rocklab.mechanics import hoek_brown_fit, mohr_coulomb_fit
 
 if TYPE_CHECKING:
@@ -138,7 +139,7 @@ def report_markdown(d: Diagnosis, figures: Sequence[str] = ()) -> str:
         ev = r.evidence
         L += [f"### {r.effect}", "", f"- where: {r.where}", f"- evidence: {r.reason}",
               f"- p-value {_fmt(ev.get('p_value'))}, Holm-adjusted {_fmt(ev.get('holm_p_value'))}",
-              f"- effect size: {json.dumps(fx._jsonable(ev.get('effect_size', {})))}",
+              f"- effect size: {json.dumps(jsonable(ev.get('effect_size', {})))}",
               f"- accepted cause: {_cause_text(r)}",
               f"- extension: {_extension_text(r.effect, r)}", ""]
     L += ["## Checked and not found", ""]
@@ -162,10 +163,10 @@ def report_markdown(d: Diagnosis, figures: Sequence[str] = ()) -> str:
     if d.extensions:
         L += ["", "## Extensions (fitted, with the gain)", ""]
         for e in d.extensions:
-            L += [f"### {e['effect']}", "", f"- parameters: {json.dumps(fx._jsonable(e['parameters']))}",
+            L += [f"### {e['effect']}", "", f"- parameters: {json.dumps(jsonable(e['parameters']))}",
                   f"- searched: {e.get('searched', '')}",
-                  f"- on the data used to fit: {json.dumps(fx._jsonable(e.get('fit', {})))}",
-                  f"- held out: {json.dumps(fx._jsonable(e.get('held_out')))}",
+                  f"- on the data used to fit: {json.dumps(jsonable(e.get('fit', {})))}",
+                  f"- held out: {json.dumps(jsonable(e.get('held_out')))}",
                   f"- **verdict: {e['verdict']}**", ""]
     captions = finding_captions(d)
     per = [f for f in figures if f.startswith("finding_")]

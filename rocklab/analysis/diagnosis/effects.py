@@ -53,12 +53,9 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 from scipy import optimize, stats
 
-from rocklab.jsonio import jsonable as _jsonable
+from rocklab.jsonio import jsonable
 
 __all__ = [
-    "EFFECTS",
-    "EXTENSIONS",
-    "CAUSES",
     "EffectResult",
     "closure_law",
     "fit_closure",
@@ -79,19 +76,6 @@ __all__ = [
     "aic_gaussian",
 ]
 
-def __getattr__(name: str):
-    """``EFFECTS``, ``CAUSES`` and ``EXTENSIONS``, built from the effect catalogue
-    (:mod:`rocklab.analysis.diagnosis.catalogue`, one object per effect) for old imports."""
-    if name in ("EFFECTS", "CAUSES", "EXTENSIONS"):
-        from rocklab.analysis.diagnosis.catalogue import CATALOGUE
-
-        if name == "EFFECTS":
-            return tuple(CATALOGUE)
-        if name == "CAUSES":
-            return {k: e.cause for k, e in CATALOGUE.items()}
-        return {k: e.extension.as_dict() for k, e in CATALOGUE.items() if e.extension}
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
 
 @dataclass
 class EffectResult:
@@ -100,7 +84,7 @@ class EffectResult:
     Attributes
     ----------
     effect : str
-        One of :data:`EFFECTS`.
+        A name in :data:`~.catalogue.CATALOGUE`.
     detected : bool or None
         True found, False tested and not found, None not testable.
     evidence : dict
@@ -122,7 +106,7 @@ class EffectResult:
         return self.detected is not None
 
     def as_dict(self) -> dict[str, Any]:
-        return _jsonable(asdict(self))
+        return jsonable(asdict(self))
 
 
 # --------------------------------------------------------------------------------------------
