@@ -58,7 +58,8 @@ def diagnose(
                 f"{k} = {v:g}" for k, v in genesis.items()), highlight=False, markup=False)
     from rich.table import Table
 
-    from rocklab.analysis.diagnosis import diagnose as run_diagnosis
+    from rocklab.analysis.diagnosis.pipeline import diagnose as run_diagnosis
+    from rocklab.analysis.diagnosis.report import write_diagnosis
     from rocklab.engine.model import EngineInstability, ParameterError
 
     try:
@@ -81,5 +82,5 @@ def diagnose(
     for e in diag.extensions:
         out.print(f"extension for {e['effect']}: {e['parameters']}; {e['verdict']}")
     if out_dir is not None:
-        files = diag.write(out_dir)
+        files = write_diagnosis(diag, out_dir)
         out.print(f"wrote {', '.join(str(f) for f in files)}")

@@ -13,6 +13,8 @@ import typer
 from typer.testing import CliRunner
 
 from rocklab.analysis.diagnosis import diagnose
+from rocklab.analysis.diagnosis.extension_fits import search
+from rocklab.analysis.diagnosis.report import write_diagnosis
 from rocklab.analysis.synthetic import engine_dataset
 from rocklab.cli.diagnose import diagnose as diagnose_cmd
 from rocklab.spec.loader import dump_yaml
@@ -46,7 +48,7 @@ def test_null_engine_data_gives_no_finding(null_set, tmp_path):
                       "envelope_convexity": False, "strength_scatter": False,
                       "strength_ratio": False, "envelope_intercept": False}, \
         [r.reason for r in d.results]
-    d.write(tmp_path)
+    write_diagnosis(d, tmp_path)
     doc = json.loads((tmp_path / "findings.json").read_text())
     assert doc["findings"] == [] and doc["fidelity"] == "tiny"
     assert sorted(doc["checked"]) == sorted(status)
@@ -99,13 +101,11 @@ def test_cli_diagnose_writes_findings_and_exits_0(toe_set, tmp_path):
 
 
 def test_grid_search_refines_to_the_parabola_vertex():
-    from rocklab.analysis.diagnosis import _search
-
     # a quadratic is its own parabola: the refinement lands on its minimum exactly
-    best, trail = _search(lambda x: (x - 0.3) ** 2 + 1.0, 0.0, 1.0, False, 4,
+    best, trail = search(lambda x: (x - 0.3) ** 2 + 1.0, 0.0, 1.0, False, 4,
                           grid=(0.0, 0.15, 0.4, 0.8))
     assert [t["x"] for t in trail[:4]] == [0.0, 0.15, 0.4, 0.8] and len(trail) == 5
     assert best == pytest.approx(0.3, abs=1e-12)
     # a minimum at the end of the grid: one step to the midpoint towards its neighbour
-    best, trail = _search(lambda x: x, 0.0, 1.0, False, 4, grid=(0.0, 0.15, 0.4, 0.8))
+    best, trail = search(lambda x: x, 0.0, 1.0, False, 4, grid=(0.0, 0.15, 0.4, 0.8))
     assert trail[-1]["x"] == pytest.approx(0.075) and best == 0.0

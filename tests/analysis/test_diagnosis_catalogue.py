@@ -8,7 +8,7 @@ from rocklab.analysis.diagnosis import effects as fx
 from rocklab.analysis.diagnosis import (CATALOGUE, FLAT_JOINT, Effect, Extension, get_effect,
                                         register_effect)
 from rocklab.analysis.diagnosis.checks import family_reach
-from rocklab.analysis.diagnosis.catalogue import ExtensionRun
+from rocklab.analysis.diagnosis.extension_fits import ExtensionRun
 from rocklab.analysis.diagnosis.pipeline import fit_extensions
 from rocklab.analysis.diagnosis.effects import EffectResult
 

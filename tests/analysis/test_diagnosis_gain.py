@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rocklab.analysis.diagnosis.extensions import verdict
+from rocklab.analysis.diagnosis.extension_fits import verdict
 from rocklab.analysis.diagnosis.gain import cross_validated_gain
 
 GRID = np.array([0.0, 0.25, 0.5, 0.75, 1.0, 1.5])
@@ -66,7 +66,7 @@ def test_verdict_survives_only_when_the_cross_validated_interval_excludes_zero()
 def test_scatter_gain_is_scored_by_leave_one_specimen_out_predictive_density():
     # the loss the strength_scatter extension cross-validates: each replicate's log strength
     # given the others of its group and a candidate's simulated seed spread
-    from rocklab.analysis.diagnosis.extensions import _scatter_loss
+    from rocklab.analysis.diagnosis.extension_fits import _scatter_loss
     from rocklab.analysis.diagnosis.simulation import SimulatedSet
     from rocklab.analysis.synthetic import strength_factors
 

@@ -36,8 +36,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rocklab.analysis.diagnosis import (MeasuredView, SimulatedSet, _extend_interlock, diagnose,
-                                        get_effect, run_effects)
+from rocklab.analysis.diagnosis import (MeasuredView, SimulatedSet, diagnose, get_effect,
+                                        run_effects)
+from rocklab.analysis.diagnosis.extension_fits import ExtensionRun, extend_interlock
 from rocklab.data.dataset import load_dataset
 from rocklab.analysis.synthetic import engine_dataset
 
@@ -131,8 +132,8 @@ def test_kept_engine_data_are_what_the_engine_gives():
 def test_interlock_extension_recovers_the_hidden_rolling_friction(interlock_diagnosis):
     d = interlock_diagnosis
     tests, conf = d.measured.tests_and_confinements()
-    ext = _extend_interlock(d.measured, d.material, d.seeds, "tiny", tests, conf, None,
-                            lambda m: None, effects_found=["strength_ratio"])
+    run = ExtensionRun(d.measured, d.material, d.seeds, "tiny", tests, conf)
+    ext = extend_interlock(run, effects_found=["strength_ratio"])
     mu = ext["parameters"]["rolling_friction"]
     # stated tolerance: one grid step either side of the hidden value (0.15-0.8). Adjacent grid
     # values differ by ~4.5-5 deg in friction angle, ~2.5 sd of the measured-minus-simulated

@@ -8,6 +8,7 @@ import numpy as np
 
 from rocklab.analysis.diagnosis import Diagnosis, MeasuredView, SimulatedSet, run_effects
 from rocklab.analysis.diagnosis.gain import cross_validated_gain
+from rocklab.analysis.diagnosis.report import write_diagnosis
 from rocklab.analysis.synthetic import blind_dataset, surrogate_runs
 
 from test_effects import PAPER_TABLE5_REACH
@@ -38,7 +39,7 @@ def test_report_leads_with_the_answer_and_has_one_captioned_figure_per_finding(t
                          "parameters": {"rolling_friction": 0.4}, "cross_validation": cv,
                          "held_out_gain": cv["held_out_gain"], "verdict": "gain survives"})
     d.extended["envelope_curvature"] = {"before": d.simulated, "after": ext}
-    files = d.write(tmp_path / "out")
+    files = write_diagnosis(d, tmp_path / "out")
     names = [f.name for f in files]
     assert "finding_envelope_curvature.png" in names
     assert sum(n.startswith("finding_") for n in names) == len(d.findings)
@@ -61,7 +62,7 @@ def test_report_leads_with_the_answer_and_has_one_captioned_figure_per_finding(t
 def test_report_without_findings_says_so_first(tmp_path):
     d = _diagnosis(tmp_path)
     assert d.findings == []
-    d.write(tmp_path / "out")
+    write_diagnosis(d, tmp_path / "out")
     report = (tmp_path / "out" / "report.md").read_text().splitlines()
     assert report[2] == "## Answer" and report[4].startswith("The simulation shows none")
     assert "crack_closure" in report[4] and "envelope_curvature" in report[4]
@@ -69,7 +70,7 @@ def test_report_without_findings_says_so_first(tmp_path):
 
 def test_a_curvature_not_found_says_what_the_data_would_have_found(tmp_path):
     d = _diagnosis(tmp_path)
-    d.write(tmp_path / "out")
+    write_diagnosis(d, tmp_path / "out")
     report = (tmp_path / "out" / "report.md").read_text()
     checked = report.split("## Checked and not found")[1]
     line = next(x for x in checked.splitlines() if x.startswith("- **envelope_curvature**"))

@@ -33,9 +33,11 @@ NAMES = {"ucs_mpa": "UCS", "tensile_strength_mpa": "TS", "young_gpa": "E", "pois
 
 
 def _write(d, cpu: float, wall: float, stage: str) -> None:
+    from rocklab.analysis.diagnosis.report import write_diagnosis
+
     commit = subprocess.run(["git", "describe", "--always", "--dirty"], cwd=REPO,
                             capture_output=True, text=True).stdout.strip()
-    d.write(OUT)
+    write_diagnosis(d, OUT)
     (OUT / "run.json").write_text(json.dumps({
         "command": f"rocklab diagnose {DATASET} --material {SPEC} --fidelity {FIDELITY} "
                    f"--seeds {SEEDS} --no-rescale --extend", "commit": commit, "stage": stage,
@@ -50,7 +52,7 @@ def run() -> None:
     import os
 
     from rocklab.analysis.diagnosis import diagnose
-    from rocklab.analysis.diagnosis.catalogue import ExtensionRun
+    from rocklab.analysis.diagnosis.extension_fits import ExtensionRun
     from rocklab.analysis.diagnosis.pipeline import fit_extensions
 
     os.chdir(REPO)  # the report names the data set relative to the repository

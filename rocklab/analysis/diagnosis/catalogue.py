@@ -13,37 +13,13 @@ from dataclasses import dataclass, field
 from typing import Any, Callable
 
 from rocklab.analysis.diagnosis.effects import EffectResult
-from rocklab.analysis.diagnosis import checks, extensions
+from rocklab.analysis.diagnosis import checks, extension_fits
+from rocklab.analysis.diagnosis.extension_fits import ExtensionRun
 from rocklab.analysis.diagnosis.measured import MeasuredView
 from rocklab.analysis.diagnosis.simulation import SimulatedSet
 
-__all__ = ["Effect", "Extension", "ExtensionRun", "CATALOGUE", "register_effect", "get_effect",
+__all__ = ["Effect", "Extension", "CATALOGUE", "register_effect", "get_effect",
            "effect_names", "FLAT_JOINT"]
-
-
-@dataclass(frozen=True)
-class ExtensionRun:
-    """What an extension fit needs: the measured side and the base programme."""
-
-    meas: MeasuredView
-    params: dict
-    seeds: list[int]
-    fidelity: str
-    tests: tuple[str, ...]
-    conf: tuple[float, ...]
-    executor: Any = None
-    log: Callable[[str], None] = lambda m: None
-    genesis: dict | None = None
-    """Specimen genesis options of every simulation ({}/None: the default genesis)."""
-    base: SimulatedSet | None = None
-    """The base material's simulation (the "before" of an extension that re-fits the model)."""
-    model: str = "parallel_bond"
-    """Contact model of the base material."""
-
-    @property
-    def args(self) -> tuple:
-        return (self.meas, self.params, self.seeds, self.fidelity, self.tests, self.conf,
-                self.executor, self.log)
 
 
 @dataclass(frozen=True)
@@ -60,7 +36,7 @@ class Extension:
         One line for the report.
     fit : callable, optional
         ``fit(run: ExtensionRun, effects_found: list[str]) -> dict`` (the gain record, see
-        :func:`rocklab.analysis.diagnosis.extensions.verdict`); ``None`` while the model does
+        :func:`.extension_fits.verdict`); ``None`` while the model does
         not exist yet.
     key : str
         Extensions with the same key are fitted once for all the findings that name them.
@@ -104,19 +80,20 @@ class Effect:
 
 
 def _fit_closure(run: ExtensionRun, found: list[str]) -> dict:
-    return extensions.extend_closure(*run.args, genesis=run.genesis)
+    return extension_fits.extend_closure(run)
 
 
 def _fit_scatter(run: ExtensionRun, found: list[str]) -> dict:
-    return extensions.extend_scatter(*run.args, genesis=run.genesis)
+    return extension_fits.extend_scatter(run)
 
 
 def _fit_rolling(run: ExtensionRun, found: list[str]) -> dict:
-    return extensions.extend_interlock(*run.args, effects_found=found, genesis=run.genesis)
+    return extension_fits.extend_interlock(run, found)
 
 
 def _fit_flat_joint(run: ExtensionRun, found: list[str]) -> dict:
-    return extensions.extend_flat_joint(
+    # the flat-joint record answers only the interlock findings it was fitted for
+    return extension_fits.extend_flat_joint(
         run, [f for f in found if f in ("strength_ratio", "envelope_intercept")])
 
 
@@ -140,7 +117,7 @@ FLAT_JOINT = Extension(
     "predicted", _fit_flat_joint, "flat_joint")
 """The interlock extension of the strength-ratio and envelope-intercept findings: the calibration
 of ``flat_joint`` on the UCS and Brazilian properties, theta and C held out
-(:func:`~.extensions.extend_flat_joint`)."""
+(:func:`~.extension_fits.extend_flat_joint`)."""
 NO_FURTHER_INTERLOCK = Extension(
     "none", (), "none in rocklab beyond the flat joint: its measured reach does not cover this "
     "either; report it as a declared discrepancy (clumped or polygonal grains would be next)",

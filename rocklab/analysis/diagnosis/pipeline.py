@@ -7,22 +7,21 @@ every effect of :mod:`.catalogue` on measured vs simulated (:func:`run_effects`)
 (base parameters re-scaled by the exact scalings) and report the gain on the data used to fit
 and on held-out data, with the added parameters counted (AIC/BIC).
 
-:func:`diagnose` returns a :class:`Diagnosis`; :meth:`Diagnosis.write` produces
-``findings.json``, ``report.md`` and the figures (:mod:`.report`).
+:func:`diagnose` returns a :class:`Diagnosis`; :func:`.report.write_diagnosis` writes its
+``findings.json``, ``report.md`` and figures.
 """
 from __future__ import annotations
 
-import json
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Sequence
 
 from rocklab.analysis.calibration import FIDELITY, Calibrator
-from rocklab.analysis.diagnosis import report
-from rocklab.analysis.diagnosis.catalogue import CATALOGUE, ExtensionRun, get_effect
+from rocklab.analysis.diagnosis.catalogue import CATALOGUE, get_effect
 from rocklab.analysis.diagnosis.checks import CheckContext, holm
 from rocklab.analysis.diagnosis.effects import EffectResult
+from rocklab.analysis.diagnosis.extension_fits import ExtensionRun
 from rocklab.analysis.diagnosis.material import rescale as rescale_material
 from rocklab.analysis.diagnosis.material import spec_material
 from rocklab.analysis.diagnosis.measured import MeasuredView
@@ -147,17 +146,6 @@ class Diagnosis:
         if self.calibration is not None:
             doc["calibration"] = self.calibration
         return jsonable(doc)
-
-    def write(self, out_dir: str | Path) -> list[Path]:
-        """Write findings.json, report.md and the figures; returns the files written."""
-        out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
-        files = [out / "findings.json"]
-        (out / "findings.json").write_text(json.dumps(self.to_json(), indent=2))
-        files += report.write_figures(self, out)
-        (out / "report.md").write_text(report.report_markdown(self, [f.name for f in files[1:]]))
-        files.append(out / "report.md")
-        return files
 
 
 def diagnose(dataset, material: dict | str | Path | None = None, *, fidelity: str = "fast",

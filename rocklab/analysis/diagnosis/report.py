@@ -1,24 +1,23 @@
-"""Report and figures of a :class:`~.pipeline.Diagnosis` (``report.md`` and PNG files)."""
+"""The written outputs of a :class:`~.pipeline.Diagnosis`: ``findings.json``, ``report.md`` and
+PNG figures (:func:`write_diagnosis` writes all three)."""
 from __future__ import annotations
 
 import json
 import math
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Sequence
+from typing import Any, Sequence
 
 import numpy as np
 
 from rocklab.analysis.diagnosis import effects as fx
 from rocklab.analysis.diagnosis.catalogue import get_effect
+from rocklab.analysis.diagnosis.pipeline import Diagnosis
 from rocklab.analysis.diagnosis.simulation import sim_summary
 from rocklab.jsonio import jsonable
 from rocklab.mechanics import hoek_brown_fit, mohr_coulomb_fit
 
-if TYPE_CHECKING:
-    from rocklab.analysis.diagnosis.pipeline import Diagnosis
-
-__all__ = ["report_markdown", "write_figures", "write_finding_figures", "answer_lines",
-           "finding_captions"]
+__all__ = ["write_diagnosis", "report_markdown", "write_figures", "write_finding_figures",
+           "answer_lines", "finding_captions"]
 
 
 def _extension_text(effect: str, result=None) -> str:
@@ -51,7 +50,7 @@ def _fmt(v: Any) -> str:
     return str(v)
 
 
-def _extension_for(d: "Diagnosis", effect: str) -> dict | None:
+def _extension_for(d: Diagnosis, effect: str) -> dict | None:
     for e in d.extensions:
         if effect in e.get("findings", []) or e.get("effect") == effect or effect in str(
                 e.get("effect", "")).split("+"):
@@ -88,7 +87,7 @@ def _statistic_text(r) -> str:
     return stat + (f", Holm-adjusted p {_fmt(hp)}" if hp is not None else " (deterministic comparison)")
 
 
-def finding_captions(d: "Diagnosis") -> dict[str, str]:
+def finding_captions(d: Diagnosis) -> dict[str, str]:
     """The caption of each finding's figure: what is plotted, the test statistic, the gain."""
     out = {}
     for r in d.findings:
@@ -100,7 +99,7 @@ def finding_captions(d: "Diagnosis") -> dict[str, str]:
     return out
 
 
-def answer_lines(d: "Diagnosis") -> list[str]:
+def answer_lines(d: Diagnosis) -> list[str]:
     """The answer first: what the simulation gets wrong, why, the fix and what it gains."""
     L = ["## Answer", ""]
     if not d.findings:
@@ -185,7 +184,7 @@ def report_markdown(d: Diagnosis, figures: Sequence[str] = ()) -> str:
     return "\n".join(L)
 
 
-def write_finding_figures(d: "Diagnosis", out: Path) -> list[Path]:
+def write_finding_figures(d: Diagnosis, out: Path) -> list[Path]:
     """One figure per finding: measured vs simulated (base) vs extended, caption below it with
     the test statistic and the held-out gain (:func:`finding_captions`)."""
     import matplotlib
@@ -369,4 +368,17 @@ def write_figures(d: Diagnosis, out: Path) -> list[Path]:
         fig.savefig(p, dpi=110)
         plt.close(fig)
         files.append(p)
+    return files
+
+
+def write_diagnosis(d: Diagnosis, out_dir: str | Path) -> list[Path]:
+    """Write ``findings.json`` (:meth:`Diagnosis.to_json`), the figures and ``report.md`` into
+    ``out_dir`` (created if missing); returns the files written."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    files = [out / "findings.json"]
+    (out / "findings.json").write_text(json.dumps(d.to_json(), indent=2))
+    files += write_figures(d, out)
+    (out / "report.md").write_text(report_markdown(d, [f.name for f in files[1:]]))
+    files.append(out / "report.md")
     return files

@@ -1,27 +1,77 @@
-"""Extensions: switch the mechanism of a finding on, fit its parameter, measure the gain.
+"""Extension fits: switch the mechanism of a finding on, fit its parameter, measure the gain.
 
-Each ``extend_*`` runs a bounded 1-D search (:func:`search`) of one extension parameter over
+Each ``extend_*`` takes an :class:`ExtensionRun` (the measured side and the base programme), runs a bounded 1-D search (:func:`search`) of one extension parameter over
 engine simulations (memoised per value), then reports the misfit before and after on the data
 used to fit and on held-out data (:func:`verdict`).
 """
 from __future__ import annotations
 
 import math
+import time
+from dataclasses import dataclass
 from typing import Any, Callable, Sequence
 
 import numpy as np
 from scipy.optimize import minimize_scalar
 
+from rocklab.analysis.calibration import Calibrator, errors_percent
 from rocklab.analysis.diagnosis import effects as fx
 from rocklab.analysis.diagnosis.checks import CheckContext, check_crack_closure
 from rocklab.analysis.diagnosis.gain import cross_validated_gain
 from rocklab.analysis.diagnosis.material import rescale
-from rocklab.analysis.diagnosis.simulation import SimulatedSet
+from rocklab.analysis.diagnosis.measured import MeasuredView
+from rocklab.analysis.diagnosis.simulation import SimulatedSet, count_tests
 from rocklab.analysis.diagnosis.simulation import simulate as run_programme
+from rocklab.mechanics import mohr_coulomb_fit
 
-__all__ = ["CLOSURE_CRACK_FRACTION", "FLAT_JOINT_FIT", "FLAT_JOINT_PREDICT",
+__all__ = ["ExtensionRun", "CLOSURE_CRACK_FRACTION", "FLAT_JOINT_FIT", "FLAT_JOINT_PREDICT",
            "FLAT_JOINT_ITERATIONS", "search", "extend_closure", "extend_scatter",
            "extend_interlock", "extend_flat_joint", "verdict"]
+
+
+
+@dataclass(frozen=True)
+class ExtensionRun:
+    """What an extension fit needs: the measured side and the base programme.
+
+    Attributes
+    ----------
+    meas : MeasuredView
+        The measured data set.
+    params : dict
+        Parameters of the base material (contact model ``model``).
+    seeds : list of int
+        Packing seeds of every simulation.
+    fidelity : str
+        Specimen size of the simulations.
+    tests : tuple of str
+        The lab tests the data set holds.
+    conf : tuple of float
+        Its triaxial confinements [MPa].
+    executor : optional
+        Executor of the simulations (None: in-process).
+    log : callable
+        Progress messages.
+    genesis : dict, optional
+        Specimen genesis options of every simulation ({}/None: the default genesis).
+    base : SimulatedSet, optional
+        The base material's simulation (the "before" of an extension that re-fits the model).
+    model : str
+        Contact model of the base material.
+    """
+
+    meas: MeasuredView
+    params: dict
+    seeds: list[int]
+    fidelity: str
+    tests: tuple[str, ...]
+    conf: tuple[float, ...]
+    executor: Any = None
+    log: Callable[[str], None] = lambda m: None
+    genesis: dict | None = None
+    base: SimulatedSet | None = None
+    model: str = "parallel_bond"
+
 
 CLOSURE_CRACK_FRACTION = 0.1
 """crack_fraction held fixed while crack_closure_strain is searched (the toe strain grows
@@ -134,9 +184,11 @@ def _curve_rss(meas_curves, sim: SimulatedSet, upto: float = 0.5) -> tuple[float
     return rss, n, rms
 
 
-def extend_closure(meas, params, seeds, fidelity, tests, conf, executor, log,
-                   genesis: dict | None = None) -> dict:
-    curves = meas.ucs_curves
+def extend_closure(run: ExtensionRun) -> dict:
+    """crack_closure_strain (pb_microcracks, crack_fraction fixed at
+    :data:`CLOSURE_CRACK_FRACTION`) against the measured 0–50 % UCS curves (fit: the first
+    half of the curves; held out: the rest)."""
+    curves = run.meas.ucs_curves
     if len(curves) >= 2:
         k = max(1, len(curves) // 2)
         fit, held = curves[:-k] if len(curves) - k >= 1 else curves[:1], curves[-k:]
@@ -146,14 +198,15 @@ def extend_closure(meas, params, seeds, fidelity, tests, conf, executor, log,
 
     @_memoised(12)
     def simulate(ccs: float) -> SimulatedSet:
-        p = dict(params)
+        p = dict(run.params)
         if ccs > 0:
             p.update(crack_fraction=CLOSURE_CRACK_FRACTION, crack_closure_strain=ccs)
-        return run_programme(p, seeds, fidelity, ucs_only, (), executor, genesis=genesis)
+        return run_programme(p, run.seeds, run.fidelity, ucs_only, (), run.executor,
+                             genesis=run.genesis)
 
     def objective(ccs: float) -> float:
         rss, n, _ = _curve_rss(fit, simulate(ccs))
-        log(f"  crack_closure_strain {ccs:.4g}: curve RMS {math.sqrt(rss / n):.3g}")
+        run.log(f"  crack_closure_strain {ccs:.4g}: curve RMS {math.sqrt(rss / n):.3g}")
         return rss
 
     best, trail = search(objective, 5e-4, 3e-2, True, 8)
@@ -178,7 +231,7 @@ def extend_closure(meas, params, seeds, fidelity, tests, conf, executor, log,
     _cv(out, loss, keys, [c[0] for c in curves],
         "mean squared strain misfit of the 0–50 % curve per specimen (leave one specimen out)")
     # the toe the model still lacks after the extension
-    res = check_crack_closure(meas, after, CheckContext(alpha=0.01))
+    res = check_crack_closure(run.meas, after, CheckContext(alpha=0.01))
     out["remaining_toe_fraction"] = res.evidence.get("median_toe_fraction")
     out["params_after"] = {**after.params}
     out["_simulated"] = {"before": before, "after": after}
@@ -213,17 +266,20 @@ def _scatter_loss(groups: dict, sims: list[SimulatedSet]) -> tuple[list[list[flo
     return loss, units
 
 
-def extend_scatter(meas, params, seeds, fidelity, tests, conf, executor, log,
-                   genesis: dict | None = None) -> dict:
-    groups = {k: v for k, v in meas.groups.items() if len(v) >= 3}
+def extend_scatter(run: ExtensionRun) -> dict:
+    """strength_cov (pb_weibull) against the measured replicate spread (fit: the largest
+    replicate group; held out: the other groups of >= 3)."""
+    groups = {k: v for k, v in run.meas.groups.items() if len(v) >= 3}
     keys = sorted(groups, key=lambda k: -len(groups[k]))
     fit_keys, held_keys = keys[:1], keys[1:]
+
     @_memoised(6)
     def simulate(cov: float) -> SimulatedSet:
-        p = dict(params)
+        p = dict(run.params)
         if cov > 0:
             p.update(strength_distribution="weibull", strength_cov=cov)
-        return run_programme(p, seeds, fidelity, tests, conf, executor, genesis=genesis)
+        return run_programme(p, run.seeds, run.fidelity, run.tests, run.conf, run.executor,
+                             genesis=run.genesis)
 
     def logsd(vals) -> float:
         v = np.log(np.asarray(vals, float))
@@ -236,7 +292,7 @@ def extend_scatter(meas, params, seeds, fidelity, tests, conf, executor, log,
 
     def objective(cov: float) -> float:
         v, _ = misfit(simulate(cov), fit_keys)
-        log(f"  strength_cov {cov:.3g}: log CoV-ratio^2 {v:.3g}")
+        run.log(f"  strength_cov {cov:.3g}: log CoV-ratio^2 {v:.3g}")
         return v
 
     best, trail = search(objective, 0.0, 0.8, False, 6, grid=(0.0, 0.2, 0.4, 0.6, 0.8))
@@ -265,8 +321,8 @@ def extend_scatter(meas, params, seeds, fidelity, tests, conf, executor, log,
             "specimen out) [nats]")
     u = after.ucs_values()
     p = dict(after.params)
-    if meas.ucs.size and u.size:
-        p["pb_tensile_mpa"] *= float(meas.ucs.mean()) / float(u.mean())
+    if run.meas.ucs.size and u.size:
+        p["pb_tensile_mpa"] *= float(run.meas.ucs.mean()) / float(u.mean())
     out["params_after"] = p
     out["cov_after"] = {f"{k[0]}@{k[1]:g}": float(np.std(v, ddof=1) / np.mean(v))
                         for k, v in after.groups().items() if len(v) > 1}
@@ -274,19 +330,22 @@ def extend_scatter(meas, params, seeds, fidelity, tests, conf, executor, log,
     return verdict(out, key_before="misfit_before", key_after="misfit_after")
 
 
-def extend_interlock(meas, params, seeds, fidelity, tests, conf, executor, log,
-                      effects_found: list[str], genesis: dict | None = None) -> dict:
-    """rolling_friction against the envelope (fit: all but the highest confinement; held out:
-    the highest) and the UCS/TS ratio."""
+def extend_interlock(run: ExtensionRun, effects_found: list[str]) -> dict:
+    """rolling_friction (pb_rolling) against the envelope (fit: all but the highest
+    confinement; held out: the highest) and the UCS/TS ratio; ``effects_found`` names the
+    findings the record answers."""
+    meas = run.meas  # short name: the misfit helpers below all read the measured peaks
     levels = np.unique(meas.sigma3)
     hold = float(levels[-1]) if levels.size >= 3 else None
 
     @_memoised(6)
     def simulate(mu: float) -> SimulatedSet:
-        p = dict(params, rolling_friction=mu)
-        first = run_programme(p, seeds, fidelity, ("ucs",), (), executor, genesis=genesis)
+        p = dict(run.params, rolling_friction=mu)
+        first = run_programme(p, run.seeds, run.fidelity, ("ucs",), (), run.executor,
+                              genesis=run.genesis)
         p = rescale(p, meas, first)  # exact strength/stiffness re-scaling to the UCS and E
-        return run_programme(p, seeds, fidelity, tests, conf, executor, genesis=genesis)
+        return run_programme(p, run.seeds, run.fidelity, run.tests, run.conf, run.executor,
+                             genesis=run.genesis)
 
     def env_rss(sim: SimulatedSet, held: bool) -> tuple[float, int]:
         t3, t1 = sim.peaks()
@@ -318,7 +377,7 @@ def extend_interlock(meas, params, seeds, fidelity, tests, conf, executor, log,
     def objective(mu: float) -> float:
         sim = simulate(mu)
         v = (env_rss(sim, False)[0] / max(float(np.var(meas.sigma1)), 1e-9) if use_env else 0.0) + ratio_err(sim)
-        log(f"  rolling_friction {mu:.3g}: objective {v:.4g}")
+        run.log(f"  rolling_friction {mu:.3g}: objective {v:.4g}")
         return v
 
     best, trail = search(objective, 0.0, 1.0, False, 4, grid=(0.0, 0.15, 0.4, 0.8))
@@ -372,8 +431,6 @@ def extend_interlock(meas, params, seeds, fidelity, tests, conf, executor, log,
 def _measured_envelope(meas) -> dict[str, float]:
     """Measured theta [deg] and C [MPa]: the summary values, else the Mohr–Coulomb line through
     the confined peaks (as the triaxial test fits it)."""
-    from rocklab.mechanics import mohr_coulomb_fit
-
     p = meas.properties
     if all(k in p for k in FLAT_JOINT_PREDICT):
         return {k: float(p[k]) for k in FLAT_JOINT_PREDICT}
@@ -386,25 +443,18 @@ def _measured_envelope(meas) -> dict[str, float]:
 
 def _errors(sim: SimulatedSet, targets: dict[str, float]) -> dict[str, Any]:
     """Signed errors [%] of ``sim``'s seed-mean properties against ``targets`` and the worst."""
-    from rocklab.analysis.calibration import errors_percent
-
     err = errors_percent(sim.properties(), targets)
     return {"errors_percent": err,
             "worst_percent": max((abs(v) for v in err.values()), default=math.nan)}
 
 
-def extend_flat_joint(run, effects_found: list[str]) -> dict:
+def extend_flat_joint(run: ExtensionRun, effects_found: list[str]) -> dict:
     """Fit the flat joint to what the UCS and Brazilian tests give (:data:`FLAT_JOINT_FIT`)
     with the calibration (:class:`rocklab.analysis.calibration.Calibrator`, model
     ``flat_joint``, :data:`FLAT_JOINT_ITERATIONS` iterations, at most 3 seeds of the run), then
     predict theta and C (:data:`FLAT_JOINT_PREDICT`), which the fit did not see, from triaxial
     tests at the data set's confinements; errors before (the base material, ``run.base``) and
-    after (the flat joint) on both. ``run`` is a :class:`~.catalogue.ExtensionRun`."""
-    import time
-
-    from rocklab.analysis.calibration import Calibrator
-    from rocklab.analysis.diagnosis.simulation import count_tests
-
+    after (the flat joint) on both."""
     t0, c0 = time.perf_counter(), time.process_time()
     targets = run.meas.targets()
     fit_t = {k: targets[k] for k in FLAT_JOINT_FIT if k in targets}
@@ -445,8 +495,6 @@ def extend_flat_joint(run, effects_found: list[str]) -> dict:
 
 def errors_of(res) -> dict[str, float]:
     """Signed errors [%] of a calibration's final evaluation against its targets."""
-    from rocklab.analysis.calibration import errors_percent
-
     return errors_percent(res.final.mean, res.targets)
 
 
