@@ -171,7 +171,7 @@ def _extension_lines(doc: dict, ext: dict, run_info: dict) -> list[str]:
 
 def _not_measured_lines(doc: dict, run_info: dict) -> list[str]:
     return ["## Gain on properties the flat joint's fit did not see: not measured yet", "",
-            "The extension's fit (`rocklab.analysis.diagnosis.extensions.extend_flat_joint`: "
+            "The extension's fit (`rocklab.analysis.diagnosis.extension_fits.extend_flat_joint`: "
             "calibrate `flat_joint` on UCS, TS, E and ν for 6 iterations over 3 seeds, then "
             "predict θ and C from triaxial tests at 5/10/20 MPa) costs about 36 + 15 lab tests at "
             "fast fidelity. It did not finish: both cores ran a calibration at normal priority "

@@ -147,7 +147,7 @@ def _write(rows: list[dict], fidelity: str) -> None:
          + ", ".join(sorted({r["commit"] for r in rows})) + "; the script's docstring describes "
          "the data sets). Base model calibrated first; family-wise alpha 0.01 (Holm across the "
          "checks with a p-value, family size in brackets). `LR t` is the weighted "
-         "likelihood-ratio statistic of `rocklab.analysis.effects.curvature_lr_test` (one-sided, "
+         "likelihood-ratio statistic of `rocklab.analysis.diagnosis.effects.curvature_lr_test` (one-sided, "
          "concave), `F-test p` the former decisive test (residual quadratic vs line, two-sided) "
          "for comparison. CPU is this process's (the engine runs in it).", "",
          "| data set | findings | curvature found | LR t | df | p (one-sided) | Holm p | F-test p "

@@ -203,7 +203,7 @@ def report() -> str:
               "finding also needs the check's effect-size criteria (crack_closure's toe of at "
               "least 5 % of the 0-50 % strain, for example), which is why a small p can read "
               "'no'. `curvature t` is the weighted likelihood-ratio statistic of the residual "
-              "envelope's quadratic term (`rocklab.analysis.effects.curvature_lr_test`): "
+              "envelope's quadratic term (`rocklab.analysis.diagnosis.effects.curvature_lr_test`): "
               "`envelope_curvature` tests it for a concave residual, `envelope_convexity` for a "
               "convex one."]
     ext_recs = [json.loads(x) for x in EXTEND_RAW.read_text().splitlines() if x.strip()] \

@@ -180,7 +180,7 @@ def report_markdown(d: Diagnosis, figures: Sequence[str] = ()) -> str:
     L += ["", "Statistics: nested F tests and Delta BIC (closure law vs line on the curve residual; "
           "quadratic vs line on the peak residual), F/Levene/Bartlett on pooled log strengths, "
           "range checks of UCS/TS, theta and the envelope intercept ratio against the model family's "
-          "measured reach; see rocklab.analysis.effects.", ""]
+          "measured reach; see rocklab.analysis.diagnosis.effects.", ""]
     return "\n".join(L)
 
 
