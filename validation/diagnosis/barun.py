@@ -34,9 +34,11 @@ NAMES = {"ucs_mpa": "UCS", "tensile_strength_mpa": "TS", "young_gpa": "E", "pois
 
 
 def _write(d, cpu: float, wall: float, stage: str) -> None:
+    from rocklab.analysis.diagnosis.report import write_diagnosis
+
     commit = subprocess.run(["git", "describe", "--always", "--dirty"], cwd=REPO,
                             capture_output=True, text=True).stdout.strip()
-    d.write(OUT)
+    write_diagnosis(d, OUT)
     (OUT / "run.json").write_text(json.dumps({
         "command": f"rocklab diagnose {DATASET} --material {SPEC} --fidelity {FIDELITY} "
                    f"--seeds {SEEDS} --no-rescale --extend", "commit": commit, "stage": stage,
@@ -51,7 +53,7 @@ def run() -> None:
     import os
 
     from rocklab.analysis.diagnosis import diagnose
-    from rocklab.analysis.diagnosis.catalogue import ExtensionRun
+    from rocklab.analysis.diagnosis.extension_fits import ExtensionRun
     from rocklab.analysis.diagnosis.pipeline import fit_extensions
 
     os.chdir(REPO)  # the report names the data set relative to the repository
@@ -166,7 +168,7 @@ def _extension_lines(doc: dict, ext: dict, run_info: dict) -> list[str]:
 
 def _not_measured_lines(doc: dict, run_info: dict) -> list[str]:
     return ["## Gain on properties the flat joint's fit did not see: not measured yet", "",
-            "The extension's fit (`rocklab.analysis.diagnosis.extensions.extend_flat_joint`: "
+            "The extension's fit (`rocklab.analysis.diagnosis.extension_fits.extend_flat_joint`: "
             "calibrate `flat_joint` on UCS, TS, E and ν for 6 iterations over 3 seeds, then "
             "predict θ and C from triaxial tests at 5/10/20 MPa) costs about 36 + 15 lab tests at "
             "fast fidelity. It did not finish: both cores ran a calibration at normal priority "

@@ -55,7 +55,7 @@ def load_simulated(path: Path):
 
 def replay(folder: Path, alpha: float = 0.01) -> list:
     """The diagnosis's checks (the whole catalogue, Holm across it, family-wise ``alpha``) on the
-    engine data kept in ``folder``: a list of :class:`~rocklab.analysis.effects.EffectResult`."""
+    engine data kept in ``folder``: a list of :class:`~rocklab.analysis.diagnosis.effects.EffectResult`."""
     from rocklab.analysis.diagnosis.measured import MeasuredView
     from rocklab.analysis.diagnosis.pipeline import run_effects
     from rocklab.data.dataset import load_dataset
@@ -198,7 +198,7 @@ def report() -> str:
               "finding also needs the check's effect-size criteria (crack_closure's toe of at "
               "least 5 % of the 0-50 % strain, for example), which is why a small p can read "
               "'no'. `curvature t` is the weighted likelihood-ratio statistic of the residual "
-              "envelope's quadratic term (`rocklab.analysis.effects.curvature_lr_test`): "
+              "envelope's quadratic term (`rocklab.analysis.diagnosis.effects.curvature_lr_test`): "
               "`envelope_curvature` tests it for a concave residual, `envelope_convexity` for a "
               "convex one."]
     ext_recs = [json.loads(x) for x in EXTEND_RAW.read_text().splitlines() if x.strip()] \

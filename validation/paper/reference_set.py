@@ -100,11 +100,11 @@ ALL_TESTS = ("ucs", "brazilian", "triaxial")
 
 def _one(run_id: str, params: dict, seed: int, fidelity: str, genesis: dict,
          tests: tuple[str, ...] = ALL_TESTS) -> dict:
-    from rocklab.programme import Programme, run_seed
+    from rocklab.programme import Programme, run_programme
 
     cpu0 = time.process_time()
-    out = run_seed("parallel_bond", params, seed, fidelity, Programme(tests=tuple(tests)),
-                   genesis=genesis or None)
+    out = run_programme(Programme(tests=tuple(tests)).spec_data(
+        "parallel_bond", params, seed, fidelity, genesis or None))
     return {"id": run_id, "seed": seed, "fidelity": fidelity, "genesis": genesis,
             "tests": list(tests),
             "params": params, "properties": out["properties"],
@@ -211,7 +211,7 @@ def offsets(records: list[dict], table: pd.DataFrame) -> dict:
     return doc
 
 
-#: other ways of reading E and nu from the same UCS test (run_seed's ``ucs_measures``) -> the
+#: other ways of reading E and nu from the same UCS test (a seed record's ``ucs_measures``, rocklab.programme.seed_record) -> the
 #: paper's column they are compared with; the paper measures both at 50 % of the peak (eqs. 2-3)
 MEASURES = {"tangent_young_gpa": "E_GPa", "secant_young_gpa": "E_GPa",
             "poisson_gauges": "nu", "tangent_poisson": "nu", "poisson_circle": "nu"}

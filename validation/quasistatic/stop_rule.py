@@ -43,18 +43,19 @@ FACTORS = (1.05, 1.1, 1.2, 1.3, 1.5, 2.0)
 
 def measure(run_id: str, params: dict, gap: float) -> dict:
     """The triaxial curves of one material at the cheap fidelity, packing seed 1."""
-    from rocklab.labtests.base import TestContext
-    from rocklab.labtests.triaxial import TriaxialTest
-    from rocklab.programme import material, specimens
+    from rocklab.labtests.triaxial import stage_key
+    from rocklab.programme import Programme
+    from rocklab.runner import run_spec
 
     cpu0 = time.process_time()
-    ctx = TestContext(specimens("fast", 1, {"installation_gap_ratio": gap}),
-                      material("parallel_bond", params), seed=1)
-    res = TriaxialTest().run(ctx, TriaxialTest.Params(specimen="rect", frames=0,
-                                                      confining_mpa=list(CONFINING_MPA)))
+    # the programme's triaxial at the default platen speed: the run of the same spec by
+    # rocklab run (the numbers of the TestContext this script built before, bit for bit)
+    spec = Programme(("triaxial",), CONFINING_MPA).run_spec(
+        "parallel_bond", params, 1, "fast", {"installation_gap_ratio": gap})
+    res = run_spec(spec).tests[0]
     curves = {}
     for s3 in CONFINING_MPA:
-        key = f"c{s3:g}_"
+        key = stage_key(s3)
         cracks = (np.asarray(res.curves[key + "n_cracks_tensile"])
                   + np.asarray(res.curves[key + "n_cracks_shear"]))
         curves[f"{s3:g}"] = {

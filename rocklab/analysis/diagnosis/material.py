@@ -6,25 +6,19 @@ from pathlib import Path
 from rocklab.analysis.diagnosis.measured import MeasuredView
 from rocklab.analysis.diagnosis.simulation import SimulatedSet
 
-__all__ = ["material_from_spec", "spec_material", "rescale"]
-
-
-def material_from_spec(path: str | Path) -> dict[str, float]:
-    """The ``material:`` of a run or material spec as its contact model's Params fields
-    (``model`` dropped), loaded through the spec loader, so an error names the file, line and
-    field."""
-    from rocklab.spec.models import load_material_spec
-
-    return load_material_spec(Path(path))
+__all__ = ["spec_material", "rescale"]
 
 
 def spec_material(path: str | Path) -> tuple[dict[str, float], str, dict]:
     """The parameters, the contact model (``material.model``) and the specimen genesis options
     (:func:`rocklab.spec.models.spec_genesis`: those of its specimens that differ from the
     defaults; {} for a material spec) of a run spec."""
-    from rocklab.spec.models import material_model, spec_genesis
+    from rocklab.spec.models import load_material_spec, material_model, spec_genesis
 
-    return material_from_spec(path), material_model(Path(path)), spec_genesis(Path(path))
+    # the material as its contact model's Params fields, through the spec loader (an error
+    # names the file, line and field)
+    return (load_material_spec(Path(path)), material_model(Path(path)),
+            spec_genesis(Path(path)))
 
 
 def rescale(params: dict, meas: MeasuredView, sim: SimulatedSet,

@@ -1,23 +1,23 @@
-"""Report and figures of a :class:`~.pipeline.Diagnosis` (``report.md`` and PNG files)."""
+"""The written outputs of a :class:`~.pipeline.Diagnosis`: ``findings.json``, ``report.md`` and
+PNG figures (:func:`write_diagnosis` writes all three)."""
 from __future__ import annotations
 
 import json
 import math
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Sequence
+from typing import Any, Sequence
 
 import numpy as np
 
-from rocklab.analysis import effects as fx
+from rocklab.analysis.diagnosis import effects as fx
 from rocklab.analysis.diagnosis.catalogue import get_effect
+from rocklab.analysis.diagnosis.pipeline import Diagnosis
 from rocklab.analysis.diagnosis.simulation import sim_summary
+from rocklab.jsonio import jsonable
 from rocklab.mechanics import hoek_brown_fit, mohr_coulomb_fit
 
-if TYPE_CHECKING:
-    from rocklab.analysis.diagnosis.pipeline import Diagnosis
-
-__all__ = ["report_markdown", "write_figures", "write_finding_figures", "answer_lines",
-           "finding_captions"]
+__all__ = ["write_diagnosis", "report_markdown", "write_figures", "write_finding_figures",
+           "answer_lines", "finding_captions"]
 
 
 def _extension_text(effect: str, result=None) -> str:
@@ -50,7 +50,7 @@ def _fmt(v: Any) -> str:
     return str(v)
 
 
-def _extension_for(d: "Diagnosis", effect: str) -> dict | None:
+def _extension_for(d: Diagnosis, effect: str) -> dict | None:
     for e in d.extensions:
         if effect in e.get("findings", []) or e.get("effect") == effect or effect in str(
                 e.get("effect", "")).split("+"):
@@ -87,7 +87,7 @@ def _statistic_text(r) -> str:
     return stat + (f", Holm-adjusted p {_fmt(hp)}" if hp is not None else " (deterministic comparison)")
 
 
-def finding_captions(d: "Diagnosis") -> dict[str, str]:
+def finding_captions(d: Diagnosis) -> dict[str, str]:
     """The caption of each finding's figure: what is plotted, the test statistic, the gain."""
     out = {}
     for r in d.findings:
@@ -99,7 +99,7 @@ def finding_captions(d: "Diagnosis") -> dict[str, str]:
     return out
 
 
-def answer_lines(d: "Diagnosis") -> list[str]:
+def answer_lines(d: Diagnosis) -> list[str]:
     """The answer first: what the simulation gets wrong, why, the fix and what it gains."""
     L = ["## Answer", ""]
     if not d.findings:
@@ -138,7 +138,7 @@ def report_markdown(d: Diagnosis, figures: Sequence[str] = ()) -> str:
         ev = r.evidence
         L += [f"### {r.effect}", "", f"- where: {r.where}", f"- evidence: {r.reason}",
               f"- p-value {_fmt(ev.get('p_value'))}, Holm-adjusted {_fmt(ev.get('holm_p_value'))}",
-              f"- effect size: {json.dumps(fx._jsonable(ev.get('effect_size', {})))}",
+              f"- effect size: {json.dumps(jsonable(ev.get('effect_size', {})))}",
               f"- accepted cause: {_cause_text(r)}",
               f"- extension: {_extension_text(r.effect, r)}", ""]
     L += ["## Checked and not found", ""]
@@ -162,10 +162,10 @@ def report_markdown(d: Diagnosis, figures: Sequence[str] = ()) -> str:
     if d.extensions:
         L += ["", "## Extensions (fitted, with the gain)", ""]
         for e in d.extensions:
-            L += [f"### {e['effect']}", "", f"- parameters: {json.dumps(fx._jsonable(e['parameters']))}",
+            L += [f"### {e['effect']}", "", f"- parameters: {json.dumps(jsonable(e['parameters']))}",
                   f"- searched: {e.get('searched', '')}",
-                  f"- on the data used to fit: {json.dumps(fx._jsonable(e.get('fit', {})))}",
-                  f"- held out: {json.dumps(fx._jsonable(e.get('held_out')))}",
+                  f"- on the data used to fit: {json.dumps(jsonable(e.get('fit', {})))}",
+                  f"- held out: {json.dumps(jsonable(e.get('held_out')))}",
                   f"- **verdict: {e['verdict']}**", ""]
     captions = finding_captions(d)
     per = [f for f in figures if f.startswith("finding_")]
@@ -180,11 +180,11 @@ def report_markdown(d: Diagnosis, figures: Sequence[str] = ()) -> str:
     L += ["", "Statistics: nested F tests and Delta BIC (closure law vs line on the curve residual; "
           "quadratic vs line on the peak residual), F/Levene/Bartlett on pooled log strengths, "
           "range checks of UCS/TS, theta and the envelope intercept ratio against the model family's "
-          "measured reach; see rocklab.analysis.effects.", ""]
+          "measured reach; see rocklab.analysis.diagnosis.effects.", ""]
     return "\n".join(L)
 
 
-def write_finding_figures(d: "Diagnosis", out: Path) -> list[Path]:
+def write_finding_figures(d: Diagnosis, out: Path) -> list[Path]:
     """One figure per finding: measured vs simulated (base) vs extended, caption below it with
     the test statistic and the held-out gain (:func:`finding_captions`)."""
     import matplotlib
@@ -368,4 +368,17 @@ def write_figures(d: Diagnosis, out: Path) -> list[Path]:
         fig.savefig(p, dpi=110)
         plt.close(fig)
         files.append(p)
+    return files
+
+
+def write_diagnosis(d: Diagnosis, out_dir: str | Path) -> list[Path]:
+    """Write ``findings.json`` (:meth:`Diagnosis.to_json`), the figures and ``report.md`` into
+    ``out_dir`` (created if missing); returns the files written."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    files = [out / "findings.json"]
+    (out / "findings.json").write_text(json.dumps(d.to_json(), indent=2))
+    files += write_figures(d, out)
+    (out / "report.md").write_text(report_markdown(d, [f.name for f in files[1:]]))
+    files.append(out / "report.md")
     return files

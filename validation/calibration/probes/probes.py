@@ -22,7 +22,7 @@ import sys
 import numpy as np
 
 from rocklab.mechanics import envelope_intercept_ratio
-from rocklab.programme import Programme, run_seed
+from rocklab.programme import Programme, run_programme
 
 #: Dang et al. 2021 Table 6 step 6
 STEP6 = dict(emod_gpa=17.5, kratio=2.1, pb_emod_gpa=10.5, pb_kratio=2.1, pb_tensile_mpa=85.0,
@@ -35,7 +35,8 @@ FJ = {"emod_gpa": 31.4, "kratio": 1.8, "fj_tensile_mpa": 19.6, "fj_cohesion_mpa"
 
 
 def programme(model: str, params: dict, gap: float, **extra) -> None:
-    out = run_seed(model, params, 1, "fast", genesis={"installation_gap_ratio": gap})
+    out = run_programme(Programme().spec_data(model, params, 1, "fast",
+                                              {"installation_gap_ratio": gap}))
     q = out["properties"]
     print(json.dumps(dict(gap=gap, **extra, **q, ucs_ts=q["ucs_mpa"] / q["tensile_strength_mpa"],
                           R=float(envelope_intercept_ratio(q["ucs_mpa"], q["friction_angle_deg"],
@@ -45,8 +46,9 @@ def programme(model: str, params: dict, gap: float, **extra) -> None:
 
 def nu_along_curve(gap: float, phi: float, k_sigma: float) -> None:
     params = dict(STEP6, pb_friction_angle_deg=phi, strength_ratio=k_sigma)
-    out = run_seed("parallel_bond", params, 1, "fast", Programme(("ucs",)), curves=True,
-                   genesis={"installation_gap_ratio": gap})
+    out = run_programme(Programme(("ucs",)).spec_data("parallel_bond", params, 1, "fast",
+                                                      {"installation_gap_ratio": gap}),
+                        curves=True)
     c = {k: np.asarray(v) for k, v in out["ucs_curve"].items()}
     peak_at = int(c["axial_stress_mpa"].argmax())
     rows = []
