@@ -306,6 +306,14 @@ def test_calibrate_options_are_checked(tmp_path):
     _bad(["calibrate", ds, "--workers", "-3"], "--workers")
     _bad(["calibrate", ds, "--tolerance", "-5"], "--tolerance", "-5")
     _bad(["calibrate", ds, "--tolerance", "nan"], "--tolerance")
+    _bad(["calibrate", ds, "--verify", "huge"], "--verify", "must be dataset or one of")
+    # the default verification is at the data set's own specimens: one that states none is
+    # told so before any lab test runs
+    sizeless = tmp_path / "sizeless"
+    sizeless.mkdir()
+    (sizeless / "dataset.yaml").write_text("name: r\nrock: r\nsource: s\n"
+                                           "properties: {ucs_mpa: 100, young_gpa: 20}\n")
+    _bad(["calibrate", sizeless], "--verify", "states no specimen sizes")
     bad = _spec(tmp_path, SPEC.replace("kratio: 2.1\n  pb_emod", "kratio: -2\n  pb_emod"))
     _bad(["calibrate", ds, "--start", bad], f"--start: {bad}:8: material.kratio: must be > 0")
     # one genesis for every specimen: a start spec whose specimens differ in it is refused

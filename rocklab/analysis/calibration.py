@@ -34,11 +34,11 @@ from typing import Annotated, Any, Callable, Optional
 
 import numpy as np
 import pandas as pd
-from pydantic import BaseModel, ConfigDict, Field, field_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from rocklab.data.dataset import PROPERTY_KEYS
 from rocklab.mechanics import envelope_intercept_ratio
-from rocklab.programme import FIDELITIES, LOCALIZED_INDEX, Programme, run_programme
+from rocklab.programme import FIDELITIES, LOCALIZED_INDEX, Fidelity, Programme, run_programme
 
 TARGET_KEYS = PROPERTY_KEYS
 
@@ -324,13 +324,24 @@ class Evaluation:
     model: str = "parallel_bond"
     failure: dict = field(default_factory=dict)
     stage: str = "search"
+    #: the packing seeds run, in order (per_seed's order)
+    seeds: tuple[int, ...] = ()
+    #: the specimen sizes of ``fidelity`` [mm] (rect_width_mm, rect_length_mm, disk_diameter_mm)
+    geometry_mm: dict = field(default_factory=dict)
+
+    @property
+    def stderr(self) -> dict[str, float]:
+        """Standard error of each mean over the seeds (sd / sqrt(n)), in the property's unit."""
+        n = max(len(self.per_seed), 1)
+        return {k: v / math.sqrt(n) for k, v in self.spread.items()}
 
     def record(self, targets: dict[str, float]) -> dict:
         """The evaluation as ``calibration.json`` keeps it."""
         return {"stage": self.stage, "model": self.model, "fidelity": self.fidelity,
+                "geometry_mm": self.geometry_mm, "seeds": list(self.seeds),
                 "params": self.params, "mean": self.mean, "sd": self.spread,
-                "per_seed": self.per_seed, "failure": self.failure, "n_tests": self.n_tests,
-                "wall_s": self.wall_s, "score_percent": self.score,
+                "se": self.stderr, "per_seed": self.per_seed, "failure": self.failure,
+                "n_tests": self.n_tests, "wall_s": self.wall_s, "score_percent": self.score,
                 "errors_percent": errors_percent(self.mean, targets)}
 
 
@@ -428,13 +439,22 @@ class CalibrationOptions(BaseModel):
     fidelity: str = Field("fast", description="specimen size of the search "
                                               "(rocklab.programme.FIDELITIES)")
     verify_fidelity: Optional[str] = Field(
-        None, description="geometry the result is verified at (None: no verification)")
+        None, description="geometry the result is verified at: a fidelity's name, or 'dataset' "
+                          "(the data set's own specimen sizes, verify_sizes_mm); None: no "
+                          "verification")
+    verify_sizes_mm: Optional[tuple[Annotated[float, Field(gt=0, le=1e4)], ...]] = Field(
+        None, min_length=3, max_length=3,
+        description="with verify_fidelity 'dataset': rectangle width, rectangle length and "
+                    "disk diameter [mm] (rocklab.data.dataset.LabDataset.geometry_mm)")
     verify_iterations: int = Field(2, ge=0, le=100, description="exact-scaling corrections at "
                                                                 "the verification geometry")
     confining_mpa: tuple[Annotated[float, Field(gt=0, le=1000)], ...] = Field(
         (5.0, 10.0, 20.0), description="confinements of the confined tests [MPa]")
     tolerance_percent: float = Field(5.0, gt=0, le=100, description="target error [%]")
     max_iterations: int = Field(8, ge=1, le=1000, description="search evaluations at most")
+    max_seeds: int = Field(8, ge=1, le=32,
+                           description="packing seeds a verification may grow to, while the "
+                                       "standard error of a mean exceeds half the tolerance")
     platen_velocity_m_s: float = Field(0.05, gt=0, le=5.0, description="platen speed [m/s]")
     tests: Optional[tuple[str, ...]] = Field(
         None, description="lab tests run per seed (default: those whose declared properties "
@@ -445,12 +465,34 @@ class CalibrationOptions(BaseModel):
         default_factory=dict, description="specimen genesis options of every specimen "
                                           "(SpecimenSpec fields, e.g. installation_gap_ratio)")
 
-    @field_validator("fidelity", "verify_fidelity")
+    @field_validator("fidelity")
     @classmethod
     def _known_fidelity(cls, v):
-        if v is not None and v not in FIDELITIES:
+        if v not in FIDELITIES:
             raise ValueError(f"must be one of {', '.join(FIDELITIES)}")
         return v
+
+    @field_validator("verify_fidelity")
+    @classmethod
+    def _known_verify(cls, v):
+        if v is not None and v != "dataset" and v not in FIDELITIES:
+            raise ValueError(f"must be dataset or one of {', '.join(FIDELITIES)}")
+        return v
+
+    @model_validator(mode="after")
+    def _dataset_sizes(self):
+        if self.verify_fidelity == "dataset" and self.verify_sizes_mm is None:
+            raise ValueError("verify_fidelity 'dataset' needs verify_sizes_mm (the data set "
+                             "states no specimen sizes)")
+        return self
+
+    def verify_geometry(self) -> Fidelity | None:
+        """Where the result is verified: a named rung, the data set's sizes, or None."""
+        if self.verify_fidelity is None:
+            return None
+        if self.verify_fidelity == "dataset":
+            return Fidelity("dataset", *self.verify_sizes_mm)
+        return FIDELITIES[self.verify_fidelity]
 
     @field_validator("seeds")
     @classmethod
@@ -500,7 +542,7 @@ class Calibrator:
         self.tests = options.tests
         self.model = options.model
         self.family = family(options.model)
-        self.verify_fidelity = options.verify_fidelity
+        self.verify_fidelity = options.verify_geometry()
         self.verify_iterations = options.verify_iterations
         self.genesis = dict(options.genesis)
         self.executor = executor
@@ -522,18 +564,27 @@ class Calibrator:
                 t.append(sources[key][0][0])
         return tuple(t)
 
-    def evaluate(self, params: dict[str, float], fidelity: str | None = None,
-                 stage: str = "search") -> Evaluation:
+    def evaluate(self, params: dict[str, float], fidelity: str | Fidelity | None = None,
+                 stage: str = "search", seeds: tuple[int, ...] | None = None,
+                 before: Evaluation | None = None) -> Evaluation:
+        """The programme's properties for ``params`` at ``fidelity`` (a rung's name or a
+        :class:`Fidelity`), averaged over ``seeds`` (default the options'); ``before``: an
+        evaluation of the same parameters and geometry whose seeds are kept and extended."""
         t0 = time.perf_counter()
-        fidelity = fidelity or self.fidelity
+        geometry = FIDELITIES[fidelity or self.fidelity] if not isinstance(fidelity, Fidelity) \
+            else fidelity
+        seeds = tuple(self.seeds if seeds is None else seeds)
         tests = self._tests()
         programme = Programme(tests, self.confining_mpa, self.velocity)
-        specs = [programme.spec_data(self.model, params, s, fidelity, self.genesis or None)
-                 for s in self.seeds]
+        specs = [programme.spec_data(self.model, params, s, geometry, self.genesis or None)
+                 for s in seeds]
         if self.executor is None:
             per_seed = [_evaluate_seed(d) for d in specs]
         else:
             per_seed = list(self.executor.map(_evaluate_seed, specs))
+        if before is not None:
+            per_seed = list(before.per_seed) + per_seed
+            seeds = tuple(before.seeds) + seeds
         keys = per_seed[0].keys()
         mean = {k: float(np.mean([r[k] for r in per_seed])) for k in keys}
         spread = {k: float(np.std([r[k] for r in per_seed], ddof=1)) if len(per_seed) > 1 else 0.0
@@ -547,10 +598,14 @@ class Calibrator:
             # the macroscopic fracture is what forms after the peak (failure_pattern)
             failure["localized"] = bool(failure.get("crack_localization_post_peak", 0.0)
                                         >= LOCALIZED_INDEX)
-        n_tests = len(self.seeds) * programme.n_tests
-        return Evaluation(dict(params), mean, spread, per_seed, n_tests,
-                          time.perf_counter() - t0, fidelity=fidelity, model=self.model,
-                          failure=failure, stage=stage)
+        n_tests = len(seeds) * programme.n_tests
+        wall = time.perf_counter() - t0 + (before.wall_s if before is not None else 0.0)
+        return Evaluation(dict(params), mean, spread, per_seed, n_tests, wall,
+                          fidelity=geometry.name, model=self.model, failure=failure,
+                          stage=stage, seeds=seeds,
+                          geometry_mm={"rect_width_mm": geometry.rect_width_mm,
+                                       "rect_length_mm": geometry.rect_length_mm,
+                                       "disk_diameter_mm": geometry.disk_diameter_mm})
 
     # -- scoring -----------------------------------------------------------------------------
     def _score(self, ev: Evaluation) -> float:
@@ -670,7 +725,7 @@ class Calibrator:
         out = None
         latest = None
         for k in range(self.verify_iterations + 1):
-            if k == 0 and self.verify_fidelity == best.fidelity:
+            if k == 0 and self.verify_fidelity.name == best.fidelity:
                 ev = best  # already evaluated at that geometry with these seeds
             else:
                 ev = self.evaluate(params, fidelity=self.verify_fidelity, stage="verify")
@@ -684,7 +739,33 @@ class Calibrator:
             if ev.score <= self.tolerance_percent or k == self.verify_iterations:
                 break
             params = self._scale(latest, dict(latest.params))
-        return out, n_tests
+        more, extra = self._add_seeds(out)
+        if more is not out:
+            history.append(more)
+            self._log_eval(f"verification with {len(more.seeds)} seeds", more)
+        return more, n_tests + extra
+
+    def _add_seeds(self, ev: Evaluation) -> tuple[Evaluation, int]:
+        """``ev`` with packing seeds added, one at a time up to ``options.max_seeds``, while the
+        standard error of a deciding target's mean exceeds half the tolerance (so that the
+        reported error is not the seed noise)."""
+        n_tests = 0
+
+        def noisy(e: Evaluation) -> list[str]:
+            se = e.stderr
+            return [k for k, v in self.targets.items() if k not in self.unreachable
+                    and k in se and 100.0 * se[k] / abs(v) > 0.5 * self.tolerance_percent]
+
+        while noisy(ev) and len(ev.seeds) < self.options.max_seeds:
+            seed = max(ev.seeds) + 1
+            self.log(f"adding packing seed {seed}: the standard error of "
+                     f"{', '.join(noisy(ev))} exceeds half the tolerance")
+            nxt = self.evaluate(ev.params, fidelity=Fidelity(ev.fidelity, **ev.geometry_mm),
+                                stage=ev.stage, seeds=(seed,), before=ev)
+            n_tests += nxt.n_tests - ev.n_tests
+            nxt.score = self._score(nxt)
+            ev = nxt
+        return ev, n_tests
 
     # -- steps -----------------------------------------------------------------------------
     def _clip(self, params: dict[str, float]) -> dict[str, float]:
@@ -847,12 +928,34 @@ def comparison_rows(result: CalibrationResult) -> list[dict]:
     return rows
 
 
+def verification_record(result: CalibrationResult) -> dict | None:
+    """``calibration.json``'s ``verification``: where the result was verified (the geometry's
+    name and sizes [mm]), on which packing seeds, and the comparison rows (``property``,
+    ``measured``, ``simulated`` (the seeds' mean), ``seed_std``, ``seed_se``,
+    ``error_percent``) at that geometry; None without a verification."""
+    ev = result.verified
+    if ev is None:
+        return None
+    se = ev.stderr
+    rows = [{"property": k, "measured": t, "simulated": ev.mean.get(k, math.nan),
+             "seed_std": ev.spread.get(k, math.nan), "seed_se": se.get(k, math.nan),
+             "error_percent": 100.0 * (ev.mean.get(k, math.nan) - t) / abs(t)}
+            for k, t in result.targets.items()]
+    return {"geometry": ev.fidelity, "geometry_mm": ev.geometry_mm, "seeds": list(ev.seeds),
+            "n_tests": ev.n_tests, "comparison": rows}
+
+
 def material_spec(params: dict[str, float], name: str, fidelity: str, source: str,
                   model: str = "parallel_bond", seeds: tuple[int, ...] = (1,),
-                  genesis: dict | None = None) -> dict:
-    """A run spec (dict) with the calibrated material on the paper's geometry (Table 3), its
-    specimens made with the calibration's ``genesis`` options."""
-    f = FIDELITIES["paper"]
+                  genesis: dict | None = None, geometry: Fidelity | None = None,
+                  density_kg_m3: float | None = None) -> dict:
+    """A run spec (dict) with the calibrated material on ``geometry`` (default the paper's,
+    Table 3: the data set's own sizes where it states them), of the data set's
+    ``density_kg_m3`` (default the paper's 2950), its specimens made with the calibration's
+    ``genesis`` options, run on the packing ``seeds`` (``run.packing_seeds`` when more than
+    one: the report gives their mean and spread)."""
+    f = geometry or FIDELITIES["paper"]
+    density = float(density_kg_m3) if density_kg_m3 is not None else 2950.0
     extra = {k: (v if isinstance(v, str) else float(v)) for k, v in (genesis or {}).items()}
     return {
         "schema_version": 1,
@@ -862,13 +965,14 @@ def material_spec(params: dict[str, float], name: str, fidelity: str, source: st
         "specimens": {
             "rect": {"shape": "rectangle", "length_mm": f.rect_length_mm,
                      "width_mm": f.rect_width_mm, "r_min_mm": 0.3,
-                     "r_ratio": 1.66, "density_kg_m3": 2950.0, "seed": 1, **extra},
+                     "r_ratio": 1.66, "density_kg_m3": density, "seed": int(seeds[0]), **extra},
             "disk": {"shape": "disk", "diameter_mm": f.disk_diameter_mm, "r_min_mm": 0.3,
-                     "r_ratio": 1.66, "density_kg_m3": 2950.0, "seed": 1, **extra},
+                     "r_ratio": 1.66, "density_kg_m3": density, "seed": int(seeds[0]), **extra},
         },
         "material": {"model": model, **{k: (int(v) if isinstance(v, int) else float(v))
                                         for k, v in params.items()}},
         "tests": [{"test": "ucs", "specimen": "rect"}, {"test": "brazilian", "specimen": "disk"},
                   {"test": "triaxial", "specimen": "rect", "confining_mpa": [5.0, 10.0, 20.0]}],
-        "run": {"damping": 0.7, "seed": 1},
+        "run": {"damping": 0.7, "seed": int(seeds[0]),
+                **({"packing_seeds": [int(s) for s in seeds]} if len(seeds) > 1 else {})},
     }

@@ -398,9 +398,11 @@ def calibrate(
     seeds: int = typer.Option(3, "--seeds", min=1, max=32,
                               help="packing seeds averaged per evaluation (1 to 32)"),
     fidelity: str = typer.Option("fast", "--fidelity", help="search at: tiny | fast | standard | paper"),
-    verify: str = typer.Option("paper", "--verify",
-                               help="verify the result at: paper (the data set's geometry, Dang "
-                                    "et al. Table 3) | standard | fast | tiny | none"),
+    verify: str = typer.Option(
+        "dataset", "--verify",
+        help="verify the result at: dataset (the data set's own specimen sizes: its "
+             "specimen_sizes, or its specimens' sizes) | paper (Dang et al. 2021 Table 3) | "
+             "standard | fast | tiny | none"),
     max_iterations: int = typer.Option(8, "--max-iterations", min=1, max=1000,
                                        help="search evaluations at most"),
     verify_iterations: int = typer.Option(
@@ -429,8 +431,9 @@ def calibrate(
     # the options' one check: the model the calibrator takes (exit 2 naming the option)
     options = validated_options(CalibrationOptions, dict(
         seeds=tuple(range(1, seeds + 1)), fidelity=fidelity,
-        verify_fidelity=None if verify == "none" else verify, max_iterations=max_iterations,
-        verify_iterations=verify_iterations, tolerance_percent=tolerance), flags)
+        verify_fidelity=None if verify in ("none", "dataset") else verify,
+        max_iterations=max_iterations, verify_iterations=verify_iterations,
+        tolerance_percent=tolerance), flags)
     if out_dir is not None:
         if out_dir.exists() and not out_dir.is_dir():
             bad_input("names an existing file, not a folder", field="--out", value=str(out_dir))
@@ -443,6 +446,15 @@ def calibrate(
     targets = {k: v for k, v in ds.properties.as_dict().items() if v is not None}
     if not targets:
         bad_input("the data set holds no summary properties to calibrate to", file=dataset)
+    if verify == "dataset":
+        sizes = ds.geometry_mm()
+        if sizes is None:
+            bad_input("the data set states no specimen sizes (specimen_sizes, or the sizes of "
+                      "its specimens); add them, or name a geometry: --verify "
+                      "tiny|fast|standard|paper|none", field="--verify", value=verify,
+                      file=dataset)
+        options = options.model_copy(update=dict(verify_fidelity="dataset", verify_sizes_mm=(
+            sizes["rect_width_mm"], sizes["rect_length_mm"], sizes["disk_diameter_mm"])))
     models = list(FAMILIES) if model == "auto" else [model]
     start_params = None
     start_model = None
@@ -490,7 +502,9 @@ def _report_calibration(results: dict, fidelity: str, seeds: int, ds, dataset: P
     """Print each family's Table 6 and Table 7, pick the best family, write the files."""
     from rich.table import Table
 
-    from rocklab.analysis.calibration import comparison_rows, iteration_table, material_spec
+    from rocklab.analysis.calibration import (comparison_rows, iteration_table, material_spec,
+                                              verification_record)
+    from rocklab.programme import Fidelity
     from rocklab.jsonio import jsonable
     from rocklab.spec.loader import dump_yaml
 
@@ -540,9 +554,12 @@ def _report_calibration(results: dict, fidelity: str, seeds: int, ds, dataset: P
                   f"{rank(best)[0]:.1f} % over the deciding targets)")
     if out_dir is not None:
         out_dir.mkdir(parents=True, exist_ok=True)
-        spec = material_spec(best.final.params if best.verified is None else best.verified.params,
-                             f"{ds.name}-calibrated", fidelity, str(dataset), model=best_name,
-                             genesis=best.genesis)
+        ev = best.verified or best.final
+        spec = material_spec(ev.params, f"{ds.name}-calibrated", fidelity, str(dataset),
+                             model=best_name, genesis=best.genesis,
+                             geometry=Fidelity(ev.fidelity, **ev.geometry_mm),
+                             density_kg_m3=ds.density_kg_m3,
+                             seeds=tuple(ev.seeds) or (1,))
         (out_dir / "material.yaml").write_text(dump_yaml(spec))
         families = {}
         for name, res in results.items():
@@ -563,6 +580,7 @@ def _report_calibration(results: dict, fidelity: str, seeds: int, ds, dataset: P
                "n_simulated_tests": sum(r.n_simulated_tests for r in results.values()),
                "final_params": ev.params, "final_properties": ev.mean,
                "seed_spread": ev.spread, "comparison": comparison_rows(best),
+               "verification": verification_record(best),
                "reachability": best.reachability, "families": families}
         (out_dir / "calibration.json").write_text(json.dumps(jsonable(doc), indent=2))
         out.print(f"wrote {out_dir / 'material.yaml'} and {out_dir / 'calibration.json'}")

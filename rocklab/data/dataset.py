@@ -48,6 +48,7 @@ from pydantic import (
     PrivateAttr,
     ValidationInfo,
     field_validator,
+    model_validator,
 )
 
 from rocklab.spec.loader import SpecError, dump_yaml, load_yaml, validate
@@ -339,6 +340,32 @@ class MeasuredProperties(BaseModel):
         return {k: v for k, v in self.model_dump().items() if v is not None}
 
 
+class SpecimenSizes(BaseModel):
+    """The sizes of the specimens a data set's values were measured on [mm], for a data set
+    whose specimens are not listed one by one (summary values only). In 2D a cylindrical core
+    of diameter D and length L is the rectangle D x L.
+
+    Attributes
+    ----------
+    width_mm, length_mm : float, optional
+        Width (core diameter) and length of the UCS and triaxial specimens [mm].
+    diameter_mm : float, optional
+        Diameter of the Brazilian disks [mm].
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    width_mm: Optional[_quantity("size_mm", "width_mm")] = None
+    length_mm: Optional[_quantity("size_mm", "length_mm")] = None
+    diameter_mm: Optional[_quantity("size_mm", "diameter_mm")] = None
+
+    @model_validator(mode="after")
+    def _rectangle_whole(self):
+        if (self.width_mm is None) != (self.length_mm is None):
+            raise ValueError("width_mm and length_mm go together (the UCS/triaxial rectangle)")
+        return self
+
+
 class MeasuredSpecimen(BaseModel):
     """One tested specimen.
 
@@ -471,6 +498,7 @@ class LabDataset(BaseModel):
     source: Annotated[str, Field(min_length=1)]
     density_kg_m3: Optional[_quantity("density_kg_m3")] = None
     properties: MeasuredProperties = Field(default_factory=MeasuredProperties)
+    specimen_sizes: Optional[SpecimenSizes] = None
     specimens: list[MeasuredSpecimen] = Field(default_factory=list)
 
     _manifest: Optional[Path] = PrivateAttr(default=None)
@@ -514,6 +542,38 @@ class LabDataset(BaseModel):
         return None if self._manifest is None else self._manifest.parent
 
     # ---- specimens and curves ---------------------------------------------------------------
+    def geometry_mm(self) -> dict[str, float] | None:
+        """The specimen sizes the data set was measured at [mm]: ``rect_width_mm``,
+        ``rect_length_mm`` and ``disk_diameter_mm``, or None when it states none.
+
+        From ``specimen_sizes`` where given, else the median sizes of the listed ``ucs`` and
+        ``triaxial`` specimens (width, length) and ``brazilian`` ones (diameter). Where only one
+        shape is known the other follows the ISRM suggested methods: a Brazilian disk of the
+        core's diameter (ISRM 1978), a UCS specimen of length 2.5 diameters (ISRM 1979, L/D
+        2.5-3.0).
+        """
+        sizes = self.specimen_sizes
+        width = sizes.width_mm if sizes else None
+        length = sizes.length_mm if sizes else None
+        diameter = sizes.diameter_mm if sizes else None
+        rects = [s for s in self.specimens if s.test in ("ucs", "triaxial")
+                 and s.width_mm is not None and s.length_mm is not None]
+        disks = [s.diameter_mm for s in self.specimens
+                 if s.test == "brazilian" and s.diameter_mm is not None]
+        if width is None and rects:
+            width = float(np.median([s.width_mm for s in rects]))
+            length = float(np.median([s.length_mm for s in rects]))
+        if diameter is None and disks:
+            diameter = float(np.median(disks))
+        if width is None and diameter is None:
+            return None
+        if diameter is None:
+            diameter = width
+        if width is None:
+            width, length = diameter, 2.5 * diameter
+        return {"rect_width_mm": float(width), "rect_length_mm": float(length),
+                "disk_diameter_mm": float(diameter)}
+
     def specimen(self, specimen_id: str) -> MeasuredSpecimen:
         """The specimen with this id.
 

@@ -30,3 +30,15 @@ def paper_table(name: str) -> pd.DataFrame:
 def barun_dataset_path() -> Path:
     """The Barun dolomite measured data set (Dang et al. 2021, Table 1)."""
     return Path(str(files("rocklab.data") / "datasets" / "barun_dolomite"))
+
+
+#: the measured data sets shipped with rocklab (folders of rocklab/data/datasets/)
+BUNDLED_DATASETS = ("barun_dolomite", "carrara_marble", "dunnville_sandstone")
+
+
+def bundled_dataset_path(name: str) -> Path:
+    """The folder of a bundled data set (:data:`BUNDLED_DATASETS`): Barun dolomite (Dang et
+    al. 2021 Table 1), Carrara marble and Dunnville sandstone (MIT triaxial peaks)."""
+    if name not in BUNDLED_DATASETS:
+        raise KeyError(f"unknown data set {name!r}; bundled: {', '.join(BUNDLED_DATASETS)}")
+    return Path(str(files("rocklab.data") / "datasets" / name))

@@ -655,7 +655,8 @@ def summary_json(run: RunRecord | str | os.PathLike, comparison: list[dict] | No
     The properties under the data-set keys (``ucs_mpa``, ``tensile_strength_mpa``,
     ``young_gpa``, ``poisson``, ``friction_angle_deg``, ``cohesion_mpa``, those present) at the
     top level and again under ``"properties"`` (means over the packing seeds of a replicated
-    run, whose sample sds are ``"properties_sd"``, else null); ``"tests": [{"test", "params", "summary",
+    run, whose sample sds are ``"properties_sd"``, else null; ``"packing_seeds"``: the seeds
+    of such a run, else null); ``"tests": [{"test", "params", "summary",
     "checks", "warnings", "wall_s", "steps"}]``; ``"comparison"`` (measured vs simulated rows,
     or null); ``"status"``, ``"error"``, ``"spec_hash"``, ``"seed"``, ``"provenance"``. A
     property missing from the run summary is taken from the first test reporting it.
@@ -667,6 +668,7 @@ def summary_json(run: RunRecord | str | os.PathLike, comparison: list[dict] | No
         **props,
         "properties": props,
         "properties_sd": sd or None,
+        "packing_seeds": (run.spec_resolved.get("run") or {}).get("packing_seeds"),
         "tests": [{"test": t.test, "params": t.params, "summary": t.summary,
                    "checks": t.checks, "warnings": list(t.warnings), "wall_s": t.wall_s,
                    "steps": t.steps} for t in run.tests],

@@ -154,3 +154,69 @@ def test_genesis_options_reach_every_specimen_and_switch_off_the_default_reach_t
     sp = specimens("tiny", 3, gap)
     assert sp["rect"].installation_gap_ratio == 0.5 and sp["disk"].installation_gap_ratio == 0.5
     assert sp["rect"].seed == 3 and specimens("tiny", 3)["rect"].installation_gap_ratio == 1e-3
+
+
+def test_verification_adds_seeds_while_the_standard_error_exceeds_half_the_tolerance(monkeypatch):
+    """At the verification geometry the seeds grow (one at a time, up to max_seeds) while a
+    deciding target's standard error exceeds half the tolerance; calibration.json's
+    ``verification`` names the geometry, the seeds and the comparison at it (issue 28)."""
+    import rocklab.analysis.calibration as calmod
+    from rocklab.analysis.calibration import verification_record
+
+    def fake_seed(spec_data):
+        seed = spec_data["run"]["seed"]
+        rect = spec_data["specimens"]["rect"]
+        # UCS scatters +-10 % between seeds at the verification geometry (54 mm cores), not
+        # at the search's; E is the same on every seed
+        noise = 0.1 * (-1) ** seed if rect["width_mm"] == 54.0 else 0.0
+        return {"ucs_mpa": 100.0 * (1 + noise), "young_gpa": 20.0, "poisson": 0.25}
+
+    monkeypatch.setattr(calmod, "_evaluate_seed", fake_seed)
+    targets = {"ucs_mpa": 100.0, "young_gpa": 20.0}
+    opts = CalibrationOptions(seeds=(1, 2, 3), max_iterations=1, tests=("ucs",),
+                              verify_fidelity="dataset", verify_sizes_mm=(54.0, 135.0, 54.0),
+                              verify_iterations=0, tolerance_percent=5.0, max_seeds=7)
+    res = Calibrator(targets, opts, log=lambda m: None).run()
+    ver = res.verified
+    # sd of +-10 % over n seeds: se = 10.x % / sqrt(n) > 2.5 % until n >= 17; capped at 7
+    assert ver.seeds == (1, 2, 3, 4, 5, 6, 7) and ver.fidelity == "dataset"
+    assert ver.geometry_mm == {"rect_width_mm": 54.0, "rect_length_mm": 135.0,
+                               "disk_diameter_mm": 54.0}
+    assert ver.stderr["ucs_mpa"] == pytest.approx(ver.spread["ucs_mpa"] / math.sqrt(7))
+    assert res.n_simulated_tests == 3 + 7  # search 3 seeds, verification 7
+    rec = verification_record(res)
+    assert rec["seeds"] == [1, 2, 3, 4, 5, 6, 7] and rec["geometry"] == "dataset"
+    row = {r["property"]: r for r in rec["comparison"]}["ucs_mpa"]
+    assert set(row) == {"property", "measured", "simulated", "seed_std", "seed_se",
+                        "error_percent"}
+    assert row["measured"] == 100.0 and row["simulated"] == pytest.approx(100 - 10 / 7)
+    # a quiet property adds no seed: the search geometry's UCS has no scatter
+    opts_quiet = opts.model_copy(update={"verify_fidelity": "fast", "verify_sizes_mm": None})
+    quiet = Calibrator(targets, opts_quiet, log=lambda m: None).run()
+    assert quiet.verified.seeds == (1, 2, 3)
+
+
+def test_options_refuse_a_dataset_verification_without_sizes_and_unknown_geometries():
+    from pydantic import ValidationError
+
+    with pytest.raises(ValidationError, match="needs verify_sizes_mm"):
+        CalibrationOptions(verify_fidelity="dataset")
+    with pytest.raises(ValidationError, match="must be dataset or one of"):
+        CalibrationOptions(verify_fidelity="huge")
+    with pytest.raises(ValidationError, match="packing seeds repeat"):
+        CalibrationOptions(seeds=(1, 1))
+    assert CalibrationOptions(verify_fidelity="dataset", verify_sizes_mm=(54, 135, 54)) \
+        .verify_geometry().rect_length_mm == 135.0
+
+
+def test_the_material_spec_is_at_the_users_geometry_density_and_seeds():
+    import rocklab.analysis.calibration as calmod
+    from rocklab.programme import Fidelity
+
+    spec = calmod.material_spec({"emod_gpa": 20.0}, "x", "tiny", "ds",
+                                geometry=Fidelity("dataset", 54.0, 135.0, 54.0),
+                                density_kg_m3=2650.0, seeds=(1, 2, 3))
+    rect, disk = spec["specimens"]["rect"], spec["specimens"]["disk"]
+    assert (rect["width_mm"], rect["length_mm"], disk["diameter_mm"]) == (54.0, 135.0, 54.0)
+    assert rect["density_kg_m3"] == disk["density_kg_m3"] == 2650.0
+    assert spec["run"]["packing_seeds"] == [1, 2, 3]

@@ -549,3 +549,35 @@ def test_curve_link_out_of_the_folder_is_refused_unread(tmp_path):
     (folder / "link.csv").symlink_to(secret)
     err = load_error(folder)
     assert "outside the data set's folder" in str(err) and "TOP-SECRET" not in str(err)
+
+
+def test_a_data_set_states_its_specimen_sizes_or_they_come_from_its_specimens(tmp_path):
+    """The geometry calibration verifies at (issue 28): ``specimen_sizes``, else the median of
+    the listed specimens' sizes, the missing shape after ISRM (disk of the core's diameter;
+    UCS specimen of 2.5 diameters)."""
+    from rocklab.data.dataset import load_dataset
+    from rocklab.data.reference import barun_dataset_path
+
+    # Dang et al. 2021 Table 3: 40 x 80 mm rectangles, a 40 mm disk
+    assert load_dataset(barun_dataset_path()).geometry_mm() == {
+        "rect_width_mm": 40.0, "rect_length_mm": 80.0, "disk_diameter_mm": 40.0}
+
+    def ds(text):
+        folder = tmp_path / str(abs(hash(text)))
+        folder.mkdir()
+        (folder / "dataset.yaml").write_text(
+            "name: r\nrock: r\nsource: s\nproperties: {ucs_mpa: 100}\n" + text)
+        return load_dataset(folder)
+
+    cores = ds("specimens:\n"
+               "  - {id: U1, test: ucs, length_mm: 135, width_mm: 54, peak_stress_mpa: 100}\n"
+               "  - {id: U2, test: ucs, length_mm: 137, width_mm: 54, peak_stress_mpa: 101}\n"
+               "  - {id: U3, test: ucs, length_mm: 140, width_mm: 54, peak_stress_mpa: 99}\n")
+    assert cores.geometry_mm() == {"rect_width_mm": 54.0, "rect_length_mm": 137.0,
+                                   "disk_diameter_mm": 54.0}
+    disks = ds("specimen_sizes: {diameter_mm: 50}\n")
+    assert disks.geometry_mm() == {"rect_width_mm": 50.0, "rect_length_mm": 125.0,
+                                   "disk_diameter_mm": 50.0}
+    assert ds("").geometry_mm() is None
+    with pytest.raises(DatasetError, match="width_mm and length_mm go together"):
+        ds("specimen_sizes: {width_mm: 50}\n")
