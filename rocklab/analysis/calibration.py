@@ -30,7 +30,7 @@ import math
 import time
 from concurrent.futures import Executor
 from dataclasses import dataclass, field
-from typing import Annotated, Any, Callable, Optional
+from typing import Annotated, Any, Callable, Literal, Optional
 
 import numpy as np
 import pandas as pd
@@ -195,6 +195,8 @@ class ShapeParam:
     response: str
     response_log: bool
     ratio_to: str | None = None
+    #: the range the surrogate search designs over, in the parameter (or ratio) itself
+    design_range: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -210,6 +212,8 @@ class Family:
     shape: tuple[ShapeParam, ...]
     ties: dict = field(default_factory=dict)
     start: Callable[[dict], dict] | None = None
+    #: specimen genesis parameters the surrogate search designs over, with their ranges
+    genesis: dict = field(default_factory=dict)
 
     def bounds(self) -> dict[str, tuple[float, float]]:
         from rocklab import plugins
@@ -256,18 +260,26 @@ def flat_joint_start(targets: dict[str, float]) -> dict[str, float]:
 FAMILIES: dict[str, Family] = {
     "parallel_bond": Family(
         model="parallel_bond", moduli=("emod_gpa", "pb_emod_gpa"), strengths=("pb_tensile_mpa",),
-        shape=(ShapeParam("kratio", True, math.log(1.25), 0.35, "poisson", True),
-               ShapeParam("strength_ratio", True, math.log(1.25), 0.35, "ucs_over_ts", True),
+        shape=(ShapeParam("kratio", True, math.log(1.25), 0.35, "poisson", True,
+                          design_range=(1.0, 5.0)),
+               ShapeParam("strength_ratio", True, math.log(1.25), 0.35, "ucs_over_ts", True,
+                          design_range=(0.5, 3.0)),
                ShapeParam("pb_friction_angle_deg", False, -8.0, 12.0, "friction_angle_deg",
-                          False)),
-        ties={"pb_kratio": "kratio"}, start=lambda t: regression_start(t)),
+                          False, design_range=(0.0, 85.0))),
+        ties={"pb_kratio": "kratio"}, start=lambda t: regression_start(t),
+        # bonds at every pair closer than the gap (mean radii): coordination, hence nu and
+        # UCS/TS, move with it (validation/calibration/probes)
+        genesis={"installation_gap_ratio": (0.001, 0.6)}),
     "flat_joint": Family(
         model="flat_joint", moduli=("emod_gpa",), strengths=("fj_tensile_mpa", "fj_cohesion_mpa"),
-        shape=(ShapeParam("kratio", True, math.log(1.3), 0.4, "poisson", True),
+        shape=(ShapeParam("kratio", True, math.log(1.3), 0.4, "poisson", True,
+                          design_range=(1.0, 4.0)),
                ShapeParam("fj_cohesion_mpa", True, math.log(1.4), 0.5, "ucs_over_ts", True,
-                          ratio_to="fj_tensile_mpa"),
-               ShapeParam("friction", True, math.log(1.4), 0.5, "friction_angle_deg", False)),
-        start=flat_joint_start),
+                          ratio_to="fj_tensile_mpa", design_range=(2.0, 30.0)),
+               ShapeParam("friction", True, math.log(1.4), 0.5, "friction_angle_deg", False,
+                          design_range=(0.1, 1.5))),
+        start=flat_joint_start,
+        genesis={"installation_gap_ratio": (0.001, 0.6)}),
 }
 
 
@@ -328,6 +340,8 @@ class Evaluation:
     seeds: tuple[int, ...] = ()
     #: the specimen sizes of ``fidelity`` [mm] (rect_width_mm, rect_length_mm, disk_diameter_mm)
     geometry_mm: dict = field(default_factory=dict)
+    #: the specimen genesis options it ran with (SpecimenSpec fields; {} the default genesis)
+    genesis: dict = field(default_factory=dict)
 
     @property
     def stderr(self) -> dict[str, float]:
@@ -339,6 +353,7 @@ class Evaluation:
         """The evaluation as ``calibration.json`` keeps it."""
         return {"stage": self.stage, "model": self.model, "fidelity": self.fidelity,
                 "geometry_mm": self.geometry_mm, "seeds": list(self.seeds),
+                "genesis": self.genesis,
                 "params": self.params, "mean": self.mean, "sd": self.spread,
                 "se": self.stderr, "per_seed": self.per_seed, "failure": self.failure,
                 "n_tests": self.n_tests, "wall_s": self.wall_s, "score_percent": self.score,
@@ -387,6 +402,15 @@ def _evaluate_seed(spec_data: dict) -> dict[str, float]:
     for k, v in out.get("ucs_failure", {}).items():
         props[f"ucs_{k}"] = float(v)
     return props
+
+
+def _fmt_point(u: np.ndarray, space) -> str:
+    """The parameters of a unit-cube point, for the log."""
+    parts = []
+    for x, (name, _, lo, hi, log) in zip(u, space):
+        v = math.exp(math.log(lo) + x * (math.log(hi) - math.log(lo))) if log else lo + x * (hi - lo)
+        parts.append(f"{name} {v:.3g}")
+    return ", ".join(parts)
 
 
 def balanced_targets(targets: dict[str, float], base: dict[str, float]) -> tuple[float, float]:
@@ -451,7 +475,22 @@ class CalibrationOptions(BaseModel):
     confining_mpa: tuple[Annotated[float, Field(gt=0, le=1000)], ...] = Field(
         (5.0, 10.0, 20.0), description="confinements of the confined tests [MPa]")
     tolerance_percent: float = Field(5.0, gt=0, le=100, description="target error [%]")
-    max_iterations: int = Field(8, ge=1, le=1000, description="search evaluations at most")
+    search: Literal["surrogate", "newton"] = Field(
+        "surrogate", description="'surrogate': a space-filling design, Gaussian-process "
+                                 "surrogates and batches where the worst error is expected "
+                                 "lowest (rocklab.analysis.surrogate); 'newton': the trust-"
+                                 "region Newton steps from one start")
+    max_iterations: Optional[int] = Field(
+        None, ge=1, le=1000,
+        description="search evaluations at most (default: newton 8; surrogate the design plus "
+                    "3 batches)")
+    design_points: Optional[int] = Field(
+        None, ge=3, le=1000, description="surrogate: points of the space-filling design "
+                                         "(default 4 per searched parameter)")
+    batch_size: int = Field(4, ge=1, le=256, description="surrogate: points per batch")
+    search_genesis: bool = Field(
+        True, description="surrogate: search the family's genesis parameters (installation "
+                          "gap) like the others, unless the options' genesis fixes them")
     max_seeds: int = Field(8, ge=1, le=32,
                            description="packing seeds a verification may grow to, while the "
                                        "standard error of a mean exceeds half the tolerance")
@@ -536,7 +575,7 @@ class Calibrator:
         self.fidelity = options.fidelity
         self.confining_mpa = tuple(options.confining_mpa)
         self.tolerance_percent = options.tolerance_percent
-        self.max_iterations = options.max_iterations
+        self.max_iterations = options.max_iterations or 8
         self.start = dict(options.start) if options.start is not None else None
         self.velocity = options.platen_velocity_m_s
         self.tests = options.tests
@@ -566,25 +605,46 @@ class Calibrator:
 
     def evaluate(self, params: dict[str, float], fidelity: str | Fidelity | None = None,
                  stage: str = "search", seeds: tuple[int, ...] | None = None,
-                 before: Evaluation | None = None) -> Evaluation:
+                 before: Evaluation | None = None, genesis: dict | None = None) -> Evaluation:
         """The programme's properties for ``params`` at ``fidelity`` (a rung's name or a
-        :class:`Fidelity`), averaged over ``seeds`` (default the options'); ``before``: an
-        evaluation of the same parameters and geometry whose seeds are kept and extended."""
+        :class:`Fidelity`), averaged over ``seeds`` (default the options'), on specimens made
+        with ``genesis`` (default the options'); ``before``: an evaluation of the same
+        parameters and geometry whose seeds are kept and extended."""
+        return self.evaluate_many([(params, genesis)], fidelity, stage, seeds, before)[0]
+
+    def evaluate_many(self, points: list[tuple[dict[str, float], dict | None]],
+                      fidelity: str | Fidelity | None = None, stage: str = "search",
+                      seeds: tuple[int, ...] | None = None,
+                      before: Evaluation | None = None) -> list[Evaluation]:
+        """:meth:`evaluate` of several ``(params, genesis)`` points, every seed of every point
+        handed to the executor at once (a batch fills the workers)."""
         t0 = time.perf_counter()
         geometry = FIDELITIES[fidelity or self.fidelity] if not isinstance(fidelity, Fidelity) \
             else fidelity
         seeds = tuple(self.seeds if seeds is None else seeds)
         tests = self._tests()
         programme = Programme(tests, self.confining_mpa, self.velocity)
-        specs = [programme.spec_data(self.model, params, s, geometry, self.genesis or None)
-                 for s in seeds]
+        geneses = [dict(self.genesis if g is None else g) for _, g in points]
+        specs = [programme.spec_data(self.model, params, s, geometry, g or None)
+                 for (params, _), g in zip(points, geneses) for s in seeds]
         if self.executor is None:
-            per_seed = [_evaluate_seed(d) for d in specs]
+            runs = [_evaluate_seed(d) for d in specs]
         else:
-            per_seed = list(self.executor.map(_evaluate_seed, specs))
-        if before is not None:
-            per_seed = list(before.per_seed) + per_seed
-            seeds = tuple(before.seeds) + seeds
+            runs = list(self.executor.map(_evaluate_seed, specs))
+        wall = (time.perf_counter() - t0) / max(len(points), 1)
+        out = []
+        for k, ((params, _), g) in enumerate(zip(points, geneses)):
+            per_seed = runs[k * len(seeds):(k + 1) * len(seeds)]
+            these = seeds
+            if before is not None:
+                per_seed = list(before.per_seed) + per_seed
+                these = tuple(before.seeds) + seeds
+            out.append(self._summarise(params, per_seed, these, geometry, programme, stage, g,
+                                       wall + (before.wall_s if before is not None else 0.0)))
+        return out
+
+    def _summarise(self, params, per_seed, seeds, geometry, programme, stage, genesis,
+                   wall) -> Evaluation:
         keys = per_seed[0].keys()
         mean = {k: float(np.mean([r[k] for r in per_seed])) for k in keys}
         spread = {k: float(np.std([r[k] for r in per_seed], ddof=1)) if len(per_seed) > 1 else 0.0
@@ -599,13 +659,13 @@ class Calibrator:
             failure["localized"] = bool(failure.get("crack_localization_post_peak", 0.0)
                                         >= LOCALIZED_INDEX)
         n_tests = len(seeds) * programme.n_tests
-        wall = time.perf_counter() - t0 + (before.wall_s if before is not None else 0.0)
         return Evaluation(dict(params), mean, spread, per_seed, n_tests, wall,
                           fidelity=geometry.name, model=self.model, failure=failure,
-                          stage=stage, seeds=seeds,
+                          stage=stage, seeds=tuple(seeds),
                           geometry_mm={"rect_width_mm": geometry.rect_width_mm,
                                        "rect_length_mm": geometry.rect_length_mm,
-                                       "disk_diameter_mm": geometry.disk_diameter_mm})
+                                       "disk_diameter_mm": geometry.disk_diameter_mm},
+                          genesis=dict(genesis))
 
     # -- scoring -----------------------------------------------------------------------------
     def _score(self, ev: Evaluation) -> float:
@@ -624,6 +684,228 @@ class Calibrator:
             + ("" if _plausible(ev) else " [implausible: not used]"))
 
     def run(self) -> CalibrationResult:
+        """Calibrate: the options' search (surrogate or Newton) at the search fidelity, then the
+        verification at its geometry."""
+        if self.options.search == "surrogate":
+            return self._run_surrogate()
+        return self._run_newton()
+
+    # -- the surrogate search -------------------------------------------------------------------
+    def _space(self) -> list[tuple[str, str, float, float, bool]]:
+        """The searched variables: ``(name, kind, lo, hi, log)``, kind ``shape`` (a family
+        shape parameter, its ratio to ``ratio_to`` for ratio parameters) or ``genesis``."""
+        space = []
+        for sp in self.family.shape:
+            if sp.design_range is None:
+                continue
+            lo, hi = sp.design_range
+            log = sp.log and lo > 0
+            space.append((sp.name, "shape", lo, hi, log))
+        if self.options.search_genesis:
+            for name, (lo, hi) in self.family.genesis.items():
+                if name not in self.genesis:
+                    space.append((name, "genesis", float(lo), float(hi), False))
+        return space
+
+    def _point(self, u: np.ndarray, base: dict[str, float], space) -> tuple[dict, dict]:
+        """(params, genesis) of the unit-cube point ``u`` (moduli and strengths as in ``base``)."""
+        params, genesis = dict(base), dict(self.genesis)
+        ratio_to = {sp.name: sp.ratio_to for sp in self.family.shape}
+        for x, (name, kind, lo, hi, log) in zip(u, space):
+            v = math.exp(math.log(lo) + x * (math.log(hi) - math.log(lo))) if log \
+                else lo + x * (hi - lo)
+            if kind == "genesis":
+                genesis[name] = float(v)
+            elif ratio_to.get(name):
+                params[name] = float(v) * params[ratio_to[name]]
+            else:
+                params[name] = float(v)
+        for tied, source in self.family.ties.items():
+            if source in params:
+                params[tied] = params[source]
+        return self._clip(params), genesis
+
+    def _responses(self, ev: Evaluation) -> dict[str, float]:
+        from rocklab.analysis.surrogate import responses_of
+
+        return responses_of(ev.mean, ev.params, self.family.moduli[0], self.family.strengths[0])
+
+    def _run_surrogate(self) -> CalibrationResult:
+        """The unattended search (:mod:`rocklab.analysis.surrogate`): a Sobol' design over the
+        family's shape and genesis parameters at the search fidelity; Gaussian processes of the
+        dimensionless responses; batches where the worst error is expected lowest; the best
+        predicted point with the moduli and strengths of the exact scalings; at the
+        verification geometry, the measured offset of the responses corrects the surrogate and
+        the point is chosen again, until the tolerance holds on the confidence interval of the
+        mean or the corrections are spent."""
+        from rocklab.analysis.surrogate import (RESPONSES, Surrogate, choose_batch, scaled_params,
+                                                unit_design, worst_error)
+
+        space = self._space()
+        d = len(space)
+        n0 = self.options.design_points or 4 * d
+        budget = self.options.max_iterations or n0 + 3 * self.options.batch_size
+        n0 = max(3, min(n0, budget))  # the budget holds the design too
+        base = self._clip(dict(self.start or self.family.start(self.targets)))
+        self.unreachable = set()
+        deciding = list(self.targets)
+        history: list[Evaluation] = []
+        U: list[np.ndarray] = []
+        self.log(f"{self.model}: a design of {n0} points over "
+                 f"{', '.join(n for n, *_ in space)} at {self.fidelity} fidelity, "
+                 f"then batches of {self.options.batch_size} up to {budget} evaluations")
+
+        def run_points(units: np.ndarray, label: str) -> None:
+            evs = self.evaluate_many([self._point(u, base, space) for u in units])
+            for u, ev in zip(units, evs):
+                U.append(u)
+                history.append(ev)
+                r = self._responses(ev)
+                ev.score = 100.0 * float(worst_error({k: np.array(v) for k, v in r.items()},
+                                                     self.targets, deciding)) \
+                    if _plausible(ev) else math.inf
+                self.log(f"{label} {len(history)} ({self.model}, {ev.fidelity}): worst error "
+                         f"after scaling {ev.score:.1f} % ({_fmt_point(u, space)})")
+
+        def fit() -> Surrogate:
+            z = np.array(U)
+            rows = [self._responses(e) if _plausible(e) else {} for e in history]
+            y = {k: np.array([r.get(k, math.nan) for r in rows]) for k in RESPONSES}
+            return Surrogate(seed=len(history)).fit(z, y)
+
+        run_points(unit_design(n0, d, seed=self.seeds[0]), "design")
+        surrogate = fit()
+        notes = self._reach(surrogate, history, space)
+        deciding = [k for k in self.targets if k not in self.unreachable] or list(self.targets)
+        while len(history) < budget:
+            batch, expected = choose_batch(surrogate, self.targets, deciding, np.array(U),
+                                           min(self.options.batch_size, budget - len(history)),
+                                           seed=len(history))
+            if len(batch) == 0:
+                break
+            run_points(batch, "batch")
+            surrogate = fit()
+            best_pred = float(np.min(expected)) * 100.0
+            if min(e.score for e in history) <= 0.5 * self.tolerance_percent and \
+                    best_pred <= 0.5 * self.tolerance_percent:
+                break  # the shape is found to well inside the tolerance: go and verify
+        n_tests = sum(e.n_tests for e in history)
+
+        def best_point(sur: Surrogate) -> tuple[np.ndarray, dict]:
+            rng = np.random.default_rng(0)
+            cand = np.vstack([rng.random((8192, d)), np.array(U)])
+            mean, _ = sur.predict(cand)
+            worst = worst_error(mean, self.targets, deciding)
+            i = int(np.argmin(worst))
+            return cand[i], {k: float(v[i]) for k, v in mean.items()}
+
+        def at(u: np.ndarray, r: dict) -> tuple[dict, dict]:
+            params, genesis = self._point(u, base, space)
+            params = scaled_params(params, r, self.targets, deciding, self.family.moduli,
+                                   self.family.strengths)
+            for tied, source in self.family.ties.items():
+                if source in params:
+                    params[tied] = params[source]
+            return self._clip(params), genesis
+
+        u, r = best_point(surrogate)
+        params, genesis = at(u, r)
+        final = self.evaluate(params, genesis=genesis, stage="search")
+        final.score = self._score(final)
+        history.append(final)
+        n_tests += final.n_tests
+        self._log_eval("surrogate optimum", final)
+        verified = None
+        if self.verify_fidelity is not None:
+            offsets: list[dict[str, float]] = []
+            for k in range(self.verify_iterations + 1):
+                ev = self.evaluate(params, fidelity=self.verify_fidelity, stage="verify",
+                                   genesis=genesis)
+                ev, extra = self._add_seeds(ev)
+                n_tests += ev.n_tests
+                ev.score = self._score(ev)
+                history.append(ev)
+                self._log_eval(f"verification {k + 1}", ev)
+                if verified is None or ev.score < verified.score:
+                    verified = ev
+                if self._holds(ev) or k == self.verify_iterations:
+                    break
+                # the target geometry's responses less the cheap surrogate's at the same point:
+                # the multi-fidelity offset (module docstring of rocklab.analysis.surrogate)
+                surrogate.offset = {}
+                cheap, _ = surrogate.predict(u[None, :])
+                measured = self._responses(ev)
+                offsets.append({n: measured[n] - float(cheap[n][0]) for n in measured
+                                if n in cheap})
+                surrogate.offset = {n: float(np.mean([o[n] for o in offsets if n in o]))
+                                    for n in offsets[-1]}
+                u, r = best_point(surrogate)
+                params, genesis = at(u, r)
+        final_ev = verified or final
+        converged = self._holds(final_ev)
+        return CalibrationResult(self.targets, final, history, notes, n_tests, converged,
+                                 self.fidelity, self.seeds, self.model,
+                                 tuple(sorted(self.unreachable)), self.on_bounds(final_ev.params),
+                                 verified, dict(final_ev.genesis))
+
+    def _holds(self, ev: Evaluation) -> bool:
+        """The tolerance holds on the confidence interval of the mean: every deciding target's
+        |error| plus 1.96 standard errors (in % of the target) is within the tolerance."""
+        if not _plausible(ev):
+            return False
+        err = errors_percent(ev.mean, self.targets)
+        se = ev.stderr
+        for k, t in self.targets.items():
+            if k in self.unreachable or k not in err:
+                continue
+            if abs(err[k]) + 1.96 * 100.0 * se.get(k, 0.0) / abs(t) > self.tolerance_percent:
+                return False
+        return True
+
+    def _reach(self, surrogate, history: list[Evaluation], space) -> list[dict]:
+        """What the design reached, over every searched parameter: each dimensionless target
+        against the range of the surrogate's mean over the searched box and of the measured
+        points; a target outside both is unreachable (a measured fact of this family at this
+        fidelity, not a table of another code). Sets ``self.unreachable``."""
+        rng = np.random.default_rng(1)
+        cand = rng.random((8192, len(space)))
+        mean, _ = surrogate.predict(cand)
+        measured = [self._responses(e) for e in history if _plausible(e)]
+        t = self.targets
+        want = {}
+        if "poisson" in t:
+            want["poisson"] = ("poisson", t["poisson"], lambda v: v)
+        if "friction_angle_deg" in t:
+            want["friction_angle_deg"] = ("friction_angle_deg", t["friction_angle_deg"],
+                                          lambda v: v)
+        if "ucs_mpa" in t and "tensile_strength_mpa" in t:
+            want["tensile_strength_mpa"] = ("log_ucs_over_ts",
+                                            t["ucs_mpa"] / t["tensile_strength_mpa"], np.exp)
+        if "ucs_mpa" in t and "cohesion_mpa" in t:
+            want["cohesion_mpa"] = ("log_c_over_ucs", t["cohesion_mpa"] / t["ucs_mpa"], np.exp)
+        notes = []
+        tol = self.tolerance_percent / 100.0
+        for target, (resp, value, back) in want.items():
+            vals = [back(np.asarray(mean[resp]))] if resp in mean else []
+            vals += [back(np.asarray([m[resp] for m in measured if resp in m]))]
+            vals = np.concatenate([np.ravel(v) for v in vals if np.size(v)])
+            if not vals.size:
+                continue
+            lo, hi = float(vals.min()), float(vals.max())
+            ok = lo * (1 - tol) <= value <= hi * (1 + tol)
+            name = {"log_ucs_over_ts": "UCS/TS", "log_c_over_ucs": "C/UCS"}.get(resp, resp)
+            notes.append({"target": target, "response": name, "value": value,
+                          "reach_range": [lo, hi], "reachable": bool(ok),
+                          "why": f"{name} {value:.4g}: the {self.model} design over "
+                                 f"{', '.join(n for n, *_ in space)} at {self.fidelity} "
+                                 f"fidelity reached {lo:.4g}-{hi:.4g}" +
+                                 ("" if ok else "; out of reach, it does not decide")})
+            if not ok:
+                self.unreachable.add(target)
+                self.log(f"not reachable ({self.model}): {notes[-1]['why']}")
+        return notes
+
+    def _run_newton(self) -> CalibrationResult:
         design, columns = self.design, self.design_columns
         notes: list[dict] = []
         if design is None and self.genesis:
@@ -761,7 +1043,7 @@ class Calibrator:
             self.log(f"adding packing seed {seed}: the standard error of "
                      f"{', '.join(noisy(ev))} exceeds half the tolerance")
             nxt = self.evaluate(ev.params, fidelity=Fidelity(ev.fidelity, **ev.geometry_mm),
-                                stage=ev.stage, seeds=(seed,), before=ev)
+                                stage=ev.stage, seeds=(seed,), before=ev, genesis=ev.genesis)
             n_tests += nxt.n_tests - ev.n_tests
             nxt.score = self._score(nxt)
             ev = nxt

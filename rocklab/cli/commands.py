@@ -403,12 +403,20 @@ def calibrate(
         help="verify the result at: dataset (the data set's own specimen sizes: its "
              "specimen_sizes, or its specimens' sizes) | paper (Dang et al. 2021 Table 3) | "
              "standard | fast | tiny | none"),
-    max_iterations: int = typer.Option(8, "--max-iterations", min=1, max=1000,
-                                       help="search evaluations at most"),
+    max_iterations: Optional[int] = typer.Option(
+        None, "--max-iterations", min=1, max=1000,
+        help="search evaluations at most (default: the surrogate's design plus 3 batches; "
+             "newton: 8)"),
     verify_iterations: int = typer.Option(
         1, "--verify-iterations", min=0, max=100,
         help="exact-scaling corrections of moduli and strengths at the --verify geometry"),
     tolerance: float = typer.Option(5.0, "--tolerance", help="target error [%], > 0"),
+    search: str = typer.Option(
+        "surrogate", "--search",
+        help="surrogate (a space-filling design over the family's shape and genesis "
+             "parameters, Gaussian-process surrogates, batches where the worst error is "
+             "expected lowest, a multi-fidelity correction at the verification) | newton "
+             "(trust-region Newton steps from one start)"),
     workers: Optional[int] = typer.Option(
         None, "--workers", min=1, max=MAX_WORKERS,
         help="worker processes of the search (a local dask cluster): 1 runs in this process, "
@@ -433,7 +441,7 @@ def calibrate(
         seeds=tuple(range(1, seeds + 1)), fidelity=fidelity,
         verify_fidelity=None if verify in ("none", "dataset") else verify,
         max_iterations=max_iterations, verify_iterations=verify_iterations,
-        tolerance_percent=tolerance), flags)
+        tolerance_percent=tolerance, search=search), flags)
     if out_dir is not None:
         if out_dir.exists() and not out_dir.is_dir():
             bad_input("names an existing file, not a folder", field="--out", value=str(out_dir))

@@ -19,13 +19,14 @@ def test_calibration_recovers_hidden_targets_within_5_percent():
     # out here: 10 mm disks (tiny fidelity) hold ~200 particles and their TS scatters by tens
     # of per cent between seeds
     probe = Calibrator({"ucs_mpa": 1, "young_gpa": 1, "poisson": 0.2}, CalibrationOptions(
-        seeds=SEEDS, fidelity="tiny", tests=("ucs",)), log=lambda m: None)
+        seeds=SEEDS, fidelity="tiny", tests=("ucs",), search="newton"), log=lambda m: None)
     truth = probe.evaluate(TRUTH)
     targets = {k: truth.mean[k] for k in ("ucs_mpa", "young_gpa", "poisson")}
     start = dict(TRUTH, emod_gpa=8.0, pb_emod_gpa=4.8, kratio=1.3, pb_kratio=1.3,
                  pb_tensile_mpa=25.0)
     cal = Calibrator(targets, CalibrationOptions(seeds=SEEDS, fidelity="tiny", start=start,
-                                                 max_iterations=6, tests=("ucs",)),
+                                                 max_iterations=6, tests=("ucs",),
+                                                 search="newton"),
                      log=lambda m: None)
     res = cal.run()
     assert res.converged, res.errors_percent()
@@ -109,7 +110,7 @@ def test_shape_step_solves_coupled_dimensionless_targets_with_a_negative_slope(m
 
     targets = {"ucs_mpa": 150.0, "tensile_strength_mpa": 150.0 / 20.4, "young_gpa": 24.0,
                "poisson": 0.238, "friction_angle_deg": 50.0}
-    cal = Calibrator(targets, CalibrationOptions(max_iterations=12), log=lambda m: None)
+    cal = Calibrator(targets, CalibrationOptions(max_iterations=12, search="newton"), log=lambda m: None)
     monkeypatch.setattr(cal, "evaluate", fake)
     res = cal.run()
     assert res.converged, res.errors_percent()
@@ -137,7 +138,8 @@ def test_genesis_options_reach_every_specimen_and_switch_off_the_default_reach_t
                "poisson": 0.238}
     gap = {"installation_gap_ratio": 0.5}
     res = Calibrator(targets, CalibrationOptions(seeds=(1, 2), max_iterations=1,
-                                                 tests=("ucs", "brazilian"), genesis=gap),
+                                                 tests=("ucs", "brazilian"), genesis=gap,
+                                                 search="newton"),
                      log=lambda m: None).run()
     assert seen == [gap, gap]
     assert res.genesis == gap
@@ -145,7 +147,8 @@ def test_genesis_options_reach_every_specimen_and_switch_off_the_default_reach_t
     # the default genesis judges against the measured table (UCS/TS 20.4 beyond its 17.2)
     seen.clear()
     res0 = Calibrator(targets, CalibrationOptions(seeds=(1,), max_iterations=1,
-                                                  tests=("ucs", "brazilian")),
+                                                  tests=("ucs", "brazilian"),
+                                                  search="newton"),
                       log=lambda m: None).run()
     assert seen == [None] and "tensile_strength_mpa" in res0.unreachable
     spec = calmod.material_spec(res.final.params, "x", "fast", "ds", genesis=gap)
@@ -175,7 +178,8 @@ def test_verification_adds_seeds_while_the_standard_error_exceeds_half_the_toler
     targets = {"ucs_mpa": 100.0, "young_gpa": 20.0}
     opts = CalibrationOptions(seeds=(1, 2, 3), max_iterations=1, tests=("ucs",),
                               verify_fidelity="dataset", verify_sizes_mm=(54.0, 135.0, 54.0),
-                              verify_iterations=0, tolerance_percent=5.0, max_seeds=7)
+                              verify_iterations=0, tolerance_percent=5.0, max_seeds=7,
+                              search="newton")
     res = Calibrator(targets, opts, log=lambda m: None).run()
     ver = res.verified
     # sd of +-10 % over n seeds: se = 10.x % / sqrt(n) > 2.5 % until n >= 17; capped at 7

@@ -133,7 +133,8 @@ def test_its_property_is_a_calibration_target_with_no_change_to_rocklab():
     assert property_sources()["direct_tensile_strength_mpa"] == [
         ("direct_tension", "direct_tensile_strength_mpa")]
     cal = Calibrator({"direct_tensile_strength_mpa": 5.0, "young_gpa": 20.0},
-                     CalibrationOptions(seeds=(1,), fidelity="tiny", max_iterations=1),
+                     CalibrationOptions(seeds=(1,), fidelity="tiny", max_iterations=1,
+                                        search="newton"),
                      log=lambda m: None)
     assert cal._tests() == ("ucs", "direct_tension")
     res = cal.run()

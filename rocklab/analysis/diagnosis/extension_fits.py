@@ -462,7 +462,8 @@ def extend_flat_joint(run: ExtensionRun, effects_found: list[str]) -> dict:
     conf = tuple(run.conf) or (5.0, 10.0, 20.0)
     cal = Calibrator(fit_t, CalibrationOptions(
         seeds=tuple(run.seeds[:3]), fidelity=run.fidelity, confining_mpa=conf,
-        max_iterations=FLAT_JOINT_ITERATIONS, model="flat_joint", genesis=run.genesis or {}),
+        max_iterations=FLAT_JOINT_ITERATIONS, model="flat_joint", genesis=run.genesis or {},
+        search="newton"),
         executor=run.executor, log=run.log)
     res = cal.run()
     count_tests(res.n_simulated_tests)

@@ -207,7 +207,8 @@ def diagnose(dataset, material: dict | str | Path | None = None, *, fidelity: st
         log(f"calibrating to {sorted(targets)} at {fidelity} fidelity ...")
         cal = Calibrator(targets, CalibrationOptions(
             seeds=tuple(seeds[:3]), fidelity=fidelity, confining_mpa=conf or (5.0, 10.0, 20.0),
-            max_iterations=calibration_iterations), executor=executor, log=log)
+            max_iterations=calibration_iterations, search="newton"), executor=executor,
+            log=log)
         res = cal.run()
         params = dict(res.final.params)
         source = f"calibrated ({fidelity}, {len(res.history)} iterations, converged={res.converged})"

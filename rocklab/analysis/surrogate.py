@@ -1,0 +1,222 @@
+"""The surrogate the unattended calibrator searches on: dimensionless responses of a contact
+model family, learned by Gaussian processes over its shape and genesis parameters.
+
+Why dimensionless: the bonded-particle model's exact scalings (quasi-static limit; Potyondy &
+Cundall 2004 §3) make E proportional to the moduli and UCS, TS and C proportional to the bond
+strengths. So a point of the search is its *shape* ``z`` (stiffness ratio, strength ratio,
+friction, installation gap, ...), and what the lab programme gives there is a set of ratios that
+no modulus or strength changes:
+
+* ``poisson`` (nu), ``friction_angle_deg`` (theta), ``log_ucs_over_ts`` (ln UCS/TS) and
+  ``log_c_over_ucs`` (ln C/UCS), which decide the errors;
+* ``log_e_per_modulus`` (ln E / E_ref) and ``log_ucs_per_strength`` (ln UCS / S_ref), with E_ref
+  and S_ref the family's first modulus and strength parameters, which give the moduli and
+  strengths that put E and the strengths on their targets (:func:`scaled_params`).
+
+For any ``z`` the strengths are scaled to balance the errors of UCS, TS and C (their ratios to
+the targets have equal and opposite extremes), so the worst predicted error is a closed form of
+the ratios (:func:`worst_error`). Each response gets a Gaussian process (scikit-learn's
+``GaussianProcessRegressor``, Matérn 5/2 with automatic relevance and a white-noise term for
+the packing-seed scatter; Rasmussen & Williams 2006, eq. 4.17), and batches are chosen where the
+posterior expects the worst error to be small, by Monte-Carlo over posterior draws
+(:meth:`Surrogate.acquisition`, a lower-confidence bound of the worst error).
+
+Multi-fidelity: a verification at the target geometry measures the responses there; their
+difference to the cheap surrogate's prediction at the same ``z`` is an additive offset (a
+constant bridge function, Kennedy & O'Hagan 2000 with unit scale), which the search adds to
+every prediction afterwards, so it steers the cheap surrogate towards what the target geometry
+gives.
+"""
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+
+#: the responses the surrogate learns (see the module docstring)
+RESPONSES = ("poisson", "friction_angle_deg", "log_ucs_over_ts", "log_c_over_ucs",
+             "log_e_per_modulus", "log_ucs_per_strength")
+
+
+def responses_of(mean: dict[str, float], params: dict[str, float], modulus: str,
+                 strength: str) -> dict[str, float]:
+    """The dimensionless responses of one evaluation's mean properties (those it has)."""
+    out: dict[str, float] = {}
+    u, t, c, e = (mean.get(k) for k in ("ucs_mpa", "tensile_strength_mpa", "cohesion_mpa",
+                                        "young_gpa"))
+    if mean.get("poisson") is not None:
+        out["poisson"] = float(mean["poisson"])
+    if mean.get("friction_angle_deg") is not None:
+        out["friction_angle_deg"] = float(mean["friction_angle_deg"])
+    if u and t and u > 0 and t > 0:
+        out["log_ucs_over_ts"] = math.log(u / t)
+    if u and c and u > 0 and c > 0:
+        out["log_c_over_ucs"] = math.log(c / u)
+    if e and e > 0 and params.get(modulus, 0) > 0:
+        out["log_e_per_modulus"] = math.log(e / params[modulus])
+    if u and u > 0 and params.get(strength, 0) > 0:
+        out["log_ucs_per_strength"] = math.log(u / params[strength])
+    return {k: v for k, v in out.items() if math.isfinite(v)}
+
+
+def worst_error(r: dict[str, np.ndarray], targets: dict[str, float],
+                deciding: Sequence[str]) -> np.ndarray:
+    """Worst relative error [-] over the deciding targets for responses ``r`` (arrays of one
+    shape), after the exact scalings: E is met by the moduli; UCS, TS and C by one strength
+    factor chosen so that their ratios to the targets have equal and opposite extremes
+    (``(q_max - q_min) / (q_max + q_min)``); nu and theta as they are."""
+    shape = np.shape(next(iter(r.values())))
+    worst = np.zeros(shape)
+    if "poisson" in targets and "poisson" in deciding and "poisson" in r:
+        worst = np.maximum(worst, np.abs(r["poisson"] / targets["poisson"] - 1.0))
+    if "friction_angle_deg" in targets and "friction_angle_deg" in deciding \
+            and "friction_angle_deg" in r:
+        worst = np.maximum(worst, np.abs(r["friction_angle_deg"] / targets["friction_angle_deg"]
+                                         - 1.0))
+    # strengths relative to the UCS (UCS itself: ratio 1); q_k = (sim_k / sim_ucs) / (t_k / t_ucs)
+    qs = []
+    if "ucs_mpa" in targets:
+        qs.append(np.ones(shape))
+        if "tensile_strength_mpa" in targets and "tensile_strength_mpa" in deciding \
+                and "log_ucs_over_ts" in r:
+            qs.append(np.exp(-r["log_ucs_over_ts"])
+                      / (targets["tensile_strength_mpa"] / targets["ucs_mpa"]))
+        if "cohesion_mpa" in targets and "cohesion_mpa" in deciding and "log_c_over_ucs" in r:
+            qs.append(np.exp(r["log_c_over_ucs"]) / (targets["cohesion_mpa"] / targets["ucs_mpa"]))
+    if len(qs) > 1:
+        q = np.stack(qs)
+        worst = np.maximum(worst, (q.max(0) - q.min(0)) / (q.max(0) + q.min(0)))
+    return worst
+
+
+def strength_factor(r: dict[str, float], targets: dict[str, float],
+                    deciding: Sequence[str]) -> float:
+    """The factor on the UCS that balances the strength errors (see :func:`worst_error`): the
+    UCS to aim at is ``factor * targets['ucs_mpa']``."""
+    qs = [1.0]
+    if "tensile_strength_mpa" in targets and "tensile_strength_mpa" in deciding \
+            and "log_ucs_over_ts" in r:
+        qs.append(math.exp(-r["log_ucs_over_ts"])
+                  / (targets["tensile_strength_mpa"] / targets["ucs_mpa"]))
+    if "cohesion_mpa" in targets and "cohesion_mpa" in deciding and "log_c_over_ucs" in r:
+        qs.append(math.exp(r["log_c_over_ucs"]) / (targets["cohesion_mpa"] / targets["ucs_mpa"]))
+    # with the UCS at s * target, each strength sits at s * q_k times its target: s = 2/(max+min)
+    return 2.0 / (max(qs) + min(qs))
+
+
+@dataclass
+class Surrogate:
+    """Gaussian processes of the responses over the unit cube of the search variables.
+
+    ``z`` rows are points scaled to [0, 1]^d; ``y[name]`` the responses measured there (NaN
+    where an evaluation gave none). ``offset[name]``: the multi-fidelity offset added to every
+    prediction (module docstring)."""
+
+    seed: int = 0
+    models: dict = field(default_factory=dict)
+    offset: dict[str, float] = field(default_factory=dict)
+
+    def fit(self, z: np.ndarray, y: dict[str, np.ndarray]) -> "Surrogate":
+        from sklearn.exceptions import ConvergenceWarning
+        from sklearn.gaussian_process import GaussianProcessRegressor
+        from sklearn.gaussian_process.kernels import ConstantKernel, Matern, WhiteKernel
+
+        d = z.shape[1]
+        self.models = {}
+        for name, values in y.items():
+            ok = np.isfinite(values)
+            if ok.sum() < 3:
+                continue
+            kernel = (ConstantKernel(1.0, (1e-3, 1e3))
+                      * Matern(length_scale=np.full(d, 0.5), length_scale_bounds=(0.05, 20.0),
+                               nu=2.5)
+                      + WhiteKernel(1e-2, (1e-6, 1.0)))
+            gp = GaussianProcessRegressor(kernel=kernel, normalize_y=True,
+                                          n_restarts_optimizer=3, random_state=self.seed)
+            with warnings.catch_warnings():
+                # a hyperparameter on its bound is a fit, not an error (a flat response)
+                warnings.simplefilter("ignore", ConvergenceWarning)
+                gp.fit(z[ok], values[ok])
+            self.models[name] = gp
+        return self
+
+    def predict(self, z: np.ndarray) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+        """Posterior mean (with the offset) and standard deviation of each response at ``z``."""
+        mean, sd = {}, {}
+        for name, gp in self.models.items():
+            m, s = gp.predict(z, return_std=True)
+            mean[name] = m + self.offset.get(name, 0.0)
+            sd[name] = s
+        return mean, sd
+
+    def acquisition(self, z: np.ndarray, targets: dict[str, float], deciding: Sequence[str],
+                    draws: int = 64, kappa: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+        """(mean, sd) of the worst error at each row of ``z`` over ``draws`` posterior draws
+        (independent per response and point); a batch minimises ``mean - kappa * sd``."""
+        rng = np.random.default_rng(self.seed)
+        mean, sd = self.predict(z)
+        samples = {k: mean[k][None, :] + sd[k][None, :] * rng.standard_normal((draws, len(z)))
+                   for k in mean}
+        worst = worst_error(samples, targets, deciding)
+        return worst.mean(0), worst.std(0)
+
+
+def unit_design(n: int, d: int, seed: int) -> np.ndarray:
+    """``n`` space-filling points of [0, 1]^d: a scrambled Sobol' sequence (scipy.stats.qmc;
+    Owen scrambling), its first ``n`` points."""
+    from scipy.stats import qmc
+
+    m = max(1, math.ceil(math.log2(max(n, 2))))
+    return qmc.Sobol(d, scramble=True, seed=seed).random_base2(m)[:n]
+
+
+def choose_batch(surrogate: Surrogate, targets: dict[str, float], deciding: Sequence[str],
+                 done: np.ndarray, size: int, seed: int, kappa: float = 1.0,
+                 candidates: int = 4096) -> tuple[np.ndarray, np.ndarray]:
+    """``size`` new points of [0, 1]^d where the surrogate expects the smallest worst error
+    (lower confidence bound), kept apart from each other and from the points done (at least
+    0.1 of the cube's diagonal), and their predicted mean worst errors."""
+    d = done.shape[1]
+    rng = np.random.default_rng(seed)
+    cand = np.vstack([rng.random((candidates, d)), _near(done, rng, candidates // 4)])
+    mean, sd = surrogate.acquisition(cand, targets, deciding)
+    score = mean - kappa * sd
+    order = np.argsort(score)
+    gap = 0.1 * math.sqrt(d)
+    picked: list[int] = []
+    for i in order:
+        pts = np.vstack([done] + [cand[picked]]) if picked else done
+        if np.min(np.linalg.norm(pts - cand[i], axis=1)) >= gap:
+            picked.append(int(i))
+        if len(picked) == size:
+            break
+    return cand[picked], mean[picked]
+
+
+def _near(done: np.ndarray, rng, n: int) -> np.ndarray:
+    # local candidates around the points done (a quarter of the pool), for refinement
+    base = done[rng.integers(0, len(done), n)]
+    return np.clip(base + 0.08 * rng.standard_normal(base.shape), 0.0, 1.0)
+
+
+def scaled_params(params: dict[str, float], r: dict[str, float], targets: dict[str, float],
+                  deciding: Sequence[str], moduli: Sequence[str],
+                  strengths: Sequence[str]) -> dict[str, float]:
+    """``params`` with the moduli and strengths that put E and the balanced strengths on the
+    targets, by the exact scalings, for responses ``r`` (predicted or measured) at their shape:
+    E = E_ref exp(log_e_per_modulus), UCS = S_ref exp(log_ucs_per_strength)."""
+    p = dict(params)
+    if "young_gpa" in targets and "log_e_per_modulus" in r:
+        e_now = p[moduli[0]] * math.exp(r["log_e_per_modulus"])
+        s = targets["young_gpa"] / e_now
+        for k in moduli:
+            p[k] *= s
+    if "ucs_mpa" in targets and "log_ucs_per_strength" in r:
+        u_now = p[strengths[0]] * math.exp(r["log_ucs_per_strength"])
+        s = strength_factor(r, targets, deciding) * targets["ucs_mpa"] / u_now
+        for k in strengths:
+            p[k] *= s
+    return p

@@ -1,0 +1,108 @@
+"""The unattended calibrator's surrogate search (issue 28) on a synthetic twin: a simulator
+whose responses are known closed forms of the micro-parameters and the installation gap, with
+packing-seed scatter and a size effect between the search and the verification geometry. No
+engine run: the real-engine twins are validation/calibration/twins (the lab tests they cost
+are benchmarks, not tests)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import rocklab.analysis.calibration as calmod
+from rocklab.analysis.calibration import CalibrationOptions, Calibrator, errors_percent
+from rocklab.analysis.surrogate import responses_of, strength_factor, worst_error
+
+HIDDEN = {"kratio": 2.6, "strength_ratio": 1.4, "pb_friction_angle_deg": 38.0, "gap": 0.32}
+
+
+def twin_properties(params: dict, gap: float, width_mm: float, seed: int) -> dict:
+    """The twin rock's lab programme: smooth, monotone closed forms with the exact scalings
+    (E ~ E_c, strengths ~ sigma_c), a +-2 % packing-seed scatter and a size effect (larger
+    specimens: nu +0.015, UCS/TS x1.06)."""
+    k, s, phi = params["kratio"], params["strength_ratio"], params["pb_friction_angle_deg"]
+    big = width_mm > 10.0
+    noise = 1.0 + 0.02 * math.sin(17.0 * seed + 3.0 * gap)
+    nu = (0.08 + 0.09 * math.log(k) + 0.12 * gap + (0.015 if big else 0.0)) * noise
+    ucs = params["pb_tensile_mpa"] * 1.8 * (1.0 + 0.4 * gap) * noise
+    ratio = 6.0 * s ** 0.7 * (1.0 + 0.8 * gap) * (1.06 if big else 1.0)
+    theta = 18.0 + 0.5 * phi + 12.0 * gap
+    sq = math.sqrt((1 + math.sin(math.radians(theta))) / (1 - math.sin(math.radians(theta))))
+    intercept = 0.8 + 0.3 * gap  # the envelope's intercept ratio R
+    return {"ucs_mpa": ucs, "tensile_strength_mpa": ucs / ratio,
+            "young_gpa": params["emod_gpa"] * 0.85 / (1.0 + 0.1 * math.log(k)) * noise,
+            "poisson": nu, "friction_angle_deg": theta,
+            "cohesion_mpa": intercept * ucs / (2.0 * sq)}
+
+
+def fake_seed(spec_data: dict) -> dict:
+    rect = spec_data["specimens"]["rect"]
+    material = dict(spec_data["material"])
+    return twin_properties(material, rect.get("installation_gap_ratio", 1e-3), rect["width_mm"],
+                           spec_data["run"]["seed"])
+
+
+def test_the_worst_error_is_the_balanced_strength_error_and_the_shape_errors():
+    targets = {"ucs_mpa": 100.0, "tensile_strength_mpa": 10.0, "poisson": 0.25,
+               "friction_angle_deg": 40.0}
+    # UCS/TS 12.5 where 10 is measured: q = (1, 0.8) -> balanced error 0.2 / 1.8
+    r = {"poisson": np.array(0.25), "friction_angle_deg": np.array(45.0),
+         "log_ucs_over_ts": np.array(math.log(12.5))}
+    assert float(worst_error(r, targets, list(targets))) == pytest.approx(0.125)  # theta
+    assert float(worst_error(dict(r, friction_angle_deg=np.array(40.0)), targets,
+                             list(targets))) == pytest.approx(0.2 / 1.8)
+    # the balanced UCS: 2 / (1 + 0.8) of the target, TS then 0.8 x that of its target
+    assert strength_factor({k: float(v) for k, v in r.items()}, targets, list(targets)) == \
+        pytest.approx(2 / 1.8)
+    resp = responses_of({"ucs_mpa": 120.0, "young_gpa": 30.0}, {"emod_gpa": 20.0,
+                                                                 "pb_tensile_mpa": 60.0},
+                        "emod_gpa", "pb_tensile_mpa")
+    assert resp == {"log_e_per_modulus": pytest.approx(math.log(1.5)),
+                    "log_ucs_per_strength": pytest.approx(math.log(2.0))}
+
+
+def test_the_surrogate_finds_a_hidden_twin_at_the_verification_geometry(monkeypatch):
+    monkeypatch.setattr(calmod, "_evaluate_seed", fake_seed)
+    hidden = dict(calmod.regression_start({}), kratio=HIDDEN["kratio"],
+                  pb_kratio=HIDDEN["kratio"], strength_ratio=HIDDEN["strength_ratio"],
+                  pb_friction_angle_deg=HIDDEN["pb_friction_angle_deg"], emod_gpa=31.0,
+                  pb_tensile_mpa=72.0)
+    # the measured rock: the twin at the verification geometry (20 mm), on seeds 101-103 the
+    # calibrator never uses
+    runs = [twin_properties(hidden, HIDDEN["gap"], 16.0, s) for s in (101, 102, 103)]
+    targets = {k: float(np.mean([r[k] for r in runs])) for k in runs[0]}
+    log = []
+    opts = CalibrationOptions(seeds=(1, 2), fidelity="tiny", verify_fidelity="fast",
+                              verify_iterations=3, tolerance_percent=5.0)
+    res = Calibrator(targets, opts, log=log.append).run()
+    ver = res.verified
+    assert ver is not None and ver.fidelity == "fast"
+    errors = errors_percent(ver.mean, targets)
+    assert max(abs(e) for e in errors.values()) <= 5.0, (errors, log)
+    assert res.converged and res.unreachable == ()
+    # the installation gap was searched like a micro-parameter (the properties, not the
+    # parameters, are what a calibration can promise: within 5 % several points qualify)
+    gaps = {round(e.genesis["installation_gap_ratio"], 6) for e in res.history}
+    assert len(gaps) > 10 and 0.001 <= ver.genesis["installation_gap_ratio"] <= 0.6
+    # the design (4 points per searched parameter: 16), 3 batches of 4, the optimum, then the
+    # verifications: all counted
+    search = [e for e in res.history if e.stage == "search"]
+    assert len(search) == 16 + 12 + 1
+    assert res.n_simulated_tests == sum(e.n_tests for e in res.history)
+
+
+def test_a_target_outside_the_designs_reach_is_named_and_does_not_decide(monkeypatch):
+    monkeypatch.setattr(calmod, "_evaluate_seed", fake_seed)
+    # nu 0.6: above anything the twin gives over the searched box (at most ~0.33)
+    targets = {"ucs_mpa": 150.0, "young_gpa": 25.0, "poisson": 0.6,
+               "tensile_strength_mpa": 12.0}
+    opts = CalibrationOptions(seeds=(1,), fidelity="tiny", max_iterations=12,
+                              verify_fidelity=None)
+    res = Calibrator(targets, opts, log=lambda m: None).run()
+    note = {n["target"]: n for n in res.reachability}["poisson"]
+    assert not note["reachable"] and note["reach_range"][1] < 0.6
+    assert res.unreachable == ("poisson",)
+    # the others are still met (E exactly, the strengths balanced)
+    err = errors_percent(res.final.mean, targets)
+    assert abs(err["young_gpa"]) < 5.0 and abs(err["ucs_mpa"]) < 5.0
