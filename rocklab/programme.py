@@ -26,8 +26,10 @@ after the peak; :data:`LOCALIZED_INDEX` says when a failure counts as localized.
 """
 from __future__ import annotations
 
+import os
 import time
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -158,18 +160,58 @@ def validated_spec(data: dict):
     return validate(build_run_model(), data, PROGRAMME_SOURCE)
 
 
-def run_programme(spec_data: dict, curves: bool = False) -> dict[str, Any]:
+def run_programme(spec_data: dict, curves: bool = False,
+                  store: str | None = None) -> dict[str, Any]:
     """Run one seed's programme spec (:meth:`Programme.spec_data`) with
     :func:`rocklab.runner.run_spec`, and return its :func:`seed_record`. Top level and fed plain
     data, so that process pools and dask executors can ship it (the run-spec model is built
-    from the installed plugins, in the worker)."""
-    from rocklab.runner import run_spec
+    from the installed plugins, in the worker).
+
+    ``store``: a folder that keeps every finished lab test (:func:`stored_test`), so that a
+    killed calibration resumes without losing one: each test runs as its own one-test spec
+    (the same numbers: every test builds its model from the specimen afresh), and a test found
+    there is read, not run.
+    """
+    from rocklab.runner import RunOutcome, properties_of, run_spec
 
     t0 = time.perf_counter()
     spec = validated_spec(spec_data)
-    record = seed_record(run_spec(spec), curves=curves)
+    if store is None:
+        outcome = run_spec(spec)
+    else:
+        tests = [stored_test(dict(spec_data, tests=[entry]), Path(store))
+                 for entry in spec_data["tests"]]
+        outcome = RunOutcome(spec, tests, properties_of(tests, spec.run.envelope_fit))
+    record = seed_record(outcome, curves=curves)
     record["wall_s"] = time.perf_counter() - t0
     return record
+
+
+def stored_test(spec_data: dict, store: Path):
+    """The :class:`~rocklab.labtests.base.TestResult` of a one-test spec: read from ``store``
+    when a run of the same spec (its canonical hash, with rocklab's version) finished before,
+    else run and written there atomically (a pickle, this version's own cache)."""
+    import pickle
+
+    from rocklab import __version__
+    from rocklab.jsonio import spec_sha256
+    from rocklab.runner import run_spec
+
+    key = spec_sha256({"rocklab": __version__, "spec": spec_data})
+    path = store / f"{key}.pkl"
+    if path.is_file():
+        try:
+            with open(path, "rb") as fh:
+                return pickle.load(fh)
+        except (OSError, EOFError, pickle.UnpicklingError):
+            pass  # a torn file: run the test again
+    result = run_spec(validated_spec(spec_data)).tests[0]
+    store.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    with open(tmp, "wb") as fh:
+        pickle.dump(result, fh)
+    os.replace(tmp, path)
+    return result
 
 
 def seed_record(outcome, curves: bool = False) -> dict[str, Any]:

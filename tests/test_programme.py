@@ -67,3 +67,24 @@ def test_a_seed_is_the_numbers_of_rocklab_run_on_the_same_spec():
         assert record["properties"][key] == value  # bit for bit: one path
     peaks = {float(s3): record["properties"][f"sigma1_at_{s3:g}_mpa"] for s3 in (5.0, 10.0)}
     assert record["triaxial"] == peaks and record["n_tests"] == 3
+
+
+def test_a_store_keeps_every_finished_lab_test_and_gives_the_same_numbers(tmp_path, monkeypatch):
+    """A killed calibration resumes without losing a finished lab test: with a store each
+    test of the programme runs as its own one-test spec (the same numbers) and is kept; run
+    again, nothing is run (issue 28 item 6)."""
+    import rocklab.runner as runner
+
+    data = Programme(("ucs", "triaxial"), (5.0, 10.0)).spec_data("parallel_bond", STEP6, 2, "tiny")
+    plain = run_programme(data)
+    stored = run_programme(data, store=str(tmp_path))
+    assert stored["properties"] == plain["properties"]
+    assert stored["ucs_measures"] == plain["ucs_measures"]
+    assert len(list(tmp_path.glob("*.pkl"))) == 2  # one per lab test
+
+    def no_run(*args, **kwargs):
+        raise AssertionError("a stored lab test was run again")
+
+    monkeypatch.setattr(runner, "run_spec", no_run)
+    again = run_programme(data, store=str(tmp_path))
+    assert again["properties"] == plain["properties"]

@@ -393,11 +393,12 @@ class CalibrationResult:
         return max(e.values()) if e else math.inf
 
 
-def _evaluate_seed(spec_data: dict) -> dict[str, float]:
+def _evaluate_seed(spec_data: dict, store: str | None = None) -> dict[str, float]:
     """The properties of one packing seed's programme spec (:meth:`Programme.spec_data`, run
-    by :func:`rocklab.programme.run_programme`), with the UCS test's failure pattern as
-    ``ucs_<key>``; top level so process pools can pickle it."""
-    out = run_programme(spec_data)
+    by :func:`rocklab.programme.run_programme`, its lab tests kept in ``store`` when given),
+    with the UCS test's failure pattern as ``ucs_<key>``; top level so process pools can
+    pickle it."""
+    out = run_programme(spec_data, store=store)
     props = dict(out["properties"])
     for k, v in out.get("ucs_failure", {}).items():
         props[f"ucs_{k}"] = float(v)
@@ -488,6 +489,9 @@ class CalibrationOptions(BaseModel):
         None, ge=3, le=1000, description="surrogate: points of the space-filling design "
                                          "(default 4 per searched parameter)")
     batch_size: int = Field(4, ge=1, le=256, description="surrogate: points per batch")
+    store: Optional[str] = Field(
+        None, description="folder that keeps every finished lab test (a killed calibration "
+                          "resumes from it; rocklab calibrate --out DIR uses DIR/labtests)")
     search_genesis: bool = Field(
         True, description="surrogate: search the family's genesis parameters (installation "
                           "gap) like the others, unless the options' genesis fixes them")
@@ -627,10 +631,11 @@ class Calibrator:
         geneses = [dict(self.genesis if g is None else g) for _, g in points]
         specs = [programme.spec_data(self.model, params, s, geometry, g or None)
                  for (params, _), g in zip(points, geneses) for s in seeds]
+        store = self.options.store
         if self.executor is None:
-            runs = [_evaluate_seed(d) for d in specs]
+            runs = [_evaluate_seed(d, store) for d in specs]
         else:
-            runs = list(self.executor.map(_evaluate_seed, specs))
+            runs = list(self.executor.map(_evaluate_seed, specs, [store] * len(specs)))
         wall = (time.perf_counter() - t0) / max(len(points), 1)
         out = []
         for k, ((params, _), g) in enumerate(zip(points, geneses)):

@@ -422,7 +422,11 @@ def calibrate(
         help="worker processes of the search (a local dask cluster): 1 runs in this process, "
              "N > 1 in N processes; default: one per core"),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", help="dask scheduler address"),
-    force: bool = typer.Option(False, "--force"),
+    force: bool = typer.Option(False, "--force", help="overwrite an existing calibration in --out"),
+    resume: bool = typer.Option(
+        False, "--resume",
+        help="continue a calibration killed in --out: every lab test it finished (kept in "
+             "DIR/labtests) is read, not run again; the same options give the same search"),
     start: Optional[Path] = typer.Option(
         None, "--start", help="run or material spec whose material starts the search (its "
                               "model must be the family searched; default: the family's start); "
@@ -438,6 +442,7 @@ def calibrate(
              "seeds": "--seeds"}
     # the options' one check: the model the calibrator takes (exit 2 naming the option)
     options = validated_options(CalibrationOptions, dict(
+        store=None if out_dir is None else str(out_dir.resolve() / "labtests"),
         seeds=tuple(range(1, seeds + 1)), fidelity=fidelity,
         verify_fidelity=None if verify in ("none", "dataset") else verify,
         max_iterations=max_iterations, verify_iterations=verify_iterations,
@@ -445,8 +450,14 @@ def calibrate(
     if out_dir is not None:
         if out_dir.exists() and not out_dir.is_dir():
             bad_input("names an existing file, not a folder", field="--out", value=str(out_dir))
-        if (out_dir / "calibration.json").exists() and not force:
+        if (out_dir / "calibration.json").exists() and not (force or resume):
             bad_input(f"{out_dir / 'calibration.json'} exists; use --force to overwrite it")
+    if resume and out_dir is None:
+        bad_input("needs --out (the folder of the calibration to continue)", field="--resume")
+    if force and not resume and out_dir is not None and (out_dir / "labtests").is_dir():
+        import shutil
+
+        shutil.rmtree(out_dir / "labtests")  # a new calibration: no lab test of an older one
     with input_errors():
         from rocklab.data.dataset import load_dataset
 

@@ -127,7 +127,7 @@ def test_genesis_options_reach_every_specimen_and_switch_off_the_default_reach_t
 
     seen = []
 
-    def fake_seed(spec_data):
+    def fake_seed(spec_data, store=None):
         rect = dict(spec_data["specimens"]["rect"])
         seen.append({k: rect[k] for k in gap if k in rect} or None)
         return {"ucs_mpa": 100.0, "young_gpa": 20.0, "poisson": 0.25,
@@ -166,7 +166,7 @@ def test_verification_adds_seeds_while_the_standard_error_exceeds_half_the_toler
     import rocklab.analysis.calibration as calmod
     from rocklab.analysis.calibration import verification_record
 
-    def fake_seed(spec_data):
+    def fake_seed(spec_data, store=None):
         seed = spec_data["run"]["seed"]
         rect = spec_data["specimens"]["rect"]
         # UCS scatters +-10 % between seeds at the verification geometry (54 mm cores), not

@@ -36,7 +36,7 @@ def twin_properties(params: dict, gap: float, width_mm: float, seed: int) -> dic
             "cohesion_mpa": intercept * ucs / (2.0 * sq)}
 
 
-def fake_seed(spec_data: dict) -> dict:
+def fake_seed(spec_data: dict, store=None) -> dict:
     rect = spec_data["specimens"]["rect"]
     material = dict(spec_data["material"])
     return twin_properties(material, rect.get("installation_gap_ratio", 1e-3), rect["width_mm"],
