@@ -42,10 +42,12 @@ round-trips through ``Params``, and that a second run gives an identical summary
 curves. Specimens go to a private temporary cache (never ``~/.cache/rocklab``).
 
 Contact models (:func:`check_contact_model`): ``name``; ``Params`` as above (no ``model``
-field, the spec's discriminator); ``bonded`` a bool; the Python-side hooks of :mod:`rocklab.contact.law` exist;
-``material(params)`` returns a :class:`~rocklab.contact.law.ContactMaterial` whose law module
-imports and defines ``interact``, ``persistent``, ``release`` and ``stiffness``, whose field
-names are distinct, whose law parameters are floats, with a positive wall modulus and floor
+field, the spec's discriminator); ``bonded`` a bool; the Python-side hooks of
+:mod:`rocklab.contact.law` exist; ``material(params)`` returns a
+:class:`~rocklab.contact.law.ContactMaterial` whose law module imports and defines
+``interact``, ``persistent``, ``release`` and ``stiffness`` in the seam's form
+(:data:`LAW_SIGNATURES`: ``interact(cf, cs, c, pair, prm, log)``; a law of another form is
+named with the form expected), whose field names are distinct, whose law parameters are floats, with a positive wall modulus and floor
 stiffness, that passes the plugin's validation and whose ``bonded`` agrees with the plugin's; on a two-particle
 :class:`~rocklab.engine.model.Model` built from it the force is zero at zero overlap, the pair
 forces obey Newton's third law (equal and opposite, and the moments conserve angular momentum),
@@ -606,6 +608,7 @@ def check_contact_model(model: Any, *, params: Mapping[str, Any] | None = None,
         ck.require("law_functions", callable(getattr(law, fn, None)),
                    f"law module {mat.law_module!r} lacks the jitted function {fn} "
                    f"(rocklab.contact.law)")
+    _check_law_signatures(ck, law, mat.law_module)
     names = tuple(mat.float_fields) + tuple(mat.state_fields)
     ck.require("state_layout", len(set(names)) == len(names) and all(isinstance(n, str) for n in names),
                f"per-contact field names must be distinct strings; got {names!r}")
@@ -630,6 +633,36 @@ def check_contact_model(model: Any, *, params: Mapping[str, Any] | None = None,
 
 #: the jitted functions of a law module and the Python-side hooks of its plugin
 LAW_FUNCTIONS = ("interact", "persistent", "release", "stiffness")
+#: the seam's form of each law function (rocklab.contact.law): its parameters and results
+LAW_SIGNATURES = {
+    "interact": ("interact(cf, cs, c, pair, prm, log) -> (fn, fs, moment, nev)", 6),
+    "persistent": ("persistent(cf, cs, c) -> bool", 3),
+    "release": ("release(cf, cs, c)", 3),
+    "stiffness": ("stiffness(cf, cs, c, ri, rj, prm, t) -> (k_translation, k_rotation_i, "
+                  "k_rotation_j)", 7),
+}
+
+
+def _check_law_signatures(ck: _Checker, law, module: str) -> None:
+    """Each law function takes the seam's arguments (counted on the Python function numba
+    compiles, so a law written for another form is named here, not in a numba typing error
+    from inside the generated loop)."""
+    for fn, (form, n_expected) in LAW_SIGNATURES.items():
+        py = getattr(getattr(law, fn), "py_func", getattr(law, fn))
+        try:
+            params = list(inspect.signature(py).parameters.values())
+        except (TypeError, ValueError) as exc:
+            ck.fail("law_signatures", f"law module {module!r}: the signature of {fn} cannot be "
+                    f"read ({exc}); expected {form}", exc)
+        fixed = all(p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD) for p in params)
+        if not fixed or len(params) != n_expected:
+            got = ", ".join(p.name for p in params)
+            hint = (" (the pair's kinematics go in one rocklab.contact.law.Pair, the crack log in "
+                    "one EventLog; the 23-argument form of earlier rocklab versions is gone)"
+                    if fn == "interact" else "")
+            ck.fail("law_signatures", f"law module {module!r}: {fn}({got}) takes {len(params)} "
+                    f"argument(s); rocklab's contact-law seam calls {form}{hint}")
+    ck.passed("law_signatures")
 LAW_HOOKS = ("install", "bond_summary", "max_breaks", "normal_forces", "strain_energy_j")
 
 

@@ -168,6 +168,36 @@ def test_kit_rejects_an_inconsistent_contact_model():
     _fails("bonded_consistent", "confused", check_contact_model, Confused())
 
 
+def test_kit_names_a_law_of_the_old_23_argument_form(monkeypatch):
+    """A third party's law written for the seam before issue 30 (23 positional arguments) is
+    refused by name, with the form the engine calls, before any kernel is compiled."""
+    import dataclasses
+    import sys
+    import types
+
+    from rocklab.contact import linear
+
+    def interact(cf, cs, c, ri, rj, nx, ny, overlap, li, lj, dun, dus, dtheta, prm, t, ev, nev,
+                 step, time, px, py, i, j):
+        return 0.0, 0.0, 0.0, nev
+
+    old = types.ModuleType("old_form_law")
+    old.interact = interact
+    old.persistent, old.release, old.stiffness = linear.persistent, linear.release, linear.stiffness
+    monkeypatch.setitem(sys.modules, "old_form_law", old)
+
+    class OldForm(LinearModel):
+        name = "old_form"
+
+        def material(self, params):
+            return dataclasses.replace(super().material(params), model=self.name,
+                                       law_module="old_form_law")
+
+    err = _fails("law_signatures", "old_form", check_contact_model, OldForm())
+    assert "'old_form_law'" in str(err) and "takes 23 argument(s)" in str(err)
+    assert "interact(cf, cs, c, pair, prm, log) -> (fn, fs, moment, nev)" in str(err)
+
+
 def test_kit_rejects_an_analysis_without_responses():
     class Summary(AnovaAnalysis):
         name: ClassVar[str] = "summary_only"

@@ -221,13 +221,19 @@ def _deactivate(cf, c):
 
 # ---- the law-module functions of the seam (rocklab.contact.law) ----------------------------
 @njit(inline="always", cache=True)
-def interact(cf, cs, c, ri, rj, nx, ny, overlap, li, lj, dun, dus, dtheta, prm, t, ev, nev,
-             step, time, px, py, i, j):
-    """One step of contact ``c``; returns ``(fn compression +, fs, moment on j, nev)``."""
+def interact(cf, cs, c, pair, prm, log):
+    """One step of contact ``c``; returns ``(fn compression +, fs, moment on j, nev)``: ``nev``
+    is ``log.nev`` plus one per element that broke (contract of :mod:`rocklab.contact.law`)."""
+    ri = pair.ri
+    rj = pair.rj
+    t = pair.thickness_m
+    dus = pair.dus
+    nev = log.nev
     if cs[c, S_KIND] != KIND_FLAT_JOINT:
         kn = disk_disk_normal_stiffness(ri, rj, prm.linear_emod_pa, t)
-        fn, fs, _slip = linear_force(overlap + cf[c, F_REFERENCE_GAP], dus, cf[c, F_LINEAR_SHEAR],
-                                     kn, kn * prm.linear_inv_kratio, prm.linear_friction)
+        fn, fs, _slip = linear_force(pair.overlap + cf[c, F_REFERENCE_GAP], dus,
+                                     cf[c, F_LINEAR_SHEAR], kn, kn * prm.linear_inv_kratio,
+                                     prm.linear_friction)
         cf[c, F_LINEAR_SHEAR] = fs
         return fn, fs, 0.0, nev
     nr = int(prm.n_elements)
@@ -239,8 +245,8 @@ def interact(cf, cs, c, ri, rj, nx, ny, overlap, li, lj, dun, dus, dtheta, prm, 
     ks_area = kn * prm.inv_kratio * area
     gs0 = cf[c, F_GAP]
     th0 = cf[c, F_ROTATION]
-    gs = gs0 + dun
-    th = th0 + dtheta
+    gs = gs0 + pair.dun
+    th = th0 + pair.dtheta
     ds = cf[c, F_SHEAR] + dus
     cf[c, F_GAP] = gs
     cf[c, F_ROTATION] = th
@@ -249,8 +255,8 @@ def interact(cf, cs, c, ri, rj, nx, ny, overlap, li, lj, dun, dus, dtheta, prm, 
     coh = cf[c, F_COHESION]
     mu = prm.friction
     tanphi = prm.tan_friction_angle
-    tx = -ny
-    ty = nx
+    tx = -pair.ny
+    ty = pair.nx
     fn_sum = 0.0
     fs_sum = 0.0
     m_sum = 0.0
@@ -267,7 +273,7 @@ def interact(cf, cs, c, ri, rj, nx, ny, overlap, li, lj, dun, dus, dtheta, prm, 
         sigma = fne * inv_area
         if bonded and sigma > sig_c:
             # step 1: tensile break; nothing carried this step
-            nev = log_break(ev, nev, step, time, px + rho * tx, py + rho * ty, i, j,
+            nev = log_break(log, nev, pair, pair.px + rho * tx, pair.py + rho * ty,
                             BREAK_TENSION, fne, fse, mbe)
             cs[c, S_ELEMENTS + e] = ELEMENT_BROKEN_TENSION
             fne = 0.0
@@ -290,7 +296,7 @@ def interact(cf, cs, c, ri, rj, nx, ny, overlap, li, lj, dun, dus, dtheta, prm, 
                     fse = trial
                     n_bonded += 1
                 else:
-                    nev = log_break(ev, nev, step, time, px + rho * tx, py + rho * ty, i, j,
+                    nev = log_break(log, nev, pair, pair.px + rho * tx, pair.py + rho * ty,
                                     BREAK_SHEAR, fne, trial, mbe)
                     cs[c, S_ELEMENTS + e] = ELEMENT_BROKEN_SHEAR
                     fse = 0.0

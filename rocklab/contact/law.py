@@ -4,8 +4,9 @@ A contact model is two things:
 
 * a **law module**: an importable Python module of pure ``@njit`` functions of one pair's
   kinematics and the pair's own state row (jax-md's pair functions; LIGGGHTS' sub-models). The
-  engine generates one time loop per law module (``rocklab.engine.compose``), so the law is
-  inlined into the contact loop and costs nothing at run time;
+  engine generates one time loop per law module (:func:`rocklab.engine.kernel.for_law`, from
+  the template :mod:`rocklab.engine.kernel_template`), so the law is inlined into the contact
+  loop and costs nothing at run time;
 * a **plugin object** (the entry point in ``rocklab.contact_models``) with pydantic ``Params``,
   ``material(params) -> ContactMaterial`` and the Python-side hooks below.
 
@@ -19,18 +20,17 @@ rebuilds and never reads their meaning.
 
 The law module's functions (all ``@njit(inline="always", cache=True)``)
 -----------------------------------------------------------------------
-``interact(cf, cs, c, ri, rj, nx, ny, overlap, li, lj, dun, dus, dtheta, prm, t, ev, nev,
-step, time, px, py, i, j) -> (fn, fs, moment, nev)``
-    One step of contact ``c`` between disks ``i < j`` of radii ``ri, rj`` [m]. ``(nx, ny)`` is the
-    unit normal from ``i`` to ``j``; the tangent is ``(-ny, nx)``. ``overlap = ri + rj - d`` [m]
-    (negative: a gap). ``li, lj`` are the lever arms from the centres to the contact point [m].
-    Increments of this step: ``dun`` relative normal displacement (opening positive), ``dus``
-    relative shear displacement at the contact point, ``dtheta = (w_j - w_i) dt`` [m, m, rad].
-    ``prm`` is the law's NamedTuple (``ContactMaterial.law``), ``t`` the disk thickness [m].
-    Returns the force on ``j``, ``fn n + fs t`` with ``fn`` compression-positive [N], the couple
-    on ``j`` about the contact point [N m] (``i`` gets the opposite force and couple; the engine
-    adds the lever-arm moments), and the new event count after logging any breaks with
-    :func:`log_break` into ``ev`` at contact point ``(px, py)`` [m].
+``interact(cf, cs, c, pair, prm, log) -> (fn, fs, moment, nev)``
+    One step of contact ``c`` between disks ``pair.i < pair.j``. ``pair`` is the engine's
+    :class:`Pair` of this step (the pair's kinematics: radii, unit normal from ``i`` to ``j``,
+    overlap, lever arms, the step's relative displacement increments, the contact point and the
+    disk thickness; units in its docstring), ``prm`` the law's NamedTuple
+    (``ContactMaterial.law``), ``log`` the crack log's :class:`EventLog` (buffers, the count so
+    far, step and time). Returns the force on ``j``, ``fn n + fs t`` with the tangent
+    ``t = (-n_y, n_x)`` and ``fn`` compression-positive [N], the couple on ``j`` about the
+    contact point [N m] (``i`` gets the opposite force and couple; the engine adds the lever-arm
+    moments), and the new event count: ``log.nev`` plus the breaks the law logged with
+    :func:`log_break` (a law that cannot break returns ``log.nev``).
 ``persistent(cf, cs, c) -> bool``
     Whether the contact must be kept and computed although the disks do not touch (an intact
     bond, an active flat-joint interface). A non-persistent contact whose disks are apart is not
@@ -51,11 +51,13 @@ reads and writes its state row and returns scalars.
 
 The crack log
 -------------
-``ev`` is the tuple ``(step, time_s, x_m, y_m, particle_i, particle_j, mode, normal_force_n,
-shear_force_n, moment_nm)`` of event arrays; :func:`log_break` appends one event (mode 1 tensile,
-2 shear; the forces as the law carries them, normal force tension-positive) and returns the new
-count. The buffers hold the plugin's ``max_breaks`` events; an event beyond them is counted, not
-written.
+``log.ev`` is the tuple ``(step, time_s, x_m, y_m, particle_i, particle_j, mode,
+normal_force_n, shear_force_n, moment_nm)`` of event arrays; ``log_break(log, nev, pair, x, y,
+mode, normal_force_n, shear_force_n, moment_nm)`` appends one event of the pair at ``(x, y)``
+(mode 1 tensile, 2 shear; the forces as the law carries them, normal force tension-positive)
+and returns the new count; a law that breaks several times in one step (the flat joint's
+elements) threads the count through, starting from ``log.nev``. The buffers hold the plugin's
+``max_breaks`` events; an event beyond them is counted, not written.
 
 The plugin's Python-side hooks
 ------------------------------
@@ -69,6 +71,12 @@ tension-positive normal force), for frames, figures and counts; ``max_breaks(cf,
 breaks the rows can still log; ``normal_forces(model)``: compression-positive normal force per
 live contact; ``strain_energy_j(model)``. ``rocklab.testing.check_contact_model`` checks all of
 them, as it does for a third party's plugin.
+
+An unbonded model (grains: no bonds, nothing breaks) subclasses :class:`UnbondedContactModel`,
+which gives ``bonded = False`` and the hooks that say so (``install`` without bonds,
+``bond_summary``, ``max_breaks``), and binds its two observables, e.g.
+``normal_forces = staticmethod(normal_forces)`` (``rocklab.contact.linear``,
+``rocklab_hertz.plugin``).
 """
 from __future__ import annotations
 
@@ -90,16 +98,74 @@ class ParameterError(ValueError):
     """A non-physical material or engine parameter; the message names the field and value."""
 
 
+class Pair(NamedTuple):
+    """One ball-ball pair's kinematics in one step, as the engine hands it to ``interact``.
+
+    The engine's formulation (:mod:`rocklab.engine.kernel`; PFC manual, contact resolution):
+    ``n = (x_j - x_i)/d``, tangent ``t = (-n_y, n_x)``, contact point at the middle of the
+    overlap. Built per contact inside the jitted loop; numba keeps its fields in registers, so
+    passing it costs nothing (see :mod:`rocklab.engine.kernel_template`).
+    """
+
+    i: int
+    """first disk (``i < j``)"""
+    j: int
+    """second disk; the returned force and couple act on it"""
+    ri: float
+    """radius of ``i`` [m]"""
+    rj: float
+    """radius of ``j`` [m]"""
+    nx: float
+    """unit normal from ``i`` to ``j``, x [-]"""
+    ny: float
+    """unit normal from ``i`` to ``j``, y [-]"""
+    overlap: float
+    """``ri + rj - d`` [m] (negative: a gap)"""
+    li: float
+    """lever arm from the centre of ``i`` to the contact point, ``ri - overlap/2`` [m]"""
+    lj: float
+    """lever arm from the centre of ``j`` to the contact point, ``rj - overlap/2`` [m]"""
+    dun: float
+    """this step's relative normal displacement increment ``(v_j - v_i).n dt``, opening
+    positive [m]"""
+    dus: float
+    """this step's relative shear displacement increment at the contact point,
+    ``[(v_j - v_i).t - (li w_i + lj w_j)] dt`` [m]"""
+    dtheta: float
+    """this step's relative rotation increment ``(w_j - w_i) dt`` [rad]"""
+    px: float
+    """contact point, x [m]"""
+    py: float
+    """contact point, y [m]"""
+    thickness_m: float
+    """disk thickness ``t`` [m] (2D disks are cylinders of this length)"""
+
+
+class EventLog(NamedTuple):
+    """Where ``interact`` records its breaks (:func:`log_break`)."""
+
+    ev: tuple
+    """the event buffers, one array per column of :data:`EVENT_COLUMNS`"""
+    nev: int
+    """events logged so far (may exceed the buffers' length: those are counted, not written)"""
+    step: int
+    """the step number, logged with each event"""
+    time: float
+    """the model time at the start of the step [s]"""
+
+
 @njit(inline="always", cache=True)
-def log_break(ev, nev, step, time, x, y, i, j, mode, normal_force_n, shear_force_n, moment_nm):
-    """Append one break event to the crack-log buffers ``ev``; returns the new event count."""
+def log_break(log, nev, pair, x, y, mode, normal_force_n, shear_force_n, moment_nm):
+    """Append one break of ``pair`` at ``(x, y)`` [m] to the crack log as event ``nev``; returns
+    the new event count ``nev + 1`` (an event beyond the buffers is counted, not written)."""
+    ev = log.ev
     if nev < len(ev[0]):
-        ev[0][nev] = step
-        ev[1][nev] = time
+        ev[0][nev] = log.step
+        ev[1][nev] = log.time
         ev[2][nev] = x
         ev[3][nev] = y
-        ev[4][nev] = i
-        ev[5][nev] = j
+        ev[4][nev] = pair.i
+        ev[5][nev] = pair.j
         ev[6][nev] = mode
         ev[7][nev] = normal_force_n
         ev[8][nev] = shear_force_n
@@ -167,3 +233,29 @@ class ContactArrays(NamedTuple):
 
 
 Hook = Callable[..., Any]
+
+
+class UnbondedContactModel:
+    """The Python-side hooks of a contact model without bonds, as defaults for its plugin.
+
+    A subclass gives ``name``, ``Params``, ``description``, ``material(params)``,
+    ``validate(material)`` and the two observables of its law, ``normal_forces(model)`` and
+    ``strain_energy_j(model)`` (the only hooks that depend on the law's force); it overrides
+    ``install`` only to keep something at installation (the linear law's locked-in forces).
+    """
+
+    bonded = False
+
+    def install(self, model, pairs, rng, packing_emod_pa: float | None = None) -> int:
+        """Hand a packed specimen over: no bonds, nothing kept. Returns 0 (bonded)."""
+        model.prepare()
+        return 0
+
+    def bond_summary(self, cf: np.ndarray, cs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """No bonds: state 0 and zero bond force for every row."""
+        n = len(cf)
+        return np.zeros(n, dtype=np.int8), np.zeros(n)
+
+    def max_breaks(self, cf: np.ndarray, cs: np.ndarray) -> int:
+        """Nothing can break."""
+        return 0

@@ -22,7 +22,7 @@ import numpy as np
 from numba import njit
 from pydantic import BaseModel, ConfigDict, Field
 
-from rocklab.contact.law import ContactMaterial
+from rocklab.contact.law import ContactMaterial, UnbondedContactModel
 
 
 @njit(inline="always", cache=True)
@@ -122,24 +122,26 @@ def stiffness(cf, cs, c, ri, rj, prm, t):
 
 
 @njit(inline="always", cache=True)
-def interact(cf, cs, c, ri, rj, nx, ny, overlap, li, lj, dun, dus, dtheta, prm, t, ev, nev,
-             step, time, px, py, i, j):
+def interact(cf, cs, c, pair, prm, log):
     """One step of the linear contact with its reference gap and optional rolling resistance;
-    returns ``(F_n, F_s, M_r, nev)`` on ``j`` (contract of :mod:`rocklab.contact.law`)."""
+    returns ``(F_n, F_s, M_r, nev)`` on ``j`` (contract of :mod:`rocklab.contact.law`; no
+    breaks, so ``nev = log.nev``)."""
+    ri = pair.ri
+    rj = pair.rj
     rmin = ri if ri < rj else rj
     inv_l = 1.0 / (ri + rj)
-    kn = 2.0 * t * prm.emod_pa * rmin * inv_l
-    fn, fs, _slip = linear_force(overlap + cf[c, F_RGAP], dus, cf[c, F_FS], kn,
+    kn = 2.0 * pair.thickness_m * prm.emod_pa * rmin * inv_l
+    fn, fs, _slip = linear_force(pair.overlap + cf[c, F_RGAP], pair.dus, cf[c, F_FS], kn,
                                  kn * prm.inv_kratio, prm.friction)
     cf[c, F_FS] = fs
     mom = 0.0
     if prm.rolling_friction > 0.0:
         reff = ri * rj * inv_l
-        mr = rolling_moment(fn, dtheta, cf[c, F_MR], kn * prm.inv_kratio * reff * reff,
+        mr = rolling_moment(fn, pair.dtheta, cf[c, F_MR], kn * prm.inv_kratio * reff * reff,
                             prm.rolling_friction * reff)
         cf[c, F_MR] = mr
         mom = mr
-    return fn, fs, mom, nev
+    return fn, fs, mom, log.nev
 
 
 def material_si(emod_pa: float, kratio: float, friction: float, rolling_friction: float = 0.0,
@@ -218,12 +220,11 @@ class LinearParams(BaseModel):
                                     description="rolling-resistance coefficient mu_r [-]")
 
 
-class LinearModel:
+class LinearModel(UnbondedContactModel):
     """Contact-model plugin object for ``linear`` (unbonded granular material)."""
 
     name = "linear"
     Params = LinearParams
-    bonded = False
     description = "PFC linear contact: k_n = A E*/L, k_s = k_n/kappa, no tension, Coulomb friction"
 
     def material(self, params: LinearParams) -> ContactMaterial:
@@ -248,18 +249,8 @@ class LinearModel:
             keep_locked_in_forces(model, packing_emod_pa, model.material.law.emod_pa)
         return 0
 
-    def bond_summary(self, cf, cs):
-        n = len(cf)
-        return np.zeros(n, dtype=np.int8), np.zeros(n)
-
-    def max_breaks(self, cf, cs) -> int:
-        return 0
-
-    def normal_forces(self, model) -> np.ndarray:
-        return normal_forces(model)
-
-    def strain_energy_j(self, model) -> float:
-        return strain_energy_j(model)
+    normal_forces = staticmethod(normal_forces)
+    strain_energy_j = staticmethod(strain_energy_j)
 
 
 MODEL = LinearModel()

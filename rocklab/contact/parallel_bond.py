@@ -149,8 +149,7 @@ def stiffness(cf, cs, c, ri, rj, prm, t):
 
 
 @njit(inline="always", cache=True)
-def interact(cf, cs, c, ri, rj, nx, ny, overlap, li, lj, dun, dus, dtheta, prm, t, ev, nev,
-             step, time, px, py, i, j):
+def interact(cf, cs, c, pair, prm, log):
     """One step of the linear contact (with its reference gap and optional rolling resistance)
     in parallel with the bond while intact; returns ``(F_n, F_s, M, nev)`` on ``j`` (contract of
     :mod:`rocklab.contact.law`). The bond's tension-positive ``N_bar`` enters as ``-N_bar``.
@@ -158,9 +157,9 @@ def interact(cf, cs, c, ri, rj, nx, ny, overlap, li, lj, dun, dus, dtheta, prm, 
     The linear part is the linear law itself (:func:`rocklab.contact.linear.interact`, a
     sub-model on the first columns of the row, with its reference gap for open microcracks and
     its rolling resistance); the bond is added on top."""
-    fn, fs, mom, nev = _linear.interact(cf, cs, c, ri, rj, nx, ny, overlap, li, lj, dun, dus,
-                                        dtheta, prm, t, ev, nev, step, time, px, py, i, j)
-    inv_l = 1.0 / (ri + rj)
+    fn, fs, mom, nev = _linear.interact(cf, cs, c, pair, prm, log)
+    t = pair.thickness_m
+    inv_l = 1.0 / (pair.ri + pair.rj)
     if cs[c, S_BOND] == BOND_INTACT:
         rbar = cf[c, F_BRBAR]
         inv_rbar = 1.0 / rbar
@@ -168,15 +167,16 @@ def interact(cf, cs, c, ri, rj, nx, ny, overlap, li, lj, dun, dus, dtheta, prm, 
         area = 2.0 * rbar * t
         inert = (2.0 / 3.0) * rbar * rbar * rbar * t
         knb = prm.pb_emod_pa * inv_l
-        bfn, bfs, bm = bond_update(dun, dus, dtheta, cf[c, F_BFN], cf[c, F_BFS], cf[c, F_BM],
-                                   knb * area, knb * prm.pb_inv_kratio * area, knb * inert)
+        bfn, bfs, bm = bond_update(pair.dun, pair.dus, pair.dtheta, cf[c, F_BFN], cf[c, F_BFS],
+                                   cf[c, F_BM], knb * area, knb * prm.pb_inv_kratio * area,
+                                   knb * inert)
         # 1/A = 1/(2 R t) and R/I = 3/(2 R^2 t), from one division
         mode = bond_failure(bfn, bfs, bm, 0.5 * inv_rbar * inv_t,
                             1.5 * inv_rbar * inv_rbar * inv_t,
                             cf[c, F_BSIG], cf[c, F_BCOH], prm.pb_tan_friction,
                             prm.pb_moment_factor)
         if mode != 0:
-            nev = log_break(ev, nev, step, time, px, py, i, j, mode, bfn, bfs, bm)
+            nev = log_break(log, nev, pair, pair.px, pair.py, mode, bfn, bfs, bm)
             cs[c, S_BOND] = mode
             cf[c, F_BFN] = 0.0
             cf[c, F_BFS] = 0.0

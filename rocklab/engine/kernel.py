@@ -49,6 +49,7 @@ from __future__ import annotations
 import functools
 import hashlib
 import importlib.util
+import math
 import os
 import sys
 import tempfile
@@ -57,6 +58,8 @@ from types import ModuleType
 
 import numpy as np
 from numba import njit
+
+from rocklab.contact.law import Pair
 
 
 # no 'nnan'/'ninf': the blow-up check needs isnan to survive (numba issue #2919)
@@ -181,6 +184,43 @@ def candidate_keys(x, y, r, skin, capacity):
 def velocity_ok(vx, vy, w, vlim2):
     """Speed within the limit and a finite spin (false for NaN, as ``<=`` and ``==`` are)."""
     return vx * vx + vy * vy <= vlim2 and w == w
+
+
+# The pair kinematics of both force phases of the template, written once. They take the
+# particle arrays, but they are inlined at numba's IR level (inline="always") into contact loops
+# compiled without the runtime (_nrt=False), so no reference count is touched per contact;
+# measured with benchmarks/seam_ab.sh against the loops written out twice (issue 30).
+@njit(inline="always", cache=True)
+def pair_separation(P, i, j):
+    """``(dx, dy, d^2, R_i + R_j)`` of disks ``i, j`` [m, m, m^2, m]: enough to decide whether
+    they touch (``d^2 < (R_i + R_j)^2``) before any square root is taken."""
+    dx = P.x[j] - P.x[i]
+    dy = P.y[j] - P.y[i]
+    return dx, dy, dx * dx + dy * dy, P.r[i] + P.r[j]
+
+
+@njit(inline="always", cache=True)
+def pair_kinematics(P, i, j, dx, dy, d2, rsum, dt, t):
+    """The :class:`rocklab.contact.law.Pair` of disks ``i < j`` in a step of ``dt`` [s], from
+    their :func:`pair_separation`; ``t`` is the disk thickness [m]. The formulation is the
+    module docstring's (PFC manual, contact resolution): contact point at the middle of the
+    overlap, increments ``v dt`` of the relative velocity at the contact point."""
+    ri = P.r[i]
+    rj = P.r[j]
+    w = P.w
+    d = math.sqrt(d2)
+    invd = 1.0 / d
+    nx = dx * invd
+    ny = dy * invd
+    overlap = rsum - d
+    li = ri - 0.5 * overlap
+    lj = rj - 0.5 * overlap
+    dvx = P.vx[j] - P.vx[i]
+    dvy = P.vy[j] - P.vy[i]
+    vn = dvx * nx + dvy * ny
+    vs = -dvx * ny + dvy * nx - (li * w[i] + lj * w[j])
+    return Pair(i, j, ri, rj, nx, ny, overlap, li, lj, vn * dt, vs * dt, (w[j] - w[i]) * dt,
+                P.x[i] + li * nx, P.y[i] + li * ny, t)
 
 
 TEMPLATE = Path(__file__).with_name("kernel_template.py")

@@ -38,8 +38,11 @@ from rocklab.engine.kernel import (
     T_DT_CRIT,
     T_TIME,
     candidate_keys,
+    pair_kinematics,
+    pair_separation,
     velocity_ok,
 )
+from rocklab.contact.law import EventLog
 from __LAW_MODULE__ import interact as law_interact
 from __LAW_MODULE__ import persistent as law_persistent
 from __LAW_MODULE__ import release as law_release
@@ -234,16 +237,11 @@ def ball_contacts(nc, nev, step, time, dt, P, C, EV, eprm, lprm):
     """Add the ball-ball contact forces of one step to ``P.fx, P.fy, P.mz``; the law logs its
     breaks into ``EV``; returns the event count.
 
-    One call per step loops over all contacts. The kinematics are the engine's; the force, its
-    history and its failure are the law's (``interact``), inlined here.
+    One call per step loops over all contacts. The kinematics are the engine's
+    (:func:`rocklab.engine.kernel.pair_kinematics`); the force, its history and its failure are
+    the law's (``interact``), inlined here.
     """
     t = eprm.thickness_m
-    x = P.x
-    y = P.y
-    r = P.r
-    vx = P.vx
-    vy = P.vy
-    w = P.w
     fx = P.fx
     fy = P.fy
     mz = P.mz
@@ -252,37 +250,21 @@ def ball_contacts(nc, nev, step, time, dt, P, C, EV, eprm, lprm):
     for c in range(nc):
         i = C.i[c]
         j = C.j[c]
-        dx = x[j] - x[i]
-        dy = y[j] - y[i]
-        d2 = dx * dx + dy * dy
-        ri = r[i]
-        rj = r[j]
-        rsum = ri + rj
+        dx, dy, d2, rsum = pair_separation(P, i, j)
         if d2 >= rsum * rsum and not law_persistent(cf, cs, c):
             law_release(cf, cs, c)
             continue
-        d = math.sqrt(d2)
-        invd = 1.0 / d
-        nx = dx * invd
-        ny = dy * invd
-        overlap = rsum - d
-        li = ri - 0.5 * overlap
-        lj = rj - 0.5 * overlap
-        dvx = vx[j] - vx[i]
-        dvy = vy[j] - vy[i]
-        vn = dvx * nx + dvy * ny
-        vs = -dvx * ny + dvy * nx - (li * w[i] + lj * w[j])
-        fn_tot, fs_tot, mom, nev = law_interact(
-            cf, cs, c, ri, rj, nx, ny, overlap, li, lj, vn * dt, vs * dt, (w[j] - w[i]) * dt,
-            lprm, t, EV, nev, step, time, x[i] + li * nx, y[i] + li * ny, i, j)
-        fcx = fn_tot * nx - fs_tot * ny
-        fcy = fn_tot * ny + fs_tot * nx
+        pair = pair_kinematics(P, i, j, dx, dy, d2, rsum, dt, t)
+        fn_tot, fs_tot, mom, nev = law_interact(cf, cs, c, pair, lprm,
+                                                EventLog(EV, nev, step, time))
+        fcx = fn_tot * pair.nx - fs_tot * pair.ny
+        fcy = fn_tot * pair.ny + fs_tot * pair.nx
         fx[j] += fcx
         fy[j] += fcy
         fx[i] -= fcx
         fy[i] -= fcy
-        mz[j] += mom - lj * fs_tot
-        mz[i] += -mom - li * fs_tot
+        mz[j] += mom - pair.lj * fs_tot
+        mz[i] += -mom - pair.li * fs_tot
     return nev
 
 
@@ -313,74 +295,59 @@ def build_adjacency(C, nc, n, TH):
         fill[j] += 1
 
 
-# the contact half of the threaded force phase: the same kinematics and law call as
-# ball_contacts, one prange iteration per block of contiguous contacts (a block per thread);
-# each contact writes only its own state row and its own slots of TH, each block only its own
-# crack-log scratch row, so the iterations are independent. _nrt=False as ball_contacts (the
-# row views of the scratch are views, not allocations).
+# the contact half of the threaded force phase: one prange iteration per block of contiguous
+# contacts (a block per thread), each a call of block_contact_forces; each contact writes only
+# its own state row and its own slots of TH, each block only its own crack-log scratch row, so
+# the iterations are independent. The block's loop is a function of its own, not the prange
+# body: numba's parfor lowering miscompiles the inlined law and kinematics helpers (their
+# NamedTuple arguments) inside a prange body (the step, time and place of the logged breaks
+# came out wrong, numba 0.68; issue 30). _nrt=False as ball_contacts (the row views of the
+# scratch are views, not allocations).
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy", parallel=True, _nrt=False)
 def ball_contact_forces(nc, step, time, dt, P, C, TH, eprm, lprm):
     """Each contact's force and moments of one step into its row of ``TH.force`` (zeros for
     a released contact); breaks go to the blocks' scratch logs (``TH.ev``, counts in
     ``TH.block_nev``)."""
-    t = eprm.thickness_m
-    x = P.x
-    y = P.y
-    r = P.r
-    vx = P.vx
-    vy = P.vy
-    w = P.w
-    cf = C.cf
-    cs = C.cs
-    ci = C.i
-    cj = C.j
-    force = TH.force
     block_nev = TH.block_nev
+    force = TH.force
     # a prange body cannot capture a tuple of arrays (the gufunc takes it for a scalar): the
     # scratch columns go in one by one, and each block makes its tuple of row views
     e0, e1, e2, e3, e4, e5, e6, e7, e8, e9 = TH.ev
     nblocks = len(block_nev)
     for b in prange(nblocks):
         ev = (e0[b], e1[b], e2[b], e3[b], e4[b], e5[b], e6[b], e7[b], e8[b], e9[b])
-        nev = 0
-        lo = (nc * b) // nblocks
-        hi = (nc * (b + 1)) // nblocks
-        for c in range(lo, hi):
-            i = ci[c]
-            j = cj[c]
-            dx = x[j] - x[i]
-            dy = y[j] - y[i]
-            d2 = dx * dx + dy * dy
-            ri = r[i]
-            rj = r[j]
-            rsum = ri + rj
-            if d2 >= rsum * rsum and not law_persistent(cf, cs, c):
-                law_release(cf, cs, c)
-                force[c, 0] = 0.0
-                force[c, 1] = 0.0
-                force[c, 2] = 0.0
-                force[c, 3] = 0.0
-                continue
-            d = math.sqrt(d2)
-            invd = 1.0 / d
-            nx = dx * invd
-            ny = dy * invd
-            overlap = rsum - d
-            li = ri - 0.5 * overlap
-            lj = rj - 0.5 * overlap
-            dvx = vx[j] - vx[i]
-            dvy = vy[j] - vy[i]
-            vn = dvx * nx + dvy * ny
-            vs = -dvx * ny + dvy * nx - (li * w[i] + lj * w[j])
-            fn_tot, fs_tot, mom, nev = law_interact(
-                cf, cs, c, ri, rj, nx, ny, overlap, li, lj, vn * dt, vs * dt,
-                (w[j] - w[i]) * dt, lprm, t, ev, nev, step, time, x[i] + li * nx,
-                y[i] + li * ny, i, j)
-            force[c, 0] = fn_tot * nx - fs_tot * ny
-            force[c, 1] = fn_tot * ny + fs_tot * nx
-            force[c, 2] = -mom - li * fs_tot
-            force[c, 3] = mom - lj * fs_tot
-        block_nev[b] = nev
+        block_nev[b] = block_contact_forces((nc * b) // nblocks, (nc * (b + 1)) // nblocks,
+                                            step, time, dt, P, C, force, ev, eprm, lprm)
+
+
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy", _nrt=False)
+def block_contact_forces(lo, hi, step, time, dt, P, C, force, ev, eprm, lprm):
+    """Contacts ``lo <= c < hi`` of :func:`ball_contact_forces`: the kinematics and law call of
+    :func:`ball_contacts`, the force and moments stored per contact; returns the block's event
+    count (its breaks logged from row 0 of its scratch log ``ev``)."""
+    t = eprm.thickness_m
+    cf = C.cf
+    cs = C.cs
+    nev = 0
+    for c in range(lo, hi):
+        i = C.i[c]
+        j = C.j[c]
+        dx, dy, d2, rsum = pair_separation(P, i, j)
+        if d2 >= rsum * rsum and not law_persistent(cf, cs, c):
+            law_release(cf, cs, c)
+            force[c, 0] = 0.0
+            force[c, 1] = 0.0
+            force[c, 2] = 0.0
+            force[c, 3] = 0.0
+            continue
+        pair = pair_kinematics(P, i, j, dx, dy, d2, rsum, dt, t)
+        fn_tot, fs_tot, mom, nev = law_interact(cf, cs, c, pair, lprm,
+                                                EventLog(ev, nev, step, time))
+        force[c, 0] = fn_tot * pair.nx - fs_tot * pair.ny
+        force[c, 1] = fn_tot * pair.ny + fs_tot * pair.nx
+        force[c, 2] = -mom - pair.li * fs_tot
+        force[c, 3] = mom - pair.lj * fs_tot
+    return nev
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy", parallel=True)
@@ -442,12 +409,16 @@ def append_block_events(EV, TH, nev):
     return nev
 
 
-@njit(cache=True, fastmath=FASTMATH, error_model="numpy", parallel=True)
-def integrate_threaded(P, REF, dt, dt_mass, dt_inertia, alpha, vlim2, half_skin2):
-    """The integration loop of :func:`advance` (leap-frog, local damping), one prange
-    iteration per particle; the same expressions per particle, and integer counts (blow-ups,
-    particles beyond half the skin) as reductions, so the same numbers for any thread count.
-    Returns ``(nbad, nfar)``."""
+# no branch and no early exit in this loop, so LLVM vectorises it: fixed degrees of freedom, the
+# damping sign, the blow-up test and the rebuild test are all selects or integer counts; a
+# blown-up particle is looked for only after the loop (in advance)
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def integrate(P, REF, lo, hi, dt, dt_mass, dt_inertia, alpha, vlim2, half_skin2):
+    """Leap-frog with local damping (:mod:`rocklab.engine.kernel`, Motion; P&C 2004 eq. 11) of
+    particles ``lo <= p < hi``, their fixed degrees of freedom kept; ``dt_mass``,
+    ``dt_inertia`` are ``dt/m``, ``dt/I`` per particle. Returns ``(nbad, nfar)``: how many
+    went beyond the velocity limit (or NaN), how many moved more than half the skin from
+    their reference positions."""
     x = P.x
     y = P.y
     vx = P.vx
@@ -462,7 +433,7 @@ def integrate_threaded(P, REF, dt, dt_mass, dt_inertia, alpha, vlim2, half_skin2
     ref_y = REF.y
     nbad = 0
     nfar = 0
-    for p in prange(len(x)):
+    for p in range(lo, hi):
         fl = fixed[p]
         vxp = vx[p]
         vyp = vy[p]
@@ -495,6 +466,23 @@ def integrate_threaded(P, REF, dt, dt_mass, dt_inertia, alpha, vlim2, half_skin2
     return nbad, nfar
 
 
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy", parallel=True)
+def integrate_threaded(P, REF, nblocks, dt, dt_mass, dt_inertia, alpha, vlim2, half_skin2):
+    """:func:`integrate` in ``nblocks`` blocks of contiguous particles, one prange iteration
+    each; the same expressions per particle, and the integer counts (blow-ups, particles beyond
+    half the skin) as reductions, so the same numbers for any thread count. Returns
+    ``(nbad, nfar)``."""
+    n = len(P.x)
+    nbad = 0
+    nfar = 0
+    for b in prange(nblocks):
+        bad, far = integrate(P, REF, (n * b) // nblocks, (n * (b + 1)) // nblocks, dt, dt_mass,
+                             dt_inertia, alpha, vlim2, half_skin2)
+        nbad += bad
+        nfar += far
+    return nbad, nfar
+
+
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def advance(nsteps, P, W, C, WC, REF, EV, wall_hist, counters, clock, eprm, lprm, TH):
     """Advance the model ``nsteps`` steps (see :mod:`rocklab.engine.kernel` for the formulation).
@@ -519,13 +507,9 @@ def advance(nsteps, P, W, C, WC, REF, EV, wall_hist, counters, clock, eprm, lprm
     vx = P.vx
     vy = P.vy
     w = P.w
-    rot = P.rot
     fx = P.fx
     fy = P.fy
     mz = P.mz
-    fixed = P.fixed
-    ref_x = REF.x
-    ref_y = REF.y
     n = len(x)
     nw = len(W.x0)
     t = eprm.thickness_m
@@ -607,45 +591,12 @@ def advance(nsteps, P, W, C, WC, REF, EV, wall_hist, counters, clock, eprm, lprm
             W.fy[q] -= f * W.ny[q]
             W.nc[q] += 1
         # ---- integrate particles (leap-frog, local damping)
-        # no branch and no early exit in this loop, so LLVM vectorises it: fixed degrees of
-        # freedom, the damping sign, the blow-up test and the rebuild test are all selects or
-        # integer counts; a blown-up particle is looked for only after the loop
-        nbad = 0
-        nfar = 0
         if TH is not None:
-            nbad, nfar = integrate_threaded(P, REF, dt, dt_mass, dt_inertia, alpha, vlim2,
-                                            half_skin2)
+            nbad, nfar = integrate_threaded(P, REF, len(TH.block_nev), dt, dt_mass, dt_inertia,
+                                            alpha, vlim2, half_skin2)
         else:
-            for p in range(n):
-                fl = fixed[p]
-                vxp = vx[p]
-                vyp = vy[p]
-                wp = w[p]
-                dt_m = dt_mass[p]
-                f = fx[p]
-                fd = alpha * math.fabs(f)
-                f = (f - fd) if vxp > 0.0 else ((f + fd) if vxp < 0.0 else f)
-                vxp = (vxp + f * dt_m) if (fl & 1) == 0 else vxp
-                f = fy[p]
-                fd = alpha * math.fabs(f)
-                f = (f - fd) if vyp > 0.0 else ((f + fd) if vyp < 0.0 else f)
-                vyp = (vyp + f * dt_m) if (fl & 2) == 0 else vyp
-                f = mz[p]
-                fd = alpha * math.fabs(f)
-                f = (f - fd) if wp > 0.0 else ((f + fd) if wp < 0.0 else f)
-                wp = (wp + f * dt_inertia[p]) if (fl & 4) == 0 else wp
-                vx[p] = vxp
-                vy[p] = vyp
-                w[p] = wp
-                xp = x[p] + vxp * dt
-                yp = y[p] + vyp * dt
-                x[p] = xp
-                y[p] = yp
-                rot[p] += wp * dt
-                nbad += 0 if velocity_ok(vxp, vyp, wp, vlim2) else 1
-                ddx = xp - ref_x[p]
-                ddy = yp - ref_y[p]
-                nfar += 1 if ddx * ddx + ddy * ddy > half_skin2 else 0
+            nbad, nfar = integrate(P, REF, 0, n, dt, dt_mass, dt_inertia, alpha, vlim2,
+                                   half_skin2)
         if nbad > 0:
             for p in range(n):
                 if not velocity_ok(vx[p], vy[p], w[p], vlim2):

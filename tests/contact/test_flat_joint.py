@@ -27,7 +27,7 @@ from numba import njit
 from rocklab.contact import flat_joint as fjm
 from rocklab.contact.flat_joint import (
     MODEL, FlatJointParams, element_normal, interact, persistent, release, stiffness)
-from rocklab.contact.law import ContactMaterial
+from rocklab.contact.law import ContactMaterial, EventLog, Pair
 from rocklab.contact.linear import disk_disk_normal_stiffness, linear_force
 
 R = 6.25e-3  # grain radius [m] (Test-TwoGrains)
@@ -89,9 +89,11 @@ class Interface:
 
     def step(self, dun=0.0, dus=0.0, dth=0.0):
         li = R - 0.5 * self.overlap
-        fn, fs, m, self.nev = interact(self.cf, self.cs, 0, R, R, self.nx, self.ny, self.overlap,
-                                       li, li, dun, dus, dth, self.mat.law, T, self.ev, self.nev,
-                                       self.step_no, 1e-6 * self.step_no, self.px, self.py, 0, 1)
+        pair = Pair(0, 1, R, R, self.nx, self.ny, self.overlap, li, li, dun, dus, dth, self.px,
+                    self.py, T)
+        fn, fs, m, self.nev = interact(self.cf, self.cs, 0, pair, self.mat.law,
+                                       EventLog(self.ev, self.nev, self.step_no,
+                                                1e-6 * self.step_no))
         self.step_no += 1
         return fn, fs, m
 
@@ -633,9 +635,9 @@ def _kernel_pair(nsteps, dt, x, y, r, vx, vy, w, cf, cs, prm, t, ev, nev):
             dvy = vy[j] - vy[i]
             vn = dvx * nx + dvy * ny
             vs = -dvx * ny + dvy * nx - (li * w[i] + lj * w[j])
-            fn, fs, mom, nev = interact(cf, cs, 0, r[i], r[j], nx, ny, overlap, li, lj, vn * dt,
-                                        vs * dt, (w[j] - w[i]) * dt, prm, t, ev, nev, s, s * dt,
-                                        x[i] + li * nx, y[i] + li * ny, i, j)
+            pair = Pair(i, j, r[i], r[j], nx, ny, overlap, li, lj, vn * dt, vs * dt,
+                        (w[j] - w[i]) * dt, x[i] + li * nx, y[i] + li * ny, t)
+            fn, fs, mom, nev = interact(cf, cs, 0, pair, prm, EventLog(ev, nev, s, s * dt))
             fcx = fn * nx - fs * ny
             fcy = fn * ny + fs * nx
             fx[j] += fcx

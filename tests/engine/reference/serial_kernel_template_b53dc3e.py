@@ -5,6 +5,12 @@ This file is a template. :func:`rocklab.engine.kernel.for_law` writes one copy p
 module, with ``__LAW_MODULE__`` replaced by the law's module name, into the kernel cache and
 imports it; numba then inlines the law's pure functions into these loops and caches the result
 (PySPH's generated kernels). Never import this file directly.
+
+Frozen copy: the serial loop of commit b53dc3e, the reference of
+``tests/engine/test_threads.py``. One edit since (issue 30, the law seam's new form): the law
+call passes the pair's kinematics as a ``rocklab.contact.law.Pair`` and the crack log as an
+``EventLog`` instead of 23 positional arguments; the kinematics themselves, the force
+assembly and the integration are b53dc3e's, written out here, not the engine's helpers.
 """
 from __future__ import annotations
 
@@ -34,6 +40,7 @@ from rocklab.engine.kernel import (
     candidate_keys,
     velocity_ok,
 )
+from rocklab.contact.law import EventLog, Pair
 from __LAW_MODULE__ import interact as law_interact
 from __LAW_MODULE__ import persistent as law_persistent
 from __LAW_MODULE__ import release as law_release
@@ -233,8 +240,9 @@ def ball_contacts(nc, nev, step, time, dt, P, C, EV, eprm, lprm):
         vn = dvx * nx + dvy * ny
         vs = -dvx * ny + dvy * nx - (li * w[i] + lj * w[j])
         fn_tot, fs_tot, mom, nev = law_interact(
-            cf, cs, c, ri, rj, nx, ny, overlap, li, lj, vn * dt, vs * dt, (w[j] - w[i]) * dt,
-            lprm, t, EV, nev, step, time, x[i] + li * nx, y[i] + li * ny, i, j)
+            cf, cs, c, Pair(i, j, ri, rj, nx, ny, overlap, li, lj, vn * dt, vs * dt,
+                            (w[j] - w[i]) * dt, x[i] + li * nx, y[i] + li * ny, t),
+            lprm, EventLog(EV, nev, step, time))
         fcx = fn_tot * nx - fs_tot * ny
         fcy = fn_tot * ny + fs_tot * nx
         fx[j] += fcx

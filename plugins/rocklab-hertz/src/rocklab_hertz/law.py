@@ -153,23 +153,24 @@ def stiffness(cf, cs, c, ri, rj, prm, t):
 
 
 @njit(inline="always", cache=True)
-def interact(cf, cs, c, ri, rj, nx, ny, overlap, li, lj, dun, dus, dtheta, prm, t, ev, nev,
-             step, time, px, py, i, j):
-    """One step of the Hertz contact; returns ``(F_n, F_s, 0, nev)`` on ``j`` (no moment, no
-    breaks; contract of :mod:`rocklab.contact.law`).
+def interact(cf, cs, c, pair, prm, log):
+    """One step of the Hertz contact; returns ``(F_n, F_s, 0, log.nev)`` on ``j`` (no moment, no
+    breaks; contract of :mod:`rocklab.contact.law`: ``pair`` is the engine's
+    :class:`rocklab.contact.law.Pair`, ``log`` its :class:`~rocklab.contact.law.EventLog`).
 
     ``F_n = t hn_coef sqrt(R~) u^{3/2}``, ``k_s = t ks_coef sqrt(R~ u)`` (:class:`HertzLaw`),
     ``F_s <- clip(F_s - k_s dus, -mu F_n, mu F_n)``; the overlap is kept for :func:`stiffness`.
     """
-    rt = effective_radius(ri, rj)
-    u = overlap if overlap > 0.0 else 0.0
+    t = pair.thickness_m
+    rt = effective_radius(pair.ri, pair.rj)
+    u = pair.overlap if pair.overlap > 0.0 else 0.0
     srt = math.sqrt(rt)
     su = math.sqrt(u)
     fn = t * prm.hn_coef * srt * u * su
     ks = t * prm.ks_coef * srt * su
-    fs = cf[c, F_FS] - ks * dus
+    fs = cf[c, F_FS] - ks * pair.dus
     cap = prm.friction * fn
     fs = min(max(fs, -cap), cap)
     cf[c, F_FS] = fs
     cf[c, F_U] = u
-    return fn, fs, 0.0, nev
+    return fn, fs, 0.0, log.nev

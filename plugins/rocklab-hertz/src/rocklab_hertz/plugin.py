@@ -28,7 +28,7 @@ from typing import ClassVar
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from rocklab.contact.law import ContactMaterial, ParameterError
+from rocklab.contact.law import ContactMaterial, ParameterError, UnbondedContactModel
 from rocklab_hertz import law as hertz_law
 
 _NUM = {"allow_inf_nan": False}
@@ -140,12 +140,16 @@ def strain_energy_j(model) -> float:
     return e
 
 
-class HertzModel:
-    """Contact-model plugin object for ``hertz`` (PFC's Hertz model, unbonded grains)."""
+class HertzModel(UnbondedContactModel):
+    """Contact-model plugin object for ``hertz`` (PFC's Hertz model, unbonded grains).
+
+    ``install`` (no bonds, nothing locked in: the Hertz contacts start from their geometric
+    overlaps, so a specimen packed with a linear ``packing_emod_pa`` carries Hertz forces, not
+    the packing's; let it settle), ``bond_summary`` and ``max_breaks`` are the defaults of
+    :class:`rocklab.contact.law.UnbondedContactModel`."""
 
     name = "hertz"
     Params = HertzParams
-    bonded = False
     description = ("PFC Hertz contact: F_n = h_n u^1.5, k_s(F_n) Mindlin, Coulomb friction, "
                    "no tension (rocklab-hertz)")
     #: what the conformance kit cannot guess (SMOKE_MATERIAL supplies `friction`): glass beads
@@ -175,29 +179,10 @@ class HertzModel:
                 raise ParameterError(f"{name}: must be > 0 and finite (got {v!r}); check "
                                      f"reference_radius_mm")
 
-    def install(self, model, pairs, rng, packing_emod_pa: float | None = None) -> int:
-        """Hand a packed specimen over: no bonds, nothing locked in. The Hertz contacts start
-        from their geometric overlaps (a specimen packed with a linear ``packing_emod_pa``
-        therefore carries Hertz forces, not the packing's; let it settle). Returns 0."""
-        model.prepare()
-        return 0
-
-    def bond_summary(self, cf, cs):
-        """No bonds: state 0 and zero bond force for every row."""
-        n = len(cf)
-        return np.zeros(n, dtype=np.int8), np.zeros(n)
-
-    def max_breaks(self, cf, cs) -> int:
-        """Nothing can break."""
-        return 0
-
-    def normal_forces(self, model) -> np.ndarray:
-        """Compression-positive normal force per live contact [N] (:func:`normal_forces`)."""
-        return normal_forces(model)
-
-    def strain_energy_j(self, model) -> float:
-        """Elastic energy in the contacts and walls [J] (:func:`strain_energy_j`)."""
-        return strain_energy_j(model)
+    #: compression-positive normal force per live contact [N]; elastic energy in the contacts
+    #: and walls [J]
+    normal_forces = staticmethod(normal_forces)
+    strain_energy_j = staticmethod(strain_energy_j)
 
 
 MODEL = HertzModel()
