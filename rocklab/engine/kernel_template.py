@@ -499,18 +499,7 @@ def advance(nsteps, P, W, C, WC, REF, EV, wall_hist, counters, clock, eprm, lprm
         ``status`` is OK, NEED_GROW (call again after growing the contact arrays),
         BLOWUP_NAN or BLOWUP_VELOCITY (``counters[C_BAD_PARTICLE]`` names the particle).
     """
-    x = P.x
-    y = P.y
-    r = P.r
-    mass = P.mass
-    inertia = P.inertia
-    vx = P.vx
-    vy = P.vy
-    w = P.w
-    fx = P.fx
-    fy = P.fy
-    mz = P.mz
-    n = len(x)
+    n = len(P.x)
     nw = len(W.x0)
     t = eprm.thickness_m
     alpha = eprm.damping
@@ -543,8 +532,8 @@ def advance(nsteps, P, W, C, WC, REF, EV, wall_hist, counters, clock, eprm, lprm
         step = counters[C_STEP]
         if dt != dt_scaled:
             for p in range(n):
-                dt_mass[p] = dt / mass[p]
-                dt_inertia[p] = dt / inertia[p]
+                dt_mass[p] = dt / P.mass[p]
+                dt_inertia[p] = dt / P.inertia[p]
             dt_scaled = dt
         for k in range(nw):
             W.fx[k] = 0.0
@@ -557,13 +546,15 @@ def advance(nsteps, P, W, C, WC, REF, EV, wall_hist, counters, clock, eprm, lprm
             counters[C_NEVENTS] = append_block_events(EV, TH, counters[C_NEVENTS])
         else:
             for p in range(n):
-                fx[p] = mass[p] * eprm.gravity_x
-                fy[p] = mass[p] * eprm.gravity_y
-                mz[p] = 0.0
+                P.fx[p] = P.mass[p] * eprm.gravity_x
+                P.fy[p] = P.mass[p] * eprm.gravity_y
+                P.mz[p] = 0.0
             nev = ball_contacts(counters[C_NCONTACTS], counters[C_NEVENTS], step, time, dt,
                                 P, C, EV, eprm, lprm)
             counters[C_NEVENTS] = nev
         # ---- ball-wall contacts (frictionless, one-sided)
+        x, y, r = P.x, P.y, P.r
+        fx, fy = P.fx, P.fy
         for k in range(nw):
             ex = W.x1[k] - W.x0[k]
             ey = W.y1[k] - W.y0[k]
@@ -599,10 +590,12 @@ def advance(nsteps, P, W, C, WC, REF, EV, wall_hist, counters, clock, eprm, lprm
                                    half_skin2)
         if nbad > 0:
             for p in range(n):
-                if not velocity_ok(vx[p], vy[p], w[p], vlim2):
+                vxp = P.vx[p]
+                vyp = P.vy[p]
+                if not velocity_ok(vxp, vyp, P.w[p], vlim2):
                     counters[C_BAD_PARTICLE] = p
                     counters[C_STEP] = step
-                    if math.isnan(vx[p] * vx[p] + vy[p] * vy[p]) or math.isnan(w[p]):
+                    if math.isnan(vxp * vxp + vyp * vyp) or math.isnan(P.w[p]):
                         return BLOWUP_NAN, s
                     return BLOWUP_VELOCITY, s
         # ---- walls: servo, motion, history
