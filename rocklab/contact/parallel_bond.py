@@ -106,17 +106,13 @@ F_BRBAR = 8
 S_BOND = 0
 
 
-class ParallelBondLaw(NamedTuple):
-    """The law's parameters, SI (what the jitted functions receive as ``prm``)."""
-
-    emod_pa: float
-    inv_kratio: float
-    friction: float
-    rolling_friction: float
-    pb_emod_pa: float
-    pb_inv_kratio: float
-    pb_tan_friction: float
-    pb_moment_factor: float
+#: The law's parameters, SI (what the jitted functions receive as ``prm``): the linear law's
+#: (:class:`rocklab.contact.linear.LinearLaw`, under its names, which the linear part
+#: :func:`rocklab.contact.linear.interact` reads from this same tuple), then the bond's.
+ParallelBondLaw = NamedTuple("ParallelBondLaw", [
+    *_linear.LinearLaw.__annotations__.items(),
+    ("pb_emod_pa", float), ("pb_inv_kratio", float), ("pb_tan_friction", float),
+    ("pb_moment_factor", float)])
 
 
 @njit(inline="always", cache=True)
