@@ -8,6 +8,7 @@ overwritten without ``--force``.
 Only typer and rich are imported here; each command imports what it needs (numba, scipy,
 h5py, pandas, matplotlib, dask), so ``rocklab --help`` is fast. The commands live in
 :mod:`rocklab.cli.commands` (run, show, plot, export, schema, plugins, calibrate),
+:mod:`rocklab.cli.init`,
 :mod:`rocklab.cli.analyze`, :mod:`rocklab.cli.study`, :mod:`rocklab.cli.validate` and
 :mod:`rocklab.cli.diagnose`; :mod:`rocklab.cli.common` holds the one error helper.
 """
@@ -18,6 +19,7 @@ import typer
 from rocklab.cli import commands as _commands
 from rocklab.cli.analyze import analyze_app
 from rocklab.cli.diagnose import diagnose as _diagnose
+from rocklab.cli.init import init as _init
 from rocklab.cli.study import study_app
 from rocklab.cli.validate import validate_app
 
@@ -25,6 +27,23 @@ __all__ = ["app", "main"]
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
                   help="rocklab: a virtual rock-mechanics laboratory (2D bonded-particle DEM).")
+
+
+def _print_version(value: bool) -> None:
+    if value:
+        import rocklab
+
+        typer.echo(f"rocklab {rocklab.__version__}")
+        raise typer.Exit(0)
+
+
+@app.callback()
+def _root(version: bool = typer.Option(False, "--version", callback=_print_version,
+                                       is_eager=True, help="print rocklab's version and exit")):
+    """rocklab: a virtual rock-mechanics laboratory (2D bonded-particle DEM)."""
+
+
+app.command()(_init)
 app.command()(_commands.run)
 app.command()(_commands.show)
 app.command()(_commands.plot)

@@ -351,8 +351,10 @@ def show(result: Path = typer.Argument(..., help="result.h5 of a run")):
     out.print(format_summary(read_result(result)), highlight=False, markup=False)
 
 
-def export_vtk_cmd(result: Path = typer.Argument(...),
-                   out_dir: Optional[Path] = typer.Option(None, "--out")):
+def export_vtk_cmd(result: Path = typer.Argument(..., help="result.h5 of a run (`rocklab run`)"),
+                   out_dir: Optional[Path] = typer.Option(
+                       None, "--out", help="folder for the .vtu/.pvd files (default: vtk/ "
+                                           "beside RESULT)")):
     """Write particle and bond states as .vtu/.pvd for ParaView."""
     record = read_result(result)
     target = check_output_dir(out_dir or result.parent / "vtk")
@@ -363,7 +365,9 @@ def export_vtk_cmd(result: Path = typer.Argument(...),
     out.print(f"wrote {len(files)} files to {target}")
 
 
-def plot(result: Path = typer.Argument(...), out_dir: Optional[Path] = typer.Option(None, "--out")):
+def plot(result: Path = typer.Argument(..., help="result.h5 of a run (`rocklab run`)"),
+         out_dir: Optional[Path] = typer.Option(
+             None, "--out", help="folder for the figures (default: figures/ beside RESULT)")):
     """Write the figures of a result (PNG and SVG)."""
     record = read_result(result)
     target = check_output_dir(out_dir or result.parent / "figures")
@@ -412,7 +416,7 @@ def calibrate(
         help="worker processes of the search (a local dask cluster): 1 runs in this process, "
              "N > 1 in N processes; default: one per core"),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", help="dask scheduler address"),
-    force: bool = typer.Option(False, "--force"),
+    force: bool = typer.Option(False, "--force", help="overwrite an existing calibration.json"),
     start: Optional[Path] = typer.Option(
         None, "--start", help="run or material spec whose material starts the search (its "
                               "model must be the family searched; default: the family's start); "

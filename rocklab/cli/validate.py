@@ -62,7 +62,7 @@ def yade(
                                          help="a committed results.json: fail where a fresh run "
                                               "does not reproduce one of its figures"),
 ):
-    """Run rocklab and YADE on identical specimens and compare (issue 4)."""
+    """Run rocklab and YADE on identical specimens and compare (YADE 2023.02a)."""
     from rocklab.crosscheck import yade as V
 
     if size not in V.SIZES:

@@ -130,9 +130,10 @@ from typing import ClassVar, NamedTuple, Optional
 
 import numpy as np
 from numba import njit
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import ConfigDict, Field, model_validator
 
-from rocklab.contact.law import BREAK_SHEAR, BREAK_TENSION, ContactMaterial, log_break
+from rocklab.contact.law import (BREAK_SHEAR, BREAK_TENSION, ContactMaterial, MaterialParams,
+                                 log_break)
 from rocklab.contact.linear import disk_disk_normal_stiffness, linear_force
 
 # ---- state layout --------------------------------------------------------------------------
@@ -347,7 +348,7 @@ def stiffness(cf, cs, c, ri, rj, prm, t):
 _NUM = {"allow_inf_nan": False}
 
 
-class FlatJointParams(BaseModel):
+class FlatJointParams(MaterialParams):
     """Micro-parameters of a flat-jointed material, in the paper's units.
 
     ``BOUNDS`` gives each field's physical range ``(lo, hi)`` (the same limits as the Field

@@ -72,11 +72,13 @@ them, as it does for a third party's plugin.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, Callable, NamedTuple
 
 import numpy as np
 from numba import njit
+from pydantic import BaseModel, ConfigDict, ValidationInfo, field_validator
 
 #: crack-log modes, as PFC's bond states: broken in tension, broken in shear
 BREAK_TENSION = 1
@@ -88,6 +90,67 @@ EVENT_COLUMNS = ("step", "time_s", "x_m", "y_m", "particle_i", "particle_j", "mo
 
 class ParameterError(ValueError):
     """A non-physical material or engine parameter; the message names the field and value."""
+
+
+#: a field's unit suffix -> (SI unit, factor to SI): what a plugin's ``material(params)``
+#: multiplies by (``emod_gpa * 1e9`` Pa), longest first
+SI_FACTORS: tuple[tuple[str, str, float], ...] = (
+    ("_gpa", "Pa", 1e9), ("_mpa", "Pa", 1e6), ("_kpa", "Pa", 1e3), ("_kn", "N", 1e3),
+    ("_mm", "m", 1e-3), ("_um", "m", 1e-6), ("_deg", "rad", math.pi / 180),
+)
+
+
+def si_problem(name: str, value: Any) -> str | None:
+    """Why a parameter named in a unit (``emod_gpa``) is not usable in SI units, or None.
+
+    A number that is finite as given but not once converted (``emod_gpa: 1e300`` is
+    ``inf`` Pa) would reach the engine as infinity; the spec refuses it here, naming the field.
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return None
+    v = float(value)
+    if not math.isfinite(v):
+        return "must be a finite number"
+    for suffix, unit, factor in SI_FACTORS:
+        if name.endswith(suffix):
+            if not math.isfinite(v * factor):
+                return (f"is not a finite number in SI units ({v:g} x {factor:g} {unit} "
+                        "overflows); give a physical value")
+            return None
+    return None
+
+
+def si_problems(params: Any) -> list[tuple[str, str]]:
+    """``(field, problem)`` of every field of a ``Params`` instance :func:`si_problem` refuses
+    (for a plugin whose ``Params`` does not derive from :class:`MaterialParams`)."""
+    fields = getattr(type(params), "model_fields", {})
+    out = []
+    for name in fields:
+        problem = si_problem(name, getattr(params, name, None))
+        if problem:
+            out.append((name, problem))
+    return out
+
+
+class MaterialParams(BaseModel):
+    """The shared base of contact models' ``Params`` (frozen, ``extra="forbid"``, no inf/NaN).
+
+    Every field named in a unit (``_gpa``, ``_mpa``, ``_kpa``, ``_kn``, ``_mm``, ``_deg``: see
+    :data:`SI_FACTORS`) must stay finite when converted to SI units, so ``emod_gpa: 1e300``
+    (``inf`` Pa) is a spec error naming the field, not a failed run. A plugin's own
+    ``Params`` may derive from it (``plugins/rocklab-hertz`` does); the run spec checks any
+    material's fields the same way (:func:`si_problems`).
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+    @field_validator("*", mode="after")
+    @classmethod
+    def _finite_in_si(cls, value: Any, info: ValidationInfo) -> Any:
+        problem = si_problem(info.field_name or "", value)
+        if problem:
+            raise ValueError(problem)
+        return value
 
 
 @njit(inline="always", cache=True)

@@ -20,9 +20,9 @@ from typing import NamedTuple
 
 import numpy as np
 from numba import njit
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import ConfigDict, Field
 
-from rocklab.contact.law import ContactMaterial
+from rocklab.contact.law import ContactMaterial, MaterialParams
 
 
 @njit(inline="always", cache=True)
@@ -206,14 +206,19 @@ def keep_locked_in_forces(model, packing_emod_pa: float, emod_pa: float) -> None
     c.reference_gap_m[: c.count][touching] = -(1.0 - packing_emod_pa / emod_pa) * overlap[touching]
 
 
-class LinearParams(BaseModel):
-    """Parameters of the linear contact model, in the paper's units (Table 2/4)."""
+class LinearParams(MaterialParams):
+    """Parameters of the linear contact model, in the paper's units (Table 2/4).
+
+    The upper limits are physical (a modulus above 1000 GPa, stiffer than diamond, is a typo);
+    the shared base refuses a value that overflows in SI units.
+    """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    emod_gpa: float = Field(gt=0, description="effective modulus E_c [GPa]")
-    kratio: float = Field(gt=0, description="normal-to-shear stiffness ratio k_n/k_s [-]")
-    friction: float = Field(ge=0, description="friction coefficient mu [-]")
+    emod_gpa: float = Field(gt=0, le=1000.0, description="effective modulus E_c [GPa]")
+    kratio: float = Field(gt=0, le=100.0,
+                          description="normal-to-shear stiffness ratio k_n/k_s [-]")
+    friction: float = Field(ge=0, le=10.0, description="friction coefficient mu [-]")
     rolling_friction: float = Field(0.0, ge=0, le=2.0,
                                     description="rolling-resistance coefficient mu_r [-]")
 

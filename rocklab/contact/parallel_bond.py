@@ -37,10 +37,10 @@ from typing import ClassVar, Literal, NamedTuple
 
 import numpy as np
 from numba import njit
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import ConfigDict, Field, model_validator
 
 from rocklab.contact import linear as _linear
-from rocklab.contact.law import ContactMaterial, ParameterError, log_break
+from rocklab.contact.law import ContactMaterial, MaterialParams, ParameterError, log_break
 
 #: bond state codes (PFC's ``pb_state``): never bonded, broken in tension, in shear, bonded
 BOND_NONE = 0
@@ -261,13 +261,16 @@ def validate_si(si: ParallelBondSI) -> None:
         raise ParameterError(f"pb_emod_pa: must be >= 0 (got {si.pb_emod_pa!r})")
 
 
-class ParallelBondParams(BaseModel):
+class ParallelBondParams(MaterialParams):
     """Micro-parameters of the parallel-bond material, in the paper's units (Tables 2 and 4).
 
     ``BOUNDS`` are the physical ranges a calibration searches in: the paper's Table 4 levels
     widened (moduli 1-200 GPa, stiffness ratios 1-5, K_sigma 0.5-3, mu 0.05-1.5, lambda
     0.5-1.5), and phi_bar up to the 85 deg of the paper's own calibrated step 6; a parameter that
-    ends on one of them is reported by ``rocklab calibrate``.
+    ends on one of them is reported by ``rocklab calibrate``. The Field limits are wider, only
+    physical (moduli up to 1000 GPa, stiffer than diamond; bond strengths up to 10 GPa, about
+    E/10 of the stiffest solids): beyond them a value is a typo, and the shared base refuses a
+    value that overflows in SI units.
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -277,15 +280,17 @@ class ParallelBondParams(BaseModel):
         "friction": (0.05, 1.5), "pb_friction_angle_deg": (0.0, 85.0),
         "pb_radius_multiplier": (0.5, 1.5)}
 
-    emod_gpa: float = Field(gt=0, description="particle effective modulus E_c [GPa]")
-    kratio: float = Field(gt=0, description="particle stiffness ratio k_n/k_s [-]")
-    pb_emod_gpa: float = Field(gt=0, description="bond effective modulus E_bar [GPa]")
-    pb_kratio: float = Field(gt=0, description="bond stiffness ratio kn_bar/ks_bar [-]")
-    pb_tensile_mpa: float = Field(gt=0, description="bond tensile strength sigma_c_bar [MPa]")
-    strength_ratio: float = Field(gt=0, description="K_sigma = c_bar / sigma_c_bar [-]")
-    friction: float = Field(ge=0, description="particle friction coefficient mu [-]")
+    emod_gpa: float = Field(gt=0, le=1000.0, description="particle effective modulus E_c [GPa]")
+    kratio: float = Field(gt=0, le=100.0, description="particle stiffness ratio k_n/k_s [-]")
+    pb_emod_gpa: float = Field(gt=0, le=1000.0, description="bond effective modulus E_bar [GPa]")
+    pb_kratio: float = Field(gt=0, le=100.0, description="bond stiffness ratio kn_bar/ks_bar [-]")
+    pb_tensile_mpa: float = Field(gt=0, le=10000.0,
+                                  description="bond tensile strength sigma_c_bar [MPa]")
+    strength_ratio: float = Field(gt=0, le=100.0, description="K_sigma = c_bar / sigma_c_bar [-]")
+    friction: float = Field(ge=0, le=10.0, description="particle friction coefficient mu [-]")
     pb_friction_angle_deg: float = Field(ge=0, lt=90, description="bond friction angle phi_bar [deg]")
-    pb_radius_multiplier: float = Field(gt=0, description="bond radius multiplier lambda [-]")
+    pb_radius_multiplier: float = Field(gt=0, le=10.0,
+                                        description="bond radius multiplier lambda [-]")
     pb_moment_factor: float = Field(1.0, ge=0, le=1, description="moment-contribution factor beta [-]")
     strength_distribution: Literal["uniform", "normal", "weibull"] = Field(
         "uniform", description="per-bond strength distribution ('uniform' = every bond the mean)")

@@ -54,6 +54,7 @@ from rocklab.spec.loader import SpecError, dump_yaml, load_yaml, validate
 
 __all__ = [
     "DATASET_FILE",
+    "PLACEHOLDER",
     "CURVE_COLUMNS",
     "REQUIRED_CURVE_COLUMNS",
     "PEAK_TOLERANCE",
@@ -71,6 +72,10 @@ __all__ = [
 
 DATASET_FILE = "dataset.yaml"
 """File name of the manifest inside a data-set folder."""
+
+PLACEHOLDER = "FILL_ME"
+"""The value ``rocklab init`` writes where the user's own measurement goes (in the manifest
+and the curve template); loading names every one still left."""
 
 REQUIRED_CURVE_COLUMNS = ("axial_strain", "axial_stress_mpa")
 """Columns every curve file has."""
@@ -902,6 +907,9 @@ def _cell_number(v: Any) -> float:
     if isinstance(v, str):
         if not v.strip():
             raise ValueError("empty cell")
+        if v.strip() == PLACEHOLDER:
+            raise ValueError(f"still the placeholder {PLACEHOLDER} of `rocklab init`: put "
+                             "your readings here")
         try:
             return float(v.strip())
         except ValueError:
@@ -1063,6 +1071,32 @@ def _with_context(err: DatasetError, context: str) -> DatasetError:
     return new
 
 
+def _no_placeholders(data: Any, file: str, lines: Any) -> None:
+    """A SpecError listing every :data:`PLACEHOLDER` still in a manifest (``rocklab init``'s
+    template), each with its line and field."""
+    from rocklab.spec.loader import SpecIssue, format_path
+
+    found: list[tuple] = []
+
+    def walk(node: Any, loc: tuple) -> None:
+        if isinstance(node, dict):
+            for k, v in node.items():
+                walk(v, loc + (k,))
+        elif isinstance(node, list):
+            for i, v in enumerate(node):
+                walk(v, loc + (i,))
+        elif isinstance(node, str) and PLACEHOLDER in node:
+            found.append(loc)
+
+    walk(data, ())
+    if found:
+        raise SpecError.from_issues([SpecIssue(
+            file, lines.nearest(loc), format_path(loc),
+            f"still the placeholder {PLACEHOLDER} of `rocklab init`: put your value here, or "
+            "delete the line",
+            loc=loc, value=PLACEHOLDER) for loc in found])
+
+
 def load_dataset(path: str | os.PathLike[str]) -> LabDataset:
     """Load and check a measured data set.
 
@@ -1090,6 +1124,7 @@ def load_dataset(path: str | os.PathLike[str]) -> LabDataset:
         raise DatasetError(f"{mfile}: file not found{hint}", file=mfile)
     try:
         data, lines = load_yaml(manifest)
+        _no_placeholders(data, mfile, lines)
         ds = validate(LabDataset, data, mfile, lines)
     except SpecError as exc:
         raise DatasetError.from_spec_error(exc) from None

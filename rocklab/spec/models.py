@@ -116,6 +116,12 @@ def build_run_model() -> type[BaseModel]:
     class _Checks(BaseModel):
         @model_validator(mode="after")
         def _specimens_exist(self):
+            from rocklab.contact.law import si_problems
+
+            # a plugin's Params that does not derive from MaterialParams: the same SI check
+            for field, problem in si_problems(self.material):
+                raise ValueError(f"material.{self.material.model}.{field}: {problem} (got "
+                                 f"{getattr(self.material, field)!r})")
             for name, s in self.specimens.items():
                 _check_specimen_size(name, s)
             for k, t in enumerate(self.tests):
@@ -171,9 +177,27 @@ def _check_plugin_names(data: Any, path: str, linemap) -> None:
         raise SpecError.from_issues(issues)
 
 
+#: keys only a study file has (:class:`rocklab.study.spec.StudySpec`), none of them a run spec's
+STUDY_KEYS = ("design", "base_spec", "base", "mapping", "replicates", "responses")
+
+
+def _not_a_study(data: Any, path: str, linemap) -> None:
+    """A study file given where a run spec is meant: one error saying so (not one per key)."""
+    if not isinstance(data, dict):
+        return
+    keys = [k for k in STUDY_KEYS if k in data]
+    if "design" in keys or "base_spec" in keys or "base" in keys:
+        raise SpecError(path, linemap.nearest((keys[0],)), "",
+                        f"this is a study file (it has {', '.join(k + ':' for k in keys)}), not "
+                        f"a run spec: use `rocklab study run {path} --out DIR`")
+
+
 def load_run_spec(path: str | Path):
-    """Load and validate a run spec file; raises :class:`SpecError` naming file, line, field."""
+    """Load and validate a run spec file; raises :class:`SpecError` naming file, line, field.
+
+    A study file gets one error saying so (``rocklab study run`` runs it)."""
     data, linemap = load_yaml(path)
+    _not_a_study(data, str(path), linemap)
     _check_plugin_names(data, str(path), linemap)
     return validate(build_run_model(), data, str(path), linemap)
 

@@ -157,3 +157,104 @@ def test_material_spec_errors_carry_file_line_and_field(tmp_path):
     assert exc.value.path == "material.model" and "'linear'" in exc.value.message
     good = load_material_spec(write(tmp_path, BASE, "ok.yaml"), "parallel_bond")
     assert good["emod_gpa"] == 17.5 and "model" not in good
+
+
+# ---- issue 29: values that overflow in SI units are refused at the boundary -----------------
+def _material_of(name: str) -> dict:
+    from rocklab import plugins
+    from rocklab.testing import SMOKE_MATERIAL
+
+    model = plugins.contact_models.get(name)
+    values = {k: v for k, v in SMOKE_MATERIAL.items() if k in model.Params.model_fields}
+    values.update(getattr(model, "conformance_params", None) or {})
+    return {"model": name, **values}
+
+
+def _unit_fields():
+    """(model, field) of every registered contact model's field named in a unit that grows in
+    SI (GPa, MPa, kPa, kN): those a huge value overflows."""
+    from rocklab import plugins
+
+    out = []
+    for name in plugins.contact_models.names():
+        for field in _material_of(name):
+            if field.endswith(("_gpa", "_mpa", "_kpa", "_kn")):
+                out.append((name, field))
+    return out
+
+
+@pytest.mark.parametrize("model,field", _unit_fields())
+def test_a_value_overflowing_in_si_units_is_a_spec_error_naming_the_field(tmp_path, model, field):
+    from rocklab.spec.loader import dump_yaml
+
+    base = load_yaml(write(tmp_path, BASE))[0]
+    base["material"] = {**_material_of(model), field: 1e300}
+    text = dump_yaml(base)
+    err = _error(tmp_path, text)
+    issue = next(i for i in err.issues if i.path.endswith(field))
+    assert issue.path == f"material.{model}.{field}"
+    assert issue.line == _line_of(text, f"{field}:")
+
+
+def test_every_contact_model_derives_from_the_shared_material_base():
+    from rocklab import plugins
+    from rocklab.contact.law import MaterialParams
+
+    for name in plugins.contact_models.names():
+        assert issubclass(plugins.contact_models.get(name).Params, MaterialParams), name
+
+
+def test_the_material_base_refuses_an_si_overflow_without_a_bound():
+    import pydantic
+
+    from rocklab.contact.law import MaterialParams, si_problem
+
+    class Toy(MaterialParams):
+        stiffness_gpa: float
+        size_mm: float = 1.0
+        ratio: float = 1.0
+
+    assert Toy(stiffness_gpa=1e299).stiffness_gpa == 1e299
+    with pytest.raises(pydantic.ValidationError) as exc:
+        Toy(stiffness_gpa=1e300)
+    assert exc.value.errors()[0]["loc"] == ("stiffness_gpa",)
+    assert "SI units" in str(exc.value)
+    assert Toy(stiffness_gpa=1.0, ratio=1e300).ratio == 1e300  # no unit, nothing to convert
+    assert si_problem("emod_gpa", 1e300) and not si_problem("emod_gpa", 17.5)
+
+
+def test_a_third_party_material_not_on_the_base_is_checked_by_the_spec(tmp_path, monkeypatch):
+    from pydantic import BaseModel, ConfigDict
+
+    from rocklab import plugins
+    from rocklab.contact.linear import MODEL
+
+    class LooseParams(BaseModel):
+        model_config = ConfigDict(extra="forbid", frozen=True)
+        emod_gpa: float
+        kratio: float
+        friction: float
+
+    class Loose(type(MODEL)):
+        name = "loose"
+        Params = LooseParams
+
+    real_get, real_names = plugins.contact_models.get, plugins.contact_models.names
+    monkeypatch.setattr(plugins.contact_models, "get",
+                        lambda n: Loose() if n == "loose" else real_get(n))
+    monkeypatch.setattr(plugins.contact_models, "names", lambda: [*real_names(), "loose"])
+    text = BASE.split("material:")[0] + ("material: {model: loose, emod_gpa: 1.0e+300, "
+                                         "kratio: 2, friction: 0.5}\n"
+                                         "tests:\n  - {test: ucs, specimen: rect}\n")
+    err = _error(tmp_path, text)
+    assert "material.loose.emod_gpa" in str(err) and "SI units" in str(err)
+
+
+def test_a_study_file_given_as_a_run_spec_says_so(tmp_path):
+    from pathlib import Path
+
+    study = Path(__file__).resolve().parents[2] / "specs" / "study_smoke.yaml"
+    with pytest.raises(SpecError) as exc:
+        load_run_spec(study)
+    assert len(exc.value.issues) == 1
+    assert "this is a study file" in str(exc.value) and "rocklab study run" in str(exc.value)

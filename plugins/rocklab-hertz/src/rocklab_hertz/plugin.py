@@ -26,15 +26,15 @@ import math
 from typing import ClassVar
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import ConfigDict, Field
 
-from rocklab.contact.law import ContactMaterial, ParameterError
+from rocklab.contact.law import ContactMaterial, MaterialParams, ParameterError
 from rocklab_hertz import law as hertz_law
 
 _NUM = {"allow_inf_nan": False}
 
 
-class HertzParams(BaseModel):
+class HertzParams(MaterialParams):
     """Grain properties of PFC's Hertz model (PFC's ``hz_shear``, ``hz_poiss``, ``fric``).
 
     ``BOUNDS`` are the physical ranges a calibration searches in (the Field limits, with
