@@ -35,7 +35,9 @@ def test_anova_defaults_json_and_figure(tmp_path):
     np.testing.assert_allclose(data["responses"]["TS_MPa"]["factors"]["sigma_c_bond_MPa"]["F"],
                                14.2977, rtol=1e-5)
     assert fig.exists() and fig.with_suffix(".svg").exists()
-    assert "ANOVA of C_MPa" in res.stdout and "sigma_c_bond_MPa" in res.stdout
+    assert "ANOVA of C [MPa] (C_MPa)" in res.stdout and "sigma_c_bond_MPa" in res.stdout
+    assert "σ̄_c" in res.stdout  # the factor as the paper writes it, beside its column
+    assert f"wrote {fig} and {fig.with_suffix('.svg')}" in res.stdout.replace("\n", "")
     assert res.stderr == ""
 
 
@@ -64,7 +66,10 @@ def test_regression_json(tmp_path):
                                [-127.85, 2.116531, 141.15188], rtol=1e-5)     # eq. (11)
     assert ucs["formula"] == 'UCS_MPa ~ sigma_c_bond_MPa + Q("lambda")'
     assert data["criterion"] == "bic"
-    assert "regression of TS_MPa" in res.stdout
+    assert "regression of TS [MPa] (TS_MPa)" in res.stdout
+    # terms as the paper writes them, not patsy's quoting
+    assert "λ" in res.stdout and "σ̄_c" in res.stdout and 'Q("lambda")' not in res.stdout
+    assert "UCS ~ σ̄_c + λ" in res.stdout
 
 
 def test_regression_all_factors_aic(tmp_path):
@@ -122,3 +127,27 @@ def test_saturated_model_exits_2(tmp_path):
     t.to_csv(path, index=False)
     res = runner.invoke(analyze_app, ["anova", str(path), "--responses", "UCS_MPa"])
     assert res.exit_code == 2 and "saturated" in res.stderr
+
+
+def test_anova_figure_without_a_suffix_names_the_files_it_writes(tmp_path):
+    fig = tmp_path / "fstats"
+    res = runner.invoke(analyze_app, ["anova", T5, "--responses", "UCS_MPa", "--figure", str(fig)])
+    assert res.exit_code == 0, res.output
+    png, svg = tmp_path / "fstats.png", tmp_path / "fstats.svg"
+    assert png.is_file() and svg.is_file() and not fig.exists()
+    text = res.stdout.replace("\n", "")
+    assert f"wrote {png} and {svg}" in text
+
+
+def test_regression_prints_terms_as_the_paper_writes_them(tmp_path):
+    from rocklab.labels import formula_label, term_label
+
+    assert term_label("np.log(Ec_GPa)") == "ln(E_c)"
+    assert term_label("np.log10(kn_ks_bond)") == "log10(k̄_n/k̄_s)"
+    assert term_label("I(phi_bond_deg ** 2)") == "φ̄²"
+    assert term_label('Q("lambda")') == "λ" and term_label("my_col") == "my_col"
+    assert formula_label("nu", ["Intercept", "np.log(Ec_GPa)", "np.log(kn_ks)"]) == \
+        "ν ~ ln(E_c) + ln(k_n/k_s)"
+    res = runner.invoke(analyze_app, ["regression", T5, "--responses", "nu"])
+    assert res.exit_code == 0, res.output
+    assert "np.log" not in res.stdout and "ln(" in res.stdout

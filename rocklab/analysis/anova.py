@@ -318,6 +318,14 @@ def _residual_df(F: float, p: float, df1: int, max_df: int = 100000) -> int:
     return int(d[best])
 
 
+def figure_paths(out_path: str | Path) -> tuple[Path, Path]:
+    """The PNG and SVG a figure named ``out_path`` is written to: ``f.png`` or ``f.svg`` ->
+    ``f.png``, ``f.svg``; any other name gets both suffixes added (``f.v2`` -> ``f.v2.png``)."""
+    p = Path(out_path)
+    base = p.with_suffix("") if p.suffix.lower() in (".png", ".svg") else p
+    return base.with_name(base.name + ".png"), base.with_name(base.name + ".svg")
+
+
 def plot_f_statistics(result: dict[str, Any], out_path: str | Path, *,
                       df_resid: int | dict[str, int] | None = None) -> list[Path]:
     """Bar chart of the F statistics, one panel per response (Dang et al. 2021, Figure 4).
@@ -330,7 +338,8 @@ def plot_f_statistics(result: dict[str, Any], out_path: str | Path, *,
     result : dict
         Output of :meth:`AnovaAnalysis.run`.
     out_path : str or Path
-        PNG path; an SVG with the same stem is written next to it.
+        PNG path; an SVG with the same stem is written next to it. A path ending in neither
+        ``.png`` nor ``.svg`` gets both suffixes added (``f`` -> ``f.png``, ``f.svg``).
     df_resid : int or dict response -> int, optional
         Residual degrees of freedom f_e. By default recovered from each response's (F, p, f_j),
         which is exact because p was computed from an integer f_e.
@@ -338,7 +347,7 @@ def plot_f_statistics(result: dict[str, Any], out_path: str | Path, *,
     Returns
     -------
     list of Path
-        The PNG and SVG paths.
+        The PNG and SVG paths, as written.
     """
     from matplotlib.figure import Figure  # no pyplot: no global state, no GUI backend
 
@@ -381,9 +390,8 @@ def plot_f_statistics(result: dict[str, Any], out_path: str | Path, *,
     axes.flat[0].legend(fontsize=8, loc="upper left")
     for ax in list(axes.flat)[len(responses):]:
         ax.set_visible(False)
-    png = Path(out_path)
+    png, svg = figure_paths(out_path)
     png.parent.mkdir(parents=True, exist_ok=True)
-    svg = png.with_suffix(".svg")
     meta = {"Creator": f"rocklab {rocklab.__version__}"}
     fig.savefig(png, dpi=150, metadata={"Software": meta["Creator"]})
     fig.savefig(svg, metadata=meta)

@@ -196,6 +196,12 @@ def _fmt(x: float) -> str:
     return f"{x:.4g}"
 
 
+def _named(column: str, label) -> str:
+    """``C [MPa] (C_MPa)``: a column's name with its unit, and the column itself."""
+    text = label(column)
+    return column if text == column else f"{text} ({column})"
+
+
 def _analysis(name: str):
     from rocklab import plugins
 
@@ -227,21 +233,25 @@ def anova_cmd(
     data = read_table(table)
     f, r = _columns(data, table, p.factors, p.responses, numeric_factors=False)
     result = _run(analysis, data, table, p.model_copy(update={"factors": f, "responses": r}))
+    from rocklab.labels import label, symbol
+
     for resp, body in result["responses"].items():
-        t = Table(title=f"ANOVA of {resp} (alpha = {alpha:g})")
-        for col in ("factor", "SS", "df", "F", "p", "significant"):
-            t.add_column(col, justify="left" if col == "factor" else "right")
+        t = Table(title=f"ANOVA of {_named(resp, label)} (alpha = {alpha:g})")
+        for col in ("factor", "column", "SS", "df", "F", "p", "significant"):
+            t.add_column(col, justify="left" if col in ("factor", "column") else "right")
         for fac, v in body["factors"].items():
-            t.add_row(fac, _fmt(v["ss"]), str(v["df"]), _fmt(v["F"]), _fmt(v["p"]),
+            t.add_row(symbol(fac), fac, _fmt(v["ss"]), str(v["df"]), _fmt(v["F"]), _fmt(v["p"]),
                       "yes" if v["significant"] else "no")
         out.print(t)
     out.print(f"method: {result['method']}")
     _write_json(result, json_out)
+    if json_out is not None:
+        out.print(f"wrote {json_out}")
     if figure is not None:
         from rocklab.analysis.anova import plot_f_statistics
 
-        for path in plot_f_statistics(result, figure):
-            out.print(f"wrote {path}")
+        files = plot_f_statistics(result, figure)
+        out.print(f"wrote {' and '.join(str(p) for p in files)}")
 
 
 @analyze_app.command("regression")
@@ -266,17 +276,24 @@ def regression_cmd(
     data = read_table(table)
     f, r = _columns(data, table, p.factors, p.responses, numeric_factors=True)
     result = _run(analysis, data, table, p.model_copy(update={"factors": f, "responses": r}))
+    from rocklab.labels import formula_label, label, term_label
+
     for resp, body in result["responses"].items():
-        t = Table(title=f"regression of {resp}",
-                  caption=f"{body['formula']}; R2 = {body['r2']:.4f}, adj. R2 = {body['adj_r2']:.4f}")
+        # terms as the paper writes them (ln(E_c), λ, φ̄²); the JSON keeps the patsy-style keys
+        t = Table(title=f"regression of {_named(resp, label)}",
+                  caption=f"{formula_label(resp, list(body['terms']))}; R² = {body['r2']:.4f}, "
+                          f"adj. R² = {body['adj_r2']:.4f}")
         for col in ("term", "coefficient", "95% CI", "p"):
             t.add_column(col, justify="left" if col == "term" else "right")
         for term, coef in body["terms"].items():
             lo, hi = body["ci95"][term]
-            t.add_row(term, _fmt(coef), f"[{_fmt(lo)}, {_fmt(hi)}]", _fmt(body["pvalues"][term]))
+            t.add_row(term_label(term), _fmt(coef), f"[{_fmt(lo)}, {_fmt(hi)}]",
+                      _fmt(body["pvalues"][term]))
         out.print(t)
     out.print(f"method: {result['method']}")
     _write_json(result, json_out)
+    if json_out is not None:
+        out.print(f"wrote {json_out}")
 
 
 # --------------------------------------------------------------------------------------------

@@ -236,6 +236,7 @@ class _ConsoleStream:
 def _print_outcome(outcome, comparison) -> None:
     from rich.table import Table
 
+    from rocklab.labels import label
     from rocklab.runner import property_sources
 
     if comparison:
@@ -251,7 +252,7 @@ def _print_outcome(outcome, comparison) -> None:
             sim = f(row["simulated"])
             if row.get("simulated_sd") is not None and row["simulated"] is not None:
                 sim = f"{row['simulated']:.4g} ± {row['simulated_sd']:.2g}"
-            table.add_row(row["property"], f(row["measured"]), sim,
+            table.add_row(label(row["property"]), f(row["measured"]), sim,
                           "—" if row["error_percent"] is None else f"{row['error_percent']:.2f}")
         out.print(table)
     else:
@@ -260,7 +261,7 @@ def _print_outcome(outcome, comparison) -> None:
         table.add_column("value", justify="right")
         for key in property_sources():
             if key in outcome.properties:
-                table.add_row(key, f"{outcome.properties[key]:.4g}")
+                table.add_row(label(key), f"{outcome.properties[key]:.4g}")
         out.print(table)
     for res in outcome.tests:
         line = failure_line(res.summary) if res.test == "ucs" else None
@@ -496,6 +497,7 @@ def _report_calibration(results: dict, fidelity: str, seeds: int, ds, dataset: P
 
     from rocklab.analysis.calibration import comparison_rows, iteration_table, material_spec
     from rocklab.jsonio import jsonable
+    from rocklab.labels import label
     from rocklab.spec.loader import dump_yaml
 
     def rank(res):
@@ -509,7 +511,8 @@ def _report_calibration(results: dict, fidelity: str, seeds: int, ds, dataset: P
         table = Table(title=f"{name}: calibration iterations (cf. Dang et al. 2021 Table 6)")
         it = iteration_table(result)
         for col in it.columns:
-            table.add_column(col, justify="right")
+            table.add_column(col if col in ("step", "stage", "fidelity") else label(col),
+                             justify="right")
         for _, row in it.iterrows():
             table.add_row(*[f"{v:.4g}" if isinstance(v, float) else str(v) for v in row.values])
         out.print(table)
@@ -519,7 +522,7 @@ def _report_calibration(results: dict, fidelity: str, seeds: int, ds, dataset: P
         for col in ("property", "measured", "simulated", "seed sd", "error %"):
             comp.add_column(col, justify="right")
         for r in comparison_rows(result):
-            comp.add_row(r["property"] + ("" if r["decides"] else " (unreachable)"),
+            comp.add_row(label(r["property"]) + ("" if r["decides"] else " (unreachable)"),
                          f"{r['measured']:.4g}", f"{r['simulated']:.4g}",
                          f"{r['seed_std']:.3g}", f"{r['error_percent']:.2f}")
         out.print(comp)

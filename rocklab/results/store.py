@@ -726,6 +726,8 @@ def format_summary(run: RunRecord | str | os.PathLike, width: int = 100) -> str:
         console.print(f"host: {prov.get('host', '?')}   started: {prov.get('started')}"
                       f"   finished: {prov.get('finished')}")
 
+    from rocklab.labels import label, unit
+
     props = _properties(run)
     if props:
         console.print()
@@ -733,9 +735,9 @@ def format_summary(run: RunRecord | str | os.PathLike, width: int = 100) -> str:
         t = Table()
         t.add_column("property")
         t.add_column("value", justify="right")
-        t.add_column("unit")
+        t.add_column("key (summary.json)")
         for k, v in props.items():
-            t.add_row(k, _fmt(v), unit_of(k))
+            t.add_row(label(k), _fmt(v), k)
         console.print(t)
 
     for k, res in enumerate(run.tests):
@@ -749,11 +751,11 @@ def format_summary(run: RunRecord | str | os.PathLike, width: int = 100) -> str:
         t.add_column("value", justify="right")
         t.add_column("unit")
         for key, v in res.summary.items():
-            t.add_row(key, _fmt(v), unit_of(key))
+            t.add_row(key, _fmt(v), unit(key))
         if res.checks:
             t.add_section()
             for key, v in res.checks.items():
-                t.add_row(f"check: {key}", _fmt(v), unit_of(key))
+                t.add_row(f"check: {key}", _fmt(v), unit(key))
         console.print(t)
         for w in res.warnings:
             console.print(f"  warning: {w}")

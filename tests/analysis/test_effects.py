@@ -155,6 +155,17 @@ def test_strength_ratio_against_the_reachable_range():
     t = 4 * np.exp(0.05 * rng.standard_normal(5))
     r = strength_ratio_test(u, t, **kw)
     assert r.detected is True and r.evidence["ucs_over_ts"]["p_value"] < 0.01
+    # outside the range but the test not significant: said so, not "within reach" (issue 29)
+    u = 127 * np.exp(0.4 * rng.standard_normal(3))
+    t = 10 * np.exp(0.4 * rng.standard_normal(3))
+    r = strength_ratio_test(u, t, design_ratio_range=(4.66, 9.19))
+    assert r.evidence["ucs_over_ts"]["outside"] and r.evidence["ucs_over_ts"]["p_value"] >= 0.01
+    assert r.detected is False and "within reach" not in r.reason
+    assert r.reason.startswith("not significantly outside the reach: ")
+    assert "above the reachable 4.66–9.19" in r.reason and "but not significantly" in r.reason
+    # inside the range: within reach
+    r = strength_ratio_test(80.0, 10.0, design_ratio_range=(4.66, 9.19))
+    assert r.detected is False and r.reason == "within reach: UCS/TS 8 vs 4.66–9.19"
     # what the calibrated model itself reaches is reachable
     assert strength_ratio_test(160.0, 4.0, simulated_ratio=[39.0, 41.0], **kw).detected is False
     assert strength_ratio_test(160.0, None, **kw).detected is None

@@ -203,6 +203,7 @@ def test_summary_json_nan_to_null(tmp_path, run_file):
 def test_format_summary(run_record):
     text = format_summary(run_record)
     assert "ucs_mpa" in text and "80" in text and "MPa" in text
+    assert "UCS [MPa]" in text and "θ [°]" in text  # the property with its unit (issue 29)
     assert "triaxial" in text and "friction_angle_deg" in text
     assert "status: complete" in text
     assert "warning: loading may be too fast" in text

@@ -844,6 +844,7 @@ def strength_ratio_test(ucs_mpa, tensile_mpa, *, friction_angle_deg: float | Non
     u = np.atleast_1d(np.asarray(ucs_mpa if ucs_mpa is not None else [], dtype=float))
     t = np.atleast_1d(np.asarray(tensile_mpa if tensile_mpa is not None else [], dtype=float))
     parts, found, unknown = [], [], []
+    not_significant = False  # a part outside the reach, but its test not significant
     deterministic: list[str] = []  # parts found without a p-value (summary values, theta)
     ev["deterministic_finding"] = deterministic
     directions: list[str] = []  # of each part found: measured above or below the reach
@@ -869,7 +870,13 @@ def strength_ratio_test(ucs_mpa, tensile_mpa, *, friction_angle_deg: float | Non
                 directions.append(rev["direction"])
                 found.append(f"UCS/TS = {ratio:.3g} outside the reachable {lo:.3g}–{hi:.3g} "
                              f"(±{margin:.0%})")
-            parts.append(f"UCS/TS {ratio:.3g} vs {lo:.3g}–{hi:.3g}")
+            if rev["outside"] and not sig:
+                not_significant = True
+                parts.append(f"UCS/TS {ratio:.3g} {rev['direction']} the reachable "
+                             f"{lo:.3g}–{hi:.3g} (±{margin:.0%}) but not significantly "
+                             f"(one-sided t test of log(UCS/TS), p {rev['p_value']:.2g})")
+            else:
+                parts.append(f"UCS/TS {ratio:.3g} vs {lo:.3g}–{hi:.3g}")
     if friction_angle_deg is not None and math.isfinite(friction_angle_deg):
         reach = reach_range(design_friction_range, simulated_friction_deg)
         sf = np.atleast_1d(np.asarray(simulated_friction_deg if simulated_friction_deg is not None
@@ -897,7 +904,8 @@ def strength_ratio_test(ucs_mpa, tensile_mpa, *, friction_angle_deg: float | Non
         return EffectResult("strength_ratio", None, ev, why, where)
     if found:
         return EffectResult("strength_ratio", True, ev, "; ".join(found), where)
-    return EffectResult("strength_ratio", False, ev, "within reach: " + "; ".join(parts), where)
+    lead = "not significantly outside the reach: " if not_significant else "within reach: "
+    return EffectResult("strength_ratio", False, ev, lead + "; ".join(parts), where)
 
 
 def _ratio_t_test(u: np.ndarray, t: np.ndarray, rev: dict, alpha: float, ev: dict) -> bool:
