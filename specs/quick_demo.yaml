@@ -1,4 +1,5 @@
-# A small, fast run (about a minute): the paper's step-6 material on a 20 x 40 mm specimen.
+# A small, fast run (about 25 s on 2 cores; about 75 s the first time, which packs the specimens
+# and compiles the kernels): the paper's step-6 material on a 20 x 40 mm specimen, UCS and Brazilian.
 schema_version: 1
 name: quick-demo
 specimens:

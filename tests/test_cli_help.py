@@ -49,3 +49,19 @@ def test_version_prints_rocklabs_version_and_exits_0():
     res = runner.invoke(app, ["--version"])
     assert res.exit_code == 0
     assert res.output.strip() == f"rocklab {rocklab.__version__}"
+
+
+def test_the_readme_leads_with_the_quick_demo_and_lists_every_command():
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    text = (root / "README.md").read_text()
+    first = re.search(r"rocklab run (\S+)", text)  # the first command a reader meets
+    assert first.group(1) == "specs/quick_demo.yaml"
+    table = text[text.index("## Commands"):]
+    for name in typer.main.get_command(app).list_commands(None):
+        assert f"`rocklab {name}" in table, name
+    for link in re.findall(r"\]\(([^)#]+)\)", text):
+        if not link.startswith("http"):
+            assert (root / link).exists(), link
+    assert "design/lab-dataset-format.md" not in text

@@ -83,19 +83,24 @@ def pfc_block() -> str:
     row = engine_vs_pfc.candidate_row(ref, pfc5["installation_gap_ratio"],
                                       pfc5.get("disk_genesis", "vessel"))
     if "servo" in ref:
-        lines.append(_row("38 runs, current genesis, cheap fidelity (median)",
+        lines.append(_row("the paper's 38 PFC2D runs, default packing (`servo`), 16 × 32 mm "
+                          "rectangle, 20 mm disk (median)",
                           {k: ref["servo"]["responses"][k]["median_offset"] for k in KEYS}))
     if row is not None:
-        lines.append(_row("38 runs, `genesis: pfc5`, cheap fidelity, TS on the paper's "
-                          + ("carved " if carved else "") + "disk (median)",
+        lines.append(_row("the same 38 runs, `genesis: pfc5` packing, 16 × 32 mm rectangle, TS "
+                          "on the paper's 40 mm disk "
+                          + ("cut from a packed block" if carved
+                             else "packed in its own vessel") + " (median)",
                           {k: row["responses"][k]["median_offset"] for k in KEYS}))
     l32 = HERE / "l32" / "comparison.json"
     if l32.exists():
         for name, d in json.loads(l32.read_text()).items():
             if name == "study" or d["n_runs_done"] < 32:
                 continue  # the GENESIS_VERSION 1 record, or a study still running
-            disk = d["genesis"].get("disk_genesis", "vessel")
-            lines.append(_row(f"L32 (Table 5), `{name}`, {disk} disk, paper geometry (median)",
+            disk = ("a disk cut from a packed block" if d["genesis"].get("disk_genesis", "vessel")
+                    == "carved" else "a disk packed in its own vessel")
+            lines.append(_row(f"the paper's 32-run design (Table 5), `{name}` packing, {disk}, "
+                              "paper geometry (median)",
                               {k: d["responses"][k]["median_relative_difference"]
                                for k in KEYS}))
     return "\n".join(lines)
