@@ -236,6 +236,7 @@ class _ConsoleStream:
 def _print_outcome(outcome, comparison) -> None:
     from rich.table import Table
 
+    from rocklab.labels import label
     from rocklab.runner import property_sources
 
     if comparison:
@@ -251,7 +252,7 @@ def _print_outcome(outcome, comparison) -> None:
             sim = f(row["simulated"])
             if row.get("simulated_sd") is not None and row["simulated"] is not None:
                 sim = f"{row['simulated']:.4g} ± {row['simulated_sd']:.2g}"
-            table.add_row(row["property"], f(row["measured"]), sim,
+            table.add_row(label(row["property"]), f(row["measured"]), sim,
                           "—" if row["error_percent"] is None else f"{row['error_percent']:.2f}")
         out.print(table)
     else:
@@ -260,7 +261,7 @@ def _print_outcome(outcome, comparison) -> None:
         table.add_column("value", justify="right")
         for key in property_sources():
             if key in outcome.properties:
-                table.add_row(key, f"{outcome.properties[key]:.4g}")
+                table.add_row(label(key), f"{outcome.properties[key]:.4g}")
         out.print(table)
     for res in outcome.tests:
         line = failure_line(res.summary) if res.test == "ucs" else None
@@ -351,8 +352,10 @@ def show(result: Path = typer.Argument(..., help="result.h5 of a run")):
     out.print(format_summary(read_result(result)), highlight=False, markup=False)
 
 
-def export_vtk_cmd(result: Path = typer.Argument(...),
-                   out_dir: Optional[Path] = typer.Option(None, "--out")):
+def export_vtk_cmd(result: Path = typer.Argument(..., help="result.h5 of a run (`rocklab run`)"),
+                   out_dir: Optional[Path] = typer.Option(
+                       None, "--out", help="folder for the .vtu/.pvd files (default: vtk/ "
+                                           "beside RESULT)")):
     """Write particle and bond states as .vtu/.pvd for ParaView."""
     record = read_result(result)
     target = check_output_dir(out_dir or result.parent / "vtk")
@@ -363,7 +366,9 @@ def export_vtk_cmd(result: Path = typer.Argument(...),
     out.print(f"wrote {len(files)} files to {target}")
 
 
-def plot(result: Path = typer.Argument(...), out_dir: Optional[Path] = typer.Option(None, "--out")):
+def plot(result: Path = typer.Argument(..., help="result.h5 of a run (`rocklab run`)"),
+         out_dir: Optional[Path] = typer.Option(
+             None, "--out", help="folder for the figures (default: figures/ beside RESULT)")):
     """Write the figures of a result (PNG and SVG)."""
     record = read_result(result)
     target = check_output_dir(out_dir or result.parent / "figures")
@@ -525,6 +530,7 @@ def _report_calibration(results: dict, fidelity: str, seeds: int, ds, dataset: P
                                               verification_record)
     from rocklab.programme import Fidelity
     from rocklab.jsonio import jsonable
+    from rocklab.labels import label
     from rocklab.spec.loader import dump_yaml
 
     def rank(res):
@@ -538,7 +544,8 @@ def _report_calibration(results: dict, fidelity: str, seeds: int, ds, dataset: P
         table = Table(title=f"{name}: calibration iterations (cf. Dang et al. 2021 Table 6)")
         it = iteration_table(result)
         for col in it.columns:
-            table.add_column(col, justify="right")
+            table.add_column(col if col in ("step", "stage", "fidelity") else label(col),
+                             justify="right")
         for _, row in it.iterrows():
             table.add_row(*[f"{v:.4g}" if isinstance(v, float) else str(v) for v in row.values])
         out.print(table)
@@ -548,7 +555,7 @@ def _report_calibration(results: dict, fidelity: str, seeds: int, ds, dataset: P
         for col in ("property", "measured", "simulated", "seed sd", "error %"):
             comp.add_column(col, justify="right")
         for r in comparison_rows(result):
-            comp.add_row(r["property"] + ("" if r["decides"] else " (unreachable)"),
+            comp.add_row(label(r["property"]) + ("" if r["decides"] else " (unreachable)"),
                          f"{r['measured']:.4g}", f"{r['simulated']:.4g}",
                          f"{r['seed_std']:.3g}", f"{r['error_percent']:.2f}")
         out.print(comp)
