@@ -57,7 +57,10 @@ class LabTestParams(BaseModel):
         description="adaptive loading: steps over which the speed eases from the elastic "
                     "stage's to platen_velocity_m_s once the first bond has broken")
     chunk_steps: int = Field(250, ge=10, le=100000, description="steps between measurements")
-    frames: int = Field(4, ge=0, le=50, description="particle-state frames kept in the result")
+    frames: int = Field(4, ge=0, le=50,
+                        description="particle-state frames kept in the result, at regular "
+                                    "axial-strain intervals from the start to the end (with 3 "
+                                    "or more, one more at the peak stress)")
 
 
 @dataclass
@@ -531,6 +534,62 @@ def velocity_schedule(params: LabTestParams, n_cracks_at_start: int = 0):
     return AdaptiveSchedule(params, n_cracks_at_start)
 
 
+class FrameSampler:
+    """``n`` frames at regular axial-strain intervals over a loading whose end is not known in
+    advance.
+
+    Candidates are captured whenever the strain has grown by ``spacing`` since the last one;
+    when more than ``4 n`` are held the spacing doubles and every other candidate goes, so the
+    pool always spans the loading at a spacing of at most a quarter of the final interval (and
+    holds at most ``4 n + 2`` frames). :meth:`finish` adds the end state and keeps, for each
+    target strain ``i eps_end / (n - 1)``, ``i = 0 .. n-1``, the nearest candidate: the first is
+    the start (``"start"``), the last the end (``"end"``), the others ``"f1"``, ``"f2"``, ...
+    ``n = 1`` keeps the start only; ``n = 0`` none.
+    """
+
+    def __init__(self, n: int, model: Model):
+        self.n = int(n)
+        self.pool: list[Frame] = []
+        self.spacing = 1e-6
+        if self.n:
+            self.pool.append(Frame.capture(model, "start", 0.0))
+
+    def offer(self, model: Model, strain: float) -> None:
+        if self.n < 3 or strain < self.pool[-1].axial_strain + self.spacing:
+            return
+        self.pool.append(Frame.capture(model, "", strain))
+        while len(self.pool) > 4 * self.n:
+            self.spacing *= 2.0
+            kept = [self.pool[0]]
+            for f in self.pool[1:]:
+                if f.axial_strain >= kept[-1].axial_strain + self.spacing:
+                    kept.append(f)
+            self.pool = kept
+
+    def finish(self, model: Model, end_strain: float) -> list[Frame]:
+        if self.n == 0:
+            return []
+        if self.n == 1:
+            return [self.pool[0]]
+        pool = self.pool + [Frame.capture(model, "end", end_strain)]
+        strains = np.array([f.axial_strain for f in pool])
+        chosen = [0]
+        for i in range(1, self.n - 1):
+            target = i * float(end_strain) / (self.n - 1)
+            order = np.argsort(np.abs(strains - target), kind="stable")
+            k = next((int(o) for o in order if o > chosen[-1] and o < len(pool) - 1), None)
+            if k is not None:
+                chosen.append(k)
+        chosen.append(len(pool) - 1)
+        out = []
+        for j, k in enumerate(chosen):
+            f = pool[k]
+            if 0 < j < len(chosen) - 1:
+                f.label = f"f{j}"
+            out.append(f)
+        return out
+
+
 def load_between_platens(model: Model, params: LabTestParams, test_name: str,
                          progress: Progress, stress_area_m2: float,
                          lateral: Callable[[Model], float] | None = None,
@@ -544,14 +603,14 @@ def load_between_platens(model: Model, params: LabTestParams, test_name: str,
     Records, per measurement: axial strain (from the platen gap), axial stress (mean platen
     force over ``stress_area_m2``), lateral strain (from ``lateral``), crack counts, energies and
     both platen forces, the closing speed of the chunk (``platen_velocity_m_s``) and the
-    columns ``extra`` returns. Frames are
-    taken at the start, the peak and the end. ``stress_offset_mpa`` is subtracted from the stop rule (deviator for triaxial).
+    columns ``extra`` returns. Frames: ``params.frames`` of them at regular axial-strain
+    intervals from the start to the end of loading (:class:`FrameSampler`), plus one labelled
+    ``peak`` at the peak stress when ``frames >= 3``. ``stress_offset_mpa`` is subtracted from
+    the stop rule (deviator for triaxial).
     """
     record = LoadingRecord()
-    frames: list[Frame] = []
     gap0 = platen_gap_m(model)
-    if params.frames:
-        frames.append(Frame.capture(model, "start", 0.0))
+    sampler = FrameSampler(params.frames, model)
     peak = -math.inf
     peak_strain = 0.0
     peak_frame: Frame | None = None
@@ -581,6 +640,7 @@ def load_between_platens(model: Model, params: LabTestParams, test_name: str,
         if extra is not None:
             row.update(extra(model))
         record.add(**row)
+        sampler.offer(model, strain)
         progress.update(test_name, strain, stress)
         if stress > peak:
             peak = stress
@@ -595,10 +655,11 @@ def load_between_platens(model: Model, params: LabTestParams, test_name: str,
         if has_failed(model) and stress < peak and \
                 strain >= params.post_peak_strain_factor * peak_strain > 0:
             break
-    if peak_frame is not None:
-        frames.append(peak_frame)
-    if params.frames >= 2:
-        frames.append(Frame.capture(model, "end", record.columns["axial_strain"][-1]))
+    frames = sampler.finish(model, record.columns["axial_strain"][-1])
+    if peak_frame is not None:  # in strain order among the regular ones
+        pos = next((k for k, f in enumerate(frames) if f.axial_strain > peak_frame.axial_strain),
+                   max(len(frames) - 1, 0))
+        frames.insert(pos, peak_frame)
     return record, frames
 
 

@@ -2,15 +2,27 @@
 
 Per test (as in Dang et al. 2021, Figs. 1, 2 and 5):
 
-* ``<k>_<test>_stress_strain``: axial stress against axial strain, one curve per stage (any
-  curve key ending in ``axial_stress_mpa``; the prefix, e.g. ``c5_``, names the stage), lateral
-  strain on a second y axis when recorded;
+* ``<k>_<test>_stress_strain``: a UCS test (one stage with a lateral strain): axial stress
+  against axial, lateral and volumetric strain (``eps_v = eps_a + eps_l`` in 2D), the secant to
+  50 % of the peak and the 40–60 % band where E and nu are read, the peak, and the CI and CD
+  thresholds (:mod:`rocklab.results.derived`); other tests: axial stress against axial strain,
+  one curve per stage (any curve key ending in ``axial_stress_mpa``; the prefix, e.g. ``c5_``,
+  names the stage), lateral strain on a second y axis when recorded;
+* ``<k>_brazilian_load_displacement`` (instead of a stress–strain figure): load P [kN/m]
+  against diametral displacement [mm], the peak marked with ``sigma_t = 2P/(pi D t)``, the TS
+  the test reports;
 * ``<k>_<test>_cracks``: cumulative tensile and shear crack counts against axial strain;
-* ``<k>_<test>_failure``: the last frame: particles as circles, intact bonds grey, bonds broken in
-  tension red and in shear blue (completed from the crack log: a frame only lists contacts that
-  still exist);
+* ``<k>_<test>_failure``: the last frame: particles as circles, intact bonds grey, cracks drawn
+  across the bond (through the contact point, perpendicular to the line of centres, of the
+  bond's width ``2 lambda min(R1, R2)``), tensile red, shear blue (completed from the crack
+  log: a frame only lists contacts that still exist);
+* ``<k>_<test>_failure_frames``: the same at frames before, at and after the peak;
+* ``<k>_<test>_rose``: rose diagram of the crack-plane orientations by mode;
 * ``<k>_<test>_envelope``: when the test holds a Mohr–Coulomb fit (summary keys
-  ``friction_angle_deg`` and ``cohesion_mpa``), sigma_1 at peak against sigma_3 with the line.
+  ``friction_angle_deg`` and ``cohesion_mpa``), sigma_1 at peak against sigma_3 with the line
+  (and the UCS);
+* ``<k>_<test>_mohr``: for a test with peak envelope points, the Mohr circles at peak (and the
+  UCS's) in the tau–sigma plane with ``tau = C + sigma tan theta``.
 
 Each figure is saved as PNG and SVG. The ``plot_*`` functions draw on a given ``Axes`` (or a new
 one), return it and never call ``plt.show()``. Figures are plain ``matplotlib.figure.Figure``
@@ -34,7 +46,9 @@ from rocklab.labtests.base import Frame, TestResult
 from rocklab.results.store import RunRecord, _as_run, _safe_name
 
 __all__ = ["plot_run", "stages", "plot_stress_strain", "plot_crack_counts",
-           "plot_failure_pattern", "plot_envelope", "envelope_points", "save_figure"]
+           "plot_failure_pattern", "plot_envelope", "envelope_points", "save_figure",
+           "plot_brazilian_load", "plot_ucs_curves", "plot_failure_frames", "plot_rose",
+           "plot_mohr"]
 
 STRESS_SUFFIX = "axial_stress_mpa"
 TENSILE_COLOUR = "tab:red"
@@ -155,15 +169,35 @@ def plot_crack_counts(result: TestResult, ax=None):
     return ax
 
 
-def plot_failure_pattern(frame: Frame, ax=None, title: str | None = None,
-                         cracks: dict | None = None):
-    """Particles (faint circles), intact bonds (grey) and broken bonds by mode (red/blue).
+def _crack_pairs(frame: Frame, cracks: dict | None) -> dict:
+    """Every crack up to the frame's step as a crack-log-like dict (particle_i, particle_j,
+    mode): the frame's broken bonds and the crack-log events whose contact the frame lacks."""
+    state = np.asarray(frame.bond_state).astype(np.int64)
+    broken = np.isin(state, (1, 2))
+    i = np.asarray(frame.bond_i, dtype=np.int64)[broken]
+    j = np.asarray(frame.bond_j, dtype=np.int64)[broken]
+    mode = state[broken]
+    extra = _missing_cracks(frame, cracks)
+    if extra is not None:
+        i, j, mode = (np.concatenate([i, extra[0]]), np.concatenate([j, extra[1]]),
+                      np.concatenate([mode, extra[2]]))
+    return {"particle_i": i, "particle_j": j, "mode": mode.astype(np.int8)}
 
-    A frame lists the contacts that still exist, so a broken bond whose particles have since
-    separated is missing from it. With ``cracks`` (the test's crack log, columns
-    ``particle_i``, ``particle_j``, ``mode``, ``step``) those events up to the frame's step are
-    drawn too, between the particles' current positions.
+
+def plot_failure_pattern(frame: Frame, ax=None, title: str | None = None,
+                         cracks: dict | None = None, lam: float = 1.0, legend: bool = True):
+    """Particles (faint circles), intact bonds (grey) and cracks by mode (red/blue).
+
+    Cracks are drawn across the bond as PFC draws them: a segment through the contact point,
+    perpendicular to the line of centres, of the bond's width ``2 lam min(R1, R2)``
+    (:func:`rocklab.results.derived.crack_geometry`), so an axial split shows as a vertical
+    line of cracks. A frame lists the contacts that still exist, so a broken bond whose
+    particles have since separated is missing from it; with ``cracks`` (the test's crack log,
+    columns ``particle_i``, ``particle_j``, ``mode``, ``step``) those events up to the frame's
+    step are drawn too, at the particles' current positions.
     """
+    from rocklab.results.derived import crack_geometry
+
     if ax is None:
         ax = _new_axes()
     mm = 1e3
@@ -177,21 +211,22 @@ def plot_failure_pattern(frame: Frame, ax=None, title: str | None = None,
     bi = np.asarray(frame.bond_i, dtype=np.int64)
     bj = np.asarray(frame.bond_j, dtype=np.int64)
     state = np.asarray(frame.bond_state).astype(np.int64)
-    extra = _missing_cracks(frame, cracks)
-    if extra is not None:
-        bi = np.concatenate([bi, extra[0]])
-        bj = np.concatenate([bj, extra[1]])
-        state = np.concatenate([state, extra[2]])
-    segs = np.stack([np.column_stack([x[bi], y[bi]]), np.column_stack([x[bj], y[bj]])], axis=1) \
-        if len(bi) else np.zeros((0, 2, 2))
-    counts = {}
-    for code, colour, lw, z, name in ((3, INTACT_COLOUR, 0.4, 2, "intact bond"),
-                                      (1, TENSILE_COLOUR, 1.6, 3, "tensile crack"),
-                                      (2, SHEAR_COLOUR, 1.6, 4, "shear crack")):
-        sel = state == code
+    intact = state == 3
+    counts = {"intact bond": int(intact.sum())}
+    if intact.any():
+        segs = np.stack([np.column_stack([x[bi[intact]], y[bi[intact]]]),
+                         np.column_stack([x[bj[intact]], y[bj[intact]]])], axis=1)
+        ax.add_collection(LineCollection(segs, colors=INTACT_COLOUR, linewidths=0.4, zorder=2))
+    geo = crack_geometry(_crack_pairs(frame, cracks), frame, lam)
+    for code, colour, z, name in ((1, TENSILE_COLOUR, 3, "tensile crack"),
+                                  (2, SHEAR_COLOUR, 4, "shear crack")):
+        sel = geo["mode"] == code
         counts[name] = int(sel.sum())
         if sel.any():
-            ax.add_collection(LineCollection(segs[sel], colors=colour, linewidths=lw, zorder=z))
+            segs = np.stack([np.column_stack([geo["x0"][sel], geo["y0"][sel]]),
+                             np.column_stack([geo["x1"][sel], geo["y1"][sel]])], axis=1) * mm
+            ax.add_collection(LineCollection(segs, colors=colour, linewidths=1.8, zorder=z,
+                                             capstyle="butt"))
     handles = [Line2D([], [], color=c, lw=lw, label=f"{n} ({counts[n]})")
                for n, c, lw in (("intact bond", INTACT_COLOUR, 1.0),
                                 ("tensile crack", TENSILE_COLOUR, 2.0),
@@ -205,8 +240,10 @@ def plot_failure_pattern(frame: Frame, ax=None, title: str | None = None,
     ax.set_ylabel("y [mm]")
     ax.set_title(title or f"failure pattern ({frame.label}, axial strain "
                           f"{100 * frame.axial_strain:.3g} %)")
-    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=3,
-              fontsize="small", frameon=False)
+    ax._rocklab_handles = handles  # the counts, for a figure-level legend
+    if legend:
+        ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=3,
+                  fontsize="small", frameon=False)
     return ax
 
 
@@ -315,6 +352,185 @@ def plot_envelope(result: TestResult, ax=None, summary: dict | None = None,
     return ax
 
 
+def plot_brazilian_load(result: TestResult, ax=None):
+    """Load P per thickness [kN/m] against diametral displacement [mm], the peak marked with
+    ``sigma_t = 2 P_max / (pi D t)``, the TS the test reports
+    (:func:`rocklab.results.derived.brazilian_load`); sigma_t = 2P/(pi D t) on the right axis."""
+    from rocklab.results.derived import brazilian_load
+
+    if ax is None:
+        ax = _new_axes()
+    b = brazilian_load(result)
+    ax.plot(b["displacement_mm"], b["load_kn_per_m"], color="k", lw=1.6, label="load P")
+    ts = b["tensile_strength_mpa"]
+    ax.plot([b["peak_displacement_mm"]], [b["peak_load_kn_per_m"]], "*", color="tab:red", ms=12,
+            label=f"P_max = {b['peak_load_kn_per_m']:.4g} kN/m: σt = 2P/(πDt) = {ts:.4g} MPa")
+    ax.set_xlabel(f"diametral displacement [mm] (D = {b['diameter_mm']:.3g} mm)")
+    ax.set_ylabel("load P per unit thickness [kN/m]")
+    ax.set_title(f"{result.test}: load–displacement")
+    ax.grid(True, alpha=0.3)
+    ax.set_xlim(left=0)
+    ax.set_ylim(bottom=0)
+    d_m = b["diameter_mm"] / 1e3
+    if d_m > 0 and math.isfinite(d_m):
+        # sigma_t [MPa] = 2 P [kN/m] 1e3 / (pi D [m]) / 1e6
+        k = 2.0e-3 / (math.pi * d_m)
+        sec = ax.secondary_yaxis("right", functions=(lambda p: p * k, lambda s_: s_ / k))
+        sec.set_ylabel("σt = 2P/(πDt) [MPa]")
+    ax.legend(loc="lower center", fontsize="small")
+    return ax
+
+
+def plot_ucs_curves(result: TestResult, ax=None):
+    """Axial stress against axial, lateral and volumetric strain (Martin & Chandler 1994,
+    Fig. 2 style), with where E and nu are read (the secant to 50 % of the peak and the 40–60 %
+    band of the tangent modulus, :func:`rocklab.labtests.base.moduli_at_half_peak`), the peak,
+    and the CI and CD thresholds (:func:`rocklab.results.derived.stress_thresholds`)."""
+    from rocklab.results.derived import moduli_window, stress_thresholds, volumetric_strain
+
+    if ax is None:
+        ax = _new_axes()
+    c = result.curves
+    sig = np.asarray(c["axial_stress_mpa"], float)
+    eps = np.asarray(c["axial_strain"], float)
+    ax.plot(eps * 100, sig, color="k", lw=1.6, label="axial strain εa")
+    if "lateral_strain" in c and len(c["lateral_strain"]) == len(sig):
+        ax.plot(np.asarray(c["lateral_strain"], float) * 100, sig, color="tab:purple", lw=1.2,
+                ls="--", label="lateral strain εl (side gauges)")
+    if "circle_lateral_strain" in c and len(c["circle_lateral_strain"]) == len(sig):
+        ax.plot(np.asarray(c["circle_lateral_strain"], float) * 100, sig, color="tab:purple",
+                lw=1.0, ls=":", label="lateral strain εl (measurement circle)")
+    vol = volumetric_strain(result)
+    if vol is not None and len(vol[0]) == len(sig):
+        ax.plot(vol[0] * 100, sig, color="tab:green", lw=1.4, ls="-.",
+                label=f"volumetric strain εv = εa + εl (2D; {vol[1]})")
+    w = moduli_window(result)
+    ax.axhspan(w["band_lo_mpa"], w["band_hi_mpa"], color="tab:orange", alpha=0.12, lw=0,
+               label="40–60 % of peak: tangent E, ν")
+    if math.isfinite(w["eps50"]):
+        ax.plot([0, w["eps50"] * 100], [0, w["sigma50_mpa"]], color="tab:orange", lw=1.2,
+                label=f"E = σ50/ε50 = {w['young_gpa']:.3g} GPa, ν = {w['poisson']:.3g}")
+        ax.plot([w["eps50"] * 100], [w["sigma50_mpa"]], "o", color="tab:orange", ms=5)
+    ax.plot([w["peak_axial_strain"] * 100], [w["peak_mpa"]], "*", color="tab:red", ms=12,
+            label=f"peak: UCS = {w['peak_mpa']:.4g} MPa")
+    th = stress_thresholds(result)
+    for key, colour, name in (("ci_mpa", "tab:cyan", "CI (crack count)"),
+                              ("cd_mpa", "tab:brown", "CD (εv reversal)")):
+        v = th[key]
+        if math.isfinite(v):
+            ax.axhline(v, color=colour, lw=1.0, ls=(0, (4, 2)),
+                       label=f"{name} = {v:.3g} MPa ({100 * v / th['peak_mpa']:.0f} % of peak)")
+    ax.axvline(0, color="0.5", lw=0.6)
+    ax.set_xlabel("strain [%] (compression +: εa right, dilation left)")
+    ax.set_ylabel("axial stress [MPa] (compression +)")
+    ax.set_title(f"{result.test}: stress–strain, E/ν window, CI and CD")
+    ax.grid(True, alpha=0.3)
+    ax.set_ylim(bottom=0)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, fontsize="x-small",
+              frameon=False)
+    return ax
+
+
+def plot_failure_frames(result: TestResult, fig=None, lam: float = 1.0, prefix: str = ""):
+    """The failure pattern at frames before, at and after the peak, side by side."""
+    from rocklab.results.derived import frames_around_peak
+
+    frames = frames_around_peak(result, prefix)
+    if fig is None:
+        fig = Figure(figsize=(3.6 * max(len(frames), 1), 4.6 if result.test == "brazilian"
+                             else 6.2), layout="constrained")
+    axes = [fig.add_subplot(1, max(len(frames), 1), k + 1) for k in range(len(frames))]
+    cracks = result.cracks if _cracks_match(result, prefix) else None
+    for k, (ax, fr) in enumerate(zip(axes, frames)):
+        plot_failure_pattern(fr, ax, cracks=cracks, lam=lam, legend=False,
+                             title=f"{fr.label}: εa = {100 * fr.axial_strain:.3g} %")
+        ax.set_title(ax.get_title() + "\n" + ", ".join(
+            f"{n} {h.get_label().split(' (')[1].rstrip(')')}" for n, h in zip(
+                ("tensile", "shear"), ax._rocklab_handles[1:])), fontsize="small")
+    fig.legend(handles=[Line2D([], [], color=c, lw=lw, label=n) for n, c, lw in (
+        ("intact bond", INTACT_COLOUR, 1.0), ("tensile crack", TENSILE_COLOUR, 2.0),
+        ("shear crack", SHEAR_COLOUR, 2.0))], loc="outside lower center", ncol=3,
+        fontsize="small", frameon=False)
+    fig.suptitle(f"{result.test}: cracks across the bonds before, at and after the peak")
+    return fig
+
+
+def _cracks_match(result: TestResult, prefix: str) -> bool:
+    """Whether the test's crack log belongs to the frames of ``prefix`` (a triaxial test keeps
+    the last stage's log only)."""
+    pre = stages(result.curves)
+    return not prefix or not pre or prefix == pre[-1]
+
+
+def plot_rose(result: TestResult, ax=None, lam: float = 1.0, bin_deg: float = 10.0):
+    """Rose diagram of the crack-plane orientations (0 deg horizontal, 90 deg axial), tensile
+    and shear stacked; orientations from the start frame's geometry (the bonds as installed)."""
+    from rocklab.results.derived import crack_geometry
+
+    if ax is None:
+        fig = Figure(figsize=(5.2, 5.2), layout="constrained")
+        ax = fig.add_subplot(projection="polar")
+    frame = result.frames[0] if result.frames else None
+    geo = crack_geometry(result.cracks, frame, lam) if frame is not None else None
+    edges = np.arange(0.0, 180.0 + bin_deg, bin_deg)
+    width = np.radians(bin_deg)
+    bottom = np.zeros(len(edges) - 1)
+    total = 0
+    for code, colour, name in ((1, TENSILE_COLOUR, "tensile"), (2, SHEAR_COLOUR, "shear")):
+        if geo is None:
+            break
+        ang = geo["orientation_deg"][geo["mode"] == code]
+        h = np.histogram(ang, bins=edges)[0].astype(float)
+        total += int(h.sum())
+        for offset in (0.0, 180.0):  # a plane at a is the same as at a + 180
+            ax.bar(np.radians(edges[:-1] + offset + 0.5 * bin_deg), h, width=width,
+                   bottom=bottom, color=colour, edgecolor="white", lw=0.4,
+                   label=f"{name} ({int(h.sum())})" if offset == 0 else None)
+        bottom = bottom + h
+    ax.set_theta_zero_location("E")
+    ax.set_title(f"{result.test}: crack orientations ({total} cracks)", fontsize="medium")
+    if total:
+        ax.legend(loc="lower left", bbox_to_anchor=(-0.1, -0.12), fontsize="small")
+    return ax
+
+
+def plot_mohr(result: TestResult, ax=None, summary: dict | None = None,
+              ucs_mpa: float | None = None):
+    """Mohr circles at peak (one per confinement, and the UCS's at sigma_3 = 0) in the tau–sigma
+    plane with the Mohr–Coulomb line ``tau = C + sigma tan theta`` of the fitted theta and C."""
+    if ax is None:
+        ax = _new_axes()
+    summ = summary if summary is not None else result.summary
+    s3, s1 = envelope_points(result)
+    pts = list(zip(s3.tolist(), s1.tolist()))
+    if ucs_mpa is not None and math.isfinite(ucs_mpa):
+        pts = [(0.0, float(ucs_mpa))] + pts
+    colours = matplotlib.rcParams["axes.prop_cycle"].by_key()["color"]
+    t = np.linspace(0, math.pi, 120)
+    top = 0.0
+    for k, (a3, a1) in enumerate(pts):
+        cen, rad = 0.5 * (a1 + a3), 0.5 * (a1 - a3)
+        ax.plot(cen + rad * np.cos(t), rad * np.sin(t), color=colours[k % len(colours)], lw=1.3,
+                label=f"σ₃ = {a3:.3g}, σ₁ = {a1:.4g} MPa" + (" (UCS)" if a3 == 0 else ""))
+        top = max(top, a1)
+    phi = float(summ.get("friction_angle_deg", math.nan))
+    coh = float(summ.get("cohesion_mpa", math.nan))
+    if math.isfinite(phi) and math.isfinite(coh):
+        xs = np.linspace(0.0, 1.05 * top if top else 50.0, 50)
+        ax.plot(xs, coh + xs * math.tan(math.radians(phi)), color="k", lw=1.4,
+                label=f"Mohr–Coulomb τ = C + σ tan θ: θ = {phi:.1f}°, C = {coh:.3g} MPa")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("normal stress σ [MPa]")
+    ax.set_ylabel("shear stress τ [MPa]")
+    ax.set_title(f"{result.test}: Mohr circles at peak")
+    ax.set_xlim(left=0)
+    ax.set_ylim(bottom=0)
+    ax.grid(True, alpha=0.3)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(loc="upper left", fontsize="x-small")
+    return ax
+
+
 def save_figure(fig, stem: str | os.PathLike, formats=("png", "svg")) -> list[Path]:
     """Save ``fig`` as ``<stem>.png`` and ``<stem>.svg`` (with creator metadata), then close it."""
     out = []
@@ -331,35 +547,61 @@ def plot_run(run_path: str | os.PathLike | RunRecord, out_dir: str | os.PathLike
              formats=("png", "svg"), measured: dict | None = None) -> list[Path]:
     """Write the standard figures of a run (see the module docstring); returns the paths.
     ``measured`` (as :func:`plot_envelope` takes it) goes onto the envelope figure."""
+    from rocklab.results.derived import bond_radius_multiplier
+
     run = _as_run(run_path)
     ucs = run.summary.get("ucs_mpa")
+    lam = bond_radius_multiplier(run.spec_resolved)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     written: list[Path] = []
     for k, test in enumerate(run.tests):
         name = f"{k}_{_safe_name(test.test)}"
-        if stages(test.curves):
+        c = test.curves
+        if test.test == "brazilian" and "axial_stress_mpa" in c and len(c["axial_stress_mpa"]):
+            fig, ax = _new_figure((6.4, 4.6))
+            plot_brazilian_load(test, ax)
+            written += save_figure(fig, out_dir / f"{name}_load_displacement", formats)
+        elif stages(c) == [""] and len(c["axial_stress_mpa"]) and "lateral_strain" in c:
+            fig, ax = _new_figure((6.8, 5.6))
+            plot_ucs_curves(test, ax)
+            written += save_figure(fig, out_dir / f"{name}_stress_strain", formats)
+        elif stages(c):
             fig, ax = _new_figure((6.4, 4.6))
             plot_stress_strain(test, ax)
             written += save_figure(fig, out_dir / f"{name}_stress_strain", formats)
-        if any(key.endswith(("n_cracks_tensile", "n_cracks_shear")) for key in test.curves):
+        if any(key.endswith(("n_cracks_tensile", "n_cracks_shear")) for key in c):
             fig, ax = _new_figure((6.4, 4.6))
             plot_crack_counts(test, ax)
             written += save_figure(fig, out_dir / f"{name}_cracks", formats)
         if test.frames:
             frame = test.frames[-1]
+            last = stages(c)[-1] if stages(c) else ""
             fig, ax = _new_figure((6.0, 6.4))
             plot_failure_pattern(frame, ax, title=f"{test.test}: failure pattern ({frame.label}, "
                                                   f"axial strain {100 * frame.axial_strain:.3g} %)",
-                                 cracks=test.cracks)
+                                 cracks=test.cracks if _cracks_match(test, last) else None,
+                                 lam=lam)
             written += save_figure(fig, out_dir / f"{name}_failure", formats)
-        if _has_mc(test.summary):
-            fig, ax = _new_figure((6.0, 4.6))
+            fig = plot_failure_frames(test, lam=lam,
+                                      prefix=last if last and any(
+                                          f.label.startswith(last) for f in test.frames) else "")
+            written += save_figure(fig, out_dir / f"{name}_failure_frames", formats)
+            if len(test.cracks.get("particle_i", ())):
+                fig = Figure(figsize=(5.2, 5.2), layout="constrained")
+                plot_rose(test, fig.add_subplot(projection="polar"), lam=lam)
+                written += save_figure(fig, out_dir / f"{name}_rose", formats)
+        if _has_mc(test.summary) or len(envelope_points(test)[0]):
             # the rock's envelope (the run's theta and C, fitted with the UCS) when there is one
             rock = run.summary if _has_mc(run.summary) else None
-            plot_envelope(test, ax, summary=rock, ucs_mpa=ucs if rock else None,
-                          measured=measured)
-            written += save_figure(fig, out_dir / f"{name}_envelope", formats)
+            if _has_mc(test.summary):
+                fig, ax = _new_figure((6.0, 4.6))
+                plot_envelope(test, ax, summary=rock, ucs_mpa=ucs if rock else None,
+                              measured=measured)
+                written += save_figure(fig, out_dir / f"{name}_envelope", formats)
+            fig, ax = _new_figure((6.4, 4.8))
+            plot_mohr(test, ax, summary=rock or test.summary, ucs_mpa=ucs if rock else None)
+            written += save_figure(fig, out_dir / f"{name}_mohr", formats)
     # a run-level fit (e.g. combined over several tests) without a test carrying it
     if _has_mc(run.summary) and not any(_has_mc(t.summary) for t in run.tests):
         multi = [t for t in run.tests if len(envelope_points(t)[0])]
