@@ -54,12 +54,14 @@ def crack_geometry(cracks: dict | None, frame: Frame, lam: float = 1.0,
     ``t`` perpendicular to ``n`` and ``w = 2 lambda min(R_i, R_j)`` the bond's width. The crack
     plane's orientation is the angle of ``t`` from the x axis in [0, 180) deg (90 = axial).
 
-    Returns arrays ``x0, y0, x1, y1, cx, cy, width_m, orientation_deg, mode, step`` (only
-    cracks with ``step <= up_to_step`` when given, and whose particles the frame holds).
+    Returns arrays ``x0, y0, x1, y1, cx, cy, width_m, orientation_deg, mode, step`` and
+    ``index`` (the crack-log rows) of the cracks with ``step <= up_to_step`` when given, and
+    whose particles the frame holds.
     """
     keys = ("x0", "y0", "x1", "y1", "cx", "cy", "width_m", "orientation_deg")
     empty = {k: np.zeros(0) for k in keys}
-    empty.update(mode=np.zeros(0, np.int8), step=np.zeros(0, np.int64))
+    empty.update(mode=np.zeros(0, np.int8), step=np.zeros(0, np.int64),
+                 index=np.zeros(0, np.int64))
     if not cracks or not all(k in cracks for k in ("particle_i", "particle_j")):
         return empty
     ci = np.asarray(cracks["particle_i"], dtype=np.int64)
@@ -70,6 +72,7 @@ def crack_geometry(cracks: dict | None, frame: Frame, lam: float = 1.0,
     keep = (ci >= 0) & (ci < n) & (cj >= 0) & (cj < n) & (ci != cj)
     if up_to_step is not None:
         keep &= step <= int(up_to_step)
+    index = np.nonzero(keep)[0]
     ci, cj, mode, step = ci[keep], cj[keep], mode[keep], step[keep]
     if not len(ci):
         return empty
@@ -88,7 +91,7 @@ def crack_geometry(cracks: dict | None, frame: Frame, lam: float = 1.0,
     ang = np.degrees(np.arctan2(ty, tx)) % 180.0
     return {"x0": cx - 0.5 * w * tx, "y0": cy - 0.5 * w * ty,
             "x1": cx + 0.5 * w * tx, "y1": cy + 0.5 * w * ty, "cx": cx, "cy": cy,
-            "width_m": w, "orientation_deg": ang, "mode": mode, "step": step}
+            "width_m": w, "orientation_deg": ang, "mode": mode, "step": step, "index": index}
 
 
 def peak_index(stress) -> int:
@@ -239,3 +242,13 @@ def frames_around_peak(test: TestResult, prefix: str = "") -> list[Frame]:
     before = before[-1] if before else None
     after = frames[-1] if frames[-1] is not at else None
     return [f for f in (before, at, after) if f is not None]
+
+
+def cracks_for_frame(test: TestResult, frame: Frame) -> dict | None:
+    """The crack log that belongs to ``frame``: a multi-stage test (triaxial) keeps the log of
+    its last stage only, so frames of the other stages get none."""
+    prefixes = [k[: -len("axial_stress_mpa")] for k in test.curves if k.endswith("axial_stress_mpa")]
+    prefixes = [p for p in prefixes if p]
+    if prefixes and not frame.label.startswith(prefixes[-1]):
+        return None
+    return test.cracks

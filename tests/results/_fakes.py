@@ -56,7 +56,8 @@ def make_ucs() -> TestResult:
                  "n_cracks_tensile": 40.0, "n_particles": 60.0},
         checks={"force_imbalance_at_half_peak": 0.004},
         warnings=["loading may be too fast: example"],
-        frames=[make_frame("start", 0, 0.0), make_frame("peak", 3000, 0.006, broken=3),
+        frames=[make_frame("start", 0, 0.0), make_frame("f1", 2500, 0.005, broken=2),
+                make_frame("peak", 3000, 0.006, broken=3),
                 make_frame("end", 7000, 0.01, broken=8)],
         specimen_info={"porosity": 0.16, "seed_used": 3, "sizes": [1, 2]},
         wall_s=1.5, steps=7000)

@@ -1,5 +1,7 @@
 """VTK export (files parse, counts and values match) and figures (non-empty PNG and SVG)."""
+import os
 import struct
+from pathlib import Path
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -38,10 +40,13 @@ def test_vtk_export(tmp_path):
     files = export_vtk(h5, tmp_path / "vtk")
     assert all(p.exists() and p.stat().st_size > 0 for p in files)
     pvds = sorted(p.name for p in files if p.suffix == ".pvd")
-    assert pvds == ["0_ucs.pvd", "1_triaxial.pvd"]
+    assert pvds == sorted(f"{t}{k}.pvd" for t in ("0_ucs", "1_triaxial")
+                          for k in ("", "_spheres", "_bonds", "_cracks"))
 
     ucs = run.tests[0]
-    for j, frame in enumerate(ucs.frames):
+    regular = [f for f in ucs.frames if f.label != "peak"]  # the peak frame is written apart
+    assert (tmp_path / "vtk" / "0_ucs" / "0_ucs-spheres-peak.vtu").exists()
+    for j, frame in enumerate(regular):
         piece, arr = read_vtu(tmp_path / "vtk" / "0_ucs" / f"0_ucs-spheres-{j:04d}.vtu")
         n = len(frame.x)
         assert int(piece.attrib["NumberOfPoints"]) == n
@@ -59,10 +64,26 @@ def test_vtk_export(tmp_path):
         np.testing.assert_array_equal(arr["connectivity"].reshape(-1, 2)[:, 0], frame.bond_i)
         np.testing.assert_array_equal(arr["bond_state"], frame.bond_state)
         np.testing.assert_array_equal(arr["normal_force_n"], frame.bond_normal_force_n)
-    # cracks up to each frame's step
+    # cracks up to each frame's step, as oriented segments across the bond (VTK_LINE cells)
     piece, arr = read_vtu(tmp_path / "vtk" / "0_ucs" / "0_ucs-cracks-0002.vtu")
-    assert int(piece.attrib["NumberOfPoints"]) == int((ucs.cracks["step"] <= 7000).sum())
-    assert set(arr["mode"]) <= {1, 2}
+    m = int((ucs.cracks["step"] <= 7000).sum())
+    assert int(piece.attrib["NumberOfCells"]) == m
+    assert int(piece.attrib["NumberOfPoints"]) == 2 * m
+    assert (arr["types"] == 3).all() and set(arr["mode"]) <= {1, 2}
+    frame = regular[2]
+    i, j = ucs.cracks["particle_i"], ucs.cracks["particle_j"]
+    np.testing.assert_allclose(arr["width_m"], 2 * np.minimum(frame.radius[i], frame.radius[j]))
+    seg = arr["points"].reshape(m, 2, 3)
+    np.testing.assert_allclose(np.linalg.norm(seg[:, 1] - seg[:, 0], axis=1), arr["width_m"])
+    centres = np.column_stack([frame.x[j] - frame.x[i], frame.y[j] - frame.y[i]])
+    along = seg[:, 1, :2] - seg[:, 0, :2]
+    np.testing.assert_allclose(np.einsum("ij,ij->i", along, centres), 0.0, atol=1e-12)
+    mid = 0.5 * (seg[:, 0, :2] + seg[:, 1, :2])  # equal disks: the contact point is midway
+    np.testing.assert_allclose(mid, 0.5 * np.column_stack([frame.x[i] + frame.x[j],
+                                                           frame.y[i] + frame.y[j]]), atol=1e-12)
+    # before any crack: one zero-length placeholder of mode 0 keeps the series complete
+    piece, arr = read_vtu(tmp_path / "vtk" / "0_ucs" / "0_ucs-cracks-0000.vtu")
+    assert (arr["mode"] == 0).all() or (arr["step"] <= 0).all()
 
     pvd = ET.parse(tmp_path / "vtk" / "0_ucs.pvd").getroot()
     ds = pvd.findall("Collection/DataSet")
@@ -75,8 +96,8 @@ def test_vtk_export(tmp_path):
 def test_vtk_every(tmp_path):
     run = make_run()
     files = export_vtk(run, tmp_path, every=2)
-    spheres = sorted(p for p in files if "0_ucs-spheres" in p.name)
-    assert len(spheres) == 2  # start and end of start/peak/end
+    spheres = sorted(p for p in files if "0_ucs-spheres" in p.name and "peak" not in p.name)
+    assert len(spheres) == 2  # start and end of start/f1/end (the peak is written apart)
     piece, arr = read_vtu(spheres[-1])
     np.testing.assert_array_equal(arr["omega"], run.tests[0].frames[-1].omega)  # last kept
     assert len([p for p in files if "1_triaxial-spheres" in p.name]) == 2  # 2 frames: all
@@ -171,3 +192,31 @@ def test_envelope_figure_shows_the_ucs_and_the_measured_points():
     bare = plot_envelope(tri)
     assert not any("UCS" in lab or "measured" in lab
                    for lab in bare.get_legend_handles_labels()[1])
+
+
+def test_paraview_state_file(tmp_path):
+    """rocklab.pvsm is well-formed XML, opens each test's spheres, bonds and cracks series and
+    names only files that were written."""
+    files = export_vtk(make_run(), tmp_path / "vtk")
+    state = tmp_path / "vtk" / "rocklab.pvsm"
+    assert state in files
+    root = ET.parse(state).getroot()
+    assert root.tag == "ParaView" and root.find("ServerManagerState") is not None
+    readers = root.findall(".//Proxy[@group='sources']")
+    names = [el.attrib["value"] for r in readers for el in r.iter("Element")]
+    assert sorted(os.path.basename(n) for n in names) == sorted(
+        f"{t}_{k}.pvd" for t in ("0_ucs", "1_triaxial") for k in ("spheres", "bonds", "cracks"))
+    for n in names:
+        assert os.path.isabs(n) and os.path.exists(n)
+        pvd = ET.parse(n).getroot()
+        for d in pvd.findall("Collection/DataSet"):
+            assert (Path(n).parent / d.attrib["file"]).exists()
+    reps = root.findall(".//Proxy[@group='representations']")
+    assert len(reps) == len(readers)
+    ids = {r.attrib["id"] for r in readers}
+    assert {p.attrib["value"] for r in reps for p in r.findall("Property/Proxy")} == ids
+    view = root.find(".//Proxy[@group='views']")
+    assert {p.attrib["value"] for p in view.findall("Property/Proxy")} == {r.attrib["id"] for r in reps}
+    # the per-part series has every regular frame (3 of the ucs fake: start, f1, end)
+    ucs_cracks = ET.parse(tmp_path / "vtk" / "0_ucs_cracks.pvd").getroot()
+    assert len(ucs_cracks.findall("Collection/DataSet")) == 3
