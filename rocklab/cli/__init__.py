@@ -9,7 +9,8 @@ Only typer and rich are imported here; each command imports what it needs (numba
 h5py, pandas, matplotlib, dask), so ``rocklab --help`` is fast. The commands live in
 :mod:`rocklab.cli.commands` (run, show, plot, export, schema, plugins, calibrate),
 :mod:`rocklab.cli.analyze`, :mod:`rocklab.cli.study`, :mod:`rocklab.cli.validate` and
-:mod:`rocklab.cli.diagnose`; :mod:`rocklab.cli.common` holds the one error helper.
+:mod:`rocklab.cli.diagnose` and :mod:`rocklab.cli.report`; :mod:`rocklab.cli.common` holds the
+one error helper.
 """
 from __future__ import annotations
 
@@ -18,6 +19,7 @@ import typer
 from rocklab.cli import commands as _commands
 from rocklab.cli.analyze import analyze_app
 from rocklab.cli.diagnose import diagnose as _diagnose
+from rocklab.cli.report import report as _report
 from rocklab.cli.study import study_app
 from rocklab.cli.validate import validate_app
 
@@ -33,6 +35,7 @@ app.command("plugins")(_commands.list_plugins)
 app.command()(_commands.calibrate)
 app.command(help="What the simulation gets wrong against measured data, why, and the fix.")(
     _diagnose)
+app.command("report")(_report)
 _commands.export_app.command("vtk")(_commands.export_vtk_cmd)
 app.add_typer(_commands.export_app, name="export")
 app.add_typer(analyze_app, name="analyze", help="ANOVA, regression and plugin analyses of a tidy table.")

@@ -216,6 +216,8 @@ def run(
     for row in comparison or ():
         row["simulated_sd"] = outcome.properties_sd.get(row["property"])
     write_summary_json(result_path, summary_path, comparison)
+    from rocklab.cli.report import write_report_beside  # report.html beside the results
+    write_report_beside(out_dir)
     _print_outcome(outcome, comparison)
     out.print(f"wall time {outcome.wall_s:.1f} s; results in {out_dir}/")
 
@@ -565,6 +567,8 @@ def _report_calibration(results: dict, fidelity: str, seeds: int, ds, dataset: P
                "seed_spread": ev.spread, "comparison": comparison_rows(best),
                "reachability": best.reachability, "families": families}
         (out_dir / "calibration.json").write_text(json.dumps(jsonable(doc), indent=2))
+        from rocklab.cli.report import write_report_beside  # report.html beside the results
+        write_report_beside(out_dir)
         out.print(f"wrote {out_dir / 'material.yaml'} and {out_dir / 'calibration.json'}")
     return best
 

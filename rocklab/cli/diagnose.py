@@ -84,4 +84,6 @@ def diagnose(
         out.print(f"extension for {e['effect']}: {e['parameters']}; {e['verdict']}")
     if out_dir is not None:
         files = write_diagnosis(diag, out_dir)
+        from rocklab.cli.report import write_report_beside  # report.html beside the results
+        files += [p for p in [write_report_beside(out_dir)] if p is not None]
         out.print(f"wrote {', '.join(str(f) for f in files)}")

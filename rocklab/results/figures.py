@@ -207,7 +207,8 @@ def plot_failure_pattern(frame: Frame, ax=None, title: str | None = None,
     ax.add_collection(EllipseCollection(2 * r, 2 * r, np.zeros_like(r), units="xy",
                                         offsets=np.column_stack([x, y]),
                                         offset_transform=ax.transData, facecolors="0.93",
-                                        edgecolors="0.75", linewidths=0.3, zorder=1))
+                                        edgecolors="0.75", linewidths=0.3, zorder=1,
+                                        rasterized=True))  # thousands of disks: a bitmap in SVG
     bi = np.asarray(frame.bond_i, dtype=np.int64)
     bj = np.asarray(frame.bond_j, dtype=np.int64)
     state = np.asarray(frame.bond_state).astype(np.int64)
@@ -216,7 +217,8 @@ def plot_failure_pattern(frame: Frame, ax=None, title: str | None = None,
     if intact.any():
         segs = np.stack([np.column_stack([x[bi[intact]], y[bi[intact]]]),
                          np.column_stack([x[bj[intact]], y[bj[intact]]])], axis=1)
-        ax.add_collection(LineCollection(segs, colors=INTACT_COLOUR, linewidths=0.4, zorder=2))
+        ax.add_collection(LineCollection(segs, colors=INTACT_COLOUR, linewidths=0.4, zorder=2,
+                                         rasterized=True))
     geo = crack_geometry(_crack_pairs(frame, cracks), frame, lam)
     for code, colour, z, name in ((1, TENSILE_COLOUR, 3, "tensile crack"),
                                   (2, SHEAR_COLOUR, 4, "shear crack")):
@@ -519,7 +521,7 @@ def plot_mohr(result: TestResult, ax=None, summary: dict | None = None,
         xs = np.linspace(0.0, 1.05 * top if top else 50.0, 50)
         ax.plot(xs, coh + xs * math.tan(math.radians(phi)), color="k", lw=1.4,
                 label=f"Mohr–Coulomb τ = C + σ tan θ: θ = {phi:.1f}°, C = {coh:.3g} MPa")
-    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_aspect("equal", adjustable="box")
     ax.set_xlabel("normal stress σ [MPa]")
     ax.set_ylabel("shear stress τ [MPa]")
     ax.set_title(f"{result.test}: Mohr circles at peak")
@@ -544,9 +546,11 @@ def save_figure(fig, stem: str | os.PathLike, formats=("png", "svg")) -> list[Pa
 
 
 def plot_run(run_path: str | os.PathLike | RunRecord, out_dir: str | os.PathLike,
-             formats=("png", "svg"), measured: dict | None = None) -> list[Path]:
+             formats=("png", "svg"), measured: dict | None = None,
+             exclude: tuple[str, ...] = ()) -> list[Path]:
     """Write the standard figures of a run (see the module docstring); returns the paths.
-    ``measured`` (as :func:`plot_envelope` takes it) goes onto the envelope figure."""
+    ``measured`` (as :func:`plot_envelope` takes it) goes onto the envelope figure;
+    ``exclude`` names figure kinds (``"failure"``, ``"rose"`` ...) not to draw."""
     from rocklab.results.derived import bond_radius_multiplier
 
     run = _as_run(run_path)
@@ -577,16 +581,19 @@ def plot_run(run_path: str | os.PathLike | RunRecord, out_dir: str | os.PathLike
         if test.frames:
             frame = test.frames[-1]
             last = stages(c)[-1] if stages(c) else ""
+        if test.frames and "failure" not in exclude:
             fig, ax = _new_figure((6.0, 6.4))
             plot_failure_pattern(frame, ax, title=f"{test.test}: failure pattern ({frame.label}, "
                                                   f"axial strain {100 * frame.axial_strain:.3g} %)",
                                  cracks=test.cracks if _cracks_match(test, last) else None,
                                  lam=lam)
             written += save_figure(fig, out_dir / f"{name}_failure", formats)
+        if test.frames and "failure_frames" not in exclude:
             fig = plot_failure_frames(test, lam=lam,
                                       prefix=last if last and any(
                                           f.label.startswith(last) for f in test.frames) else "")
             written += save_figure(fig, out_dir / f"{name}_failure_frames", formats)
+        if test.frames and "rose" not in exclude:
             if len(test.cracks.get("particle_i", ())):
                 fig = Figure(figsize=(5.2, 5.2), layout="constrained")
                 plot_rose(test, fig.add_subplot(projection="polar"), lam=lam)
