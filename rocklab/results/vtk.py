@@ -21,7 +21,8 @@ frames at regular axial-strain intervals; YADE ``VTKRecorder`` naming)::
                                                time_s, normal_force_n, shear_force_n (a frame
                                                before the first crack: one zero-length cell of
                                                mode 0, so the series keeps every frame)
-    OUT/<k>_<test>/<k>_<test>-*-peak.vtu       the extra frame at the peak stress (not in the series)
+    OUT/<k>_<test>/<k>_<test>-*-<label>.vtu    the extra frame at the peak stress (label peak, or
+                                               c5_peak ... per triaxial stage; not in the series)
     OUT/rocklab.pvsm                           ParaView state: every test's particles, bonds and
                                                cracks in one render view (File > Load State)
 
@@ -179,7 +180,10 @@ def export_vtk(run_path: str | os.PathLike | RunRecord, out_dir: str | os.PathLi
         parts = {kind: VtkGroup(os.fspath(out_dir / f"{name}_{kind}")) for kind in _PARTS}
         used = set()
         for j, frame in enumerate(frames):
-            files = write_frame_vtk(frame, sub, name, j, cracks_for_frame(test, frame), lam)
+            # every frame gets a cracks file (a placeholder before the first crack, and for
+            # the stages of a triaxial test other than the last, whose crack log is not kept)
+            files = write_frame_vtk(frame, sub, name, j, cracks_for_frame(test, frame) or {},
+                                    lam)
             for kind, path in files.items():
                 group.addFile(os.fspath(path), sim_time=j, group=frame.label,
                               part=_PARTS[kind], name=kind)
@@ -194,8 +198,8 @@ def export_vtk(run_path: str | os.PathLike | RunRecord, out_dir: str | os.PathLi
                 parts[kind].save()
                 written.append(out_dir / f"{name}_{kind}.pvd")
         for frame in (f for f in test.frames if _is_peak(f)):
-            written += write_frame_vtk(frame, sub, name, "peak", cracks_for_frame(test, frame),
-                                       lam).values()
+            written += write_frame_vtk(frame, sub, name, _safe_name(frame.label),
+                                       cracks_for_frame(test, frame) or {}, lam).values()
         series.append({"name": name, "test": test.test, "frames": len(frames),
                        "parts": {kind: (out_dir / f"{name}_{kind}.pvd").resolve()
                                  for kind in _PARTS if kind in used}})
