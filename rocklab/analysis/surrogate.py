@@ -76,33 +76,36 @@ def worst_error(r: dict[str, np.ndarray], targets: dict[str, float],
             and "friction_angle_deg" in r:
         worst = np.maximum(worst, np.abs(r["friction_angle_deg"] / targets["friction_angle_deg"]
                                          - 1.0))
-    # strengths relative to the UCS (UCS itself: ratio 1); q_k = (sim_k / sim_ucs) / (t_k / t_ucs)
-    qs = []
-    if "ucs_mpa" in targets:
-        qs.append(np.ones(shape))
-        if "tensile_strength_mpa" in targets and "tensile_strength_mpa" in deciding \
-                and "log_ucs_over_ts" in r:
-            qs.append(np.exp(-r["log_ucs_over_ts"])
-                      / (targets["tensile_strength_mpa"] / targets["ucs_mpa"]))
-        if "cohesion_mpa" in targets and "cohesion_mpa" in deciding and "log_c_over_ucs" in r:
-            qs.append(np.exp(r["log_c_over_ucs"]) / (targets["cohesion_mpa"] / targets["ucs_mpa"]))
+    qs = _strength_ratios(r, targets, deciding, shape)
     if len(qs) > 1:
         q = np.stack(qs)
         worst = np.maximum(worst, (q.max(0) - q.min(0)) / (q.max(0) + q.min(0)))
     return worst
 
 
+def _strength_ratios(r: dict, targets: dict[str, float], deciding: Sequence[str],
+                     shape) -> list[np.ndarray]:
+    """The deciding strengths relative to the UCS, each over its target's:
+    ``q_k = (sim_k / sim_ucs) / (t_k / t_ucs)`` (the UCS itself: 1); none without a UCS
+    target."""
+    if "ucs_mpa" not in targets:
+        return []
+    qs = [np.ones(shape)]
+    if "tensile_strength_mpa" in targets and "tensile_strength_mpa" in deciding \
+            and "log_ucs_over_ts" in r:
+        qs.append(np.exp(-np.asarray(r["log_ucs_over_ts"]))
+                  / (targets["tensile_strength_mpa"] / targets["ucs_mpa"]))
+    if "cohesion_mpa" in targets and "cohesion_mpa" in deciding and "log_c_over_ucs" in r:
+        qs.append(np.exp(np.asarray(r["log_c_over_ucs"]))
+                  / (targets["cohesion_mpa"] / targets["ucs_mpa"]))
+    return qs
+
+
 def strength_factor(r: dict[str, float], targets: dict[str, float],
                     deciding: Sequence[str]) -> float:
     """The factor on the UCS that balances the strength errors (see :func:`worst_error`): the
     UCS to aim at is ``factor * targets['ucs_mpa']``."""
-    qs = [1.0]
-    if "tensile_strength_mpa" in targets and "tensile_strength_mpa" in deciding \
-            and "log_ucs_over_ts" in r:
-        qs.append(math.exp(-r["log_ucs_over_ts"])
-                  / (targets["tensile_strength_mpa"] / targets["ucs_mpa"]))
-    if "cohesion_mpa" in targets and "cohesion_mpa" in deciding and "log_c_over_ucs" in r:
-        qs.append(math.exp(r["log_c_over_ucs"]) / (targets["cohesion_mpa"] / targets["ucs_mpa"]))
+    qs = [float(q) for q in _strength_ratios(r, targets, deciding, ())] or [1.0]
     # with the UCS at s * target, each strength sits at s * q_k times its target: s = 2/(max+min)
     return 2.0 / (max(qs) + min(qs))
 
