@@ -77,9 +77,19 @@ class FakeLab:
             out["triaxial"] = p["triaxial"]
         return out
 
-    def evaluate_seed(self, params, seed, fidelity, confining, tests, velocity,
-                      model="parallel_bond", genesis=None):
-        p = self.props(model, params, seed, tests, confining, genesis)
+    def evaluate_seed(self, spec_data, store=None):
+        """The calibration's seed (rocklab.analysis.calibration._evaluate_seed): a
+        programme's run spec in, its properties out."""
+        material = dict(spec_data["material"])
+        model = material.pop("model")
+        tests = tuple(t["test"] for t in spec_data["tests"])
+        confining = next((t["confining_mpa"] for t in spec_data["tests"]
+                          if "confining_mpa" in t), ())
+        rect = spec_data["specimens"].get("rect") or spec_data["specimens"]["disk"]
+        genesis = {k: v for k, v in rect.items()
+                   if k not in ("shape", "width_mm", "length_mm", "diameter_mm", "seed")}
+        p = self.props(model, material, spec_data["run"]["seed"], tests, confining,
+                       genesis or None)
         p.pop("triaxial", None)
         return {k: v for k, v in p.items() if k != "tensile_strength_mpa" or "brazilian" in tests}
 
