@@ -9,11 +9,9 @@ from rocklab.runner import control_from_spec, default_workers
 from rocklab.spec.loader import SpecError
 from rocklab.spec.models import load_run_spec, spec_hash
 
-from test_run_spec import BASE, write  # noqa: E402  (tests/spec is on sys.path under pytest)
 
-
-def test_default_is_one_thread_and_keeps_the_old_hash(tmp_path):
-    spec = load_run_spec(write(tmp_path, BASE))
+def test_default_is_one_thread_and_keeps_the_old_hash(tmp_path, base_spec, write_spec):
+    spec = load_run_spec(write_spec(base_spec))
     assert spec.run.threads == 1
     assert control_from_spec(spec).threads == 1
     old = spec.model_dump(mode="json")
@@ -21,9 +19,9 @@ def test_default_is_one_thread_and_keeps_the_old_hash(tmp_path):
     assert spec_hash(spec) == spec_sha256(old)
 
 
-def test_threads_reach_the_engine_and_change_the_hash(tmp_path):
-    one = load_run_spec(write(tmp_path, BASE))
-    four = load_run_spec(write(tmp_path, BASE + "run: {threads: 4}\n"))
+def test_threads_reach_the_engine_and_change_the_hash(tmp_path, base_spec, write_spec):
+    one = load_run_spec(write_spec(base_spec))
+    four = load_run_spec(write_spec(base_spec + "run: {threads: 4}\n"))
     assert four.run.threads == 4 and control_from_spec(four).threads == 4
     assert spec_hash(four) != spec_hash(one)
 
@@ -37,8 +35,9 @@ def test_threads_reach_the_engine_and_change_the_hash(tmp_path):
     ("true", "run.threads: must be an integer"),
     ("5000", "run.threads: must be <= 1024 (got 5000)"),
 ])
-def test_bad_thread_counts_are_refused_with_file_line_and_field(tmp_path, value, message):
-    p = write(tmp_path, BASE + f"run:\n  threads: {value}\n")
+def test_bad_thread_counts_are_refused_with_file_line_and_field(tmp_path, value, message, base_spec,
+                                                                write_spec):
+    p = write_spec(base_spec + f"run:\n  threads: {value}\n")
     with pytest.raises(SpecError) as exc:
         load_run_spec(p)
     assert f"{p}:23: {message}" in str(exc.value)
