@@ -40,8 +40,6 @@ import pytest
 from rocklab.analysis.diagnosis import MeasuredView, SimulatedSet, run_effects
 from rocklab.analysis.synthetic import blind_dataset, simulated_side_seed, surrogate_runs
 
-from test_effects import PAPER_TABLE5_REACH
-
 REALISATIONS = 10
 CONF = (10.0, 20.0, 30.0, 40.0, 50.0)  # up to 0.5 sigma_ci (100 MPa)
 
@@ -50,14 +48,14 @@ def _miscalibration(rng) -> float:
     return 1.0 + rng.choice([-1.0, 1.0]) * rng.uniform(0.10, 0.20)
 
 
-def _diagnose(folder, seed: int, **hidden) -> dict[str, bool | None]:
+def _diagnose(folder, seed: int, reach: dict, **hidden) -> dict[str, bool | None]:
     rng = np.random.default_rng(50_000 + seed)
     ds = blind_dataset(folder / f"s{seed}", seed=seed, confinements=CONF, **hidden)
     runs = surrogate_runs(ucs_mpa=100.0 * _miscalibration(rng), young_gpa=40.0 * _miscalibration(rng),
                           friction_angle_deg=40.0 * _miscalibration(rng), confinements=CONF,
                           seeds=6, seed_cov=0.04, seed=simulated_side_seed(seed))
     res = run_effects(MeasuredView.from_dataset(ds), SimulatedSet({}, runs, "surrogate"),
-                      design_ranges=PAPER_TABLE5_REACH)
+                      design_ranges=reach)
     return {r.effect: r.detected for r in res}
 
 
@@ -87,16 +85,18 @@ CASES = {
 
 
 @pytest.mark.parametrize("case", sorted(CASES))
-def test_hidden_effect_is_named_and_its_null_twin_gives_nothing(case, tmp_path):
+def test_hidden_effect_is_named_and_its_null_twin_gives_nothing(case, tmp_path, paper_table5_reach):
     effect, hidden, null = CASES[case]
-    found = [_diagnose(tmp_path / "h", s, **hidden) for s in range(REALISATIONS)]
+    found = [_diagnose(tmp_path / "h", s, paper_table5_reach, **hidden)
+             for s in range(REALISATIONS)]
     assert sum(bool(f[effect]) for f in found) >= REALISATIONS - 1, found
     # a convex envelope puts the line through the confined peaks under the UCS: the
     # envelope-intercept finding is the same cause (interlock), not a false alarm
     same_cause = {effect} | ({"envelope_intercept"} if effect == "envelope_convexity" else set())
     others = sum(any(v for k, v in f.items() if k not in same_cause) for f in found)
     assert others <= 1, found
-    twins = [_diagnose(tmp_path / "n", s, **null) for s in range(REALISATIONS)]
+    twins = [_diagnose(tmp_path / "n", s, paper_table5_reach, **null)
+             for s in range(REALISATIONS)]
     # the null twin is testable for the same effect, and nothing is found in it
     assert all(t[effect] is not None for t in twins), twins
     assert sum(any(bool(v) for v in t.values()) for t in twins) <= 1, twins

@@ -11,23 +11,23 @@ from rocklab.analysis.diagnosis.gain import cross_validated_gain
 from rocklab.analysis.diagnosis.report import write_diagnosis
 from rocklab.analysis.synthetic import blind_dataset, surrogate_runs
 
-from test_effects import PAPER_TABLE5_REACH
-
 CONF = (10.0, 20.0, 30.0, 40.0, 50.0)
 
 
-def _diagnosis(tmp_path, **hidden) -> Diagnosis:
+def _diagnosis(tmp_path, reach: dict, **hidden) -> Diagnosis:
     ds = blind_dataset(tmp_path / "data", seed=3, confinements=CONF, **hidden)
     meas = MeasuredView.from_dataset(ds)
     base = SimulatedSet({}, surrogate_runs(ucs_mpa=85.0, young_gpa=46.0, friction_angle_deg=34.0,
                                            confinements=CONF, seed=1), "surrogate")
     return Diagnosis("synthetic", "surrogate", base.seeds, {}, "closed form",
-                     run_effects(meas, base, design_ranges=PAPER_TABLE5_REACH),
+                     run_effects(meas, base, design_ranges=reach),
                      base, meas)
 
 
-def test_report_leads_with_the_answer_and_has_one_captioned_figure_per_finding(tmp_path):
-    d = _diagnosis(tmp_path, envelope_law="hoek_brown", envelope_shape=25.0, n_ucs_peaks=2)
+def test_report_leads_with_the_answer_and_has_one_captioned_figure_per_finding(tmp_path,
+                                                                               paper_table5_reach):
+    d = _diagnosis(tmp_path, paper_table5_reach, envelope_law="hoek_brown", envelope_shape=25.0,
+                   n_ucs_peaks=2)
     assert [r.effect for r in d.findings] == ["envelope_curvature"]
     # an extended model that follows the measured curvature, and a real cross-validation of it
     ext = SimulatedSet({}, surrogate_runs(ucs_mpa=100.0, young_gpa=40.0, friction_angle_deg=40.0,
@@ -59,8 +59,8 @@ def test_report_leads_with_the_answer_and_has_one_captioned_figure_per_finding(t
     assert {"cause", "extension", "extension_contact_model", "evidence"} <= set(doc["findings"][0])
 
 
-def test_report_without_findings_says_so_first(tmp_path):
-    d = _diagnosis(tmp_path)
+def test_report_without_findings_says_so_first(tmp_path, paper_table5_reach):
+    d = _diagnosis(tmp_path, paper_table5_reach)
     assert d.findings == []
     write_diagnosis(d, tmp_path / "out")
     report = (tmp_path / "out" / "report.md").read_text().splitlines()
@@ -68,8 +68,8 @@ def test_report_without_findings_says_so_first(tmp_path):
     assert "crack_closure" in report[4] and "envelope_curvature" in report[4]
 
 
-def test_a_curvature_not_found_says_what_the_data_would_have_found(tmp_path):
-    d = _diagnosis(tmp_path)
+def test_a_curvature_not_found_says_what_the_data_would_have_found(tmp_path, paper_table5_reach):
+    d = _diagnosis(tmp_path, paper_table5_reach)
     write_diagnosis(d, tmp_path / "out")
     report = (tmp_path / "out" / "report.md").read_text()
     checked = report.split("## Checked and not found")[1]

@@ -199,21 +199,6 @@ def test_intercept_ratio_against_the_reachable_range():
 
 
 # ---- the orchestration on closed-form data: exactly the hidden effect -----------------------
-def _paper_reach() -> dict:
-    """The reach of the paper's PFC2D parallel bonds (Dang et al. 2021, Table 5): UCS/TS
-    11.2-30.4, theta 17.9-47.1 deg. The synthetic data sets of these orchestration tests vary
-    over that range and are about the other effects, so they give it explicitly (the diagnosis
-    itself judges against rocklab's measured reach, checks.family_reach)."""
-    from rocklab.analysis.calibration import TABLE5_COLUMNS
-    from rocklab.analysis.diagnosis.checks import table_reach
-    from rocklab.data.reference import paper_table
-
-    return table_reach(paper_table("table5"), TABLE5_COLUMNS)
-
-
-PAPER_TABLE5_REACH = _paper_reach()
-
-
 def _fake_sim(curve_eps_c=0.0, seeds=6, cov=0.04, seed=0, conf=(), ts=10.0):
     rng = np.random.default_rng(seed)
     runs = []
@@ -230,58 +215,58 @@ def _fake_sim(curve_eps_c=0.0, seeds=6, cov=0.04, seed=0, conf=(), ts=10.0):
     return SimulatedSet({}, runs, "closed-form")
 
 
-def test_run_effects_names_exactly_the_hidden_toe(tmp_path):
+def test_run_effects_names_exactly_the_hidden_toe(tmp_path, paper_table5_reach):
     ds = toe_dataset(tmp_path / "toe", eps_c=3e-4, n_specimens=4, seed=1, ucs_cov=0.03)
     found = {r.effect: r.detected for r in run_effects(MeasuredView.from_dataset(ds), _fake_sim(),
-                                                 design_ranges=PAPER_TABLE5_REACH)}
+                                                 design_ranges=paper_table5_reach)}
     assert found["crack_closure"] is True
     assert [e for e, d in found.items() if d] == ["crack_closure"]
     null = toe_dataset(tmp_path / "null", eps_c=0.0, n_specimens=4, seed=2, ucs_cov=0.03)
     found = {r.effect: r.detected for r in run_effects(MeasuredView.from_dataset(null), _fake_sim(),
-                                                 design_ranges=PAPER_TABLE5_REACH)}
+                                                 design_ranges=paper_table5_reach)}
     assert not any(found.values())
     assert found["envelope_curvature"] is None  # no confinement at all: not testable
 
 
-def test_run_effects_names_exactly_the_hidden_curvature(tmp_path):
+def test_run_effects_names_exactly_the_hidden_curvature(tmp_path, paper_table5_reach):
     conf = (12.0, 24.0, 36.0, 48.0, 60.0)
     ds = envelope_dataset(tmp_path / "hb", 100.0, 25.0, (0,) + conf, replicates=3, cov=0.03, seed=1)
     res = {r.effect: r for r in run_effects(MeasuredView.from_dataset(ds), _fake_sim(conf=conf),
-                                                 design_ranges=PAPER_TABLE5_REACH)}
+                                                 design_ranges=paper_table5_reach)}
     assert res["envelope_curvature"].detected is True
     assert [e for e, r in res.items() if r.detected] == ["envelope_curvature"]
     assert res["crack_closure"].detected is None  # peaks only: no curves
     lin = envelope_dataset(tmp_path / "mc", 100.0, None, (0,) + conf, replicates=3, cov=0.03,
                            seed=2, friction_angle_deg=40.0)
     res = {r.effect: r for r in run_effects(MeasuredView.from_dataset(lin), _fake_sim(conf=conf),
-                                                 design_ranges=PAPER_TABLE5_REACH)}
+                                                 design_ranges=paper_table5_reach)}
     assert not any(r.detected for r in res.values())
 
 
-def test_programme_dataset_hides_a_toe_and_a_curvature_and_nothing_else(tmp_path):
+def test_programme_dataset_hides_a_toe_and_a_curvature_and_nothing_else(tmp_path, paper_table5_reach):
     # the data set benchmarks/diagnose_fast.py times: 3 curves, 12 triaxial + 3 UCS peaks
     conf = (10.0, 20.0, 35.0, 50.0)
     ds = programme_dataset(tmp_path / "both", eps_c=3e-4, m_i=15.0, seed=0)
     assert sum(s.curve is not None for s in ds.specimens) == 3
     assert sum(s.test in ("ucs", "triaxial") for s in ds.specimens) == 15
     res = {r.effect: r.detected for r in run_effects(MeasuredView.from_dataset(ds), _fake_sim(conf=conf),
-                                                 design_ranges=PAPER_TABLE5_REACH)}
+                                                 design_ranges=paper_table5_reach)}
     assert [e for e, d in res.items() if d] == ["crack_closure", "envelope_curvature"]
     null = programme_dataset(tmp_path / "null", eps_c=0.0, m_i=None, seed=1, tensile_mpa=10.0)
     assert any(s.test == "brazilian" for s in null.specimens)
     res = {r.effect: r.detected for r in run_effects(MeasuredView.from_dataset(null), _fake_sim(conf=conf),
-                                                 design_ranges=PAPER_TABLE5_REACH)}
+                                                 design_ranges=paper_table5_reach)}
     assert not any(res.values()), res
 
 
-def test_run_effects_names_exactly_the_hidden_scatter(tmp_path):
+def test_run_effects_names_exactly_the_hidden_scatter(tmp_path, paper_table5_reach):
     ds = scatter_dataset(tmp_path / "sc", 100.0, 0.25, 10.0, n=6, seed=1)
     res = {r.effect: r.detected for r in run_effects(MeasuredView.from_dataset(ds), _fake_sim(),
-                                                 design_ranges=PAPER_TABLE5_REACH)}
+                                                 design_ranges=paper_table5_reach)}
     assert [e for e, d in res.items() if d] == ["strength_scatter"]
     ds = scatter_dataset(tmp_path / "sc0", 100.0, 0.04, 10.0, n=6, seed=2)
     res = {r.effect: r.detected for r in run_effects(MeasuredView.from_dataset(ds), _fake_sim(),
-                                                 design_ranges=PAPER_TABLE5_REACH)}
+                                                 design_ranges=paper_table5_reach)}
     assert not any(res.values())
 
 
