@@ -1,4 +1,6 @@
-"""Shared fixtures: an isolated specimen cache per test session."""
+"""Shared fixtures: an isolated specimen cache per test session, the CLI runner, and hand-built
+lab-test results (fake runs, no engine) for the results and CLI tests."""
+import math
 import os
 
 # One numba thread for the whole test process, set before numba starts its threading layer:
@@ -8,6 +10,7 @@ import os
 # NUMBA_NUM_THREADS to a different value once the threads have been launched").
 os.environ["NUMBA_NUM_THREADS"] = "1"
 
+import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 from hypothesis import HealthCheck, settings  # noqa: E402
 
@@ -32,3 +35,129 @@ settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 def _rocklab_cache(tmp_path_factory):
     os.environ.setdefault("ROCKLAB_CACHE_DIR", str(tmp_path_factory.mktemp("rocklab-cache")))
     yield
+
+
+# ---- fake runs: hand-built lab-test results (no engine run) ---------------------------------
+# The builders are plain functions here, handed to the tests by the fixtures below (a test module
+# never imports another test file); rocklab is imported inside them, not when pytest starts.
+def _fake_frame(label: str, step: int, strain: float, nx: int = 6, ny: int = 10,
+                broken: int = 0):
+    """A grid of touching disks with bonds to the right and up neighbours."""
+    from rocklab.labtests.base import Frame
+
+    r = 0.5e-3
+    ii, jj = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
+    x = (2 * r * ii).ravel().astype(float)
+    y = (2 * r * jj).ravel().astype(float)
+    idx = np.arange(nx * ny).reshape(nx, ny)
+    pairs = np.concatenate([np.column_stack([idx[:-1, :].ravel(), idx[1:, :].ravel()]),
+                            np.column_stack([idx[:, :-1].ravel(), idx[:, 1:].ravel()])])
+    state = np.full(len(pairs), 3, dtype=np.uint8)
+    state[:broken] = 1
+    state[broken: 2 * broken] = 2
+    rng = np.random.default_rng(step)
+    n = nx * ny
+    return Frame(label, step, strain, x, y, np.full(n, r), rng.normal(size=n) * 1e-3,
+                 rng.normal(size=n) * 1e-3, rng.normal(size=n), pairs[:, 0].astype(np.int64),
+                 pairs[:, 1].astype(np.int64), state, rng.normal(size=len(pairs)) * 10.0)
+
+
+def _fake_curves(n: int = 30, prefix: str = "", peak: float = 80.0) -> dict:
+    eps = np.linspace(0, 0.01, n)
+    sig = peak * np.sin(np.linspace(0, 0.8 * math.pi, n))
+    return {prefix + "axial_strain": eps, prefix + "axial_stress_mpa": sig,
+            prefix + "lateral_strain": -0.25 * eps,
+            prefix + "top_force_n": sig * 1e3, prefix + "kinetic_energy_j": eps * 1e-3,
+            prefix + "n_cracks_tensile": np.floor(np.linspace(0, 40, n)),
+            prefix + "n_cracks_shear": np.floor(np.linspace(0, 10, n)),
+            prefix + "time_s": eps * 10, prefix + "step": np.arange(n, dtype=np.int64) * 250}
+
+
+def _fake_cracks(k: int = 12) -> dict:
+    rng = np.random.default_rng(1)
+    return {"step": np.arange(k, dtype=np.int64) * 400, "time_s": np.arange(k) * 1e-6,
+            "x_m": rng.uniform(0, 5e-3, k), "y_m": rng.uniform(0, 9e-3, k),
+            "particle_i": np.arange(k, dtype=np.int64), "particle_j": np.arange(k) + 1,
+            "mode": (1 + (np.arange(k) % 3 == 0)).astype(np.int8),
+            "normal_force_n": rng.normal(size=k), "shear_force_n": rng.normal(size=k),
+            "moment_nm": rng.normal(size=k)}
+
+
+def _fake_ucs():
+    from rocklab.labtests.base import TestResult
+
+    return TestResult(
+        test="ucs", params={"specimen": "s1", "platen_velocity_m_s": 0.05, "frames": 3},
+        curves=_fake_curves(), cracks=_fake_cracks(),
+        summary={"ucs_mpa": 80.0, "young_gpa": 30.5, "poisson": math.nan,
+                 "n_cracks_tensile": 40.0, "n_particles": 60.0},
+        checks={"force_imbalance_at_half_peak": 0.004},
+        warnings=["loading may be too fast: example"],
+        frames=[_fake_frame("start", 0, 0.0), _fake_frame("f1", 2500, 0.005, broken=2),
+                _fake_frame("peak", 3000, 0.006, broken=3),
+                _fake_frame("end", 7000, 0.01, broken=8)],
+        specimen_info={"porosity": 0.16, "seed_used": 3, "sizes": [1, 2]},
+        wall_s=1.5, steps=7000)
+
+
+def _fake_triaxial():
+    from rocklab.labtests.base import TestResult
+
+    curves = {}
+    for s3, pk in ((5, 100.0), (10, 120.0), (20, 160.0)):
+        curves.update(_fake_curves(25, f"c{s3}_", pk))
+    curves["envelope_sigma3_mpa"] = np.array([5.0, 10.0, 20.0])
+    curves["envelope_sigma1_mpa"] = np.array([100.0, 120.0, 160.0])
+    return TestResult(
+        test="triaxial", params={"specimen": "s1", "confining_mpa": [5.0, 10.0, 20.0]},
+        curves=curves, cracks=_fake_cracks(5),
+        summary={"c5_sigma1_peak_mpa": 100.0, "friction_angle_deg": 27.0,
+                 "cohesion_mpa": 20.0},
+        frames=[_fake_frame("c5_start", 0, 0.0), _fake_frame("c20_end", 9000, 0.01, broken=5)],
+        specimen_info={}, wall_s=3.0, steps=20000)
+
+
+def _fake_run(status: str = "complete"):
+    from rocklab.results.store import RunRecord, collect_provenance, spec_sha256
+
+    spec = {"name": "demo", "seed": 7, "specimens": {"s1": {"width_mm": 5.0}},
+            "tests": [{"ucs": {"specimen": "s1"}}, {"triaxial": {"specimen": "s1"}}]}
+    prov = collect_provenance([{"name": "ucs", "group": "rocklab.labtests",
+                                "package": "rocklab", "version": "0.1.0"}],
+                              started="2025-01-01T00:00:00+00:00",
+                              finished="2025-01-01T00:01:00+00:00")
+    fr = _fake_frame("x", 0, 0.0)
+    specimens = {"s1": {"info": {"porosity": 0.16, "n": 60, "note": "grid"},
+                        "x": fr.x, "y": fr.y, "radius": fr.radius,
+                        "bond_pairs": np.column_stack([fr.bond_i, fr.bond_j])}}
+    return RunRecord(spec_resolved=spec, spec_hash=spec_sha256(spec), seed=7, provenance=prov,
+                     specimens=specimens, tests=[_fake_ucs(), _fake_triaxial()],
+                     summary={"ucs_mpa": 80.0, "young_gpa": 30.5, "cohesion_mpa": math.nan},
+                     status=status, error=None)
+
+
+@pytest.fixture(scope="session")
+def make_frame():
+    """``make_frame(label, step, strain, nx=6, ny=10, broken=0)``: a :class:`Frame` of a grid of
+    touching disks bonded to their right and up neighbours, ``broken`` bonds tensile and as many
+    shear cracks."""
+    return _fake_frame
+
+
+@pytest.fixture(scope="session")
+def make_ucs():
+    """``make_ucs()``: a UCS :class:`TestResult` with curves, cracks and four frames."""
+    return _fake_ucs
+
+
+@pytest.fixture(scope="session")
+def make_triaxial():
+    """``make_triaxial()``: a triaxial :class:`TestResult` at 5, 10 and 20 MPa."""
+    return _fake_triaxial
+
+
+@pytest.fixture(scope="session")
+def make_run():
+    """``make_run(status="complete")``: a :class:`RunRecord` of one specimen, a UCS and a
+    triaxial test."""
+    return _fake_run

@@ -147,20 +147,7 @@ def test_result_commands_on_non_results_exit_2(tmp_path, kind, cmd):
     assert res.stdout == ""
 
 
-def _fakes():
-    """tests/results/_fakes.py (the results tests' fake runs), loaded from its file: that
-    folder is on the path only while pytest collects it."""
-    import importlib.util
-
-    path = Path(__file__).parent / "results" / "_fakes.py"
-    spec = importlib.util.spec_from_file_location("_fakes", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-def _incomplete_result(tmp_path) -> Path:
-    make_run = _fakes().make_run
+def _incomplete_result(tmp_path, make_run) -> Path:
     from rocklab.results.store import write_run
 
     path = tmp_path / "result.h5"
@@ -168,8 +155,8 @@ def _incomplete_result(tmp_path) -> Path:
     return path
 
 
-def test_plot_and_out_checks_on_an_incomplete_result(tmp_path):
-    path = _incomplete_result(tmp_path)
+def test_plot_and_out_checks_on_an_incomplete_result(tmp_path, make_run):
+    path = _incomplete_result(tmp_path, make_run)
     blocker = tmp_path / "a-file"
     blocker.write_text("keep me")
     _bad(["plot", path, "--out", blocker], "--out", "existing file")
@@ -277,10 +264,10 @@ def test_line_progress_announces_interleaved_parallel_stages_once():
     assert buf.getvalue().splitlines()[-1].endswith("stage triaxial 5 MPa: started (test 2/1)")
 
 
-def test_run_to_a_pipe_prints_a_line_per_stage_and_test(tmp_path, monkeypatch):
+def test_run_to_a_pipe_prints_a_line_per_stage_and_test(tmp_path, monkeypatch, make_ucs):
     import rocklab.runner
 
-    ucs = _fakes().make_ucs()
+    ucs = make_ucs()
 
     def fake_run_spec(spec, progress=None, on_test_done=None, specimen_loader=None, **_kw):
         assert progress is not None  # not --quiet: a progress reporter even without a terminal

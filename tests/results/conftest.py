@@ -1,12 +1,11 @@
-"""Fixtures for the results tests (the fakes live in _fakes.py)."""
+"""Fixtures for the results tests (the fake-run builders are fixtures of tests/conftest.py)."""
 import pytest
 
-from _fakes import make_run
 from rocklab.results.store import write_run
 
 
 @pytest.fixture
-def run_record():
+def run_record(make_run):
     return make_run()
 
 

@@ -4,7 +4,6 @@ import math
 import numpy as np
 import pytest
 
-from _fakes import make_frame, make_run
 from rocklab.labtests.base import Frame, FrameSampler, TestResult
 from rocklab.results import derived
 from rocklab.results.figures import (plot_brazilian_load, plot_failure_pattern, plot_mohr,
@@ -17,7 +16,7 @@ def _fig_ax(polar=False):
     return Figure().add_subplot(projection="polar" if polar else None)
 
 
-def test_crack_geometry_is_across_the_bond():
+def test_crack_geometry_is_across_the_bond(make_frame):
     """A bond between horizontal neighbours cracks as a vertical segment through the contact
     point, of width 2 lambda min(R1, R2); so an axial split is a vertical line of cracks."""
     fr = make_frame("end", 100, 0.01)
@@ -107,7 +106,7 @@ def test_brazilian_load_matches_the_reported_ts():
                for lab in ax.get_legend_handles_labels()[1])
 
 
-def test_rose_and_mohr():
+def test_rose_and_mohr(make_run):
     run = make_run()
     ax = plot_rose(run.tests[0], _fig_ax(polar=True))
     assert "12 cracks" in ax.get_title()
@@ -119,7 +118,7 @@ def test_rose_and_mohr():
     assert any(lab.startswith("Mohr–Coulomb τ = C + σ tan θ: θ = 30.0°") for lab in labels)
 
 
-def test_plot_run_writes_the_new_figures(tmp_path):
+def test_plot_run_writes_the_new_figures(tmp_path, make_run):
     run = make_run()
     names = {p.name for p in plot_run(run, tmp_path, formats=("svg",))}
     for stem in ("0_ucs_stress_strain", "0_ucs_failure_frames", "0_ucs_rose",
@@ -127,7 +126,7 @@ def test_plot_run_writes_the_new_figures(tmp_path):
         assert f"{stem}.svg" in names
 
 
-def test_frames_around_peak():
+def test_frames_around_peak(make_run):
     ucs = make_run().tests[0]
     labels = [f.label for f in derived.frames_around_peak(ucs)]
     assert labels == ["f1", "peak", "end"]

@@ -12,7 +12,6 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from _fakes import make_run
 from rocklab.cli import app
 from rocklab.results.report import ReportError, report_kind, write_report
 from rocklab.results.store import write_run, write_summary_json
@@ -50,7 +49,7 @@ def _parse(path):
 
 
 @pytest.fixture
-def run_dir(tmp_path):
+def run_dir(tmp_path, make_run):
     d = tmp_path / "run"
     d.mkdir()
     run = make_run()

@@ -6,7 +6,6 @@ import h5py
 import numpy as np
 import pytest
 
-from _fakes import make_run, make_ucs
 from rocklab.results.store import (
     RunRecord,
     RunWriter,
@@ -94,7 +93,7 @@ def test_unit_of(key, unit):
     assert unit_of(key) == unit
 
 
-def test_no_overwrite_without_force(tmp_path, run_record):
+def test_no_overwrite_without_force(tmp_path, run_record, make_run):
     path = tmp_path / "run.h5"
     write_run(path, run_record)
     before = path.read_bytes()
@@ -109,7 +108,7 @@ def test_no_overwrite_without_force(tmp_path, run_record):
     assert read_run(path).seed == 99
 
 
-def test_status_on_exception_is_failed(tmp_path):
+def test_status_on_exception_is_failed(tmp_path, make_ucs):
     path = tmp_path / "run.h5"
     with pytest.raises(RuntimeError):
         with RunWriter(path, spec_resolved={"a": 1}, seed=3) as w:
@@ -127,7 +126,7 @@ def test_status_on_exception_is_failed(tmp_path):
     assert back.provenance["finished"] is not None
 
 
-def test_keyboard_interrupt_leaves_incomplete(tmp_path):
+def test_keyboard_interrupt_leaves_incomplete(tmp_path, make_ucs):
     path = tmp_path / "run.h5"
     with pytest.raises(KeyboardInterrupt):
         with RunWriter(path) as w:
@@ -138,7 +137,7 @@ def test_keyboard_interrupt_leaves_incomplete(tmp_path):
     assert len(read_run(path).tests) == 1
 
 
-def test_hard_kill_never_looks_finished(tmp_path):
+def test_hard_kill_never_looks_finished(tmp_path, make_ucs):
     """A writer that never reaches close (process killed) leaves 'incomplete' on disk."""
     path = tmp_path / "run.h5"
     w = RunWriter(path)
@@ -153,7 +152,7 @@ def test_hard_kill_never_looks_finished(tmp_path):
     w.close(ok=True)  # no-op
 
 
-def test_close_not_ok_marks_failed(tmp_path):
+def test_close_not_ok_marks_failed(tmp_path, make_ucs):
     path = tmp_path / "run.h5"
     w = RunWriter(path)
     w.close(ok=False, error="ucs: specimen missing")
@@ -162,7 +161,7 @@ def test_close_not_ok_marks_failed(tmp_path):
         w.add_test(make_ucs())
 
 
-def test_clean_exit_completes(tmp_path):
+def test_clean_exit_completes(tmp_path, make_ucs):
     path = tmp_path / "run.h5"
     with RunWriter(path, spec_resolved={"x": [1, 2]}, seed=5) as w:
         w.add_test(make_ucs())
@@ -174,7 +173,7 @@ def test_clean_exit_completes(tmp_path):
         assert key in back.provenance
 
 
-def test_write_run_keeps_incomplete_status(tmp_path):
+def test_write_run_keeps_incomplete_status(tmp_path, make_run):
     run = make_run(status="incomplete")
     run.error = "interrupted: KeyboardInterrupt"
     write_run(tmp_path / "r.h5", run)

@@ -6,7 +6,6 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
-from _fakes import make_run
 from rocklab.results.figures import envelope_points, plot_run, stages
 from rocklab.results.store import write_run
 from rocklab.results.vtk import export_vtk
@@ -34,7 +33,7 @@ def read_vtu(path):
     return piece, arrays
 
 
-def test_vtk_export(tmp_path):
+def test_vtk_export(tmp_path, make_run):
     run = make_run()
     h5 = write_run(tmp_path / "run.h5", run)
     files = export_vtk(h5, tmp_path / "vtk")
@@ -93,7 +92,7 @@ def test_vtk_export(tmp_path):
         assert (tmp_path / "vtk" / d.attrib["file"]).exists()
 
 
-def test_vtk_every(tmp_path):
+def test_vtk_every(tmp_path, make_run):
     run = make_run()
     files = export_vtk(run, tmp_path, every=2)
     spheres = sorted(p for p in files if "0_ucs-spheres" in p.name and "peak" not in p.name)
@@ -107,7 +106,7 @@ def _is_png(path):
     return path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_figures(tmp_path):
+def test_figures(tmp_path, make_run):
     h5 = write_run(tmp_path / "run.h5", make_run())
     files = plot_run(h5, tmp_path / "fig")
     names = {p.name for p in files}
@@ -124,7 +123,7 @@ def test_figures(tmp_path):
             assert b"<svg" in p.read_bytes()[:2000]
 
 
-def test_stage_detection_and_envelope_points():
+def test_stage_detection_and_envelope_points(make_run):
     run = make_run()
     tri = run.tests[1]
     assert stages(tri.curves) == ["c5_", "c10_", "c20_"]
@@ -139,7 +138,7 @@ def test_stage_detection_and_envelope_points():
     np.testing.assert_allclose(s1, [max(tri.curves[f"c{s}_axial_stress_mpa"]) for s in (5, 10, 20)])
 
 
-def test_figures_from_record_without_frames(tmp_path):
+def test_figures_from_record_without_frames(tmp_path, make_run):
     run = make_run()
     for t in run.tests:
         t.frames = []
@@ -149,11 +148,10 @@ def test_figures_from_record_without_frames(tmp_path):
     assert not export_vtk(run, tmp_path / "vtk")  # nothing to export
 
 
-def test_failure_pattern_completed_from_crack_log():
+def test_failure_pattern_completed_from_crack_log(make_frame):
     """Broken bonds whose contact vanished from the frame are drawn from the crack log."""
     from matplotlib.figure import Figure
 
-    from _fakes import make_frame
     from rocklab.results.figures import _missing_cracks, plot_failure_pattern
 
     frame = make_frame("end", 5000, 0.01, broken=2)  # bonds 0,1 tensile; 2,3 shear
@@ -171,7 +169,7 @@ def test_failure_pattern_completed_from_crack_log():
     assert "tensile crack (2)" in labels and "shear crack (2)" in labels
 
 
-def test_envelope_figure_shows_the_ucs_and_the_measured_points():
+def test_envelope_figure_shows_the_ucs_and_the_measured_points(make_run):
     """Issue 11: the envelope figure carries the UCS point (part of the rock's fit) and the
     measured UCS, peaks and line beside the simulated ones."""
     import matplotlib
@@ -194,7 +192,7 @@ def test_envelope_figure_shows_the_ucs_and_the_measured_points():
                    for lab in bare.get_legend_handles_labels()[1])
 
 
-def test_paraview_state_file(tmp_path):
+def test_paraview_state_file(tmp_path, make_run):
     """rocklab.pvsm is well-formed XML, opens each test's spheres, bonds and cracks series and
     names only files that were written."""
     files = export_vtk(make_run(), tmp_path / "vtk")
