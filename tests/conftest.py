@@ -37,6 +37,19 @@ def _rocklab_cache(tmp_path_factory):
     yield
 
 
+@pytest.fixture(scope="session")
+def cli():
+    """The one CLI runner of the tests: typer's ``CliRunner()`` (``cli.invoke(app, args)``).
+
+    With click >= 8.2 there is no ``mix_stderr``: ``res.stderr`` is always captured apart,
+    ``res.stdout`` is stdout alone and ``res.output`` both streams as a terminal shows them.
+    The runner keeps no state between invocations, so one per session serves every test, the
+    hypothesis properties (no function-scoped fixture under @given) and module-scoped fixtures."""
+    from typer.testing import CliRunner
+
+    return CliRunner()
+
+
 # ---- fake runs: hand-built lab-test results (no engine run) ---------------------------------
 # The builders are plain functions here, handed to the tests by the fixtures below (a test module
 # never imports another test file); rocklab is imported inside them, not when pytest starts.

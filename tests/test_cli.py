@@ -5,11 +5,9 @@ import json
 import re
 
 import h5py
-from typer.testing import CliRunner
 
 from rocklab.cli import app
 
-runner = CliRunner()
 
 SPEC = """\
 schema_version: 1
@@ -42,12 +40,12 @@ def _spec(tmp_path, dataset):
     return p
 
 
-def test_run_writes_result_and_summary_then_refuses_to_overwrite(tmp_path):
+def test_run_writes_result_and_summary_then_refuses_to_overwrite(tmp_path, cli):
     from rocklab.data.reference import barun_dataset_path
 
     spec = _spec(tmp_path, barun_dataset_path())
     out = tmp_path / "out"
-    res = runner.invoke(app, ["run", str(spec), "--out", str(out), "--quiet"])
+    res = cli.invoke(app, ["run", str(spec), "--out", str(out), "--quiet"])
     assert res.exit_code == 0, res.output
     summary = json.loads((out / "summary.json").read_text())
     for key in ("ucs_mpa", "tensile_strength_mpa", "young_gpa", "poisson"):
@@ -59,37 +57,37 @@ def test_run_writes_result_and_summary_then_refuses_to_overwrite(tmp_path):
     with h5py.File(out / "result.h5") as f:
         assert f.attrs["status"] == "complete"
         assert "rect" in f["specimens"] and "disk" in f["specimens"]
-    again = runner.invoke(app, ["run", str(spec), "--out", str(out), "--quiet"])
+    again = cli.invoke(app, ["run", str(spec), "--out", str(out), "--quiet"])
     assert again.exit_code == 2 and "--force" in again.output
-    shown = runner.invoke(app, ["show", str(out / "result.h5")])
+    shown = cli.invoke(app, ["show", str(out / "result.h5")])
     assert shown.exit_code == 0 and "ucs_mpa" in shown.output
-    plotted = runner.invoke(app, ["plot", str(out / "result.h5"), "--out", str(tmp_path / "fig")])
+    plotted = cli.invoke(app, ["plot", str(out / "result.h5"), "--out", str(tmp_path / "fig")])
     assert plotted.exit_code == 0 and list((tmp_path / "fig").glob("*.png"))
-    vtk = runner.invoke(app, ["export", "vtk", str(out / "result.h5"), "--out", str(tmp_path / "vtk")])
+    vtk = cli.invoke(app, ["export", "vtk", str(out / "result.h5"), "--out", str(tmp_path / "vtk")])
     assert vtk.exit_code == 0 and list((tmp_path / "vtk").glob("*.pvd"))
 
 
-def test_bad_spec_exits_2_naming_file_line_and_field(tmp_path):
+def test_bad_spec_exits_2_naming_file_line_and_field(tmp_path, cli):
     p = tmp_path / "bad.yaml"
     p.write_text(SPEC.replace("DATASET", "x").replace("platen_velocity_m_s: 0.02, chunk_steps: 100}\n  - {test: brazilian",
                                                        "platen_velocity_m_s: -1, chunk_steps: 100}\n  - {test: brazilian"))
-    res = runner.invoke(app, ["run", str(p), "--out", str(tmp_path / "o"), "--quiet"])
+    res = cli.invoke(app, ["run", str(p), "--out", str(tmp_path / "o"), "--quiet"])
     assert res.exit_code == 2
     assert "tests[0].ucs.platen_velocity_m_s" in res.output and "bad.yaml:18" in res.output
-    missing = runner.invoke(app, ["run", str(tmp_path / "nope.yaml"), "--out", str(tmp_path / "o")])
+    missing = cli.invoke(app, ["run", str(tmp_path / "nope.yaml"), "--out", str(tmp_path / "o")])
     assert missing.exit_code == 2 and "nope.yaml" in missing.output
 
 
-def test_schema_and_plugins_list_the_builtins():
-    res = runner.invoke(app, ["schema"])
+def test_schema_and_plugins_list_the_builtins(cli):
+    res = cli.invoke(app, ["schema"])
     assert res.exit_code == 0 and "triaxial" in res.output
-    res = runner.invoke(app, ["plugins"])
+    res = cli.invoke(app, ["plugins"])
     assert res.exit_code == 0
     for name in ("ucs", "brazilian", "triaxial", "parallel_bond", "anova"):
         assert name in res.output
 
 
-def test_run_with_two_workers_gives_the_numbers_of_one(tmp_path):
+def test_run_with_two_workers_gives_the_numbers_of_one(tmp_path, cli):
     # the tests (and the triaxial confinements) in two worker processes: same summary numbers
     # as the serial run, tests reported in spec order, specimens stored once
     from rocklab.data.reference import barun_dataset_path
@@ -103,8 +101,8 @@ def test_run_with_two_workers_gives_the_numbers_of_one(tmp_path):
     summaries = {}
     for n in (1, 2):
         out = tmp_path / f"w{n}"
-        res = runner.invoke(app, ["run", str(spec), "--out", str(out), "--quiet",
-                                  "--workers", str(n)])
+        res = cli.invoke(app, ["run", str(spec), "--out", str(out), "--quiet",
+                               "--workers", str(n)])
         assert res.exit_code == 0, res.output
         doc = json.loads((out / "summary.json").read_text())
         assert doc["provenance"]["workers"] == n
@@ -122,7 +120,7 @@ def test_run_with_two_workers_gives_the_numbers_of_one(tmp_path):
     assert two["tests"][2]["summary"]["friction_angle_deg"] > 0
 
 
-def test_a_test_failing_in_a_worker_marks_the_run_failed(tmp_path):
+def test_a_test_failing_in_a_worker_marks_the_run_failed(tmp_path, cli):
     # a confinement that cannot be reached in 1000 steps raises in its worker: the run exits 1,
     # the result file is marked failed, and the other tasks are stopped rather than awaited
     from rocklab.data.reference import barun_dataset_path
@@ -133,7 +131,7 @@ def test_a_test_failing_in_a_worker_marks_the_run_failed(tmp_path):
         "  - {test: triaxial, specimen: rect, confining_mpa: [400, 500], chunk_steps: 100,"
         " max_confinement_steps: 1000}\nmeasured:"))
     out = tmp_path / "out"
-    res = runner.invoke(app, ["run", str(spec), "--out", str(out), "--quiet", "--workers", "2"])
+    res = cli.invoke(app, ["run", str(spec), "--out", str(out), "--quiet", "--workers", "2"])
     assert res.exit_code == 1, res.output
     # both confinements fail; which worker fails first depends on the host's load
     assert re.search(r"RuntimeError: triaxial: confinement (400|500)\.0 MPa not reached",
@@ -143,7 +141,7 @@ def test_a_test_failing_in_a_worker_marks_the_run_failed(tmp_path):
         assert "RuntimeError" in f.attrs["error"]
 
 
-def test_run_replicated_on_packing_seeds_reports_mean_and_sd(tmp_path):
+def test_run_replicated_on_packing_seeds_reports_mean_and_sd(tmp_path, cli):
     # run.packing_seeds: the programme once per packing seed; summary.json holds the means and
     # the sample sds, each test says its seed, and the printed table shows mean ± sd
     spec = tmp_path / "rep.yaml"
@@ -151,8 +149,8 @@ def test_run_replicated_on_packing_seeds_reports_mean_and_sd(tmp_path):
                     .replace("  - {test: brazilian, specimen: disk, platen_velocity_m_s: 0.02, "
                              "chunk_steps: 100}\n", "")
                     + "run: {seed: 1, packing_seeds: [3, 4]}\n")
-    res = runner.invoke(app, ["run", str(spec), "--out", str(tmp_path / "out"), "--quiet",
-                              "--workers", "1"])
+    res = cli.invoke(app, ["run", str(spec), "--out", str(tmp_path / "out"), "--quiet",
+                           "--workers", "1"])
     assert res.exit_code == 0, res.output
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     tests = summary["tests"]

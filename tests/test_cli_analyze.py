@@ -4,12 +4,10 @@ import json
 import numpy as np
 import pandas as pd
 import pytest
-from typer.testing import CliRunner
 
 from rocklab.cli.analyze import analyze_app
 from rocklab.study.design import PAPER_FACTORS, PAPER_TABLE5_CSV
 
-runner = CliRunner()
 T5 = str(PAPER_TABLE5_CSV)
 RESPONSES = ["UCS_MPa", "TS_MPa", "E_GPa", "nu", "theta_deg", "C_MPa"]
 
@@ -20,9 +18,9 @@ def _need_table5():
         pytest.skip(f"reference data {PAPER_TABLE5_CSV} not available")
 
 
-def test_anova_defaults_json_and_figure(tmp_path):
+def test_anova_defaults_json_and_figure(tmp_path, cli):
     out, fig = tmp_path / "anova.json", tmp_path / "f.png"
-    res = runner.invoke(analyze_app, ["anova", T5, "--json", str(out), "--figure", str(fig)])
+    res = cli.invoke(analyze_app, ["anova", T5, "--json", str(out), "--figure", str(fig)])
     assert res.exit_code == 0, res.output
     data = json.loads(out.read_text())
     assert set(data) == {"responses", "alpha", "method"} and data["alpha"] == 0.05
@@ -41,10 +39,10 @@ def test_anova_defaults_json_and_figure(tmp_path):
     assert res.stderr == ""
 
 
-def test_anova_explicit_columns_and_alpha(tmp_path):
+def test_anova_explicit_columns_and_alpha(tmp_path, cli):
     out = tmp_path / "a.json"
-    res = runner.invoke(analyze_app, ["anova", T5, "--factors", "Ec_GPa, Ec_bond_GPa,lambda",
-                                      "--responses", "E_GPa", "--alpha", "0.01", "--json", str(out)])
+    res = cli.invoke(analyze_app, ["anova", T5, "--factors", "Ec_GPa, Ec_bond_GPa,lambda",
+                                   "--responses", "E_GPa", "--alpha", "0.01", "--json", str(out)])
     assert res.exit_code == 0, res.output
     data = json.loads(out.read_text())
     assert data["alpha"] == 0.01 and list(data["responses"]) == ["E_GPa"]
@@ -55,10 +53,10 @@ def test_anova_explicit_columns_and_alpha(tmp_path):
     np.testing.assert_allclose(facs["Ec_bond_GPa"]["ss"], 4039.6910, rtol=1e-7)  # SS unchanged
 
 
-def test_regression_json(tmp_path):
+def test_regression_json(tmp_path, cli):
     out = tmp_path / "r.json"
-    res = runner.invoke(analyze_app, ["regression", T5, "--responses", "UCS_MPa,TS_MPa",
-                                      "--json", str(out)])
+    res = cli.invoke(analyze_app, ["regression", T5, "--responses", "UCS_MPa,TS_MPa",
+                                   "--json", str(out)])
     assert res.exit_code == 0, res.output
     data = json.loads(out.read_text())
     ucs = data["responses"]["UCS_MPa"]
@@ -72,66 +70,66 @@ def test_regression_json(tmp_path):
     assert "UCS ~ σ̄_c + λ" in res.stdout
 
 
-def test_regression_all_factors_aic(tmp_path):
+def test_regression_all_factors_aic(tmp_path, cli):
     out = tmp_path / "r.json"
-    res = runner.invoke(analyze_app, ["regression", T5, "--responses", "UCS_MPa", "--all-factors",
-                                      "--criterion", "aic", "--json", str(out)])
+    res = cli.invoke(analyze_app, ["regression", T5, "--responses", "UCS_MPa", "--all-factors",
+                                   "--criterion", "aic", "--json", str(out)])
     assert res.exit_code == 0, res.output
     data = json.loads(out.read_text())
     assert data["significant_only"] is False and data["criterion"] == "aic"
     assert len(data["responses"]["UCS_MPa"]["candidates"]) == 9
 
 
-def test_missing_file_exits_2():
-    res = runner.invoke(analyze_app, ["anova", "no/such/table.csv"])
+def test_missing_file_exits_2(cli):
+    res = cli.invoke(analyze_app, ["anova", "no/such/table.csv"])
     assert res.exit_code == 2
     assert "no/such/table.csv" in res.stderr and "not found" in res.stderr
     assert res.stdout == ""
 
 
-def test_unknown_column_exits_2():
-    res = runner.invoke(analyze_app, ["anova", T5, "--factors", "Ec_GPa,sigma_c"])
+def test_unknown_column_exits_2(cli):
+    res = cli.invoke(analyze_app, ["anova", T5, "--factors", "Ec_GPa,sigma_c"])
     assert res.exit_code == 2
     assert "'sigma_c'" in res.stderr and T5 in res.stderr
-    res = runner.invoke(analyze_app, ["regression", T5, "--responses", "UCS"])
+    res = cli.invoke(analyze_app, ["regression", T5, "--responses", "UCS"])
     assert res.exit_code == 2 and "'UCS'" in res.stderr
 
 
-def test_non_numeric_column_exits_2(tmp_path):
+def test_non_numeric_column_exits_2(tmp_path, cli):
     t = pd.read_csv(PAPER_TABLE5_CSV)
     t["operator"] = ["alice", "bob"] * 16
     path = tmp_path / "labelled.csv"
     t.to_csv(path, index=False)
-    res = runner.invoke(analyze_app, ["anova", str(path), "--responses", "operator"])
+    res = cli.invoke(analyze_app, ["anova", str(path), "--responses", "operator"])
     assert res.exit_code == 2
     assert "'operator'" in res.stderr and "not numeric" in res.stderr and str(path) in res.stderr
-    res = runner.invoke(analyze_app, ["regression", str(path), "--factors", "operator,mu",
-                                      "--responses", "UCS_MPa"])
+    res = cli.invoke(analyze_app, ["regression", str(path), "--factors", "operator,mu",
+                                   "--responses", "UCS_MPa"])
     assert res.exit_code == 2 and "'operator'" in res.stderr
 
 
-def test_bad_options_and_bad_csv_exit_2(tmp_path):
-    res = runner.invoke(analyze_app, ["anova", T5, "--alpha", "1.5"])
+def test_bad_options_and_bad_csv_exit_2(tmp_path, cli):
+    res = cli.invoke(analyze_app, ["anova", T5, "--alpha", "1.5"])
     assert res.exit_code == 2 and "alpha" in res.stderr
-    res = runner.invoke(analyze_app, ["regression", T5, "--criterion", "r2"])
+    res = cli.invoke(analyze_app, ["regression", T5, "--criterion", "r2"])
     assert res.exit_code == 2 and "criterion" in res.stderr
     empty = tmp_path / "empty.csv"
     empty.write_text("")
-    res = runner.invoke(analyze_app, ["anova", str(empty)])
+    res = cli.invoke(analyze_app, ["anova", str(empty)])
     assert res.exit_code == 2 and str(empty) in res.stderr
 
 
-def test_saturated_model_exits_2(tmp_path):
+def test_saturated_model_exits_2(tmp_path, cli):
     t = pd.read_csv(PAPER_TABLE5_CSV).iloc[:16]   # 16 runs cannot carry 9 x 3 factor df
     path = tmp_path / "half.csv"
     t.to_csv(path, index=False)
-    res = runner.invoke(analyze_app, ["anova", str(path), "--responses", "UCS_MPa"])
+    res = cli.invoke(analyze_app, ["anova", str(path), "--responses", "UCS_MPa"])
     assert res.exit_code == 2 and "saturated" in res.stderr
 
 
-def test_anova_figure_without_a_suffix_names_the_files_it_writes(tmp_path):
+def test_anova_figure_without_a_suffix_names_the_files_it_writes(tmp_path, cli):
     fig = tmp_path / "fstats"
-    res = runner.invoke(analyze_app, ["anova", T5, "--responses", "UCS_MPa", "--figure", str(fig)])
+    res = cli.invoke(analyze_app, ["anova", T5, "--responses", "UCS_MPa", "--figure", str(fig)])
     assert res.exit_code == 0, res.output
     png, svg = tmp_path / "fstats.png", tmp_path / "fstats.svg"
     assert png.is_file() and svg.is_file() and not fig.exists()
@@ -139,7 +137,7 @@ def test_anova_figure_without_a_suffix_names_the_files_it_writes(tmp_path):
     assert f"wrote {png} and {svg}" in text
 
 
-def test_regression_prints_terms_as_the_paper_writes_them(tmp_path):
+def test_regression_prints_terms_as_the_paper_writes_them(tmp_path, cli):
     from rocklab.labels import formula_label, term_label
 
     assert term_label("np.log(Ec_GPa)") == "ln(E_c)"
@@ -148,6 +146,6 @@ def test_regression_prints_terms_as_the_paper_writes_them(tmp_path):
     assert term_label('Q("lambda")') == "λ" and term_label("my_col") == "my_col"
     assert formula_label("nu", ["Intercept", "np.log(Ec_GPa)", "np.log(kn_ks)"]) == \
         "ν ~ ln(E_c) + ln(k_n/k_s)"
-    res = runner.invoke(analyze_app, ["regression", T5, "--responses", "nu"])
+    res = cli.invoke(analyze_app, ["regression", T5, "--responses", "nu"])
     assert res.exit_code == 0, res.output
     assert "np.log" not in res.stdout and "ln(" in res.stdout

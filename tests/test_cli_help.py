@@ -5,12 +5,9 @@ from __future__ import annotations
 import re
 
 import typer
-from typer.testing import CliRunner
 
 import rocklab
 from rocklab.cli import app
-
-runner = CliRunner()
 
 
 def _commands(cmd, path: tuple[str, ...] = ()):
@@ -45,8 +42,8 @@ def test_every_command_and_parameter_has_help_and_none_names_an_issue():
     assert not problems, "\n".join(problems)
 
 
-def test_version_prints_rocklabs_version_and_exits_0():
-    res = runner.invoke(app, ["--version"])
+def test_version_prints_rocklabs_version_and_exits_0(cli):
+    res = cli.invoke(app, ["--version"])
     assert res.exit_code == 0
     assert res.output.strip() == f"rocklab {rocklab.__version__}"
 

@@ -8,13 +8,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from typer.testing import CliRunner
 
 from rocklab.cli import app
 from rocklab.data.dataset import PLACEHOLDER, DatasetError, load_dataset
 from rocklab.spec.models import load_run_spec
 
-runner = CliRunner()
 ROOT = Path(__file__).resolve().parents[1]
 
 #: what a user of the template fills in (Barun dolomite's Table 1, sizes of its Table 3)
@@ -45,9 +43,9 @@ def _curve(peak: float) -> str:
     return "axial_strain,axial_stress_mpa,lateral_strain\n" + rows + "\n"
 
 
-def test_init_writes_a_template_that_names_its_placeholders_then_loads(tmp_path):
+def test_init_writes_a_template_that_names_its_placeholders_then_loads(tmp_path, cli):
     folder = tmp_path / "My Rock"
-    res = runner.invoke(app, ["init", str(folder)])
+    res = cli.invoke(app, ["init", str(folder)])
     assert res.exit_code == 0, res.output
     for name in ("dataset.yaml", "ucs_U1.csv", "spec.yaml"):
         assert (folder / name).is_file() and name in res.output
@@ -85,18 +83,18 @@ def test_init_writes_a_template_that_names_its_placeholders_then_loads(tmp_path)
     assert ds.curve("U1").peak_stress_mpa == pytest.approx(158.2)
 
 
-def test_init_refuses_to_overwrite_without_force(tmp_path):
-    assert runner.invoke(app, ["init", str(tmp_path / "r")]).exit_code == 0
+def test_init_refuses_to_overwrite_without_force(tmp_path, cli):
+    assert cli.invoke(app, ["init", str(tmp_path / "r")]).exit_code == 0
     (tmp_path / "r" / "dataset.yaml").write_text("mine\n")
-    res = runner.invoke(app, ["init", str(tmp_path / "r")])
+    res = cli.invoke(app, ["init", str(tmp_path / "r")])
     assert res.exit_code == 2 and "--force" in res.output and "dataset.yaml" in res.output
     assert (tmp_path / "r" / "dataset.yaml").read_text() == "mine\n"
-    res = runner.invoke(app, ["init", str(tmp_path / "r"), "--force", "--name", "granite-1"])
+    res = cli.invoke(app, ["init", str(tmp_path / "r"), "--force", "--name", "granite-1"])
     assert res.exit_code == 0
     assert "name: granite-1" in (tmp_path / "r" / "dataset.yaml").read_text()
-    assert runner.invoke(app, ["init", str(tmp_path / "s"), "--name", "Bad Name"]).exit_code == 2
+    assert cli.invoke(app, ["init", str(tmp_path / "s"), "--name", "Bad Name"]).exit_code == 2
     (tmp_path / "file").write_text("x")
-    assert runner.invoke(app, ["init", str(tmp_path / "file")]).exit_code == 2
+    assert cli.invoke(app, ["init", str(tmp_path / "file")]).exit_code == 2
 
 
 def test_the_cli_placeholder_is_the_data_sets():
@@ -105,21 +103,21 @@ def test_the_cli_placeholder_is_the_data_sets():
     assert init.PLACEHOLDER == PLACEHOLDER
 
 
-def test_run_given_a_study_file_says_use_study_run(tmp_path):
-    res = runner.invoke(app, ["run", str(ROOT / "specs" / "study_smoke.yaml"),
-                              "--out", str(tmp_path / "o")])
+def test_run_given_a_study_file_says_use_study_run(tmp_path, cli):
+    res = cli.invoke(app, ["run", str(ROOT / "specs" / "study_smoke.yaml"),
+                           "--out", str(tmp_path / "o")])
     assert res.exit_code == 2
     assert "this is a study file" in res.output and "rocklab study run" in res.output
     assert res.output.count("error:") == 1  # one line, not one per key
     assert not (tmp_path / "o").exists()
 
 
-def test_run_with_a_modulus_overflowing_in_si_units_is_exit_2_naming_the_field(tmp_path):
+def test_run_with_a_modulus_overflowing_in_si_units_is_exit_2_naming_the_field(tmp_path, cli):
     spec = tmp_path / "spec.yaml"
     text = (ROOT / "specs" / "quick_demo.yaml").read_text().replace("emod_gpa: 17.5",
                                                                      "emod_gpa: 1e300")
     spec.write_text(text)
-    res = runner.invoke(app, ["run", str(spec), "--out", str(tmp_path / "o"), "--quiet"])
+    res = cli.invoke(app, ["run", str(spec), "--out", str(tmp_path / "o"), "--quiet"])
     assert res.exit_code == 2
     line = next(i for i, ln in enumerate(text.splitlines(), 1) if "emod_gpa: 1e300" in ln)
     assert f"spec.yaml:{line}: material.parallel_bond.emod_gpa" in res.output

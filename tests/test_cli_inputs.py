@@ -14,14 +14,12 @@ import h5py
 import numpy as np
 import pandas as pd
 import pytest
-from typer.testing import CliRunner
 
 from rocklab import plugins
 from rocklab.cli import app
 from rocklab.cli.commands import LineProgress
 from rocklab.cli.common import format_problem
 
-runner = CliRunner()
 HEAVY = ("numpy", "scipy", "numba", "statsmodels", "dask", "matplotlib", "h5py", "pandas")
 
 SPEC = """\
@@ -45,15 +43,15 @@ tests:
 """
 
 
-def _invoke(args):
-    res = runner.invoke(app, [str(a) for a in args])
+def _invoke(cli, args):
+    res = cli.invoke(app, [str(a) for a in args])
     assert "Traceback" not in res.output, res.output
     assert res.exception is None or isinstance(res.exception, SystemExit), repr(res.exception)
     return res
 
 
-def _bad(args, *needles):
-    res = _invoke(args)
+def _bad(cli, args, *needles):
+    res = _invoke(cli, args)
     assert res.exit_code == 2, res.output
     for n in needles:
         assert str(n) in res.stderr, (n, res.stderr)
@@ -107,17 +105,17 @@ def toy_analysis():
     plugins.analyses._extra.pop("toy-mean", None)
 
 
-def test_a_registered_analysis_is_an_analyze_subcommand(tmp_path, toy_analysis):
+def test_a_registered_analysis_is_an_analyze_subcommand(tmp_path, toy_analysis, cli):
     table = tmp_path / "t.csv"
     pd.DataFrame({"a": [1.0, 2.0, 3.0], "b": [1, 1, 2]}).to_csv(table, index=False)
-    listed = _invoke(["analyze", "--help"])
+    listed = _invoke(cli, ["analyze", "--help"])
     assert "toy-mean" in listed.output and "anova" in listed.output
-    res = _invoke(["analyze", "toy-mean", table, "--column", "a", "--scale", "2",
-                   "--columns", "a,b", "--json", tmp_path / "o.json"])
+    res = _invoke(cli, ["analyze", "toy-mean", table, "--column", "a", "--scale", "2",
+                        "--columns", "a,b", "--json", tmp_path / "o.json"])
     assert res.exit_code == 0, res.output
     assert json.loads(res.stdout)["mean"] == 4.0
     assert json.loads((tmp_path / "o.json").read_text()) == {"mean": 4.0, "columns": ["a", "b"]}
-    _bad(["analyze", "toy-mean", table, "--column", "a", "--scale", "big"], "--scale", "'big'")
+    _bad(cli, ["analyze", "toy-mean", table, "--column", "a", "--scale", "big"], "--scale", "'big'")
 
 
 # ---- result files ----------------------------------------------------------------------------
@@ -129,7 +127,7 @@ def _foreign_h5(path: Path) -> Path:
 
 @pytest.mark.parametrize("kind", ["garbage", "empty", "truncated", "foreign", "folder"])
 @pytest.mark.parametrize("cmd", [["show"], ["plot"], ["export", "vtk"]])
-def test_result_commands_on_non_results_exit_2(tmp_path, kind, cmd):
+def test_result_commands_on_non_results_exit_2(tmp_path, kind, cmd, cli):
     path = tmp_path / "r.h5"
     if kind == "garbage":
         path.write_bytes(b"\x00garbage" * 100)
@@ -142,7 +140,7 @@ def test_result_commands_on_non_results_exit_2(tmp_path, kind, cmd):
         path.write_bytes((tmp_path / "full.h5").read_bytes()[:600])
     else:
         path.mkdir()
-    res = _bad([*cmd, path, *(["--out", tmp_path / "o"] if cmd != ["show"] else [])], str(path))
+    res = _bad(cli, [*cmd, path, *(["--out", tmp_path / "o"] if cmd != ["show"] else [])], str(path))
     assert not (tmp_path / "o").exists() or not any((tmp_path / "o").iterdir())
     assert res.stdout == ""
 
@@ -155,14 +153,14 @@ def _incomplete_result(tmp_path, make_run) -> Path:
     return path
 
 
-def test_plot_and_out_checks_on_an_incomplete_result(tmp_path, make_run):
+def test_plot_and_out_checks_on_an_incomplete_result(tmp_path, make_run, cli):
     path = _incomplete_result(tmp_path, make_run)
     blocker = tmp_path / "a-file"
     blocker.write_text("keep me")
-    _bad(["plot", path, "--out", blocker], "--out", "existing file")
-    _bad(["export", "vtk", path, "--out", blocker / "sub"], "--out", "cannot make a folder")
+    _bad(cli, ["plot", path, "--out", blocker], "--out", "existing file")
+    _bad(cli, ["export", "vtk", path, "--out", blocker / "sub"], "--out", "cannot make a folder")
     assert blocker.read_text() == "keep me"
-    res = _invoke(["plot", path, "--out", tmp_path / "fig"])
+    res = _invoke(cli, ["plot", path, "--out", tmp_path / "fig"])
     assert res.exit_code == 0, res.output
     assert "warning" in res.stderr and "'incomplete'" in res.stderr
     assert list((tmp_path / "fig").glob("*.png"))
@@ -175,16 +173,16 @@ def _spec(tmp_path, text=SPEC) -> Path:
     return p
 
 
-def test_run_refuses_a_folder_with_a_summary_but_no_result(tmp_path):
+def test_run_refuses_a_folder_with_a_summary_but_no_result(tmp_path, cli):
     out = tmp_path / "out"
     out.mkdir()
     (out / "summary.json").write_text('{"old": 1}')
-    _bad(["run", _spec(tmp_path), "--out", out, "--quiet"], "summary.json", "--force")
+    _bad(cli, ["run", _spec(tmp_path), "--out", out, "--quiet"], "summary.json", "--force")
     assert (out / "summary.json").read_text() == '{"old": 1}'
-    _bad(["run", _spec(tmp_path), "--out", tmp_path / "spec.yaml"], "--out", "existing file")
+    _bad(cli, ["run", _spec(tmp_path), "--out", tmp_path / "spec.yaml"], "--out", "existing file")
 
 
-def test_run_force_with_a_failing_run_leaves_no_old_summary(tmp_path, monkeypatch):
+def test_run_force_with_a_failing_run_leaves_no_old_summary(tmp_path, monkeypatch, cli):
     import rocklab.runner
 
     out = tmp_path / "out"
@@ -197,26 +195,26 @@ def test_run_force_with_a_failing_run_leaves_no_old_summary(tmp_path, monkeypatc
         raise RuntimeError("the test could not finish")
 
     monkeypatch.setattr(rocklab.runner, "run_spec", boom)
-    res = _invoke(["run", _spec(tmp_path), "--out", out, "--force", "--quiet"])
+    res = _invoke(cli, ["run", _spec(tmp_path), "--out", out, "--force", "--quiet"])
     assert res.exit_code == 1 and "could not finish" in res.stderr
     assert not (out / "summary.json").exists()
     with h5py.File(out / "result.h5") as f:
         assert f.attrs["status"] == "failed"
 
 
-def test_run_with_a_bad_spec_keeps_the_old_output(tmp_path):
+def test_run_with_a_bad_spec_keeps_the_old_output(tmp_path, cli):
     out = tmp_path / "out"
     out.mkdir()
     (out / "summary.json").write_text("{}")
-    _bad(["run", _spec(tmp_path, SPEC.replace("friction: 0.5", "friction: .inf")), "--out", out,
-          "--force"], "spec.yaml:13: material.friction: must be a finite number (got inf)")
+    _bad(cli, ["run", _spec(tmp_path, SPEC.replace("friction: 0.5", "friction: .inf")), "--out", out,
+               "--force"], "spec.yaml:13: material.friction: must be a finite number (got inf)")
     assert (out / "summary.json").exists()
 
 
-def test_missing_measured_dataset_names_the_field_and_relative_path(tmp_path):
+def test_missing_measured_dataset_names_the_field_and_relative_path(tmp_path, cli):
     spec = _spec(tmp_path, SPEC + "measured:\n  dataset: ../nowhere/ds\n")
-    res = _bad(["run", spec, "--out", tmp_path / "o"],
-               f"{spec}:19: measured.dataset:", "(got '../nowhere/ds')")
+    res = _bad(cli, ["run", spec, "--out", tmp_path / "o"],
+                    f"{spec}:19: measured.dataset:", "(got '../nowhere/ds')")
     assert str((tmp_path / "../nowhere/ds").resolve()) not in res.stderr
     assert not (tmp_path / "o").exists()
 
@@ -264,7 +262,7 @@ def test_line_progress_announces_interleaved_parallel_stages_once():
     assert buf.getvalue().splitlines()[-1].endswith("stage triaxial 5 MPa: started (test 2/1)")
 
 
-def test_run_to_a_pipe_prints_a_line_per_stage_and_test(tmp_path, monkeypatch, make_ucs):
+def test_run_to_a_pipe_prints_a_line_per_stage_and_test(tmp_path, monkeypatch, make_ucs, cli):
     import rocklab.runner
 
     ucs = make_ucs()
@@ -277,7 +275,7 @@ def test_run_to_a_pipe_prints_a_line_per_stage_and_test(tmp_path, monkeypatch, m
                                          wall_s=1.5)
 
     monkeypatch.setattr(rocklab.runner, "run_spec", fake_run_spec)
-    res = _invoke(["run", _spec(tmp_path), "--out", tmp_path / "o"])
+    res = _invoke(cli, ["run", _spec(tmp_path), "--out", tmp_path / "o"])
     assert res.exit_code == 0, res.output
     lines = [ln for ln in res.stderr.splitlines() if ln.startswith("[")]
     assert lines[0].endswith("stage ucs: started (test 1/1)")
@@ -286,28 +284,28 @@ def test_run_to_a_pipe_prints_a_line_per_stage_and_test(tmp_path, monkeypatch, m
 
 
 # ---- calibrate, diagnose --------------------------------------------------------------------
-def test_calibrate_options_are_checked(tmp_path):
+def test_calibrate_options_are_checked(tmp_path, cli):
     from rocklab.data.reference import barun_dataset_path
 
     ds = barun_dataset_path()
-    _bad(["calibrate", ds, "--workers", "-3"], "--workers")
-    _bad(["calibrate", ds, "--tolerance", "-5"], "--tolerance", "-5")
-    _bad(["calibrate", ds, "--tolerance", "nan"], "--tolerance")
-    _bad(["calibrate", ds, "--verify", "huge"], "--verify", "must be dataset or one of")
+    _bad(cli, ["calibrate", ds, "--workers", "-3"], "--workers")
+    _bad(cli, ["calibrate", ds, "--tolerance", "-5"], "--tolerance", "-5")
+    _bad(cli, ["calibrate", ds, "--tolerance", "nan"], "--tolerance")
+    _bad(cli, ["calibrate", ds, "--verify", "huge"], "--verify", "must be dataset or one of")
     # the default verification is at the data set's own specimens: one that states none is
     # told so before any lab test runs
     sizeless = tmp_path / "sizeless"
     sizeless.mkdir()
     (sizeless / "dataset.yaml").write_text("name: r\nrock: r\nsource: s\n"
                                            "properties: {ucs_mpa: 100, young_gpa: 20}\n")
-    _bad(["calibrate", sizeless], "--verify", "states no specimen sizes")
+    _bad(cli, ["calibrate", sizeless], "--verify", "states no specimen sizes")
     bad = _spec(tmp_path, SPEC.replace("kratio: 2.1\n  pb_emod", "kratio: -2\n  pb_emod"))
-    _bad(["calibrate", ds, "--start", bad], f"--start: {bad}:8: material.kratio: must be > 0")
+    _bad(cli, ["calibrate", ds, "--start", bad], f"--start: {bad}:8: material.kratio: must be > 0")
     # one genesis for every specimen: a start spec whose specimens differ in it is refused
     two = SPEC.replace("seed: 2}", "seed: 2, installation_gap_ratio: 0.3}\n"
                        "  disk: {shape: disk, diameter_mm: 10, seed: 2}")
-    _bad(["calibrate", ds, "--start", _spec(tmp_path, two)], "specimens.disk.installation_gap_ratio",
-         "differ in installation_gap_ratio")
+    _bad(cli, ["calibrate", ds, "--start", _spec(tmp_path, two)],
+         "specimens.disk.installation_gap_ratio", "differ in installation_gap_ratio")
 
 
 def test_calibration_keeps_the_start_specs_genesis_options(tmp_path):
@@ -320,14 +318,14 @@ def test_calibration_keeps_the_start_specs_genesis_options(tmp_path):
     assert _start_genesis(_spec(tmp_path, SPEC)) == {}
 
 
-def test_diagnose_material_errors_carry_file_and_line(tmp_path):
+def test_diagnose_material_errors_carry_file_and_line(tmp_path, cli):
     from rocklab.data.reference import barun_dataset_path
 
     bad = _spec(tmp_path, SPEC.replace("emod_gpa: 17.5", "emod_gpa: true"))
-    _bad(["diagnose", barun_dataset_path(), "--material", bad],
-         f"--material: {bad}:7: material.emod_gpa: must be a number")
-    _bad(["diagnose", barun_dataset_path(), "--material", tmp_path / "none.yaml"],
-         "none.yaml: file not found")
+    _bad(cli, ["diagnose", barun_dataset_path(), "--material", bad],
+              f"--material: {bad}:7: material.emod_gpa: must be a number")
+    _bad(cli, ["diagnose", barun_dataset_path(), "--material", tmp_path / "none.yaml"],
+              "none.yaml: file not found")
 
 
 # ---- analyze ---------------------------------------------------------------------------------
@@ -341,46 +339,48 @@ ROWS = "".join(f"{a},{b},{y}\n" for a, b, y in
                [(1, 1, 3.0), (1, 2, 4.1), (2, 1, 5.2), (2, 2, 6.0), (1, 1, 3.1), (2, 2, 6.2)])
 
 
-def test_analyze_refuses_inf_empty_constant_and_duplicate_columns(tmp_path):
+def test_analyze_refuses_inf_empty_constant_and_duplicate_columns(tmp_path, cli):
     t = _table(tmp_path, "a,b,y\n" + ROWS.replace("5.2", "inf"))
-    _bad(["analyze", "anova", t, "--factors", "a,b", "--responses", "y"], "y: row 3", "inf")
+    _bad(cli, ["analyze", "anova", t, "--factors", "a,b", "--responses", "y"], "y: row 3", "inf")
     t = _table(tmp_path, "a,b,y,z\n" + ROWS.replace("\n", ",\n"))
-    _bad(["analyze", "anova", t, "--factors", "a,b", "--responses", "z"], "z: the column is empty")
+    _bad(cli, ["analyze", "anova", t, "--factors", "a,b", "--responses", "z"], "z: the column is empty")
     t = _table(tmp_path, "a,b,y\n" + "".join(f"{a},{b},7\n" for a, b in [(1, 1), (1, 2), (2, 1), (2, 2)] * 2))
-    _bad(["analyze", "anova", t, "--factors", "a,b", "--responses", "y"], "y: the response is constant")
-    _bad(["analyze", "regression", t, "--factors", "a,b", "--responses", "y"], "constant")
+    _bad(cli, ["analyze", "anova", t, "--factors", "a,b", "--responses", "y"],
+         "y: the response is constant")
+    _bad(cli, ["analyze", "regression", t, "--factors", "a,b", "--responses", "y"], "constant")
     t = _table(tmp_path, "a,b,y,y\n" + ROWS.replace("\n", ",1\n"))
-    _bad(["analyze", "anova", t, "--responses", "y"], "column 'y' appears twice")
+    _bad(cli, ["analyze", "anova", t, "--responses", "y"], "column 'y' appears twice")
 
 
-def test_analyze_notes_dropped_rows_and_json_target_checks(tmp_path):
+def test_analyze_notes_dropped_rows_and_json_target_checks(tmp_path, cli):
     t = _table(tmp_path, "a,b,y\n" + ROWS.replace("5.2", "") + "1,2,4.0\n2,1,5.0\n")
-    res = _invoke(["analyze", "anova", t, "--factors", "a,b", "--responses", "y"])
+    res = _invoke(cli, ["analyze", "anova", t, "--factors", "a,b", "--responses", "y"])
     assert res.exit_code == 0, res.output
     assert "1 row(s) with missing values" in res.stderr and "data rows 3" in res.stderr
     (tmp_path / "adir").mkdir()
-    _bad(["analyze", "anova", t, "--factors", "a,b", "--json", tmp_path / "adir"],
-         "--json", "names a folder")
-    _bad(["analyze", "anova", t, "--factors", "a,b", "--json", t / "x.json"], "--json")
+    _bad(cli, ["analyze", "anova", t, "--factors", "a,b", "--json", tmp_path / "adir"],
+              "--json", "names a folder")
+    _bad(cli, ["analyze", "anova", t, "--factors", "a,b", "--json", t / "x.json"], "--json")
 
 
 # ---- studies ---------------------------------------------------------------------------------
-def test_half_made_study_folder_gets_one_message_from_run_and_resume(tmp_path):
+def test_half_made_study_folder_gets_one_message_from_run_and_resume(tmp_path, cli):
     folder = tmp_path / "study"
     folder.mkdir()
     (folder / "plan.json").write_text("{}")
     smoke = Path(__file__).parents[1] / "specs" / "study_smoke.yaml"
-    run = _bad(["study", "run", smoke, "--out", folder, "--workers", "1"], "plan.json but no study.yaml")
-    resume = _bad(["study", "resume", folder, "--workers", "1"], "plan.json but no study.yaml")
+    run = _bad(cli, ["study", "run", smoke, "--out", folder, "--workers", "1"],
+               "plan.json but no study.yaml")
+    resume = _bad(cli, ["study", "resume", folder, "--workers", "1"], "plan.json but no study.yaml")
     assert run.stderr == resume.stderr
 
 
-def test_run_threads_option_is_checked_and_reaches_the_spec(tmp_path, monkeypatch):
+def test_run_threads_option_is_checked_and_reaches_the_spec(tmp_path, monkeypatch, cli):
     import os
 
     import rocklab.runner
 
-    _bad(["run", _spec(tmp_path), "--out", tmp_path / "o", "--threads", "0"], "--threads")
+    _bad(cli, ["run", _spec(tmp_path), "--out", tmp_path / "o", "--threads", "0"], "--threads")
     seen = {}
 
     def capture(spec, **kw):
@@ -389,6 +389,6 @@ def test_run_threads_option_is_checked_and_reaches_the_spec(tmp_path, monkeypatc
 
     monkeypatch.setattr(rocklab.runner, "run_spec", capture)
     monkeypatch.setattr(os, "sched_getaffinity", lambda pid: set(range(6)), raising=False)
-    res = _invoke(["run", _spec(tmp_path), "--out", tmp_path / "o2", "--threads", "3", "--quiet"])
+    res = _invoke(cli, ["run", _spec(tmp_path), "--out", tmp_path / "o2", "--threads", "3", "--quiet"])
     assert res.exit_code == 1 and "stop here" in res.stderr
     assert seen == {"threads": 3, "workers": 2}  # one worker per 3 cores

@@ -22,7 +22,6 @@ from unittest import mock
 
 from hypothesis import example, given
 from hypothesis import strategies as st
-from typer.testing import CliRunner
 
 from rocklab.cli import app
 from rocklab.data.dataset import DatasetError, load_dataset
@@ -202,7 +201,6 @@ def test_a_bad_curve_is_a_dataset_error(cells, header):
         assert "u1.csv" in str(exc) or str(p) in str(exc)
 
 
-runner = CliRunner()
 NUM = st.one_of(st.floats(allow_nan=True, allow_infinity=True, width=32),
                 st.sampled_from([0.0, 1.0, 1.0, 2.0]))
 
@@ -211,12 +209,12 @@ NUM = st.one_of(st.floats(allow_nan=True, allow_infinity=True, width=32),
                      min_size=0, max_size=12),
        cmd=st.sampled_from(["anova", "regression"]),
        header=st.sampled_from(["a,b,y", "a,b,a", "a,b,y"]))
-def test_analyze_on_any_table_exits_0_or_2_without_traceback(rows, cmd, header):
+def test_analyze_on_any_table_exits_0_or_2_without_traceback(rows, cmd, header, cli):
     p = _write(header + "\n" + "".join(f"{a},{b},{y!r}\n" for a, b, y in rows), "t.csv")
     args = ["analyze", cmd, str(p), "--factors", "a,b"]
     if header == "a,b,y":
         args += ["--responses", "y"]
-    res = runner.invoke(app, args)
+    res = cli.invoke(app, args)
     assert res.exception is None or isinstance(res.exception, SystemExit), repr(res.exception)
     assert res.exit_code in (0, 2), res.output
     if res.exit_code == 2:
@@ -330,39 +328,39 @@ DIAGNOSE_OPTIONS = ["--fidelity", "--seeds", "--alpha"]
 RUN_OPTIONS = ["--workers", "--threads"]
 
 
-def _invoke_until_work(args, targets):
+def _invoke_until_work(cli, args, targets):
     with mock.patch.multiple("rocklab.cli.commands", _executor=_accept), \
             mock.patch("rocklab.analysis.diagnosis.diagnose", _accept), \
             mock.patch("rocklab.runner.run_spec", _accept):
-        return runner.invoke(app, args)
+        return cli.invoke(app, args)
 
 
 @given(option=st.sampled_from(CALIBRATE_OPTIONS), value=OPTION_TEXT)
 # found by this property (issue 33): --seeds 2**64 overflowed range() into a traceback
 @example(option="--seeds", value=str(2**64))
 @example(option="--max-iterations", value=str(10**12))
-def test_any_calibrate_option_value_is_accepted_or_a_named_refusal(option, value):
+def test_any_calibrate_option_value_is_accepted_or_a_named_refusal(option, value, cli):
     from rocklab.data.reference import barun_dataset_path
 
-    res = _invoke_until_work(["calibrate", str(barun_dataset_path()), option, value], ())
+    res = _invoke_until_work(cli, ["calibrate", str(barun_dataset_path()), option, value], ())
     _accepted_or_named(res, option)
 
 
 @given(option=st.sampled_from(DIAGNOSE_OPTIONS), value=OPTION_TEXT)
-def test_any_diagnose_option_value_is_accepted_or_a_named_refusal(option, value):
+def test_any_diagnose_option_value_is_accepted_or_a_named_refusal(option, value, cli):
     from rocklab.data.reference import barun_dataset_path
 
-    res = _invoke_until_work(["diagnose", str(barun_dataset_path()), option, value], ())
+    res = _invoke_until_work(cli, ["diagnose", str(barun_dataset_path()), option, value], ())
     _accepted_or_named(res, option)
 
 
 @given(option=st.sampled_from(RUN_OPTIONS), value=OPTION_TEXT)
-def test_any_run_option_value_is_accepted_or_a_named_refusal(option, value):
+def test_any_run_option_value_is_accepted_or_a_named_refusal(option, value, cli):
     folder = Path(tempfile.mkdtemp(prefix="rocklab-fuzz-"))
     spec = folder / "spec.yaml"
     spec.write_text(dump_yaml(RUN))
-    res = _invoke_until_work(["run", str(spec), "--out", str(folder / "out"), "--quiet",
-                              option, value], ())
+    res = _invoke_until_work(cli, ["run", str(spec), "--out", str(folder / "out"), "--quiet",
+                                   option, value], ())
     _accepted_or_named(res, option)
 
 

@@ -10,7 +10,6 @@ import json
 
 import pytest
 import typer
-from typer.testing import CliRunner
 
 from rocklab.analysis.diagnosis import diagnose
 from rocklab.analysis.diagnosis.extension_fits import search
@@ -72,28 +71,27 @@ def test_hidden_crack_closure_is_found_and_its_extension_recovered(toe_set, tmp_
     assert "survives" in ext["verdict"]
 
 
-def test_cli_diagnose_writes_findings_and_exits_0(toe_set, tmp_path):
+def test_cli_diagnose_writes_findings_and_exits_0(toe_set, tmp_path, cli):
     spec = tmp_path / "material.yaml"
     spec.write_text(dump_yaml({"material": {"model": "parallel_bond", **BASE}}))
     app = typer.Typer()
     app.command()(diagnose_cmd)
     app.command("noop")(lambda: None)
-    runner = CliRunner()
     out = tmp_path / "out"
-    res = runner.invoke(app, ["diagnose", str(toe_set.manifest_path.parent), "--material", str(spec),
-                              "--fidelity", "tiny", "--seeds", "4", "--out", str(out)])
+    res = cli.invoke(app, ["diagnose", str(toe_set.manifest_path.parent), "--material", str(spec),
+                           "--fidelity", "tiny", "--seeds", "4", "--out", str(out)])
     assert res.exit_code == 0, res.output
     doc = json.loads((out / "findings.json").read_text())
     assert [f["effect"] for f in doc["findings"]] == ["crack_closure"]
     f = doc["findings"][0]
     assert {"effect", "evidence", "where", "cause", "extension"} <= set(f)
     # an existing output is not overwritten; bad input exits 2
-    res = runner.invoke(app, ["diagnose", str(toe_set.manifest_path.parent), "--material", str(spec),
-                              "--fidelity", "tiny", "--out", str(out)])
+    res = cli.invoke(app, ["diagnose", str(toe_set.manifest_path.parent), "--material", str(spec),
+                           "--fidelity", "tiny", "--out", str(out)])
     assert res.exit_code == 2
-    res = runner.invoke(app, ["diagnose", str(tmp_path / "nowhere"), "--fidelity", "tiny"])
+    res = cli.invoke(app, ["diagnose", str(tmp_path / "nowhere"), "--fidelity", "tiny"])
     assert res.exit_code == 2
-    res = runner.invoke(app, ["diagnose", str(toe_set.manifest_path.parent), "--fidelity", "huge"])
+    res = cli.invoke(app, ["diagnose", str(toe_set.manifest_path.parent), "--fidelity", "huge"])
     assert res.exit_code == 2
 
 

@@ -17,7 +17,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from typer.testing import CliRunner
 
 import rocklab.analysis.calibration as calibration
 import rocklab.analysis.diagnosis.simulation as simulation
@@ -103,18 +102,19 @@ def _gap_spec(tmp_path) -> Path:
     return p
 
 
-def _diagnose_cli(spec: Path, out: Path) -> dict:
-    res = CliRunner().invoke(app, ["diagnose", str(DATASET), "--material", str(spec),
-                                   "--fidelity", "fast", "--seeds", "3", "--out", str(out)])
+def _diagnose_cli(cli, spec: Path, out: Path) -> dict:
+    res = cli.invoke(app, ["diagnose", str(DATASET), "--material", str(spec),
+                           "--fidelity", "fast", "--seeds", "3", "--out", str(out)])
     assert res.exit_code == 0, res.output
     return json.loads((out / "findings.json").read_text())
 
 
-def test_pb_material_that_cannot_reach_barun_names_strength_ratio_and_proposes_flat_joint(lab, tmp_path):
+def test_pb_material_that_cannot_reach_barun_names_strength_ratio_and_proposes_flat_joint(lab, tmp_path,
+                                                                                           cli):
     # a parallel bond on the default genesis that reaches UCS/TS 12 and R 1.1 (rocklab's PB
     # reach table gives 4.7-9.2 and 1.06-1.21; Barun: 20.4 and 0.824)
     fake = lab({("parallel_bond", None): (12.0, 1.1, 52.0)})
-    doc = _diagnose_cli(PB_SPEC, tmp_path / "out")
+    doc = _diagnose_cli(cli, PB_SPEC, tmp_path / "out")
     assert all(g == {} for _, g, _ in fake.calls) and fake.calls
     found = {f["effect"]: f for f in doc["findings"]}
     assert set(found) == {"strength_ratio", "envelope_intercept"}, doc["checks"]
@@ -144,12 +144,12 @@ def test_pb_material_that_cannot_reach_barun_names_strength_ratio_and_proposes_f
 
 @pytest.mark.parametrize("reaches", [True, False])
 def test_a_genesis_spec_is_carried_into_every_seed_and_only_its_simulation_decides(lab, tmp_path,
-                                                                                   reaches):
+                                                                                   reaches, cli):
     # at installation gap ratio 0.5 a parallel bond reaches UCS/TS ~20 (the lead's runs): the
     # default-genesis reach table is no evidence for it, the simulation is
     look = (20.0, 0.85, 52.0) if reaches else (12.0, 1.1, 52.0)
     fake = lab({("parallel_bond", 0.5): look})
-    doc = _diagnose_cli(_gap_spec(tmp_path), tmp_path / "out")
+    doc = _diagnose_cli(cli, _gap_spec(tmp_path), tmp_path / "out")
     assert fake.calls and all(g == GAP for _, g, _ in fake.calls)
     assert doc["genesis"] == GAP
     ev = doc["checks"]["strength_ratio"]["evidence"]

@@ -10,7 +10,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from typer.testing import CliRunner
 
 from rocklab.cli import app
 from rocklab.results.report import ReportError, report_kind, write_report
@@ -133,16 +132,15 @@ def test_calibration_diagnosis_study_folders(tmp_path):
         write_report(empty)
 
 
-def test_report_cli(run_dir, tmp_path):
-    runner = CliRunner()
-    res = runner.invoke(app, ["report", str(run_dir), "--out", str(tmp_path / "page.html")])
+def test_report_cli(run_dir, tmp_path, cli):
+    res = cli.invoke(app, ["report", str(run_dir), "--out", str(tmp_path / "page.html")])
     assert res.exit_code == 0, res.output
     assert (tmp_path / "page.html").stat().st_size > 10000
     empty = tmp_path / "nothing"
     empty.mkdir()
-    res = runner.invoke(app, ["report", str(empty)])
+    res = cli.invoke(app, ["report", str(empty)])
     assert res.exit_code == 2
-    assert runner.invoke(app, ["report", str(tmp_path / "missing")]).exit_code == 2
+    assert cli.invoke(app, ["report", str(tmp_path / "missing")]).exit_code == 2
 
 
 # ---------------------------------------------------------------------------------------------

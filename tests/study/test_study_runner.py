@@ -20,7 +20,6 @@ import cloudpickle
 import numpy as np
 import pandas as pd
 import pytest
-from typer.testing import CliRunner
 
 from rocklab.cli.study import study_app
 from rocklab.data.reference import paper_table
@@ -35,7 +34,6 @@ SMOKE = ROOT / "specs" / "study_smoke.yaml"
 L32 = ROOT / "specs" / "study_l32_paper.yaml"
 RESPONSES = ["ucs_mpa", "tensile_strength_mpa", "young_gpa", "poisson"]
 
-cli = CliRunner()
 
 # the fakes below travel to dask workers by value (this module is not importable there)
 cloudpickle.register_pickle_by_value(sys.modules[__name__])
@@ -184,7 +182,7 @@ def test_in_process_gives_the_same_results_as_the_cluster(smoke_cluster_run, tmp
     np.testing.assert_allclose(a[RESPONSES].to_numpy(), b[RESPONSES].to_numpy(), rtol=1e-12)
 
 
-def test_kill_9_mid_study_then_resume_loses_and_duplicates_nothing(smoke_cluster_run, tmp_path):
+def test_kill_9_mid_study_then_resume_loses_and_duplicates_nothing(smoke_cluster_run, tmp_path, cli):
     out = tmp_path / "killed"
     cmd = [sys.executable, "-c", "from rocklab.cli.study import study_app; study_app()",
            "run", str(SMOKE), "--out", str(out), "--workers", "1", "--quiet"]
@@ -224,7 +222,7 @@ def test_kill_9_mid_study_then_resume_loses_and_duplicates_nothing(smoke_cluster
 # failures, interruptions, resume (fake engine)
 
 
-def test_a_failing_run_is_retried_once_and_never_stops_the_study(tmp_path):
+def test_a_failing_run_is_retried_once_and_never_stops_the_study(tmp_path, cli):
     out = tmp_path / "s"
     execute = FailingExecute(once=["d002_r1"], always=["d003_r1"])
     report = run_study(SMOKE, out, workers=0, execute=execute)
@@ -298,7 +296,7 @@ def test_results_csv_is_rebuilt_from_the_run_files(tmp_path):
     np.testing.assert_allclose(csv["ucs_mpa"], expected)
 
 
-def test_store_refuses_a_second_runner_and_an_existing_study(tmp_path):
+def test_store_refuses_a_second_runner_and_an_existing_study(tmp_path, cli):
     out = tmp_path / "s"
     run_study(SMOKE, out, workers=0, execute=fake_ok)
     with pytest.raises(StudyStoreError, match="resume"):
@@ -398,7 +396,7 @@ BAD = {
 
 
 @pytest.mark.parametrize("case", list(BAD))
-def test_bad_study_specs_fail_before_anything_runs(case, tmp_path):
+def test_bad_study_specs_fail_before_anything_runs(case, tmp_path, cli):
     text, path, line, message = BAD[case]
     write_study(tmp_path, BASE, "base.yaml")
     study = write_study(tmp_path, text)
@@ -477,7 +475,7 @@ def test_study_specimens_replace_the_base_specs_genesis_preset_before_validation
     ("specimens.genesis", "expected FIELD.PATH=VALUE"),
     ("name.sub=1", "name is not a mapping"),
 ])
-def test_bad_study_settings_name_the_setting_and_run_nothing(setting, message, tmp_path):
+def test_bad_study_settings_name_the_setting_and_run_nothing(setting, message, tmp_path, cli):
     with pytest.raises(SpecError, match=message):
         load_study(L32, [setting])
     res = cli.invoke(study_app, ["run", str(L32), "--out", str(tmp_path / "s"),

@@ -98,14 +98,12 @@ def test_check_names_row_values_and_tolerance():
     assert any("not produced" in m for m in V.check_against(committed, _doc(committed["rows"][:1])))
 
 
-def test_cli_check_rejects_a_foreign_file(tmp_path):
-    from typer.testing import CliRunner
-
+def test_cli_check_rejects_a_foreign_file(tmp_path, cli):
     from rocklab.cli import app
 
     bad = tmp_path / "results.json"
     bad.write_text(json.dumps({"rows": []}))
-    res = CliRunner().invoke(app, ["validate", "yade", "--check", str(bad), "--out", str(tmp_path / "o")])
+    res = cli.invoke(app, ["validate", "yade", "--check", str(bad), "--out", str(tmp_path / "o")])
     assert res.exit_code == 2
 
 

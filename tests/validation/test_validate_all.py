@@ -19,14 +19,12 @@ import textwrap
 from pathlib import Path
 
 import pytest
-from typer.testing import CliRunner
 
 from rocklab.cli import app
 from validation import manifest as M
 
 REPO = Path(__file__).resolve().parents[2]
 MANIFEST = REPO / "validation" / "manifest.yaml"
-runner = CliRunner()
 
 
 def _tracked(*paths: str) -> list[str]:
@@ -143,13 +141,13 @@ def _tree(tmp_path: Path, report: str, *, more: str = "") -> Path:
 GOOD = "# report (commit abc1234)\n\nUCS 126.84 MPa\n"
 
 
-def _all(manifest: Path, *args: str):
-    return runner.invoke(app, ["validate", "all", "--manifest", str(manifest), *args])
+def _all(cli, manifest: Path, *args: str):
+    return cli.invoke(app, ["validate", "all", "--manifest", str(manifest), *args])
 
 
-def test_reproduced_report_is_ok_and_no_raw_is_listed(tmp_path):
+def test_reproduced_report_is_ok_and_no_raw_is_listed(tmp_path, cli):
     man = _tree(tmp_path, GOOD)
-    res = _all(man, "--render-only", "--json", str(tmp_path / "s.json"))
+    res = _all(cli, man, "--render-only", "--json", str(tmp_path / "s.json"))
     assert res.exit_code == 0, res.output
     assert "ok     report" in res.output
     assert "NO RAW prose" in res.output and "have NO RAW file" in res.output
@@ -158,7 +156,7 @@ def test_reproduced_report_is_ok_and_no_raw_is_listed(tmp_path):
     assert doc["passed"] and doc["counts"] == {"ok": 1, "NO RAW": 1}
 
 
-def test_a_prose_report_may_state_no_measured_figure(tmp_path):
+def test_a_prose_report_may_state_no_measured_figure(tmp_path, cli):
     """status prose: ok while the guide holds no number with a measurement's unit or a
     percentage outside code and the allowed design values; a figure typed in fails, exit 1,
     naming the file and the figure."""
@@ -179,17 +177,17 @@ def test_a_prose_report_may_state_no_measured_figure(tmp_path):
         """)
     (tmp_path / "guide.md").write_text(guide)
     man = _tree(tmp_path, GOOD, more=more)
-    res = _all(man, "--render-only", "--only", "guide")
+    res = _all(cli, man, "--render-only", "--only", "guide")
     assert res.exit_code == 0 and "PROSE guide" in res.output, res.output
     (tmp_path / "guide.md").write_text(guide + "UCS came out 12 % low.\n")
-    res = _all(man, "--render-only", "--only", "guide")
+    res = _all(cli, man, "--render-only", "--only", "guide")
     assert res.exit_code == 1 and "guide.md: 12 %" in res.output, res.output
 
 
-def test_altered_committed_report_is_stale_exit_1_and_restored(tmp_path):
+def test_altered_committed_report_is_stale_exit_1_and_restored(tmp_path, cli):
     altered = GOOD.replace("126.84", "130.00")
     man = _tree(tmp_path, altered)
-    res = _all(man, "--render-only")
+    res = _all(cli, man, "--render-only")
     assert res.exit_code == 1, res.output
     assert "STALE  report" in res.output
     assert "-UCS 130.00 MPa" in res.output and "+UCS 126.84 MPa" in res.output
@@ -197,20 +195,20 @@ def test_altered_committed_report_is_stale_exit_1_and_restored(tmp_path):
     assert (tmp_path / "fig.svg").read_text() == "<svg>committed</svg>"
 
 
-def test_volatile_masks_the_commit_only(tmp_path):
+def test_volatile_masks_the_commit_only(tmp_path, cli):
     other_commit = GOOD.replace("abc1234", "fff0000")
     vol = "volatile: ['\\(commit [0-9a-f]{7}\\)']\n"
     man = _tree(tmp_path, other_commit)
-    assert _all(man, "--render-only", "--only", "report").exit_code == 1  # no mask: stale
+    assert _all(cli, man, "--render-only", "--only", "report").exit_code == 1  # no mask: stale
     man.write_text(man.read_text().replace("  also_writes: [fig.svg]\n",
                                             "  also_writes: [fig.svg]\n  " + vol))
-    assert _all(man, "--render-only", "--only", "report").exit_code == 0
+    assert _all(cli, man, "--render-only", "--only", "report").exit_code == 0
     (tmp_path / "report.md").write_text(other_commit.replace("UCS 126.84", "UCS 126.85"))
-    res = _all(man, "--render-only", "--only", "report")
+    res = _all(cli, man, "--render-only", "--only", "report")
     assert res.exit_code == 1 and "UCS 126.85" in res.output
 
 
-def test_json_tolerance_accepts_last_digit_noise_only(tmp_path):
+def test_json_tolerance_accepts_last_digit_noise_only(tmp_path, cli):
     (tmp_path / "validation").mkdir()
     (tmp_path / "mk.py").write_text("import json, pathlib\npathlib.Path('out.json').write_text("
                                     "json.dumps({'r2': 0.8151105875929745, 'n': 32}))\n")
@@ -219,14 +217,14 @@ def test_json_tolerance_accepts_last_digit_noise_only(tmp_path):
         "render: python mk.py, json_rtol: 1.0e-9}\n")
     man = tmp_path / "validation" / "manifest.yaml"
     (tmp_path / "out.json").write_text(json.dumps({"r2": 0.8151105875929724, "n": 32}))
-    assert _all(man, "--render-only").exit_code == 0
+    assert _all(cli, man, "--render-only").exit_code == 0
     (tmp_path / "out.json").write_text(json.dumps({"r2": 0.8151106, "n": 32}))
-    res = _all(man, "--render-only")
+    res = _all(cli, man, "--render-only")
     assert res.exit_code == 1 and "STALE" in res.output
     assert json.loads((tmp_path / "out.json").read_text())["r2"] == 0.8151106
 
 
-def test_embedded_tables_must_appear_verbatim(tmp_path):
+def test_embedded_tables_must_appear_verbatim(tmp_path, cli):
     (tmp_path / "validation").mkdir()
     (tmp_path / "t.py").write_text("print('| a | b |\\n|---|---|\\n| 1 | 2 |')\n")
     (tmp_path / "r.md").write_text("# prose\n\nwords\n\n| a | b |\n|---|---|\n| 1 | 2 |\n\nmore\n")
@@ -234,16 +232,16 @@ def test_embedded_tables_must_appear_verbatim(tmp_path):
         "entries:\n- {name: e, status: rendered, mode: embedded, outputs: [r.md], raw: [t.py], "
         "render: python t.py}\n")
     man = tmp_path / "validation" / "manifest.yaml"
-    assert _all(man, "--render-only").exit_code == 0
+    assert _all(cli, man, "--render-only").exit_code == 0
     (tmp_path / "r.md").write_text("# prose\n\n| a | b |\n|---|---|\n| 1 | 3 |\n")
-    res = _all(man, "--render-only")
+    res = _all(cli, man, "--render-only")
     assert res.exit_code == 1 and "not found verbatim" in res.output
 
 
-def test_failed_render_is_an_error_and_restores(tmp_path):
+def test_failed_render_is_an_error_and_restores(tmp_path, cli):
     man = _tree(tmp_path, GOOD.replace("126.84", "1.00"))
     man.write_text(man.read_text().replace("render: python make.py", "render: python make.py fail"))
-    res = _all(man, "--render-only", "--only", "report")
+    res = _all(cli, man, "--render-only", "--only", "report")
     assert res.exit_code == 1, res.output
     assert "ERROR  report" in res.output and "boom: the render failed" in res.output
     assert (tmp_path / "report.md").read_text() == GOOD.replace("126.84", "1.00")
@@ -267,7 +265,7 @@ def test_interrupted_render_restores_the_committed_bytes(tmp_path, monkeypatch):
     assert not (tmp_path / "new_file.md").exists()
 
 
-def test_fresh_run_compares_within_its_tolerance(tmp_path, monkeypatch):
+def test_fresh_run_compares_within_its_tolerance(tmp_path, monkeypatch, cli):
     monkeypatch.delenv("CI", raising=False)
     more = textwrap.dedent("""\
         - name: fresh
@@ -291,15 +289,15 @@ def test_fresh_run_compares_within_its_tolerance(tmp_path, monkeypatch):
         "import sys, pathlib\nout = pathlib.Path(sys.argv[1]); out.mkdir(parents=True)\n"
         "(out / 'results.json').write_text('{}')\n"
         "raise SystemExit(0 if pathlib.Path('ok').exists() else 1)\n")
-    res = _all(man, "--only", "fresh,needs")
+    res = _all(cli, man, "--only", "fresh,needs")
     assert res.exit_code == 1 and "FAIL   fresh" in res.output, res.output
     assert "SKIP   needs" in res.output
     (tmp_path / "ok").write_text("")
-    res = _all(man, "--only", "fresh", "--size", "ci")
+    res = _all(cli, man, "--only", "fresh", "--size", "ci")
     assert res.exit_code == 0 and "ok     fresh" in res.output, res.output
-    assert _all(man, "--only", "fresh", "--size", "full").exit_code == 0  # no full command
+    assert _all(cli, man, "--only", "fresh", "--size", "full").exit_code == 0  # no full command
     monkeypatch.setenv("CI", "1")  # in CI a missing program fails instead of skipping
-    res = _all(man, "--only", "needs")
+    res = _all(cli, man, "--only", "needs")
     assert res.exit_code == 1 and "ERROR  needs" in res.output, res.output
 
 
@@ -307,8 +305,8 @@ def test_fresh_run_compares_within_its_tolerance(tmp_path, monkeypatch):
     (["--only", "nosuch"], ["--only", "'nosuch'"]),
     (["--size", "huge"], ["--size", "'huge'"]),
 ])
-def test_bad_options_exit_2(tmp_path, args, where):
-    res = _all(_tree(tmp_path, GOOD), "--render-only", *args)
+def test_bad_options_exit_2(tmp_path, args, where, cli):
+    res = _all(cli, _tree(tmp_path, GOOD), "--render-only", *args)
     assert res.exit_code == 2, res.output
     for w in where:
         assert w in res.stderr
@@ -321,27 +319,27 @@ def test_bad_options_exit_2(tmp_path, args, where):
     (("raw: [raw.json]", "raw: [/abs/raw.json]"), "raw", "'/abs/raw.json'"),
     (("reason: written by hand", "reasons: x"), "reasons", "'reasons'"),
 ])
-def test_malformed_manifest_exits_2_naming_field_and_value(tmp_path, edit, field, value):
+def test_malformed_manifest_exits_2_naming_field_and_value(tmp_path, edit, field, value, cli):
     man = _tree(tmp_path, GOOD)
     text = man.read_text()
     assert edit[0] in text
     man.write_text(text.replace(edit[0], edit[1], 1))
-    res = _all(man, "--render-only")
+    res = _all(cli, man, "--render-only")
     assert res.exit_code == 2, res.output
     assert str(man) in res.stderr and field in res.stderr and value in res.stderr, res.stderr
     assert (tmp_path / "report.md").read_text() == GOOD
 
 
-def test_missing_manifest_exits_2(tmp_path):
-    res = _all(tmp_path / "validation" / "manifest.yaml", "--render-only")
+def test_missing_manifest_exits_2(tmp_path, cli):
+    res = _all(cli, tmp_path / "validation" / "manifest.yaml", "--render-only")
     assert res.exit_code == 2 and "manifest not found" in res.stderr
     assert str(tmp_path / "validation" / "manifest.yaml") in res.stderr
 
 
-def test_outside_a_checkout_exits_2(tmp_path, monkeypatch):
+def test_outside_a_checkout_exits_2(tmp_path, monkeypatch, cli):
     """The runner is the checkout's (validation/manifest.py): elsewhere there is none to run."""
     monkeypatch.chdir(tmp_path)
-    res = runner.invoke(app, ["validate", "all", "--render-only"])
+    res = cli.invoke(app, ["validate", "all", "--render-only"])
     assert res.exit_code == 2
     assert "validate all needs a rocklab checkout" in res.stderr and str(tmp_path) in res.stderr
 
