@@ -382,6 +382,9 @@ class CalibrationResult:
     verified: Evaluation | None = None
     #: the specimen genesis options every evaluation ran with (SpecimenSpec fields)
     genesis: dict = field(default_factory=dict)
+    #: where a target is out of reach or ends outside the tolerance: the surrogate's trade-off
+    #: front, ``{target: [{"target_error_percent", "others_worst_percent", "point"}]}``
+    tradeoff: dict = field(default_factory=dict)
 
     def errors_percent(self, ev: Evaluation | None = None) -> dict[str, float]:
         ev = ev or self.verified or self.final
@@ -403,6 +406,15 @@ def _evaluate_seed(spec_data: dict, store: str | None = None) -> dict[str, float
     for k, v in out.get("ucs_failure", {}).items():
         props[f"ucs_{k}"] = float(v)
     return props
+
+
+def _point_values(u: np.ndarray, space) -> dict[str, float]:
+    """The searched parameters of a unit-cube point (ratio parameters as ratios)."""
+    out = {}
+    for x, (name, _, lo, hi, log) in zip(u, space):
+        out[name] = float(math.exp(math.log(lo) + x * (math.log(hi) - math.log(lo))) if log
+                          else lo + x * (hi - lo))
+    return out
 
 
 def _fmt_point(u: np.ndarray, space) -> str:
@@ -848,10 +860,51 @@ class Calibrator:
                 params, genesis = at(u, r)
         final_ev = verified or final
         converged = self._holds(final_ev)
-        return CalibrationResult(self.targets, final, history, notes, n_tests, converged,
-                                 self.fidelity, self.seeds, self.model,
-                                 tuple(sorted(self.unreachable)), self.on_bounds(final_ev.params),
-                                 verified, dict(final_ev.genesis))
+        err = errors_percent(final_ev.mean, self.targets)
+        missed = [k for k in self.targets if k in self.unreachable
+                  or abs(err.get(k, math.inf)) > self.tolerance_percent]
+        result = CalibrationResult(self.targets, final, history, notes, n_tests, converged,
+                                   self.fidelity, self.seeds, self.model,
+                                   tuple(sorted(self.unreachable)),
+                                   self.on_bounds(final_ev.params), verified,
+                                   dict(final_ev.genesis))
+        result.tradeoff = {k: self._front(surrogate, k, space) for k in missed
+                           if k != "young_gpa"}
+        return result
+
+    def _front(self, surrogate, target: str, space, n: int = 8192) -> list[dict]:
+        """The trade-off of a target that is missed: the surrogate's (corrected) predictions over
+        the searched box, the points where no other target's error can fall without this one's
+        rising (a Pareto front of this target's error, a strength's with the UCS on its target,
+        against the worst of the others after the exact scalings), at most 12, ordered by this
+        target's error. For Barun's C against theta it runs along the envelope's intercept
+        ratio R."""
+        from rocklab.analysis.surrogate import worst_error
+
+        rng = np.random.default_rng(2)
+        cand = rng.random((n, len(space)))
+        mean, _ = surrogate.predict(cand)
+        others = [k for k in self.targets if k not in (target, "young_gpa")]
+        t = self.targets
+        if target == "tensile_strength_mpa" and "log_ucs_over_ts" in mean:
+            own = np.abs(np.exp(-mean["log_ucs_over_ts"]) * t["ucs_mpa"] / t[target] - 1.0)
+        elif target == "cohesion_mpa" and "log_c_over_ucs" in mean:
+            own = np.abs(np.exp(mean["log_c_over_ucs"]) * t["ucs_mpa"] / t[target] - 1.0)
+        elif target in mean:
+            own = np.abs(mean[target] / t[target] - 1.0)
+        else:
+            return []
+        rest = worst_error(mean, self.targets, others)
+        order = np.lexsort((rest, own))
+        front, best_rest = [], math.inf
+        for i in order:
+            if rest[i] < best_rest - 1e-9:
+                best_rest = float(rest[i])
+                front.append(i)
+        step = max(1, len(front) // 12)
+        return [{"target_error_percent": 100.0 * float(own[i]),
+                 "others_worst_percent": 100.0 * float(rest[i]),
+                 "point": _point_values(cand[i], space)} for i in front[::step][:12]]
 
     def _holds(self, ev: Evaluation) -> bool:
         """The tolerance holds on the confidence interval of the mean: every deciding target's

@@ -599,6 +599,7 @@ def _report_calibration(results: dict, fidelity: str, seeds: int, ds, dataset: P
                 "comparison": comparison_rows(res), "reachability": res.reachability,
                 "unreachable": list(res.unreachable), "on_bounds": res.on_bounds,
                 "verified_at": None if res.verified is None else res.verified.fidelity,
+                "tradeoff": res.tradeoff,
                 "evaluations": [e.record(res.targets) for e in res.history],
                 "iterations": iteration_table(res).to_dict(orient="records")}
         ev = best.verified or best.final
@@ -608,7 +609,7 @@ def _report_calibration(results: dict, fidelity: str, seeds: int, ds, dataset: P
                "n_simulated_tests": sum(r.n_simulated_tests for r in results.values()),
                "final_params": ev.params, "final_properties": ev.mean,
                "seed_spread": ev.spread, "comparison": comparison_rows(best),
-               "verification": verification_record(best),
+               "verification": verification_record(best), "tradeoff": best.tradeoff,
                "reachability": best.reachability, "families": families}
         (out_dir / "calibration.json").write_text(json.dumps(jsonable(doc), indent=2))
         from rocklab.cli.report import write_report_beside  # report.html beside the results

@@ -106,3 +106,21 @@ def test_a_target_outside_the_designs_reach_is_named_and_does_not_decide(monkeyp
     # the others are still met (E exactly, the strengths balanced)
     err = errors_percent(res.final.mean, targets)
     assert abs(err["young_gpa"]) < 5.0 and abs(err["ucs_mpa"]) < 5.0
+
+
+def test_a_missed_target_comes_with_its_trade_off_front(monkeypatch):
+    """Where a target is out of reach the answer is a front, not one point (issue 28 item 4):
+    nu 0.6 cannot be met; the front trades nu's error against the worst of the others."""
+    monkeypatch.setattr(calmod, "_evaluate_seed", fake_seed)
+    targets = {"ucs_mpa": 150.0, "young_gpa": 25.0, "poisson": 0.6, "tensile_strength_mpa": 12.0}
+    opts = CalibrationOptions(seeds=(1,), fidelity="tiny", max_iterations=12,
+                              verify_fidelity=None)
+    res = Calibrator(targets, opts, log=lambda m: None).run()
+    front = res.tradeoff["poisson"]
+    assert 2 <= len(front) <= 12
+    own = [p["target_error_percent"] for p in front]
+    rest = [p["others_worst_percent"] for p in front]
+    # along the front one error falls as the other rises
+    assert own == sorted(own) and rest == sorted(rest, reverse=True)
+    assert set(front[0]["point"]) == {"kratio", "strength_ratio", "pb_friction_angle_deg",
+                                      "installation_gap_ratio"}
