@@ -47,8 +47,9 @@ YADE_CELL_H = 2.0 * YADE_CELL_W
 TABLE6_STEP6 = dict(emod_gpa=17.5, kratio=2.1, pb_emod_gpa=10.5, pb_kratio=2.1, pb_tensile_mpa=85.0,
                     strength_ratio=0.8, friction=0.5, pb_friction_angle_deg=85.0,
                     pb_radius_multiplier=1.3)
-#: "unbreakable" strength used for the elastic throughput runs [MPa] (1 TPa: nothing breaks)
-UNBREAKABLE_MPA = 1.0e6
+#: "unbreakable" strength used for the elastic throughput runs [MPa]: the parallel bond's cap
+#: (10 GPa, ParallelBondParams), far beyond any stress of a benchmark's strain, so nothing breaks
+UNBREAKABLE_MPA = 1.0e4
 
 BOND_FACTOR = 1.05  # bond every pair with d < 1.05 (R1 + R2), as yade_bench2d.py
 
@@ -145,7 +146,7 @@ def material(strong: bool, model: str = "parallel_bond") -> ContactMaterial:
 
         kw = dict(FLAT_JOINT_BENCH)
         if strong:
-            kw["fj_tensile_mpa"] = kw["fj_cohesion_mpa"] = UNBREAKABLE_MPA / 1e3  # 1 GPa: the Params cap
+            kw["fj_tensile_mpa"] = kw["fj_cohesion_mpa"] = 1e3  # 1 GPa: the flat joint's cap
         return FJ_MODEL.material(FJ_MODEL.Params(**kw))
     kw = dict(TABLE6_STEP6)
     if strong:

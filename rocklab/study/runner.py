@@ -233,10 +233,10 @@ def portable_traceback(text: str) -> str:
     to it, files of the Python installation under ``<python>``. Run records are committed
     (``validation/*/study``), and a traceback must not carry one machine's folders."""
     root = str(Path(__file__).resolve().parents[2]) + os.sep
-    text = text.replace(root, "")
+    # the installation first: a virtual environment may live inside the checkout (.venv)
     for prefix in sorted({sys.base_prefix, sys.prefix}, key=len, reverse=True):
         text = text.replace(prefix + os.sep, "<python>" + os.sep)
-    return text
+    return text.replace(root, "")
 
 
 def _task(execute: Execute, payload: dict) -> dict:

@@ -22,6 +22,7 @@ SCRIPT = r"""
 import json, sys
 from rocklab.analysis.calibration import _evaluate_seed
 from rocklab.analysis.diagnosis import simulate_seed
+from rocklab.programme import Programme
 
 def exact(v):
     if isinstance(v, float):
@@ -35,7 +36,7 @@ def exact(v):
 params = json.loads(sys.argv[1])
 tests, conf = ("ucs", "brazilian", "triaxial"), (10.0,)
 sim = simulate_seed(params, 2, "tiny", tests, conf)
-ev = _evaluate_seed(params, 2, "tiny", conf, tests, 0.05)
+ev = _evaluate_seed(Programme(tests, conf, 0.05).spec_data("parallel_bond", params, 2, "tiny"))
 print(json.dumps({"simulate": exact(sim), "evaluate": exact(ev)}))
 """
 
