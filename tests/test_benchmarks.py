@@ -21,6 +21,7 @@ def _hex_packing(path: Path, nx: int = 30, ny: int = 20, r: float = 0.5e-3) -> i
     return len(rows)
 
 
+@pytest.mark.slow
 def test_engine_throughput_json_contract(tmp_path):
     pack = tmp_path / "hex.txt"
     n = _hex_packing(pack)

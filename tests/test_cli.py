@@ -1,6 +1,8 @@
 """The rocklab CLI: run, show, plot, export, schema, plugins; exit codes and no-overwrite."""
 from __future__ import annotations
 
+import pytest
+
 import json
 import re
 
@@ -40,6 +42,7 @@ def _spec(tmp_path, dataset):
     return p
 
 
+@pytest.mark.slow
 def test_run_writes_result_and_summary_then_refuses_to_overwrite(tmp_path, cli):
     from rocklab.data.reference import barun_dataset_path
 
@@ -87,6 +90,7 @@ def test_schema_and_plugins_list_the_builtins(cli):
         assert name in res.output
 
 
+@pytest.mark.slow
 def test_run_with_two_workers_gives_the_numbers_of_one(tmp_path, cli):
     # the tests (and the triaxial confinements) in two worker processes: same summary numbers
     # as the serial run, tests reported in spec order, specimens stored once
@@ -141,6 +145,7 @@ def test_a_test_failing_in_a_worker_marks_the_run_failed(tmp_path, cli):
         assert "RuntimeError" in f.attrs["error"]
 
 
+@pytest.mark.slow
 def test_run_replicated_on_packing_seeds_reports_mean_and_sd(tmp_path, cli):
     # run.packing_seeds: the programme once per packing seed; summary.json holds the means and
     # the sample sds, each test says its seed, and the printed table shows mean ± sd

@@ -18,6 +18,7 @@ def _need_table5():
         pytest.skip(f"reference data {PAPER_TABLE5_CSV} not available")
 
 
+@pytest.mark.slow
 def test_anova_defaults_json_and_figure(tmp_path, cli):
     out, fig = tmp_path / "anova.json", tmp_path / "f.png"
     res = cli.invoke(analyze_app, ["anova", T5, "--json", str(out), "--figure", str(fig)])

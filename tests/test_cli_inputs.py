@@ -153,6 +153,7 @@ def _incomplete_result(tmp_path, make_run) -> Path:
     return path
 
 
+@pytest.mark.slow
 def test_plot_and_out_checks_on_an_incomplete_result(tmp_path, make_run, cli):
     path = _incomplete_result(tmp_path, make_run)
     blocker = tmp_path / "a-file"

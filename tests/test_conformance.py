@@ -32,6 +32,7 @@ SMOKE_OVERRIDES: dict[str, dict[str, Any]] = {
 PLUGINS = list(parametrize_plugins())
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kind, name, obj", PLUGINS, ids=[f"{k}:{n}" for k, n, _ in PLUGINS])
 def test_registered_plugin_conforms(kind, name, obj):
     with warnings.catch_warnings():

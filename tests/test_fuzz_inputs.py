@@ -95,6 +95,7 @@ def _non_number(v) -> bool:
 RUN_LEAVES = [loc for loc in _leaves(RUN) if loc[-1] not in ("test", "model", "shape")]
 
 
+@pytest.mark.slow
 @given(loc=st.sampled_from(RUN_LEAVES), value=BAD_VALUES)
 # found on a fresh clone (issue 33): a bool specimen size was read as 1 mm, then blamed on the size
 @example(loc=("specimens", "rect", "length_mm"), value=True)
@@ -127,6 +128,7 @@ def RUN_from(loc):
     return cur
 
 
+@pytest.mark.slow
 @given(loc=st.sampled_from(RUN_LEAVES), key=st.text(min_size=1, max_size=12))
 # found by the explore profile (issue 33): dump_yaml wrote NEL raw, read back as a space
 @example(loc=("schema_version",), key="\x85")

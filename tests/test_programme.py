@@ -56,6 +56,7 @@ def test_a_seed_keeps_the_ucs_tests_other_readings_of_e_and_nu():
     assert out["n_tests"] == 1 and "tensile_strength_mpa" not in props
 
 
+@pytest.mark.slow
 def test_a_seed_is_the_numbers_of_rocklab_run_on_the_same_spec():
     from rocklab.runner import run_spec
 
@@ -69,6 +70,7 @@ def test_a_seed_is_the_numbers_of_rocklab_run_on_the_same_spec():
     assert record["triaxial"] == peaks and record["n_tests"] == 3
 
 
+@pytest.mark.slow
 def test_a_store_keeps_every_finished_lab_test_and_gives_the_same_numbers(tmp_path, monkeypatch):
     """A killed calibration resumes without losing a finished lab test: with a store each
     test of the programme runs as its own one-test spec (the same numbers) and is kept; run

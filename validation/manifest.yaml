@@ -91,6 +91,26 @@ entries:
     figures are quoted in validation/calibration/README.md. evaluations_recovered.json was
     recovered from barun_flat_joint_gap05.log after an interrupted run.
 
+- name: twins_pb_gap03_measured
+  status: fresh_only
+  outputs: [validation/calibration/twins/pb_gap03/measured.json,
+            validation/calibration/twins/pb_gap03/dataset.yaml]
+  raw: [validation/calibration/twins/twins.py]
+  fresh:
+    full:
+      command: "python -m validation.calibration.twins.twins measure pb_gap03"
+      cost: "about 10 min on one core: the twin's lab programme at fast fidelity on three packing seeds"
+  notes: >-
+    The twin rock's "measured" data (issue 28 item 7): a hidden parallel-bond material's lab
+    programme; its calibration's progress log (interrupted) is beside it, NOTES.md says what it
+    shows. twins.md is rendered from a finished calibration.json.
+
+- name: twins_pb_gap03_notes
+  status: prose
+  outputs: [validation/calibration/twins/pb_gap03/NOTES.md]
+  notes: >-
+    What the interrupted first twin calibration shows, and how to re-run it.
+
 - name: calibration_readme
   status: prose
   outputs: [validation/calibration/README.md]

@@ -14,6 +14,7 @@ TRUTH = dict(emod_gpa=20.0, kratio=2.0, pb_emod_gpa=12.0, pb_kratio=2.0, pb_tens
 SEEDS = (11, 12, 13)
 
 
+@pytest.mark.slow
 def test_calibration_recovers_hidden_targets_within_5_percent():
     # "measured" = the engine itself at TRUTH, averaged over the same three packings; TS is left
     # out here: 10 mm disks (tiny fidelity) hold ~200 particles and their TS scatters by tens

@@ -35,6 +35,7 @@ def toe_set(tmp_path_factory):
                           seeds=range(101, 107), fidelity="tiny", tests=("ucs",))
 
 
+@pytest.mark.slow
 def test_null_engine_data_gives_no_finding(null_set, tmp_path):
     d = diagnose(null_set, BASE, fidelity="tiny", seeds=5, rescale=False)
     status = {r.effect: r.detected for r in d.results}
@@ -56,6 +57,7 @@ def test_null_engine_data_gives_no_finding(null_set, tmp_path):
         assert (tmp_path / fig).stat().st_size > 0
 
 
+@pytest.mark.slow
 def test_hidden_crack_closure_is_found_and_its_extension_recovered(toe_set, tmp_path):
     d = diagnose(toe_set, BASE, fidelity="tiny", seeds=6, extend=True)
     assert [r.effect for r in d.findings] == ["crack_closure"]
@@ -71,6 +73,7 @@ def test_hidden_crack_closure_is_found_and_its_extension_recovered(toe_set, tmp_
     assert "survives" in ext["verdict"]
 
 
+@pytest.mark.slow
 def test_cli_diagnose_writes_findings_and_exits_0(toe_set, tmp_path, cli):
     spec = tmp_path / "material.yaml"
     spec.write_text(dump_yaml({"material": {"model": "parallel_bond", **BASE}}))

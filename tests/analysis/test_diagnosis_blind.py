@@ -84,6 +84,7 @@ CASES = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_hidden_effect_is_named_and_its_null_twin_gives_nothing(case, tmp_path, paper_table5_reach):
     effect, hidden, null = CASES[case]

@@ -9,6 +9,8 @@ export their names) is not counted as imported by each of its submodules.
 """
 from __future__ import annotations
 
+import pytest
+
 import ast
 from pathlib import Path
 
@@ -133,6 +135,7 @@ def test_a_cycle_is_found_when_there_is_one():
     assert cycles({"a": {"b"}, "b": set()}) == []
 
 
+@pytest.mark.slow
 def test_no_import_cycle_runs_through_the_diagnosis():
     through = [c for c in cycles(import_graph()) if any(m.startswith(DIAGNOSIS) for m in c)]
     assert through == []

@@ -58,6 +58,7 @@ def interlock_diagnosis(tmp_path_factory):
     return diagnose(ds, BASE, fidelity="tiny", seeds=6, extend=True)
 
 
+@pytest.mark.slow
 def test_hidden_interlock_is_in_the_data_and_not_named_as_another_effect(interlock_diagnosis):
     d = interlock_diagnosis
     status = {r.effect: r.detected for r in d.results}
@@ -129,6 +130,7 @@ def test_kept_engine_data_are_what_the_engine_gives():
         assert again["triaxial"][c] == pytest.approx(kept.peak_stress_mpa, rel=1e-12)
 
 
+@pytest.mark.slow
 def test_interlock_extension_recovers_the_hidden_rolling_friction(interlock_diagnosis):
     d = interlock_diagnosis
     tests, conf = d.measured.tests_and_confinements()

@@ -9,6 +9,8 @@ About 40 s.
 """
 from __future__ import annotations
 
+import pytest
+
 import json
 import os
 import subprocess
@@ -50,6 +52,7 @@ def _run(cache_dir, hash_seed: int) -> dict:
     return json.loads(res.stdout.strip().splitlines()[-1])
 
 
+@pytest.mark.slow
 def test_same_seed_gives_bit_identical_results_across_processes_and_cache_states(tmp_path):
     cold_a = _run(tmp_path / "a", 1)
     cold_b = _run(tmp_path / "b", 2)

@@ -62,6 +62,7 @@ def test_the_worst_error_is_the_balanced_strength_error_and_the_shape_errors():
                     "log_ucs_per_strength": pytest.approx(math.log(2.0))}
 
 
+@pytest.mark.slow
 def test_the_surrogate_finds_a_hidden_twin_at_the_verification_geometry(monkeypatch):
     monkeypatch.setattr(calmod, "_evaluate_seed", fake_seed)
     hidden = dict(calmod.regression_start({}), kratio=HIDDEN["kratio"],
@@ -92,6 +93,7 @@ def test_the_surrogate_finds_a_hidden_twin_at_the_verification_geometry(monkeypa
     assert res.n_simulated_tests == sum(e.n_tests for e in res.history)
 
 
+@pytest.mark.slow
 def test_a_target_outside_the_designs_reach_is_named_and_does_not_decide(monkeypatch):
     monkeypatch.setattr(calmod, "_evaluate_seed", fake_seed)
     # nu 0.6: above anything the twin gives over the searched box (at most ~0.33)

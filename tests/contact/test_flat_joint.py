@@ -144,6 +144,7 @@ def test_element_integrals_match_quadrature(ga, gb, bonded):
 
 
 # ---- T1-T3 stiffness ----------------------------------------------------------------------
+@pytest.mark.slow
 @pytest.mark.parametrize("nr", NR_ALL)
 def test_t1_normal_stiffness(nr):
     """T1: F_n = k_n 2 R_bar t u, no moment, any N_r; u = 1 mm gives 2.32e7 N tension (notes)."""
@@ -657,6 +658,7 @@ def _pair_state(nr=4):
     return fi, np.array([0.0, 2 * R]), np.zeros(2), np.array([R, R])
 
 
+@pytest.mark.slow
 def test_kernel_shaped_t1_opening():
     """T1 through a kernel-shaped loop: j pulled off at 1 m/s for 1000 steps of 1 us (1 mm):
     2.32e7 N pulling j back (notes §8), the reaction on i, no moments."""

@@ -85,6 +85,7 @@ def specimens_40x20():
                                            seed=seed)) for seed in (1, 2, 3)]
 
 
+@pytest.mark.slow
 def test_bulk_porosity_reaches_the_target(specimens_40x20):
     for s in specimens_40x20:
         info = s.info
@@ -274,6 +275,7 @@ def test_a_carved_disk_is_the_block_s_interior_and_keys_apart_from_the_vessel_di
     assert rect.key() == rect.model_copy(update={"disk_genesis": "carved"}).key()
 
 
+@pytest.mark.slow
 def test_brazilian_size_disk_reaches_the_target_porosity():
     # D = 40 mm (the paper's Brazilian disk, about 2,000 particles)
     for seed in (1, 2):

@@ -50,6 +50,7 @@ def ucs_base():
     return UCSTest().run(context(), UCSTest.Params(specimen="rect", **FAST))
 
 
+@pytest.mark.slow
 def test_ucs_reports_declared_outputs_and_passes_its_checks(ucs_base):
     s = ucs_base.summary
     for key in UCSTest.outputs:
@@ -95,6 +96,7 @@ def scaling_base():
     return UCSTest().run(scaling_context(), UCSTest.Params(specimen="rect", **FAST))
 
 
+@pytest.mark.slow
 def test_modulus_scales_with_both_moduli(scaling_base):
     # doubling E_c and E_bar doubles every stiffness. The elastic part scales exactly up to
     # geometric non-linearity (contacts closing at absolute displacements): initial modulus
@@ -111,6 +113,7 @@ def test_modulus_scales_with_both_moduli(scaling_base):
     assert stiff.summary["ucs_mpa"] / scaling_base.summary["ucs_mpa"] == pytest.approx(1.0, rel=0.20)
 
 
+@pytest.mark.slow
 def test_strength_scales_with_bond_strength(scaling_base):
     # bond strengths x 1.5: every bond breaks at 1.5 x the load, so UCS x 1.5 (measured 1.503
     # on seed 3, 1.576 on seed 4: bound 6 %); E at 50 % of the peak unchanged (1.011: bound 2 %)
@@ -120,6 +123,7 @@ def test_strength_scales_with_bond_strength(scaling_base):
     assert strong.summary["young_gpa"] / scaling_base.summary["young_gpa"] == pytest.approx(1.0, rel=0.02)
 
 
+@pytest.mark.slow
 def test_brazilian_tensile_strength_is_eq_4():
     res = BrazilianTest().run(context(), BrazilianTest.Params(specimen="disk", **FAST))
     d = res.specimen_info.get("vessel_diameter_m", None)
@@ -132,6 +136,7 @@ def test_brazilian_tensile_strength_is_eq_4():
     assert d == pytest.approx(SPECIMENS["disk"].diameter_mm * 1e-3, rel=0.03)
 
 
+@pytest.mark.slow
 def test_triaxial_peaks_rise_with_confinement_and_fit_mc():
     res = TriaxialTest().run(context(), TriaxialTest.Params(specimen="rect",
                                                             confining_mpa=[2.0, 10.0], **FAST))

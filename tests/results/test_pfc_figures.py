@@ -118,6 +118,7 @@ def test_rose_and_mohr(make_run):
     assert any(lab.startswith("Mohr–Coulomb τ = C + σ tan θ: θ = 30.0°") for lab in labels)
 
 
+@pytest.mark.slow
 def test_plot_run_writes_the_new_figures(tmp_path, make_run):
     run = make_run()
     names = {p.name for p in plot_run(run, tmp_path, formats=("svg",))}

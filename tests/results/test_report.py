@@ -60,6 +60,7 @@ def run_dir(tmp_path, make_run):
     return d
 
 
+@pytest.mark.slow
 def test_run_report(run_dir):
     page = write_report(run_dir)
     assert page == run_dir / "report.html" and report_kind(run_dir) == "run"
@@ -132,6 +133,7 @@ def test_calibration_diagnosis_study_folders(tmp_path):
         write_report(empty)
 
 
+@pytest.mark.slow
 def test_report_cli(run_dir, tmp_path, cli):
     res = cli.invoke(app, ["report", str(run_dir), "--out", str(tmp_path / "page.html")])
     assert res.exit_code == 0, res.output
@@ -182,6 +184,7 @@ def _chromium(args, tmp_path, timeout=120):
                           capture_output=True, text=True, timeout=timeout)
 
 
+@pytest.mark.slow
 @pytest.mark.browser
 @pytest.mark.skipif(_CHROMIUM is None, reason="chromium not installed (bash .ci/install_browser.sh)")
 def test_report_in_headless_chromium(run_dir, tmp_path):

@@ -1,3 +1,4 @@
+import pytest
 """VTK export (files parse, counts and values match) and figures (non-empty PNG and SVG)."""
 import os
 import struct
@@ -106,6 +107,7 @@ def _is_png(path):
     return path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+@pytest.mark.slow
 def test_figures(tmp_path, make_run):
     h5 = write_run(tmp_path / "run.h5", make_run())
     files = plot_run(h5, tmp_path / "fig")
@@ -138,6 +140,7 @@ def test_stage_detection_and_envelope_points(make_run):
     np.testing.assert_allclose(s1, [max(tri.curves[f"c{s}_axial_stress_mpa"]) for s in (5, 10, 20)])
 
 
+@pytest.mark.slow
 def test_figures_from_record_without_frames(tmp_path, make_run):
     run = make_run()
     for t in run.tests:

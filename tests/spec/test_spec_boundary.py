@@ -136,6 +136,7 @@ def test_oversized_file_is_refused(tmp_path, monkeypatch):
     assert "at most 100 bytes" in str(exc.value) and str(p) in str(exc.value)
 
 
+@pytest.mark.slow
 def test_deep_nesting_is_a_spec_error(tmp_path):
     p = write(tmp_path, "a: " + "[" * 5000 + "]" * 5000 + "\n")
     with pytest.raises(SpecError):

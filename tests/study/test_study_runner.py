@@ -144,6 +144,7 @@ def smoke_cluster_run(tmp_path_factory):
     return out, report
 
 
+@pytest.mark.slow
 def test_smoke_study_on_a_local_cluster_of_two_workers(smoke_cluster_run):
     out, report = smoke_cluster_run
     assert (report.planned, report.ok, report.failed, report.pending) == (4, 4, 0, 0)
@@ -173,6 +174,7 @@ def test_smoke_study_on_a_local_cluster_of_two_workers(smoke_cluster_run):
     assert again.executed == [] and executions(out) == {rid: 1 for rid in run_files(out)}
 
 
+@pytest.mark.slow
 def test_in_process_gives_the_same_results_as_the_cluster(smoke_cluster_run, tmp_path):
     out, _ = smoke_cluster_run
     report = run_study(SMOKE, tmp_path / "inproc", workers=0)
@@ -182,6 +184,7 @@ def test_in_process_gives_the_same_results_as_the_cluster(smoke_cluster_run, tmp
     np.testing.assert_allclose(a[RESPONSES].to_numpy(), b[RESPONSES].to_numpy(), rtol=1e-12)
 
 
+@pytest.mark.slow
 def test_kill_9_mid_study_then_resume_loses_and_duplicates_nothing(smoke_cluster_run, tmp_path, cli):
     out = tmp_path / "killed"
     cmd = [sys.executable, "-c", "from rocklab.cli.study import study_app; study_app()",
@@ -249,6 +252,7 @@ def test_a_failing_run_is_retried_once_and_never_stops_the_study(tmp_path, cli):
     assert res.exit_code == 0 and "failed" in res.output
 
 
+@pytest.mark.slow
 def test_a_worker_that_dies_is_retried_on_the_cluster(tmp_path):
     out = tmp_path / "s"
     report = run_study(SMOKE, out, workers=2, execute=DieOnce("d001_r1"))

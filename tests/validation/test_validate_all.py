@@ -87,6 +87,7 @@ def test_manifest_entries_are_well_formed():
 RENDERED = [e.name for e in M.load(MANIFEST).entries if e.status == "rendered"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", RENDERED)
 def test_committed_report_re_renders_identically(name):
     """The CI check: re-render from the committed raw files; nothing may differ, and the
