@@ -925,10 +925,16 @@ class Calibrator:
         against the range of the surrogate's mean over the searched box and of the measured
         points; a target outside both is unreachable (a measured fact of this family at this
         fidelity, not a table of another code). Sets ``self.unreachable``."""
+        measured = [self._responses(e) for e in history if _plausible(e)]
+        if len(measured) < 2 * len(space) + 2:
+            # a handful of points maps no reach: nothing is called unreachable on it
+            self.log(f"{self.model}: {len(measured)} design points are too few to map the "
+                     f"reach over {len(space)} parameters (at least {2 * len(space) + 2}): "
+                     "every target decides")
+            return []
         rng = np.random.default_rng(1)
         cand = rng.random((8192, len(space)))
         mean, _ = surrogate.predict(cand)
-        measured = [self._responses(e) for e in history if _plausible(e)]
         t = self.targets
         want = {}
         if "poisson" in t:
@@ -1092,6 +1098,8 @@ class Calibrator:
         n_tests = 0
 
         def noisy(e: Evaluation) -> list[str]:
+            if len(e.seeds) < 2:  # one seed has no standard error: it is not known to be small
+                return [k for k in self.targets if k not in self.unreachable]
             se = e.stderr
             return [k for k, v in self.targets.items() if k not in self.unreachable
                     and k in se and 100.0 * se[k] / abs(v) > 0.5 * self.tolerance_percent]
