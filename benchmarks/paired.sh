@@ -22,13 +22,8 @@ one() {  # tree tag pair
    python -m benchmarks.engine_throughput --packing "$PACK" --order morton --steps 2000 \
        --repeats 3 --json > "$OUT/throughput_$2_$3.json" &&
    # the script names the packing relative to its own tree: name it as this repository sees it
-   python - "$OUT/throughput_$2_$3.json" "$(realpath --relative-to="$REPO" "$PACK")" <<'PY' &&
-import json, sys
-path, packing = sys.argv[1:]
-doc = json.load(open(path))
-doc["setup"]["packing"] = packing
-json.dump(doc, open(path, "w"))
-PY
+   (cd "$REPO" && python -m benchmarks.name_packing "$OUT/throughput_$2_$3.json" \
+       "$(realpath --relative-to="$REPO" "$PACK")") &&
    python -m benchmarks.ucs_paper_specimen > "$OUT/ucs_$2_$3.json" &&
    python -m benchmarks.threads --n 100000 --steps 300 --rounds 1 \
        --out "$OUT/threads_$2_$3.json" > /dev/null)

@@ -40,6 +40,8 @@ one() {  # tree tag model pair: one engine_throughput.py run, in its own tree an
   (cd "$1" && PYTHONPATH="$1:$1/plugins/rocklab-hertz/src" NUMBA_CACHE_DIR="$1/.numba_cache" \
      python benchmarks/engine_throughput.py --packing "$PACK" --model "$3" --steps "$STEPS" \
      --repeats "$REPEATS" --json > "$OUT/$2_$3_$4.json")
+  # the script names the packing relative to its own tree: name it as this repository sees it
+  python -m benchmarks.name_packing "$OUT/$2_$3_$4.json" "$(realpath --relative-to="$REPO" "$PACK")"
   echo "  pair $4 $3 $2 done" >&2
 }
 

@@ -409,7 +409,8 @@ def _evaluate_seed(spec_data: dict, store: str | None = None) -> dict[str, float
 
 
 def _point_values(u: np.ndarray, space) -> dict[str, float]:
-    """The searched parameters of a unit-cube point (ratio parameters as ratios)."""
+    """The searched variables of a unit-cube point (ratio parameters as ratios): each
+    coordinate mapped onto its range, geometrically for a log variable."""
     out = {}
     for x, (name, _, lo, hi, log) in zip(u, space):
         out[name] = float(math.exp(math.log(lo) + x * (math.log(hi) - math.log(lo))) if log
@@ -419,11 +420,7 @@ def _point_values(u: np.ndarray, space) -> dict[str, float]:
 
 def _fmt_point(u: np.ndarray, space) -> str:
     """The parameters of a unit-cube point, for the log."""
-    parts = []
-    for x, (name, _, lo, hi, log) in zip(u, space):
-        v = math.exp(math.log(lo) + x * (math.log(hi) - math.log(lo))) if log else lo + x * (hi - lo)
-        parts.append(f"{name} {v:.3g}")
-    return ", ".join(parts)
+    return ", ".join(f"{name} {v:.3g}" for name, v in _point_values(u, space).items())
 
 
 def balanced_targets(targets: dict[str, float], base: dict[str, float]) -> tuple[float, float]:
@@ -728,9 +725,9 @@ class Calibrator:
         """(params, genesis) of the unit-cube point ``u`` (moduli and strengths as in ``base``)."""
         params, genesis = dict(base), dict(self.genesis)
         ratio_to = {sp.name: sp.ratio_to for sp in self.family.shape}
-        for x, (name, kind, lo, hi, log) in zip(u, space):
-            v = math.exp(math.log(lo) + x * (math.log(hi) - math.log(lo))) if log \
-                else lo + x * (hi - lo)
+        values = _point_values(u, space)
+        for name, kind, *_ in space:
+            v = values[name]
             if kind == "genesis":
                 genesis[name] = float(v)
             elif ratio_to.get(name):
