@@ -571,12 +571,16 @@ class Calibrator:
         Where progress lines go.
     design, design_columns : optional
         A reach table other than the family's measured one, and its column names.
+    workers : int
+        How many lab tests the executor runs at once: packing seeds are added a worker-full
+        at a time.
     """
 
     def __init__(self, targets: dict[str, float],
                  options: CalibrationOptions = CalibrationOptions(), *,
                  executor: Executor | None = None, log=print,
-                 design: pd.DataFrame | None = None, design_columns: dict | None = None):
+                 design: pd.DataFrame | None = None, design_columns: dict | None = None,
+                 workers: int = 1):
         from rocklab.runner import property_sources
 
         # any property an installed lab test declares (a plugin's own, such as the point-load
@@ -601,6 +605,7 @@ class Calibrator:
         self.log = log
         self.design = design
         self.design_columns = design_columns
+        self.workers = workers
 
     def _tests(self) -> tuple[str, ...]:
         """The lab tests that give the targets: each target's first producer among the installed
@@ -832,13 +837,18 @@ class Calibrator:
         verified = None
         if self.verify_fidelity is not None:
             offsets: list[dict[str, float]] = []
+            latest = None
             for k in range(self.verify_iterations + 1):
+                # a later verification starts on the seeds the previous one needed: the
+                # comparison is paired and their spread is already known
                 ev = self.evaluate(params, fidelity=self.verify_fidelity, stage="verify",
-                                   genesis=genesis)
+                                   genesis=genesis,
+                                   seeds=latest.seeds if latest is not None else None)
                 ev, extra = self._add_seeds(ev)
                 n_tests += ev.n_tests
                 ev.score = self._score(ev)
                 history.append(ev)
+                latest = ev
                 self._log_eval(f"verification {k + 1}", ev)
                 if verified is None or ev.score < verified.score:
                     verified = ev
@@ -1093,20 +1103,36 @@ class Calibrator:
         standard error of a deciding target's mean exceeds half the tolerance (so that the
         reported error is not the seed noise)."""
         n_tests = 0
+        half = 0.5 * self.tolerance_percent
 
         def noisy(e: Evaluation) -> list[str]:
             if len(e.seeds) < 2:  # one seed has no standard error: it is not known to be small
                 return [k for k in self.targets if k not in self.unreachable]
             se = e.stderr
             return [k for k, v in self.targets.items() if k not in self.unreachable
-                    and k in se and 100.0 * se[k] / abs(v) > 0.5 * self.tolerance_percent]
+                    and k in se and 100.0 * se[k] / abs(v) > half]
 
-        while noisy(ev) and len(ev.seeds) < self.options.max_seeds:
-            seed = max(ev.seeds) + 1
-            self.log(f"adding packing seed {seed}: the standard error of "
-                     f"{', '.join(noisy(ev))} exceeds half the tolerance")
+        def needed(e: Evaluation, keys: list[str]) -> int:
+            """Seeds to add: the count at which the noisiest target's standard error, at its
+            present sd, falls to half the tolerance (se ~ sd / sqrt(n)), at least one and at
+            least a worker-full, at most up to max_seeds."""
+            n = len(e.seeds)
+            room = self.options.max_seeds - n
+            if n < 2:
+                return min(room, max(1, self.workers))
+            se = e.stderr
+            ratio = max(100.0 * se[k] / abs(self.targets[k]) / half for k in keys)
+            want = math.ceil(n * ratio ** 2) - n
+            return min(room, max(1, self.workers, want))
+
+        while (keys := noisy(ev)) and len(ev.seeds) < self.options.max_seeds:
+            first = max(ev.seeds) + 1
+            add = tuple(range(first, first + needed(ev, keys)))
+            self.log(f"adding packing seed{'s' if len(add) > 1 else ''} "
+                     f"{', '.join(map(str, add))}: the standard error of "
+                     f"{', '.join(keys)} exceeds half the tolerance")
             nxt = self.evaluate(ev.params, fidelity=Fidelity(ev.fidelity, **ev.geometry_mm),
-                                stage=ev.stage, seeds=(seed,), before=ev, genesis=ev.genesis)
+                                stage=ev.stage, seeds=add, before=ev, genesis=ev.genesis)
             n_tests += nxt.n_tests - ev.n_tests
             nxt.score = self._score(nxt)
             ev = nxt

@@ -507,14 +507,15 @@ def calibrate(
 
     confining = sorted({float(s.confining_mpa) for s in ds.specimens
                         if s.test == "triaxial" and s.confining_mpa}) or [5.0, 10.0, 20.0]
-    executor, closer = _executor(workers, scheduler)
+    executor, closer, n_workers = _executor(workers, scheduler)
     results = {}
     try:
         for name in models:
             cal = Calibrator(targets, options.model_copy(update=dict(
                 model=name, start=start_params if name == start_model else None,
                 confining_mpa=tuple(confining), genesis=dict(genesis))),
-                executor=executor, log=lambda m: err.print(m, highlight=False, markup=False))
+                executor=executor, log=lambda m: err.print(m, highlight=False, markup=False),
+                workers=n_workers)
             results[name] = cal.run()
     finally:
         closer()
@@ -620,19 +621,20 @@ def _report_calibration(results: dict, fidelity: str, seeds: int, ds, dataset: P
 
 def _executor(workers: Optional[int], scheduler: Optional[str]):
     """A dask executor: the given scheduler, or a LocalCluster of ``workers`` single-threaded
-    workers (default one per core); none (this process) for one worker."""
+    workers (default one per core); none (this process) for one worker. Returns the executor,
+    its closer and how many lab tests it runs at once."""
     import os
 
     from rocklab.runner import default_workers
 
     n = workers if workers is not None else default_workers()
     if n == 1 and scheduler is None:
-        return None, (lambda: None)
+        return None, (lambda: None), 1
     from dask.distributed import Client, LocalCluster
 
     if scheduler:
         client = Client(scheduler)
-        return client.get_executor(), client.close
+        return client.get_executor(), client.close, max(1, sum(client.nthreads().values()))
     os.environ["NUMBA_NUM_THREADS"] = "1"  # numba threads x workers must not exceed the cores
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                            dashboard_address=None)
@@ -642,4 +644,4 @@ def _executor(workers: Optional[int], scheduler: Optional[str]):
         client.close()
         cluster.close()
 
-    return client.get_executor(), close
+    return client.get_executor(), close, n

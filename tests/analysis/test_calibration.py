@@ -161,9 +161,10 @@ def test_genesis_options_reach_every_specimen_and_switch_off_the_default_reach_t
 
 
 def test_verification_adds_seeds_while_the_standard_error_exceeds_half_the_tolerance(monkeypatch):
-    """At the verification geometry the seeds grow (one at a time, up to max_seeds) while a
-    deciding target's standard error exceeds half the tolerance; calibration.json's
-    ``verification`` names the geometry, the seeds and the comparison at it (issue 28)."""
+    """At the verification geometry the seeds grow (up to max_seeds) while a deciding target's
+    standard error exceeds half the tolerance, all the seeds its present spread asks for in one
+    batch; calibration.json's ``verification`` names the geometry, the seeds and the comparison
+    at it (issue 28)."""
     import rocklab.analysis.calibration as calmod
     from rocklab.analysis.calibration import verification_record
 
@@ -181,10 +182,14 @@ def test_verification_adds_seeds_while_the_standard_error_exceeds_half_the_toler
                               verify_fidelity="dataset", verify_sizes_mm=(54.0, 135.0, 54.0),
                               verify_iterations=0, tolerance_percent=5.0, max_seeds=7,
                               search="newton")
-    res = Calibrator(targets, opts, log=lambda m: None).run()
+    lines = []
+    res = Calibrator(targets, opts, log=lines.append).run()
     ver = res.verified
     # sd of +-10 % over n seeds: se = 10.x % / sqrt(n) > 2.5 % until n >= 17; capped at 7
     assert ver.seeds == (1, 2, 3, 4, 5, 6, 7) and ver.fidelity == "dataset"
+    # three seeds' se (6.7 %) asks for ~21 seeds: the four left are added in one batch
+    added = [m for m in lines if m.startswith("adding packing seed")]
+    assert len(added) == 1 and added[0].startswith("adding packing seeds 4, 5, 6, 7:")
     assert ver.geometry_mm == {"rect_width_mm": 54.0, "rect_length_mm": 135.0,
                                "disk_diameter_mm": 54.0}
     assert ver.stderr["ucs_mpa"] == pytest.approx(ver.spread["ucs_mpa"] / math.sqrt(7))

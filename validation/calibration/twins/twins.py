@@ -74,13 +74,16 @@ def measure(name: str) -> None:
     (folder / "dataset.yaml").write_text(dump_yaml(ds))
 
 
-def calibrate(name: str, workers: int, model: str) -> None:
+def calibrate(name: str, workers: int, model: str, resume: bool = False) -> None:
+    """Run `rocklab calibrate` on the twin's data set; ``resume`` continues a killed run from
+    its finished lab tests (``--resume``) instead of starting afresh (``--force``)."""
     folder = HERE / name
     cmd = [sys.executable, "-m", "rocklab.cli", "calibrate", str(folder), "--model", model,
            "--fidelity", "tiny", "--verify", "fast", "--seeds", "2", "--verify-iterations", "3",
-           "--workers", str(workers), "--out", str(folder / "calibration"), "--force"]
+           "--workers", str(workers), "--out", str(folder / "calibration"),
+           "--resume" if resume else "--force"]
     t0 = time.perf_counter()
-    with open(folder / "calibrate.log", "w") as log:
+    with open(folder / "calibrate.log", "a" if resume else "w") as log:
         rc = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT).returncode
     wall = time.perf_counter() - t0
     (folder / "run.json").write_text(json.dumps({
@@ -145,12 +148,13 @@ def main(argv=None) -> None:
     c.add_argument("twin", choices=sorted(TWINS))
     c.add_argument("--workers", type=int, default=2)
     c.add_argument("--model", default=None, help="family searched (default: the twin's)")
+    c.add_argument("--resume", action="store_true", help="continue a killed calibration")
     sub.add_parser("report")
     args = ap.parse_args(argv)
     if args.cmd == "measure":
         measure(args.twin)
     elif args.cmd == "calibrate":
-        calibrate(args.twin, args.workers, args.model or TWINS[args.twin]["model"])
+        calibrate(args.twin, args.workers, args.model or TWINS[args.twin]["model"], args.resume)
     else:
         report()
 
