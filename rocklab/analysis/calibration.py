@@ -385,6 +385,8 @@ class CalibrationResult:
     #: where a target is out of reach or ends outside the tolerance: the surrogate's trade-off
     #: front, ``{target: [{"target_error_percent", "others_worst_percent", "point"}]}``
     tradeoff: dict = field(default_factory=dict)
+    #: ``--model auto``: every family's design-phase prospect (:func:`choose_family` rows)
+    model_choice: list = field(default_factory=list)
 
     def errors_percent(self, ev: Evaluation | None = None) -> dict[str, float]:
         ev = ev or self.verified or self.final
@@ -552,6 +554,23 @@ class CalibrationOptions(BaseModel):
         if len(set(v)) != len(v):
             raise ValueError(f"packing seeds repeat: {list(v)}")
         return v
+
+
+@dataclass
+class _SearchState:
+    """What the surrogate search carries from :meth:`Calibrator.explore` to
+    :meth:`Calibrator.finish`: the searched space, the evaluation budget, the base parameters
+    (moduli and strengths before the exact scalings), the evaluations and their unit points,
+    the fitted surrogate, the reach notes, the targets that decide and the prospect [%]."""
+    space: list
+    budget: int
+    base: dict
+    history: list = field(default_factory=list)
+    U: list = field(default_factory=list)
+    surrogate: object = None
+    notes: list = field(default_factory=list)
+    deciding: list = field(default_factory=list)
+    prospect: float = math.inf
 
 
 class Calibrator:
@@ -750,73 +769,104 @@ class Calibrator:
         return responses_of(ev.mean, ev.params, self.family.moduli[0], self.family.strengths[0])
 
     def _run_surrogate(self) -> CalibrationResult:
-        """The unattended search (:mod:`rocklab.analysis.surrogate`): a Sobol' design over the
-        family's shape and genesis parameters at the search fidelity; Gaussian processes of the
-        dimensionless responses; batches where the worst error is expected lowest; the best
-        predicted point with the moduli and strengths of the exact scalings; at the
-        verification geometry, the measured offset of the responses corrects the surrogate and
-        the point is chosen again, until the tolerance holds on the confidence interval of the
-        mean or the corrections are spent."""
-        from rocklab.analysis.surrogate import (RESPONSES, Surrogate, choose_batch, scaled_params,
-                                                unit_design, worst_error)
+        """The unattended search (:mod:`rocklab.analysis.surrogate`): :meth:`explore` (a Sobol'
+        design over the family's shape and genesis parameters at the search fidelity, Gaussian
+        processes of the dimensionless responses, the reach), then :meth:`finish` (batches where
+        the worst error is expected lowest; the best predicted point with the moduli and
+        strengths of the exact scalings; at the verification geometry, the measured offset of
+        the responses corrects the surrogate and the point is chosen again, until the tolerance
+        holds on the confidence interval of the mean or the corrections are spent)."""
+        self.explore()
+        return self.finish()
+
+    def explore(self, design_points: int | None = None) -> float:
+        """The design phase: ``design_points`` (default the options', else 4 per searched
+        parameter) Sobol' points at the search fidelity, the surrogate fitted to them and the
+        reach measured. Returns the prospect: the surrogate's lowest predicted worst error [%]
+        over every target (reachable or not) after the exact scalings, which is what
+        ``--model auto`` compares families by (:func:`choose_family`)."""
+        from rocklab.analysis.surrogate import unit_design, worst_error
 
         space = self._space()
         d = len(space)
-        n0 = self.options.design_points or 4 * d
+        n0 = design_points or self.options.design_points or 4 * d
         budget = self.options.max_iterations or n0 + 3 * self.options.batch_size
         n0 = max(3, min(n0, budget))  # the budget holds the design too
-        base = self._clip(dict(self.start or self.family.start(self.targets)))
+        self._state = st = _SearchState(space=space, budget=budget, base=self._clip(
+            dict(self.start or self.family.start(self.targets))))
         self.unreachable = set()
-        deciding = list(self.targets)
-        history: list[Evaluation] = []
-        U: list[np.ndarray] = []
+        st.deciding = list(self.targets)
         self.log(f"{self.model}: a design of {n0} points over "
                  f"{', '.join(n for n, *_ in space)} at {self.fidelity} fidelity, "
                  f"then batches of {self.options.batch_size} up to {budget} evaluations")
+        self._run_points(unit_design(n0, d, seed=self.seeds[0]), "design")
+        st.surrogate = self._fit()
+        st.notes = self._reach(st.surrogate, st.history, space)
+        st.deciding = [k for k in self.targets if k not in self.unreachable] \
+            or list(self.targets)
+        _, _, everything = self._best_point(st.surrogate, list(self.targets))
+        st.prospect = 100.0 * everything
+        return st.prospect
 
-        def run_points(units: np.ndarray, label: str) -> None:
-            evs = self.evaluate_many([self._point(u, base, space) for u in units])
-            for u, ev in zip(units, evs):
-                U.append(u)
-                history.append(ev)
-                r = self._responses(ev)
-                ev.score = 100.0 * float(worst_error({k: np.array(v) for k, v in r.items()},
-                                                     self.targets, deciding)) \
-                    if _plausible(ev) else math.inf
-                self.log(f"{label} {len(history)} ({self.model}, {ev.fidelity}): worst error "
-                         f"after scaling {ev.score:.1f} % ({_fmt_point(u, space)})")
+    def _run_points(self, units: np.ndarray, label: str) -> None:
+        from rocklab.analysis.surrogate import worst_error
 
-        def fit() -> Surrogate:
-            z = np.array(U)
-            rows = [self._responses(e) if _plausible(e) else {} for e in history]
-            y = {k: np.array([r.get(k, math.nan) for r in rows]) for k in RESPONSES}
-            return Surrogate(seed=len(history)).fit(z, y)
+        st = self._state
+        evs = self.evaluate_many([self._point(u, st.base, st.space) for u in units])
+        for u, ev in zip(units, evs):
+            st.U.append(u)
+            st.history.append(ev)
+            r = self._responses(ev)
+            ev.score = 100.0 * float(worst_error({k: np.array(v) for k, v in r.items()},
+                                                 self.targets, st.deciding)) \
+                if _plausible(ev) else math.inf
+            self.log(f"{label} {len(st.history)} ({self.model}, {ev.fidelity}): worst error "
+                     f"after scaling {ev.score:.1f} % ({_fmt_point(u, st.space)})")
 
-        run_points(unit_design(n0, d, seed=self.seeds[0]), "design")
-        surrogate = fit()
-        notes = self._reach(surrogate, history, space)
-        deciding = [k for k in self.targets if k not in self.unreachable] or list(self.targets)
+    def _fit(self):
+        from rocklab.analysis.surrogate import RESPONSES, Surrogate
+
+        st = self._state
+        z = np.array(st.U)
+        rows = [self._responses(e) if _plausible(e) else {} for e in st.history]
+        y = {k: np.array([r.get(k, math.nan) for r in rows]) for k in RESPONSES}
+        return Surrogate(seed=len(st.history)).fit(z, y)
+
+    def _best_point(self, sur, keys: list[str]) -> tuple[np.ndarray, dict, float]:
+        """The point of the searched box (8192 quasi-random candidates and the evaluated
+        points) where the surrogate's predicted worst error over ``keys`` is lowest: the unit
+        point, the predicted responses there, and that worst error (a fraction)."""
+        from rocklab.analysis.surrogate import worst_error
+
+        rng = np.random.default_rng(0)
+        d = len(self._state.space)
+        cand = np.vstack([rng.random((8192, d)), np.array(self._state.U)])
+        mean, _ = sur.predict(cand)
+        worst = worst_error(mean, self.targets, keys)
+        i = int(np.argmin(worst))
+        return cand[i], {k: float(v[i]) for k, v in mean.items()}, float(worst[i])
+
+    def finish(self) -> CalibrationResult:
+        """After :meth:`explore`: the batches up to the budget, the surrogate's optimum and the
+        verification (class docstring of :meth:`_run_surrogate`)."""
+        from rocklab.analysis.surrogate import choose_batch, scaled_params
+
+        st = self._state
+        space, base, history, U = st.space, st.base, st.history, st.U
+        surrogate, notes, deciding, budget = st.surrogate, st.notes, st.deciding, st.budget
         while len(history) < budget:
             batch, expected = choose_batch(surrogate, self.targets, deciding, np.array(U),
                                            min(self.options.batch_size, budget - len(history)),
                                            seed=len(history))
             if len(batch) == 0:
                 break
-            run_points(batch, "batch")
-            surrogate = fit()
+            self._run_points(batch, "batch")
+            surrogate = st.surrogate = self._fit()
             best_pred = float(np.min(expected)) * 100.0
             if min(e.score for e in history) <= 0.5 * self.tolerance_percent and \
                     best_pred <= 0.5 * self.tolerance_percent:
                 break  # the shape is found to well inside the tolerance: go and verify
         n_tests = sum(e.n_tests for e in history)
-
-        def best_point(sur: Surrogate) -> tuple[np.ndarray, dict]:
-            rng = np.random.default_rng(0)
-            cand = np.vstack([rng.random((8192, d)), np.array(U)])
-            mean, _ = sur.predict(cand)
-            worst = worst_error(mean, self.targets, deciding)
-            i = int(np.argmin(worst))
-            return cand[i], {k: float(v[i]) for k, v in mean.items()}
 
         def at(u: np.ndarray, r: dict) -> tuple[dict, dict]:
             params, genesis = self._point(u, base, space)
@@ -827,7 +877,7 @@ class Calibrator:
                     params[tied] = params[source]
             return self._clip(params), genesis
 
-        u, r = best_point(surrogate)
+        u, r, _ = self._best_point(surrogate, deciding)
         params, genesis = at(u, r)
         final = self.evaluate(params, genesis=genesis, stage="search")
         final.score = self._score(final)
@@ -863,7 +913,7 @@ class Calibrator:
                                 if n in cheap})
                 surrogate.offset = {n: float(np.mean([o[n] for o in offsets if n in o]))
                                     for n in offsets[-1]}
-                u, r = best_point(surrogate)
+                u, r, _ = self._best_point(surrogate, deciding)
                 params, genesis = at(u, r)
         final_ev = verified or final
         converged = self._holds(final_ev)
@@ -1273,6 +1323,33 @@ class Calibrator:
             if source in p:
                 p[tied] = p[source]
         return self._clip(p)
+
+
+def choose_family(calibrators: dict[str, Calibrator], log=print) -> tuple[str, list[dict]]:
+    """``--model auto`` on one budget: every family's design phase (:meth:`Calibrator.explore`)
+    with the same number of points (the largest family's default), then only the family whose
+    surrogate predicts the lowest worst error over every target, reachable or not, goes on to
+    the batches and the verification (ties: the lower best design score). Returns the chosen
+    family and one row per family: ``model``, ``design_points``, ``n_tests``,
+    ``predicted_worst_percent``, ``best_design_percent``, ``unreachable``, ``chosen``."""
+    n = max(cal.options.design_points or 4 * len(cal._space()) for cal in calibrators.values())
+    rows = []
+    for name, cal in calibrators.items():
+        prospect = cal.explore(n)
+        hist = cal._state.history
+        rows.append({"model": name, "design_points": len(hist),
+                     "n_tests": sum(e.n_tests for e in hist),
+                     "predicted_worst_percent": prospect,
+                     "best_design_percent": min((e.score for e in hist), default=math.inf),
+                     "unreachable": sorted(cal.unreachable)})
+    best = min(rows, key=lambda r: (r["predicted_worst_percent"], r["best_design_percent"]))
+    for r in rows:
+        r["chosen"] = r is best
+    log("model auto: " + "; ".join(
+        f"{r['model']} predicts a worst error of {r['predicted_worst_percent']:.1f} % after "
+        f"{r['design_points']} design points" for r in rows)
+        + f": {best['model']} goes on alone")
+    return best["model"], rows
 
 
 def iteration_table(result: CalibrationResult) -> pd.DataFrame:

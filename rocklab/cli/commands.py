@@ -401,7 +401,8 @@ def calibrate(
     out_dir: Optional[Path] = typer.Option(None, "--out", help="writes material.yaml, calibration.json"),
     model: str = typer.Option("parallel_bond", "--model",
                               help="contact model family: parallel_bond | flat_joint | auto "
-                                   "(auto tries each and keeps the best)"),
+                                   "(auto: each family's design on one budget, then the one "
+                                   "predicted best goes on alone)"),
     seeds: int = typer.Option(3, "--seeds", min=1, max=32,
                               help="packing seeds averaged per evaluation (1 to 32)"),
     fidelity: str = typer.Option("fast", "--fidelity", help="search at: tiny | fast | standard | paper"),
@@ -509,14 +510,22 @@ def calibrate(
                         if s.test == "triaxial" and s.confining_mpa}) or [5.0, 10.0, 20.0]
     executor, closer, n_workers = _executor(workers, scheduler)
     results = {}
+    log = lambda m: err.print(m, highlight=False, markup=False)  # noqa: E731
     try:
-        for name in models:
-            cal = Calibrator(targets, options.model_copy(update=dict(
-                model=name, start=start_params if name == start_model else None,
-                confining_mpa=tuple(confining), genesis=dict(genesis))),
-                executor=executor, log=lambda m: err.print(m, highlight=False, markup=False),
-                workers=n_workers)
-            results[name] = cal.run()
+        cals = {name: Calibrator(targets, options.model_copy(update=dict(
+            model=name, start=start_params if name == start_model else None,
+            confining_mpa=tuple(confining), genesis=dict(genesis))),
+            executor=executor, log=log, workers=n_workers) for name in models}
+        if len(cals) > 1 and options.search == "surrogate":
+            # one budget: the families' designs are compared, and only the best one goes on
+            from rocklab.analysis.calibration import choose_family
+
+            chosen, rows = choose_family(cals, log=log)
+            results[chosen] = cals[chosen].finish()
+            results[chosen].model_choice = rows
+        else:
+            for name, cal in cals.items():
+                results[name] = cal.run()
     finally:
         closer()
     best = _report_calibration(results, fidelity, seeds, ds, dataset, out_dir)
@@ -607,7 +616,9 @@ def _report_calibration(results: dict, fidelity: str, seeds: int, ds, dataset: P
         doc = {"dataset": str(dataset), "targets": best.targets, "fidelity": fidelity,
                "seeds": list(best.seeds), "model": best_name, "converged": best.converged,
                "genesis": best.genesis,
-               "n_simulated_tests": sum(r.n_simulated_tests for r in results.values()),
+               "n_simulated_tests": sum(r.n_simulated_tests for r in results.values())
+               + sum(r["n_tests"] for r in best.model_choice if not r["chosen"]),
+               "model_choice": best.model_choice,
                "final_params": ev.params, "final_properties": ev.mean,
                "seed_spread": ev.spread, "comparison": comparison_rows(best),
                "verification": verification_record(best), "tradeoff": best.tradeoff,

@@ -126,3 +126,54 @@ def test_a_missed_target_comes_with_its_trade_off_front(monkeypatch):
     assert own == sorted(own) and rest == sorted(rest, reverse=True)
     assert set(front[0]["point"]) == {"kratio", "strength_ratio", "pb_friction_angle_deg",
                                       "installation_gap_ratio"}
+
+
+def _two_families(spec_data: dict, store=None) -> dict:
+    """The parallel bond is the twin; a flat joint whose nu stays at 0.12 whatever its
+    parameters (the twin's is about 0.2) cannot reach it."""
+    material = dict(spec_data["material"])
+    if material["model"] == "parallel_bond":
+        return fake_seed(spec_data)
+    rect = spec_data["specimens"]["rect"]
+    as_pb = {"kratio": material["kratio"], "emod_gpa": material["emod_gpa"],
+             "strength_ratio": material["fj_cohesion_mpa"] / material["fj_tensile_mpa"] / 5.0,
+             "pb_friction_angle_deg": 40.0 * material["friction"],
+             "pb_tensile_mpa": material["fj_tensile_mpa"]}
+    props = twin_properties(as_pb, rect.get("installation_gap_ratio", 1e-3), rect["width_mm"],
+                            spec_data["run"]["seed"])
+    return dict(props, poisson=0.12)
+
+
+def test_model_auto_compares_the_families_designs_and_goes_on_with_one(monkeypatch):
+    """--model auto on one budget (issue 28): both families get the same design, the one whose
+    surrogate predicts the lower worst error continues alone (batches, optimum); the other
+    spends its design only."""
+    from rocklab.analysis.calibration import choose_family
+
+    monkeypatch.setattr(calmod, "_evaluate_seed", _two_families)
+    hidden = dict(calmod.regression_start({}), kratio=HIDDEN["kratio"],
+                  pb_kratio=HIDDEN["kratio"], strength_ratio=HIDDEN["strength_ratio"],
+                  pb_friction_angle_deg=HIDDEN["pb_friction_angle_deg"], emod_gpa=31.0,
+                  pb_tensile_mpa=72.0)
+    targets = twin_properties(hidden, HIDDEN["gap"], 16.0, 101)
+    opts = CalibrationOptions(seeds=(1,), fidelity="tiny", max_iterations=24,
+                              verify_fidelity=None)
+    cals = {m: Calibrator(targets, opts.model_copy(update={"model": m}), log=lambda m: None)
+            for m in ("parallel_bond", "flat_joint")}
+    log = []
+    chosen, rows = choose_family(cals, log=log.append)
+    assert chosen == "parallel_bond"
+    by = {r["model"]: r for r in rows}
+    assert by["parallel_bond"]["chosen"] and not by["flat_joint"]["chosen"]
+    # one budget: the same design size for both (4 per searched parameter, 4 parameters)
+    assert by["parallel_bond"]["design_points"] == by["flat_joint"]["design_points"] == 16
+    # UCS, Brazilian and three triaxial stages on one seed per design point
+    assert by["flat_joint"]["n_tests"] == 16 * 5
+    assert "poisson" in by["flat_joint"]["unreachable"]
+    assert by["flat_joint"]["predicted_worst_percent"] > 20.0 > \
+        by["parallel_bond"]["predicted_worst_percent"]
+    assert "parallel_bond goes on alone" in log[0]
+    res = cals[chosen].finish()
+    assert len([e for e in res.history if e.stage == "search"]) > 16  # batches and optimum
+    assert len(cals["flat_joint"]._state.history) == 16
+    assert max(abs(v) for v in errors_percent(res.final.mean, targets).values()) < 5.0
