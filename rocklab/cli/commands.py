@@ -416,8 +416,10 @@ def calibrate(
         help="search evaluations at most (default: the surrogate's design plus 3 batches; "
              "newton: 8)"),
     verify_iterations: int = typer.Option(
-        1, "--verify-iterations", min=0, max=100,
-        help="exact-scaling corrections of moduli and strengths at the --verify geometry"),
+        2, "--verify-iterations", min=0, max=100,
+        help="corrections after the first verification at the --verify geometry (surrogate: "
+             "the measured offset corrects the surrogate; newton: the exact scalings); it "
+             "stops sooner once the tolerance holds"),
     tolerance: float = typer.Option(5.0, "--tolerance", help="target error [%], > 0"),
     search: str = typer.Option(
         "surrogate", "--search",
