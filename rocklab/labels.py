@@ -42,6 +42,11 @@ SYMBOLS: dict[str, tuple[str, str]] = {
     "mu": ("μ", "-"), "friction": ("μ", "-"),
     "phi_bond_deg": ("φ̄", "°"), "pb_friction_angle_deg": ("φ̄", "°"),
     "lambda": ("λ", "-"), "pb_radius_multiplier": ("λ", "-"),
+    # the flat joint's (Potyondy 2012, as the plugin's fields name them) and the genesis's
+    "fj_tensile_mpa": ("σ_c", "MPa"), "fj_cohesion_mpa": ("c", "MPa"),
+    "fj_friction_angle_deg": ("φ", "°"), "fj_radius_multiplier": ("λ", "-"),
+    "fj_elements": ("N_r", "-"), "slit_fraction": ("φ_S", "-"),
+    "installation_gap_ratio": ("g_ratio", "-"),
 }
 
 # a key's unit by its suffix (rocklab's "unit in the name" convention), longest first

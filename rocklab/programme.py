@@ -227,7 +227,9 @@ def seed_record(outcome, curves: bool = False) -> dict[str, Any]:
         angle of the UCS test; ``ucs_measures``: the UCS test's :data:`UCS_MEASURES`;
         ``triaxial``: {sigma3: sigma1 peak} [MPa]; with ``curves`` the UCS curve
         (``ucs_curve``: axial strain, axial stress [MPa], lateral strain); ``n_tests`` (a
-        confined test once per confinement); ``wall_s``.
+        confined test once per confinement); ``wall_s``; ``tests_wall_s``: each lab test's own
+        wall time, ``[{"test", "n_tests", "wall_s"}]`` (a confined test's over its
+        confinements).
     """
     from rocklab.runner import envelope_points
 
@@ -250,8 +252,10 @@ def seed_record(outcome, curves: bool = False) -> dict[str, Any]:
                                 if k in ucs.curves}
     if peaks:
         out["triaxial"] = dict(peaks)
-    out["n_tests"] = sum(len(r.params["confining_mpa"]) if "confining_mpa" in r.params else 1
-                         for r in outcome.tests)
+    out["tests_wall_s"] = [{"test": r.test, "n_tests": len(r.params["confining_mpa"])
+                            if "confining_mpa" in r.params else 1, "wall_s": float(r.wall_s)}
+                           for r in outcome.tests]
+    out["n_tests"] = sum(t["n_tests"] for t in out["tests_wall_s"])
     out["wall_s"] = float(outcome.wall_s)
     return out
 

@@ -90,3 +90,9 @@ def test_a_store_keeps_every_finished_lab_test_and_gives_the_same_numbers(tmp_pa
     monkeypatch.setattr(runner, "run_spec", no_run)
     again = run_programme(data, store=str(tmp_path))
     assert again["properties"] == plain["properties"]
+    # each lab test's own wall time is kept with it: a resumed calibration's CPU time counts
+    # a test read back at what it took when it ran (calibration.json's cost)
+    assert [t["test"] for t in stored["tests_wall_s"]] == ["ucs", "triaxial"]
+    assert [t["n_tests"] for t in stored["tests_wall_s"]] == [1, 2]
+    assert all(t["wall_s"] > 0 for t in stored["tests_wall_s"])
+    assert again["tests_wall_s"] == stored["tests_wall_s"]

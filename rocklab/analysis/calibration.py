@@ -26,6 +26,7 @@ targets are consistent with each other (a straight Mohr–Coulomb line through t
 """
 from __future__ import annotations
 
+import json
 import math
 import time
 from concurrent.futures import Executor
@@ -342,6 +343,14 @@ class Evaluation:
     geometry_mm: dict = field(default_factory=dict)
     #: the specimen genesis options it ran with (SpecimenSpec fields; {} the default genesis)
     genesis: dict = field(default_factory=dict)
+    #: per seed (seeds' order), what it cost: ``{"seed", "wall_s"`` (the seed's programme in
+    #: its worker [s], packing and store reads included), ``"tests": [{"test", "n_tests",
+    #: "wall_s"}]}`` (each lab test's own wall time [s], as it ran, also when read back from
+    #: the store on a resume); ``tests`` is empty for a stand-in simulator
+    seed_timing: list[dict] = field(default_factory=list)
+    #: where in the search it was made: ``design``, ``batch``, ``optimum``, ``verify``,
+    #: ``newton`` ("" for an evaluation made outside a search: its ``stage`` says it)
+    phase: str = ""
 
     @property
     def stderr(self) -> dict[str, float]:
@@ -357,7 +366,8 @@ class Evaluation:
                 "params": self.params, "mean": self.mean, "sd": self.spread,
                 "se": self.stderr, "per_seed": self.per_seed, "failure": self.failure,
                 "n_tests": self.n_tests, "wall_s": self.wall_s, "score_percent": self.score,
-                "errors_percent": errors_percent(self.mean, targets)}
+                "errors_percent": errors_percent(self.mean, targets),
+                "phase": self.phase or self.stage, "seed_timing": self.seed_timing}
 
 
 def errors_percent(mean: dict[str, float], targets: dict[str, float]) -> dict[str, float]:
@@ -385,6 +395,12 @@ class CalibrationResult:
     #: where a target is out of reach or ends outside the tolerance: the surrogate's trade-off
     #: front, ``{target: [{"target_error_percent", "others_worst_percent", "point"}]}``
     tradeoff: dict = field(default_factory=dict)
+    #: what the surrogate learned (:func:`rocklab.analysis.surrogate.sensitivities`, with the
+    #: method and the searched parameters); {} for the Newton search
+    sensitivities: dict = field(default_factory=dict)
+    #: wall time of :meth:`Calibrator.run` [s] and the lab tests the executor ran at once
+    wall_s: float = 0.0
+    workers: int = 1
 
     def errors_percent(self, ev: Evaluation | None = None) -> dict[str, float]:
         ev = ev or self.verified or self.final
@@ -401,11 +417,34 @@ def _evaluate_seed(spec_data: dict, store: str | None = None) -> dict[str, float
     by :func:`rocklab.programme.run_programme`, its lab tests kept in ``store`` when given),
     with the UCS test's failure pattern as ``ucs_<key>``; top level so process pools can
     pickle it."""
-    out = run_programme(spec_data, store=store)
+    return _seed_properties(run_programme(spec_data, store=store))
+
+
+_ENGINE_SEED = _evaluate_seed
+
+
+def _seed_properties(out: dict) -> dict[str, float]:
+    """A programme record's properties with the UCS test's failure pattern as ``ucs_<key>``."""
     props = dict(out["properties"])
     for k, v in out.get("ucs_failure", {}).items():
         props[f"ucs_{k}"] = float(v)
     return props
+
+
+def _timed_seed(spec_data: dict, store: str | None = None) -> tuple[dict[str, float], dict]:
+    """(properties, timing) of one packing seed's programme: :func:`_evaluate_seed`'s
+    properties and ``{"seed", "wall_s", "tests": [{"test", "n_tests", "wall_s"}]}`` (the
+    programme's wall time in the worker [s] and each lab test's own). What the executor runs;
+    a stand-in for :func:`_evaluate_seed` (a test's fake simulator) is called as it is, and
+    only its wall time is known."""
+    t0 = time.perf_counter()
+    seed = int(spec_data.get("run", {}).get("seed", -1))
+    if _evaluate_seed is not _ENGINE_SEED:
+        props = _evaluate_seed(spec_data, store)
+        return props, {"seed": seed, "wall_s": time.perf_counter() - t0, "tests": []}
+    out = run_programme(spec_data, store=store)
+    return _seed_properties(out), {"seed": seed, "wall_s": float(out["wall_s"]),
+                                   "tests": list(out.get("tests_wall_s", []))}
 
 
 def _point_values(u: np.ndarray, space) -> dict[str, float]:
@@ -647,19 +686,40 @@ class Calibrator:
                  for (params, _), g in zip(points, geneses) for s in seeds]
         store = self.options.store
         if self.executor is None:
-            runs = [_evaluate_seed(d, store) for d in specs]
+            done = (_timed_seed(d, store) for d in specs)
         else:
-            runs = list(self.executor.map(_evaluate_seed, specs, [store] * len(specs)))
+            done = self.executor.map(_timed_seed, specs, [store] * len(specs))
+        timed = self._collect(done, len(specs), programme.n_tests, geometry.name)
+        runs = [props for props, _ in timed]
         wall = (time.perf_counter() - t0) / max(len(points), 1)
         out = []
         for k, ((params, _), g) in enumerate(zip(points, geneses)):
             per_seed = runs[k * len(seeds):(k + 1) * len(seeds)]
+            timing = [t for _, t in timed[k * len(seeds):(k + 1) * len(seeds)]]
             these = seeds
             if before is not None:
                 per_seed = list(before.per_seed) + per_seed
+                timing = list(before.seed_timing) + timing
                 these = tuple(before.seeds) + seeds
-            out.append(self._summarise(params, per_seed, these, geometry, programme, stage, g,
-                                       wall + (before.wall_s if before is not None else 0.0)))
+            ev = self._summarise(params, per_seed, these, geometry, programme, stage, g,
+                                 wall + (before.wall_s if before is not None else 0.0))
+            ev.seed_timing = timing
+            out.append(ev)
+        return out
+
+    def _collect(self, done, n: int, tests_each: int, geometry: str,
+                 every_s: float = 20.0) -> list:
+        """The executor's results in order, with a progress line at most every ``every_s``
+        seconds while they come in (a long batch is not silent; a fast one says nothing)."""
+        t0 = last = time.perf_counter()
+        out = []
+        for item in done:
+            out.append(item)
+            now = time.perf_counter()
+            if now - last >= every_s and len(out) < n:
+                last = now
+                self.log(f"  {len(out)} of {n} seed programmes done ({len(out) * tests_each} "
+                         f"lab tests at {geometry}, {now - t0:.0f} s)")
         return out
 
     def _summarise(self, params, per_seed, seeds, geometry, programme, stage, genesis,
@@ -705,9 +765,12 @@ class Calibrator:
     def run(self) -> CalibrationResult:
         """Calibrate: the options' search (surrogate or Newton) at the search fidelity, then the
         verification at its geometry."""
-        if self.options.search == "surrogate":
-            return self._run_surrogate()
-        return self._run_newton()
+        t0 = time.perf_counter()
+        result = self._run_surrogate() if self.options.search == "surrogate" \
+            else self._run_newton()
+        result.wall_s = time.perf_counter() - t0
+        result.workers = int(self.workers)
+        return result
 
     # -- the surrogate search -------------------------------------------------------------------
     def _space(self) -> list[tuple[str, str, float, float, bool]]:
@@ -777,6 +840,7 @@ class Calibrator:
         def run_points(units: np.ndarray, label: str) -> None:
             evs = self.evaluate_many([self._point(u, base, space) for u in units])
             for u, ev in zip(units, evs):
+                ev.phase = label
                 U.append(u)
                 history.append(ev)
                 r = self._responses(ev)
@@ -831,6 +895,7 @@ class Calibrator:
         params, genesis = at(u, r)
         final = self.evaluate(params, genesis=genesis, stage="search")
         final.score = self._score(final)
+        final.phase = "optimum"
         history.append(final)
         n_tests += final.n_tests
         self._log_eval("surrogate optimum", final)
@@ -877,7 +942,23 @@ class Calibrator:
                                    dict(final_ev.genesis))
         result.tradeoff = {k: self._front(surrogate, k, space) for k in missed
                            if k != "young_gpa"}
+        result.sensitivities = self._sensitivities(surrogate, space, u)
         return result
+
+    def _sensitivities(self, surrogate, space, u: np.ndarray) -> dict:
+        """calibration.json's ``sensitivities``: the method, the searched parameters (name,
+        kind, range, log, ratio_to), the optimum they are taken at and, per response,
+        :func:`rocklab.analysis.surrogate.sensitivities`."""
+        from rocklab.analysis.surrogate import SENSITIVITY_METHOD, sensitivities
+
+        ratio_to = {sp.name: sp.ratio_to for sp in self.family.shape}
+        names = [name for name, *_ in space]
+        return {"method": SENSITIVITY_METHOD,
+                "parameters": [{"name": name, "kind": kind, "range": [lo, hi], "log": bool(log),
+                                "ratio_to": ratio_to.get(name)}
+                               for name, kind, lo, hi, log in space],
+                "optimum": _point_values(u, space),
+                "responses": sensitivities(surrogate, names, u)}
 
     def _front(self, surrogate, target: str, space, n: int = 8192) -> list[dict]:
         """The trade-off of a target that is missed: the surrogate's (corrected) predictions over
@@ -1008,6 +1089,7 @@ class Calibrator:
         self._probing = False
         for it in range(self.max_iterations):
             ev = self.evaluate(params)
+            ev.phase = "newton"
             n_tests += ev.n_tests
             history.append(ev)
             ev.score = self._score(ev)
@@ -1314,6 +1396,57 @@ def verification_record(result: CalibrationResult) -> dict | None:
             for k, t in result.targets.items()]
     return {"geometry": ev.fidelity, "geometry_mm": ev.geometry_mm, "seeds": list(ev.seeds),
             "n_tests": ev.n_tests, "comparison": rows}
+
+
+def cost_record(result: CalibrationResult) -> dict:
+    """What a calibration cost (``calibration.json``'s ``cost``, per family).
+
+    The lab tests run are counted once per distinct seed programme (parameters, genesis,
+    geometry and packing seed): an evaluation that grows another's seeds (a verification's
+    added seeds) holds that one's programmes too, and a programme run again is read back from
+    the store. ``cpu_s`` is the sum of the lab tests' own wall times (each runs on one core;
+    a resumed calibration counts a test read back at the time it took when it ran), or of the
+    seed programmes' where a stand-in simulator reports no test (a fake in the tests);
+    ``programme_wall_s`` the seed programmes' wall times in their workers (packing and store
+    reads included). Returns ``{"n_lab_tests", "cpu_s", "cpu_hours", "programme_wall_s",
+    "wall_s", "workers", "rows": [{"stage", "fidelity", "n_evaluations", "n_lab_tests",
+    "cpu_s"}], "by_stage": {stage: n_lab_tests}, "by_fidelity": {fidelity: n_lab_tests}}``,
+    ``stage`` the evaluation's phase (``design``, ``batch``, ``optimum``, ``verify``,
+    ``newton``), ``wall_s`` the calibration's wall time [s] (:meth:`Calibrator.run`)."""
+    seen: set = set()
+    rows: dict[tuple[str, str], dict] = {}
+    prog_wall = 0.0
+    for ev in result.history:
+        stage = ev.phase or ev.stage
+        row = rows.setdefault((stage, ev.fidelity), {
+            "stage": stage, "fidelity": ev.fidelity, "n_evaluations": 0, "n_lab_tests": 0,
+            "cpu_s": 0.0})
+        row["n_evaluations"] += 1
+        per = ev.n_tests // max(len(ev.seeds), 1)
+        timing = list(ev.seed_timing) + [{}] * (len(ev.seeds) - len(ev.seed_timing))
+        for seed, t in zip(ev.seeds, timing):
+            key = (json.dumps(ev.params, sort_keys=True, default=str),
+                   json.dumps(ev.genesis, sort_keys=True, default=str),
+                   json.dumps(ev.geometry_mm, sort_keys=True), int(seed))
+            if key in seen:
+                continue
+            seen.add(key)
+            row["n_lab_tests"] += per
+            tests = t.get("tests") or []
+            row["cpu_s"] += float(sum(x["wall_s"] for x in tests) if tests
+                                  else t.get("wall_s", 0.0))
+            prog_wall += float(t.get("wall_s", 0.0))
+    table = list(rows.values())
+    cpu = float(sum(r["cpu_s"] for r in table))
+    by_stage: dict[str, int] = {}
+    by_fid: dict[str, int] = {}
+    for r in table:
+        by_stage[r["stage"]] = by_stage.get(r["stage"], 0) + r["n_lab_tests"]
+        by_fid[r["fidelity"]] = by_fid.get(r["fidelity"], 0) + r["n_lab_tests"]
+    return {"n_lab_tests": int(sum(r["n_lab_tests"] for r in table)), "cpu_s": cpu,
+            "cpu_hours": cpu / 3600.0, "programme_wall_s": prog_wall,
+            "wall_s": float(result.wall_s), "workers": int(result.workers), "rows": table,
+            "by_stage": by_stage, "by_fidelity": by_fid}
 
 
 def material_spec(params: dict[str, float], name: str, fidelity: str, source: str,

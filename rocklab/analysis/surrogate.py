@@ -223,3 +223,97 @@ def scaled_params(params: dict[str, float], r: dict[str, float], targets: dict[s
         for k in strengths:
             p[k] *= s
     return p
+
+
+#: how :func:`sensitivities` says what it computed (calibration.json's ``sensitivities.method``)
+SENSITIVITY_METHOD = (
+    "first_order, total: Sobol' indices of the Gaussian process's posterior mean over the "
+    "searched box (each parameter uniform on its unit-cube coordinate, i.e. on its range, "
+    "geometrically for a log parameter), by the Saltelli et al. 2010 estimators "
+    "(scipy.stats.sobol_indices); range_effect: the posterior mean at the parameter's upper "
+    "bound less at its lower bound, the others at the optimum, in the response's unit; "
+    "length_scale: the fitted Matern length-scale in unit-cube coordinates (small: the "
+    "response varies fast along it; at the upper bound 20: flat); noise_sd: the fitted "
+    "white-noise standard deviation in the response's unit (the packing-seed scatter as the "
+    "process sees it)")
+
+
+def sensitivities(surrogate: Surrogate, names: Sequence[str], optimum: np.ndarray,
+                  n: int = 1024, seed: int = 0) -> dict[str, dict]:
+    """What the surrogate learned about each response: per searched parameter its Sobol'
+    first-order and total indices, its range effect and its fitted length-scale.
+
+    ``names``: the searched parameters, in the order of the unit cube's coordinates;
+    ``optimum``: the point of [0, 1]^d at which the range effects are taken.
+
+    Sobol' indices (Sobol' 2001, Math. Comput. Simul. 55, 271-280) of the posterior mean
+    ``m(z)`` with ``z`` uniform on [0, 1]^d: the first-order index ``S_i = V[E(m | z_i)] /
+    V[m]`` is the share of the mean's variance over the box that ``z_i`` explains alone, the
+    total index ``S_Ti = E[V(m | z_~i)] / V[m]`` the share it has a part in (with
+    interactions); estimated on ``n (d + 2)`` evaluations of the mean by the Saltelli et al.
+    2010 estimators (Comput. Phys. Commun. 181, 259-270, Table 2 (b) and (f)) as
+    :func:`scipy.stats.sobol_indices` implements them. They are indices of the *mean*, not of
+    the simulator: where the process has few points, its mean is smooth and the indices say
+    what it has seen. ``range_effect``: ``m(optimum with z_i = 1) - m(optimum with z_i = 0)``,
+    in the response's unit (nu [-], theta [deg], the logs of ratios [-]).
+    ``length_scale`` (unit-cube coordinates) and ``noise_sd`` (response unit) are read from the
+    fitted kernel ``C * Matern(l) + White(s2)`` (``normalize_y``: the process works on the
+    response scaled by its training sd, which ``noise_sd`` undoes).
+
+    Returns ``{response: {"first_order": {name: S_i}, "total": {name: S_Ti},
+    "range_effect": {name: dm}, "length_scale": {name: l}, "noise_sd": float,
+    "n_points": int}}`` for each fitted response (a response whose mean is constant over the
+    box gets indices of 0). The offset (multi-fidelity) is a constant and changes none of them.
+    """
+    from scipy.stats import sobol_indices, uniform
+
+    d = len(names)
+    optimum = np.asarray(optimum, dtype=float).reshape(d)
+    n = 2 ** max(4, math.ceil(math.log2(max(n, 2))))  # a power of 2 (Sobol' sampling)
+    out: dict[str, dict] = {}
+    for name, gp in surrogate.models.items():
+        def mean_of(x, gp=gp):
+            return gp.predict(np.asarray(x).T)[None, :]
+
+        lines = np.repeat(optimum[None, :], 2 * d, axis=0)
+        for i in range(d):
+            lines[2 * i, i], lines[2 * i + 1, i] = 0.0, 1.0
+        ends = gp.predict(lines)
+        effect = {p: float(ends[2 * i + 1] - ends[2 * i]) for i, p in enumerate(names)}
+        first = total = np.zeros(d)
+        probe = gp.predict(np.random.default_rng(seed).random((256, d)))
+        if np.ptp(probe) > 1e-12 * max(1.0, float(np.max(np.abs(probe)))):
+            with np.errstate(invalid="ignore", divide="ignore"):
+                res = sobol_indices(func=mean_of, n=n, dists=[uniform(0.0, 1.0)] * d,
+                                    rng=np.random.default_rng(seed))
+            first = np.nan_to_num(np.ravel(res.first_order))
+            total = np.nan_to_num(np.ravel(res.total_order))
+        ls, noise = _kernel_parts(gp)
+        out[name] = {
+            "first_order": {p: float(v) for p, v in zip(names, first)},
+            "total": {p: float(v) for p, v in zip(names, total)},
+            "range_effect": effect,
+            "length_scale": {p: float(v) for p, v in zip(names, np.broadcast_to(ls, (d,)))},
+            "noise_sd": noise,
+            "n_points": int(gp.X_train_.shape[0]),
+        }
+    return out
+
+
+def _kernel_parts(gp) -> tuple[np.ndarray, float]:
+    """(length-scales, white-noise sd in the response's unit) of a fitted
+    ``C * Matern + White`` process (:meth:`Surrogate.fit`); NaN where the kernel is another."""
+    from sklearn.gaussian_process.kernels import Matern, WhiteKernel
+
+    ls, noise = np.array([math.nan]), math.nan
+    parts = [gp.kernel_]
+    while parts:
+        k = parts.pop()
+        if isinstance(k, Matern):
+            ls = np.atleast_1d(np.asarray(k.length_scale, dtype=float))
+        elif isinstance(k, WhiteKernel):
+            noise = float(math.sqrt(k.noise_level))
+        else:
+            parts.extend(getattr(k, a) for a in ("k1", "k2") if hasattr(k, a))
+    scale = np.ravel(getattr(gp, "_y_train_std", 1.0))
+    return ls, noise * float(scale[0]) if np.isfinite(noise) else noise

@@ -441,7 +441,11 @@ def calibrate(
                               "porosity) are kept at every fidelity"),
 ):
     """Find micro-parameters whose simulated UCS, TS, E, nu, theta and C match DATASET."""
+    import time
+
     from rocklab.analysis.calibration import FAMILIES, CalibrationOptions
+
+    t_start = time.perf_counter()
 
     if model != "auto" and model not in FAMILIES:
         bad_input(f"must be auto or one of {', '.join(FAMILIES)}", field="--model", value=model)
@@ -514,23 +518,41 @@ def calibrate(
             cal = Calibrator(targets, options.model_copy(update=dict(
                 model=name, start=start_params if name == start_model else None,
                 confining_mpa=tuple(confining), genesis=dict(genesis))),
-                executor=executor, log=lambda m: err.print(m, highlight=False, markup=False),
-                workers=n_workers)
+                executor=executor, log=progress_line(t_start), workers=n_workers)
             results[name] = cal.run()
     finally:
         closer()
-    best = _report_calibration(results, fidelity, seeds, ds, dataset, out_dir)
+    best = _report_calibration(results, fidelity, seeds, ds, dataset, out_dir,
+                               wall_s=time.perf_counter() - t_start, workers=n_workers,
+                               tolerance_percent=options.tolerance_percent)
     if not best.converged:
         raise typer.Exit(1)
 
 
+def progress_line(t0: float):
+    """The calibrator's log: each line to stderr whole (no wrapping at the console's width,
+    also when stderr is a file), after the time since ``t0`` (``time.perf_counter()``) as
+    ``[h:mm:ss]``; rich's console flushes every line, so a redirected log grows as the
+    calibration goes."""
+    import time
+
+    def line(message: str) -> None:
+        s = int(time.perf_counter() - t0)
+        err.print(f"[{s // 3600}:{s // 60 % 60:02d}:{s % 60:02d}] {message}", highlight=False,
+                  markup=False, soft_wrap=True)
+
+    return line
+
+
 def _report_calibration(results: dict, fidelity: str, seeds: int, ds, dataset: Path,
-                        out_dir: Optional[Path]):
-    """Print each family's Table 6 and Table 7, pick the best family, write the files."""
+                        out_dir: Optional[Path], wall_s: float | None = None,
+                        workers: int = 1, tolerance_percent: float | None = None):
+    """Print each family's Table 6 and Table 7, pick the best family, write the files;
+    ``wall_s``: the whole command's wall time so far [s] (calibration.json's ``cost``)."""
     from rich.table import Table
 
-    from rocklab.analysis.calibration import (comparison_rows, iteration_table, material_spec,
-                                              verification_record)
+    from rocklab.analysis.calibration import (comparison_rows, cost_record, iteration_table,
+                                              material_spec, verification_record)
     from rocklab.programme import Fidelity
     from rocklab.jsonio import jsonable
     from rocklab.labels import label
@@ -600,23 +622,47 @@ def _report_calibration(results: dict, fidelity: str, seeds: int, ds, dataset: P
                 "comparison": comparison_rows(res), "reachability": res.reachability,
                 "unreachable": list(res.unreachable), "on_bounds": res.on_bounds,
                 "verified_at": None if res.verified is None else res.verified.fidelity,
-                "tradeoff": res.tradeoff,
+                "tradeoff": res.tradeoff, "sensitivities": res.sensitivities,
+                "cost": cost_record(res),
                 "evaluations": [e.record(res.targets) for e in res.history],
                 "iterations": iteration_table(res).to_dict(orient="records")}
         ev = best.verified or best.final
         doc = {"dataset": str(dataset), "targets": best.targets, "fidelity": fidelity,
                "seeds": list(best.seeds), "model": best_name, "converged": best.converged,
+               "tolerance_percent": tolerance_percent,
                "genesis": best.genesis,
                "n_simulated_tests": sum(r.n_simulated_tests for r in results.values()),
                "final_params": ev.params, "final_properties": ev.mean,
                "seed_spread": ev.spread, "comparison": comparison_rows(best),
                "verification": verification_record(best), "tradeoff": best.tradeoff,
-               "reachability": best.reachability, "families": families}
+               "reachability": best.reachability, "sensitivities": best.sensitivities,
+               "cost": _total_cost(families, wall_s, workers), "families": families}
         (out_dir / "calibration.json").write_text(json.dumps(jsonable(doc), indent=2))
         from rocklab.cli.report import write_report_beside  # report.html beside the results
         write_report_beside(out_dir)
         out.print(f"wrote {out_dir / 'material.yaml'} and {out_dir / 'calibration.json'}")
     return best
+
+
+def _total_cost(families: dict, wall_s: float | None, workers: int) -> dict:
+    """calibration.json's ``cost``: the families' lab tests and CPU time summed (each family's
+    own under ``families.<name>.cost``), the command's wall time [s] and its workers."""
+    costs = {n: f["cost"] for n, f in families.items()}
+    cpu = sum(c["cpu_s"] for c in costs.values())
+    total = {"n_lab_tests": sum(c["n_lab_tests"] for c in costs.values()), "cpu_s": cpu,
+             "cpu_hours": cpu / 3600.0,
+             "programme_wall_s": sum(c["programme_wall_s"] for c in costs.values()),
+             "wall_s": float(wall_s) if wall_s is not None
+             else sum(c["wall_s"] for c in costs.values()),
+             "workers": int(workers), "rows": [], "by_stage": {}, "by_fidelity": {},
+             "by_family": {n: {k: c[k] for k in ("n_lab_tests", "cpu_s", "wall_s")}
+                           for n, c in costs.items()}}
+    for name, c in costs.items():
+        total["rows"] += [dict(r, family=name) for r in c["rows"]]
+        for key in ("by_stage", "by_fidelity"):
+            for k, v in c[key].items():
+                total[key][k] = total[key].get(k, 0) + v
+    return total
 
 
 def _executor(workers: Optional[int], scheduler: Optional[str]):

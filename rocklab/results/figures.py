@@ -48,7 +48,9 @@ from rocklab.results.store import RunRecord, _as_run, _safe_name
 __all__ = ["plot_run", "stages", "plot_stress_strain", "plot_crack_counts",
            "plot_failure_pattern", "plot_envelope", "envelope_points", "save_figure",
            "plot_brazilian_load", "plot_ucs_curves", "plot_failure_frames", "plot_rose",
-           "plot_mohr"]
+           "plot_mohr", "calibration_figures", "plot_calibration",
+           "plot_calibration_convergence", "plot_calibration_parity",
+           "plot_sensitivity_heatmap", "plot_tradeoff_fronts"]
 
 STRESS_SUFFIX = "axial_stress_mpa"
 TENSILE_COLOUR = "tab:red"
@@ -616,4 +618,268 @@ def plot_run(run_path: str | os.PathLike | RunRecord, out_dir: str | os.PathLike
             fig, ax = _new_figure((6.0, 4.6))
             plot_envelope(multi[0], ax, summary=run.summary, ucs_mpa=ucs, measured=measured)
             written += save_figure(fig, out_dir / "run_envelope", formats)
+    return written
+
+
+# ---------------------------------------------------------------------------------------------
+# calibration figures (a calibration.json document: rocklab calibrate --out DIR)
+
+#: colours of the evaluations' phases (calibration.json's evaluations[].phase, else .stage)
+PHASE_COLOURS = {"design": "tab:blue", "batch": "tab:orange", "search": "tab:blue",
+                 "newton": "tab:blue", "optimum": "tab:green", "verify": "tab:red"}
+
+#: the surrogate's dimensionless responses as a reader writes them
+RESPONSE_LABELS = {"poisson": "ν", "friction_angle_deg": "θ [°]",
+                   "log_ucs_over_ts": "ln(UCS/TS)", "log_c_over_ucs": "ln(C/UCS)",
+                   "log_e_per_modulus": "ln(E/E_ref)",
+                   "log_ucs_per_strength": "ln(UCS/S_ref)"}
+
+
+def _plain():
+    """Tick labels as plain numbers (10, 0.5), not powers of ten."""
+    from matplotlib.ticker import FuncFormatter
+
+    return FuncFormatter(lambda v, _: f"{v:g}")
+
+
+def _finite(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def plot_calibration_convergence(families: dict, tolerance_percent: float, ax=None):
+    """Worst error [%] of every evaluation in the order made, coloured by phase (design,
+    batch, optimum, verify), with the best so far and the tolerance line; log scale. An
+    implausible evaluation (no finite error) is an ``x`` at the top. ``families``:
+    ``{name: [evaluation records]}`` (calibration.json's ``families.<name>.evaluations``);
+    more than one family: one marker shape each.
+
+    The error of a design or batch point is the worst error *after the exact scalings* (E by
+    the moduli, the strengths balanced; what the surrogate aims at), of the optimum and the
+    verifications the worst error as run (:mod:`rocklab.analysis.surrogate`)."""
+    ax = ax or _new_axes()
+    markers = "os^Dv<>"
+    finite = [e["score_percent"] for evs in families.values() for e in evs
+              if _finite(e.get("score_percent"))]
+    top = max(finite + [tolerance_percent]) * 1.6 if finite else 10 * tolerance_percent
+    seen_phase = set()
+    for f, (name, evs) in enumerate(families.items()):
+        xs = np.arange(1, len(evs) + 1)
+        best, running = math.inf, []
+        for k, e in enumerate(evs):
+            s = e.get("score_percent")
+            phase = e.get("phase") or e.get("stage") or "search"
+            colour = PHASE_COLOURS.get(phase, "0.4")
+            label = phase if phase not in seen_phase else None
+            seen_phase.add(phase)
+            if _finite(s):
+                best = min(best, s)
+                ax.plot(xs[k], max(s, 1e-3), marker=markers[f % len(markers)], ls="none",
+                        color=colour, label=label, ms=6, zorder=3)
+            else:
+                ax.plot(xs[k], top, marker="x", ls="none", color=colour, label=label, zorder=3)
+            running.append(best if math.isfinite(best) else np.nan)
+        ax.plot(xs, running, color="0.3", lw=1.0, drawstyle="steps-post",
+                label="best so far" + (f" ({name})" if len(families) > 1 else ""))
+    ax.axhline(tolerance_percent, color="k", ls="--", lw=1.0,
+               label=f"tolerance {tolerance_percent:g} %")
+    ax.set_yscale("log")
+    ax.yaxis.set_major_formatter(_plain())
+    ax.set_xlabel("evaluation (in the order made)")
+    ax.set_ylabel("worst error over the deciding targets [%]")
+    ax.set_title("convergence")
+    ax.legend(fontsize="small", loc="best")
+    return ax
+
+
+def plot_calibration_parity(rows: list[dict], tolerance_percent: float,
+                            search_rows: list[dict] | None = None, geometry: str = "",
+                            search_geometry: str = ""):
+    """Simulated against measured per property (a Figure of two panels).
+
+    Left: simulated against measured, each in its own unit, on log axes with the identity
+    line and the tolerance band ``measured (1 +- tol)``; right: the error of the mean,
+    ``100 (simulated / measured - 1)`` [%], per property with its 95 % interval (``1.96
+    seed_se / measured``, the standard error of the seeds' mean; none where one seed gives
+    none) and the tolerance band, on a symmetric-log axis (linear within twice the tolerance)
+    so that a far miss and the band are both seen. ``rows``: the
+    verification's comparison (``property``, ``measured``, ``simulated``, ``seed_se`` or
+    ``seed_std`` with ``n_seeds``, ``decides``); ``search_rows``: the search optimum's at the
+    search geometry, drawn hollow beside (the multi-fidelity offset is their difference).
+    A property that does not decide (out of reach) is grey."""
+    from rocklab.labels import symbol
+
+    fig = Figure(figsize=(9.6, 4.2), layout="constrained")
+    ax_p, ax_r = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.0, 1.3]})
+    tol = tolerance_percent / 100.0
+    rows = [r for r in rows if _finite(r.get("measured")) and _finite(r.get("simulated"))
+            and r["measured"] != 0]
+    lo = min([min(r["measured"], r["simulated"]) for r in rows if r["measured"] > 0
+              and r["simulated"] > 0] or [0.1])
+    hi = max([max(r["measured"], r["simulated"]) for r in rows] or [1.0])
+    grid = np.geomspace(lo / 2, hi * 2, 50)
+    ax_p.fill_between(grid, grid * (1 - tol), grid * (1 + tol), color="tab:green", alpha=0.15,
+                      lw=0, label=f"±{tolerance_percent:g} %")
+    ax_p.plot(grid, grid, color="k", lw=0.8)
+
+    def half95(r):
+        se = r.get("seed_se")
+        if not _finite(se) and _finite(r.get("seed_std")) and r.get("n_seeds", 0) > 1:
+            se = r["seed_std"] / math.sqrt(r["n_seeds"])
+        return 1.96 * se if _finite(se) else 0.0
+
+    names = [symbol(str(r["property"])) for r in rows]
+    x = np.arange(len(rows))
+    sets = [(rows, 0.0, "o", f"verification{f' ({geometry})' if geometry else ''}", True)]
+    if search_rows:
+        by = {r["property"]: r for r in search_rows}
+        srows = [by.get(r["property"]) for r in rows]
+        sets.append((srows, 0.22, "s", f"search optimum"
+                     f"{f' ({search_geometry})' if search_geometry else ''}", False))
+    ax_r.axhspan(-tolerance_percent, tolerance_percent, color="tab:green", alpha=0.15, lw=0,
+                 label=f"±{tolerance_percent:g} %")
+    ax_r.axhline(0.0, color="k", lw=0.8)
+    for these, dx, marker, label, filled in sets:
+        first = True
+        for k, r in enumerate(these):
+            if r is None or not (_finite(r.get("measured")) and _finite(r.get("simulated"))):
+                continue
+            colour = "tab:blue" if r.get("decides", True) else "0.6"
+            face = colour if filled else "white"
+            m, s, h = float(r["measured"]), float(r["simulated"]), half95(r)
+            if filled and m > 0 and s > 0:
+                ax_p.errorbar(m, s, yerr=h if h else None, fmt=marker, color=colour, mfc=face,
+                              capsize=3)
+                ax_p.annotate(names[k], (m, s), textcoords="offset points", xytext=(5, 4),
+                              fontsize="small")
+            ax_r.errorbar(x[k] + dx, 100.0 * (s / m - 1.0),
+                          yerr=100.0 * h / abs(m) if h else None, fmt=marker, color=colour,
+                          mfc=face, capsize=3, label=label if first else None)
+            first = False
+    ax_p.set_xscale("log")
+    ax_p.set_yscale("log")
+    ax_p.set_xlim(lo / 1.5, hi * 1.5)
+    ax_p.set_ylim(lo / 1.5, hi * 1.5)
+    ax_p.set_xlabel("measured (each property in its unit)")
+    ax_p.set_ylabel("simulated (seeds' mean, 95 % interval)")
+    ax_p.set_title("parity")
+    ax_p.legend(fontsize="small", loc="upper left")
+    ax_r.set_yscale("symlog", linthresh=2.0 * tolerance_percent)
+    ax_r.yaxis.set_major_formatter(_plain())
+    ax_r.set_xticks(x, names)
+    ax_r.set_ylabel("simulated / measured - 1 [%]")
+    ax_r.set_title("normalised: error of the mean, 95 % interval")
+    ax_r.legend(fontsize="small")
+    return fig
+
+
+def plot_sensitivity_heatmap(sensitivities: dict, ax=None, index: str = "first_order"):
+    """The surrogate's Sobol' indices (``index``: ``first_order`` or ``total``) as a heatmap,
+    responses by searched parameter, each cell annotated; ``sensitivities``: calibration.json's
+    ``sensitivities`` (:func:`rocklab.analysis.surrogate.sensitivities`)."""
+    from rocklab.labels import symbol
+
+    ax = ax or _new_axes()
+    params = [p["name"] for p in sensitivities.get("parameters", [])]
+    responses = list(sensitivities.get("responses", {}))
+    data = np.array([[sensitivities["responses"][r][index].get(p, np.nan) for p in params]
+                     for r in responses], dtype=float).reshape(len(responses), len(params))
+    im = ax.imshow(np.clip(data, 0.0, 1.0), vmin=0.0, vmax=1.0, cmap="viridis", aspect="auto")
+    for i in range(data.shape[0]):
+        for j in range(data.shape[1]):
+            v = data[i, j]
+            ax.text(j, i, "–" if not math.isfinite(v) else f"{max(v, 0.0):.2f}", ha="center",
+                    va="center", color="white" if not math.isfinite(v) or v < 0.6 else "black",
+                    fontsize="small")
+    ax.set_xticks(range(len(params)), [symbol(p) for p in params], rotation=20)
+    ax.set_yticks(range(len(responses)), [RESPONSE_LABELS.get(r, r) for r in responses])
+    ax.figure.colorbar(im, ax=ax, label="Sobol' " + index.replace("_", "-") + " index [-]")
+    ax.set_title("what the surrogate learned: the share of each response's variance")
+    return ax
+
+
+def plot_tradeoff_fronts(tradeoff: dict, tolerance_percent: float, ax=None):
+    """Each missed target's trade-off front (calibration.json's ``tradeoff``): its own error
+    against the worst of the others after the exact scalings [%], with the tolerance."""
+    from rocklab.labels import symbol
+
+    ax = ax or _new_axes()
+    for target, front in tradeoff.items():
+        pts = [(p["target_error_percent"], p["others_worst_percent"]) for p in front
+               if _finite(p.get("target_error_percent"))
+               and _finite(p.get("others_worst_percent"))]
+        if pts:
+            a = np.array(pts)
+            ax.plot(a[:, 0], a[:, 1], marker="o", label=symbol(target))
+    ax.axvline(tolerance_percent, color="k", ls="--", lw=0.8)
+    ax.axhline(tolerance_percent, color="k", ls="--", lw=0.8,
+               label=f"tolerance {tolerance_percent:g} %")
+    ax.set_xlabel("the missed target's error [%]")
+    ax.set_ylabel("worst error of the other targets [%]")
+    ax.set_title("trade-off fronts (surrogate's prediction)")
+    ax.legend(fontsize="small")
+    return ax
+
+
+def calibration_figures(doc: dict) -> list[tuple[str, Figure]]:
+    """The figures of a calibration (``calibration.json`` as a dict): ``convergence``,
+    ``parity``, ``sensitivity`` and ``tradeoff``, each where the document holds what it
+    draws."""
+    tol = float(doc.get("tolerance_percent") or 5.0)
+    out: list[tuple[str, Figure]] = []
+    fams = {n: f.get("evaluations") or [] for n, f in (doc.get("families") or {}).items()}
+    fams = {n: e for n, e in fams.items() if e}
+    if fams:
+        fig, ax = _new_figure((7.2, 4.4))
+        plot_calibration_convergence(fams, tol, ax)
+        out.append(("convergence", fig))
+    ver = doc.get("verification") or {}
+    decides = {r.get("property"): r.get("decides", True) for r in doc.get("comparison") or []}
+    rows = [dict(r, decides=decides.get(r.get("property"), True))
+            for r in ver.get("comparison") or []]
+    geometry = ver.get("geometry", "")
+    search_rows, search_geometry = None, ""
+    if not rows:  # no verification: the final evaluation's comparison
+        n = len(doc.get("seeds") or [])
+        rows = [dict(r, n_seeds=n) for r in doc.get("comparison") or []]
+        geometry = doc.get("fidelity", "")
+    else:
+        evs = (doc.get("families") or {}).get(doc.get("model"), {}).get("evaluations") or []
+        opt = [e for e in evs if e.get("phase") == "optimum"]
+        if opt:
+            e = opt[-1]
+            search_geometry = e.get("fidelity", "")
+            search_rows = [{"property": k, "measured": t, "simulated": e["mean"].get(k),
+                            "seed_se": (e.get("se") or {}).get(k) if len(e.get("seeds", [])) > 1
+                            else None, "decides": decides.get(k, True)}
+                           for k, t in (doc.get("targets") or {}).items() if k in e["mean"]]
+    if rows:
+        out.append(("parity", plot_calibration_parity(rows, tol, search_rows, geometry,
+                                                      search_geometry)))
+    sens = doc.get("sensitivities") or {}
+    if sens.get("responses") and sens.get("parameters"):
+        fig, ax = _new_figure((7.2, 0.9 + 0.55 * len(sens["responses"]) + 1.2))
+        plot_sensitivity_heatmap(sens, ax)
+        out.append(("sensitivity", fig))
+    fronts = {k: v for k, v in (doc.get("tradeoff") or {}).items() if v}
+    if fronts:
+        fig, ax = _new_figure((6.4, 4.4))
+        plot_tradeoff_fronts(fronts, tol, ax)
+        out.append(("tradeoff", fig))
+    return out
+
+
+def plot_calibration(doc: dict | str | os.PathLike, out_dir: str | os.PathLike,
+                     formats=("png", "svg")) -> list[Path]:
+    """Write :func:`calibration_figures` of ``doc`` (a dict, or the path of a calibration.json
+    or its folder) into ``out_dir`` as ``calibration_<name>.<fmt>``; returns the paths."""
+    import json
+
+    if not isinstance(doc, dict):
+        p = Path(doc)
+        doc = json.loads((p / "calibration.json" if p.is_dir() else p).read_text("utf-8"))
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    written: list[Path] = []
+    for name, fig in calibration_figures(doc):
+        written += save_figure(fig, out / f"calibration_{name}", formats)
     return written

@@ -7,8 +7,13 @@
   properties by name and unit, measured against simulated with the seed spread
   (``properties_sd``, ``packing_seeds``), each test's summary, checks and warnings, every
   figure of :func:`rocklab.results.figures.plot_run` as inline SVG, and the provenance;
-* a calibration folder (``calibration.json``): targets, the calibrated parameters,
-  measured vs calibrated with the seed spread, each family's outcome, a figure of the errors;
+* a calibration folder (``calibration.json``): the outcome, the convergence (worst error per
+  evaluation by stage, the tolerance), measured against calibrated at the verification
+  geometry with the 95 % interval of the seeds' mean (table and parity plot), the calibrated
+  material with symbols, units and the plugin's descriptions (:mod:`rocklab.labels`), the
+  sensitivities the surrogate learned (Sobol' indices, range effects, length-scales), the
+  cost (lab tests by stage and fidelity, CPU-hours, wall), the reach notes and trade-off
+  fronts, each family's outcome (figures: :func:`rocklab.results.figures.calibration_figures`);
 * a diagnosis folder (``findings.json``): the findings, extensions, ``report.md`` and the
   diagnosis figures (PNG, inlined in SVG ``<image>`` elements);
 * a study folder (``study.yaml``/``plan.json``): the study spec, runs by status, the tidy
@@ -265,61 +270,233 @@ def _run_context(folder: Path) -> dict:
             "error": summary.get("error"), "sections": sections}
 
 
-def _errors_figure(rows: list[dict]) -> list[dict]:
-    """Bar chart of the calibration errors [%] per property."""
-    rows = [r for r in rows if isinstance(r.get("error_percent"), (int, float))]
-    if not rows:
-        return []
+def _figure_svg(fig) -> str:
+    """A matplotlib Figure as an inline SVG element (text kept as text, stable ids)."""
     import matplotlib
-    from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(6.4, 3.6), layout="constrained")
-    ax = fig.add_subplot()
-    names = [str(r["property"]) for r in rows]
-    errs = [float(r["error_percent"]) for r in rows]
-    ax.bar(names, errs, color=["tab:blue" if r.get("decides", True) else "0.6" for r in rows])
-    ax.axhline(0, color="k", lw=0.8)
-    ax.set_ylabel("error [%] (simulated vs measured)")
-    ax.set_title("calibration: error per property")
-    ax.tick_params(axis="x", labelrotation=30)
     buf = io.StringIO()
     with matplotlib.rc_context({"svg.fonttype": "none", "svg.hashsalt": "rocklab"}):
         fig.savefig(buf, format="svg")
-    return [{"name": "calibration_errors", "caption": "Error of each calibrated property "
-             "(grey: shown unreachable, not deciding).", "svg": _inline_svg(buf.getvalue())}]
+    return _inline_svg(buf.getvalue())
+
+
+_CAL_CAPTIONS = {
+    "convergence": "Worst error over the deciding targets of every evaluation, in the order "
+                   "made, by stage: the space-filling design and the batches at the search "
+                   "fidelity (their error after the exact scalings of the moduli and "
+                   "strengths, which the surrogate aims at), the surrogate's optimum and the "
+                   "verifications as run; the line is the best so far, dashed the tolerance. "
+                   "An x at the top: an implausible result (not used).",
+    "parity": "Simulated against measured. Left: each property in its own unit, on log axes, "
+              "with the identity and the tolerance band. Right: the error of the mean, "
+              "100 (simulated / measured - 1) %, with the 95 % interval of the seeds' mean "
+              "(1.96 standard errors), linear within twice the tolerance and logarithmic "
+              "beyond; hollow: the "
+              "search optimum at the search geometry (its difference to the verification is "
+              "the multi-fidelity offset); grey: out of reach, not deciding.",
+    "sensitivity": "Sobol' first-order indices of the surrogate's mean over the searched box: "
+                   "the share of each dimensionless response's variance that one parameter "
+                   "explains alone (the tables above give the total indices, the effect "
+                   "across each range and the fitted length-scales).",
+    "tradeoff": "Trade-off front of each missed target: where no other target's error can "
+                "fall without this one's rising, as the surrogate predicts it.",
+}
+
+
+def _hms(seconds) -> str:
+    if not isinstance(seconds, (int, float)) or not math.isfinite(seconds):
+        return "–"
+    s = int(round(seconds))
+    return f"{s // 3600}:{s // 60 % 60:02d}:{s % 60:02d}"
+
+
+def _param_description(model: str | None, name: str) -> str:
+    """The plugin's own description of a material field ("" when unknown)."""
+    try:
+        from rocklab import plugins
+
+        info = plugins.contact_models.get(model).Params.model_fields.get(name)
+        return (info.description or "") if info is not None else ""
+    except Exception:  # an uninstalled plugin: the name, symbol and unit say enough
+        return ""
 
 
 def _calibration_context(folder: Path) -> dict:
+    from rocklab.labels import label, symbol, unit
+    from rocklab.results.figures import RESPONSE_LABELS, calibration_figures
+
     doc = _read_json(folder / "calibration.json")
     comp = doc.get("comparison") or []
     spread = doc.get("seed_spread") or {}
-    sections = [
-        _section("outcome", "Outcome", tables=[_kv_table(
-            {"dataset": doc.get("dataset"), "model": doc.get("model"),
-             "converged": doc.get("converged"), "fidelity": doc.get("fidelity"),
-             "seeds": doc.get("seeds"), "n_simulated_tests": doc.get("n_simulated_tests")},
-            units=False)]),
-        _section("comparison", "Measured against calibrated", tables=[_table(
+    tol = doc.get("tolerance_percent")
+    tol_v = float(tol) if isinstance(tol, (int, float)) else 5.0
+    ver = doc.get("verification") or {}
+    cost = doc.get("cost") or {}
+    sens = doc.get("sensitivities") or {}
+    fams = doc.get("families") or {}
+    model = doc.get("model")
+    figs = {name: {"name": f"calibration_{name}", "caption": _CAL_CAPTIONS.get(name, name),
+                   "svg": _figure_svg(fig)} for name, fig in calibration_figures(doc)}
+
+    deciding = [r for r in comp if r.get("decides", True)
+                and isinstance(r.get("error_percent"), (int, float))]
+    worst = max((abs(r["error_percent"]) for r in deciding), default=None)
+    geometry = ver.get("geometry")
+    sizes = ver.get("geometry_mm") or {}
+    size_text = (f"{_fmt(sizes.get('rect_width_mm'))} x {_fmt(sizes.get('rect_length_mm'))} mm "
+                 f"rectangles, {_fmt(sizes.get('disk_diameter_mm'))} mm disks") if sizes else None
+    outcome = {"dataset": doc.get("dataset"), "model": model, "converged": doc.get("converged"),
+               "tolerance [%]": tol if tol is not None else "5 (not recorded; the default)",
+               "worst deciding error [%]": worst, "search fidelity": doc.get("fidelity"),
+               "verified at": f"{geometry} ({size_text})" if geometry else "not verified",
+               "verification seeds": ver.get("seeds") or doc.get("seeds"),
+               "lab tests": cost.get("n_lab_tests", doc.get("n_simulated_tests")),
+               "CPU-hours": cost.get("cpu_hours"), "wall": _hms(cost.get("wall_s"))}
+    text = (f"{'Converged' if doc.get('converged') else 'Not converged'}: the worst error over "
+            f"the deciding targets is {_fmt(worst)} % against a tolerance of {_fmt(tol_v)} % "
+            f"(the tolerance holds when every deciding target's error plus 1.96 standard "
+            f"errors of its mean lies within it).")
+    sections = [_section("outcome", "Outcome", text=text,
+                         tables=[_kv_table(outcome, units=False)])]
+
+    sections.append(_section(
+        "convergence", "Convergence", figures=[figs["convergence"]] if "convergence" in figs
+        else [], text=None if "convergence" in figs else "calibration.json holds no "
+                                                         "evaluations."))
+
+    rows = ver.get("comparison") or []
+    decides = {r.get("property"): r.get("decides", True) for r in comp}
+    tables = []
+    if rows:
+        tables.append(_table(
+            ("property", "measured", "simulated", "seed sd", "seed se", "95 % interval ±",
+             "error %", "deciding", "unit"),
+            [(label(str(r.get("property"))), r.get("measured"), r.get("simulated"),
+              r.get("seed_std"), r.get("seed_se"),
+              1.96 * r["seed_se"] if isinstance(r.get("seed_se"), (int, float)) else None,
+              r.get("error_percent"), decides.get(r.get("property"), True),
+              unit(str(r.get("property")))) for r in rows],
+            f"at the verification geometry ({geometry}; {len(ver.get('seeds') or [])} packing "
+            f"seeds; signed error)"))
+    else:
+        tables.append(_table(
             ("property", "measured", "simulated", "seed sd", "error %", "deciding", "unit"),
             [(r.get("property"), r.get("measured"), r.get("simulated"),
               r.get("seed_std", spread.get(r.get("property"))), r.get("error_percent"),
-              r.get("decides"), _unit(str(r.get("property")))) for r in comp])],
-            figures=_errors_figure(comp)),
-        _section("parameters", "Calibrated micro-parameters",
-                 tables=[_kv_table(doc.get("final_params") or {})]),
-    ]
-    fams = doc.get("families") or {}
+              r.get("decides"), _unit(str(r.get("property")))) for r in comp]))
+    sections.append(_section("comparison", "Measured against calibrated", tables=tables,
+                             figures=[figs["parity"]] if "parity" in figs else []))
+
+    params = doc.get("final_params") or {}
+    on_bounds = (fams.get(model) or {}).get("on_bounds") or {}
+    searched = {p["name"]: p for p in sens.get("parameters") or []}
+    mat_rows = []
+    for k, v in params.items():
+        sp = searched.get(k)
+        rng = f"{_fmt(sp['range'][0])}–{_fmt(sp['range'][1])}" + (
+            f" (ratio to {sp['ratio_to']})" if sp.get("ratio_to") else "") if sp else ""
+        mat_rows.append((k, symbol(k), v, unit(k) or _unit(k), _param_description(model, k),
+                         rng, "on bound " + _fmt(on_bounds[k][1:]) if k in on_bounds else ""))
+    tables = [_table(("parameter", "symbol", "value", "unit", "meaning", "searched range",
+                      "note"), mat_rows, f"contact model {model}")]
+    genesis = doc.get("genesis") or {}
+    if genesis:
+        tables.append(_table(("genesis option", "symbol", "value", "unit", "searched range"), [
+            (k, symbol(k), v, unit(k) or _unit(k),
+             f"{_fmt(searched[k]['range'][0])}–{_fmt(searched[k]['range'][1])}"
+             if k in searched else "") for k, v in genesis.items()],
+            "specimen genesis (every specimen made so)"))
+    pre = []
+    if (folder / "material.yaml").is_file():
+        pre.append({"title": "material.yaml (a run spec: rocklab run material.yaml)",
+                    "text": (folder / "material.yaml").read_text(encoding="utf-8")})
+    sections.append(_section("material", "Calibrated material", tables=tables, pre=pre))
+
+    if sens.get("responses"):
+        names = [p["name"] for p in sens.get("parameters") or []]
+        resp = sens["responses"]
+        heads = [symbol(n) for n in names]
+
+        def index(v):  # an estimate: Monte-Carlo error can put it just below 0
+            return round(min(max(float(v), 0.0), 1.0), 3) if isinstance(v, (int, float)) \
+                else None
+
+        s_rows = [(RESPONSE_LABELS.get(k, k), *[
+            f"{_fmt(index(r['first_order'].get(n)))} ({_fmt(index(r['total'].get(n)))})"
+            for n in names]) for k, r in resp.items()]
+        e_rows = [(RESPONSE_LABELS.get(k, k), *[r["range_effect"].get(n) for n in names])
+                  for k, r in resp.items()]
+        l_rows = [(RESPONSE_LABELS.get(k, k), *[r["length_scale"].get(n) for n in names],
+                   r.get("noise_sd"), r.get("n_points")) for k, r in resp.items()]
+        opt = ", ".join(f"{symbol(k)} {_fmt(v)}" for k, v in (sens.get("optimum") or {}).items())
+        sections.append(_section(
+            "sensitivities", "Sensitivities the surrogate learned",
+            text=f"{sens.get('method', '')}.",
+            tables=[_table(("response", *heads), s_rows,
+                           "Sobol' first-order index (total index)"),
+                    _table(("response", *heads), e_rows,
+                           f"range effect: the mean's change across each range, the others "
+                           f"at the optimum ({opt}), in the response's unit"),
+                    _table(("response", *heads, "noise sd", "points fitted"), l_rows,
+                           "fitted length-scales (unit cube; 20 is the bound: flat) and "
+                           "white-noise sd (response unit: the packing-seed scatter)")],
+            figures=[figs["sensitivity"]] if "sensitivity" in figs else []))
+    else:
+        sections.append(_section(
+            "sensitivities", "Sensitivities the surrogate learned",
+            text="Not recorded: the Newton search fits no surrogate, or calibration.json was "
+                 "written before rocklab recorded them."))
+
+    if cost:
+        rows = [(r.get("family", model), r.get("stage"), r.get("fidelity"),
+                 r.get("n_evaluations"), r.get("n_lab_tests"), r.get("cpu_s"))
+                for r in cost.get("rows") or []]
+        totals = {"lab tests": cost.get("n_lab_tests"), "CPU-seconds": cost.get("cpu_s"),
+                  "CPU-hours": cost.get("cpu_hours"), "wall [s]": cost.get("wall_s"),
+                  "wall": _hms(cost.get("wall_s")), "workers": cost.get("workers"),
+                  "seed programmes' wall in the workers [s]": cost.get("programme_wall_s")}
+        sections.append(_section(
+            "cost", "Cost", text="CPU time is the sum of the lab tests' own wall times (each "
+                                 "runs on one core); a lab test read back on a resume counts "
+                                 "the time it took when it ran. Wall: the whole command.",
+            tables=[_kv_table(totals, units=False),
+                    _table(("family", "stage", "fidelity", "evaluations", "lab tests",
+                            "CPU-seconds"), rows, "by stage and fidelity")]))
+    else:
+        sections.append(_section("cost", "Cost", text=(
+            f"Not recorded (calibration.json written before rocklab recorded it); "
+            f"{_fmt(doc.get('n_simulated_tests'))} simulated lab tests.")))
+
+    reach = doc.get("reachability") or []
+    unreachable = (fams.get(model) or {}).get("unreachable") or []
+    tables, warns = [], []
+    if reach:
+        tables.append(_table(("target", "value", "reached", "reachable", "why"), [
+            (n.get("target"), n.get("value"), n.get("reach_range") or n.get("design_range"),
+             n.get("reachable"), n.get("why")) for n in reach], "what the design reached"))
+    if unreachable:
+        warns.append("out of reach, not deciding: " + ", ".join(label(k) for k in unreachable))
+    fronts = {k: v for k, v in (doc.get("tradeoff") or {}).items() if v}
+    for target, front in fronts.items():
+        keys = list((front[0].get("point") or {}).keys())
+        tables.append(_table(
+            ("own error %", "others' worst %", *[symbol(k) for k in keys]),
+            [(p.get("target_error_percent"), p.get("others_worst_percent"),
+              *[(p.get("point") or {}).get(k) for k in keys]) for p in front],
+            f"trade-off front of {label(target)}"))
+    sections.append(_section(
+        "reach", "Reach and trade-offs", tables=tables, warnings=warns,
+        figures=[figs["tradeoff"]] if "tradeoff" in figs else [],
+        text=None if (tables or warns) else "Every target decided; no trade-off was needed."))
+
     if fams:
         sections.append(_section("families", "Contact-model families", tables=[_table(
             ("family", "converged", "simulated tests", "verified at", "unreachable"),
             [(n, f.get("converged"), f.get("n_simulated_tests"), f.get("verified_at"),
               f.get("unreachable")) for n, f in fams.items()])]))
-    if (folder / "material.yaml").is_file():
-        sections.append(_section("material", "material.yaml", pre=[
-            {"title": None, "text": (folder / "material.yaml").read_text(encoding="utf-8")}]))
     sections.append(_section("provenance", "Provenance", pre=[{"title": None, "text": json.dumps(
-        {k: doc.get(k) for k in ("dataset", "targets", "genesis", "reachability")}, indent=2,
-        default=str)}]))
+        {k: doc.get(k) for k in ("dataset", "targets", "genesis", "tolerance_percent",
+                                 "reachability")}, indent=2, default=str)}]))
     return {"title": f"rocklab calibration: {Path(str(doc.get('dataset', folder))).name}",
             "status": "complete" if doc.get("converged") else "incomplete",
             "error": None if doc.get("converged") else "did not converge within tolerance",

@@ -3,8 +3,6 @@ study), `rocklab report`, and the page in a real headless browser."""
 import json
 import os
 import re
-import shutil
-import subprocess
 from html.parser import HTMLParser
 from pathlib import Path
 
@@ -148,69 +146,19 @@ def test_report_cli(run_dir, tmp_path, cli):
 # ---------------------------------------------------------------------------------------------
 # the page in a real browser
 
-_CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-
-# injected first into <head>: collects uncaught errors and console.error calls, then (after
-# load) measures every top-level inline SVG and writes the result into the DOM for --dump-dom
-_PROBE = """<script>
-window.__errs = [];
-window.addEventListener('error', function (e) { window.__errs.push('error: ' + e.message); });
-window.addEventListener('unhandledrejection', function (e) { window.__errs.push('rejection'); });
-(function () { var ce = console.error; console.error = function () {
-  window.__errs.push('console: ' + Array.prototype.join.call(arguments, ' '));
-  return ce.apply(console, arguments); }; })();
-window.addEventListener('load', function () {
-  var out = [];
-  document.querySelectorAll('figure > svg').forEach(function (s) {
-    var r = s.getBoundingClientRect();
-    out.push({w: r.width, h: r.height,
-              n: s.querySelectorAll('path, line, polyline, polygon, rect, circle, image, text, use').length});
-  });
-  var pre = document.createElement('pre');
-  pre.id = 'rocklab-probe';
-  pre.textContent = JSON.stringify({errors: window.__errs, svgs: out});
-  document.body.appendChild(pre);
-});
-</script>"""
-
-_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-          "--disable-component-update", "--disable-sync", "--no-first-run",
-          "--disable-dev-shm-usage"]
-
-
-def _chromium(args, tmp_path, timeout=120):
-    profile = tmp_path / f"profile{len(list(tmp_path.glob('profile*')))}"
-    return subprocess.run([_CHROMIUM, *_FLAGS, f"--user-data-dir={profile}", *args],
-                          capture_output=True, text=True, timeout=timeout)
-
-
 @pytest.mark.slow
 @pytest.mark.browser
-@pytest.mark.skipif(_CHROMIUM is None, reason="chromium not installed (bash .ci/install_browser.sh)")
-def test_report_in_headless_chromium(run_dir, tmp_path):
+def test_report_in_headless_chromium(run_dir, tmp_path, browser):
     page = write_report(run_dir)
-    html = page.read_text(encoding="utf-8")
     n_figs = _parse(page).svgs
-    probed = tmp_path / "probed.html"
-    probed.write_text(html.replace("<head>", "<head>" + _PROBE, 1), encoding="utf-8")
-    res = _chromium(["--enable-logging=stderr", "--v=0", "--virtual-time-budget=10000",
-                     "--dump-dom", probed.as_uri()], tmp_path)
-    assert res.returncode == 0, res.stderr[-2000:]
-    m = re.search(r'<pre id="rocklab-probe">(.*?)</pre>', res.stdout, re.S)
-    assert m, "the probe did not run: " + res.stdout[-500:] + res.stderr[-1500:]
-    import html as _html
-
-    probe = json.loads(_html.unescape(m.group(1)))
+    probe, stderr = browser.probe(page)
     assert probe["errors"] == []
-    assert "Uncaught" not in res.stderr  # JS errors chromium logs to stderr
+    assert "Uncaught" not in stderr  # JS errors chromium logs to stderr
     assert len(probe["svgs"]) == n_figs >= 10
     for s in probe["svgs"]:  # every figure renders: a size and drawing elements
         assert s["w"] > 50 and s["h"] > 50 and s["n"] > 5, s
     # and the page prints
-    pdf = tmp_path / "report.pdf"
-    res = _chromium(["--no-pdf-header-footer", f"--print-to-pdf={pdf}", page.as_uri()], tmp_path)
-    assert pdf.is_file(), res.stderr[-2000:]
-    data = pdf.read_bytes()
+    data = browser.pdf(page)
     assert data[:5] == b"%PDF-"
     pages = len(re.findall(rb"/Type\s*/Page(?!s)", data))
     assert pages > 1 or len(data) > 10_000
