@@ -684,12 +684,7 @@ class Calibrator:
         geneses = [dict(self.genesis if g is None else g) for _, g in points]
         specs = [programme.spec_data(self.model, params, s, geometry, g or None)
                  for (params, _), g in zip(points, geneses) for s in seeds]
-        store = self.options.store
-        if self.executor is None:
-            done = (_timed_seed(d, store) for d in specs)
-        else:
-            done = self.executor.map(_timed_seed, specs, [store] * len(specs))
-        timed = self._collect(done, len(specs), programme.n_tests, geometry.name)
+        timed = self._collect(specs, self.options.store, programme.n_tests, geometry.name)
         runs = [props for props, _ in timed]
         wall = (time.perf_counter() - t0) / max(len(points), 1)
         out = []
@@ -707,20 +702,45 @@ class Calibrator:
             out.append(ev)
         return out
 
-    def _collect(self, done, n: int, tests_each: int, geometry: str,
-                 every_s: float = 20.0) -> list:
-        """The executor's results in order, with a progress line at most every ``every_s``
-        seconds while they come in (a long batch is not silent; a fast one says nothing)."""
+    def _collect(self, specs: list[dict], store: str | None, tests_each: int, geometry: str,
+                 every_s: float = 20.0, heartbeat_s: float = 300.0) -> list:
+        """:func:`_timed_seed` of every spec (on the executor when there is one), in the specs'
+        order, with progress lines while they run: how many seed programmes are done, at most
+        every ``every_s`` seconds when one has finished, and every ``heartbeat_s`` seconds
+        while none has (a long verification is not silent; a fast batch says nothing). A
+        programme that fails cancels those not started and raises, as ``Executor.map`` does."""
+        n = len(specs)
         t0 = last = time.perf_counter()
-        out = []
-        for item in done:
-            out.append(item)
-            now = time.perf_counter()
-            if now - last >= every_s and len(out) < n:
-                last = now
-                self.log(f"  {len(out)} of {n} seed programmes done ({len(out) * tests_each} "
-                         f"lab tests at {geometry}, {now - t0:.0f} s)")
-        return out
+
+        def line(k: int) -> None:
+            self.log(f"  {k} of {n} seed programmes done ({k * tests_each} lab tests at "
+                     f"{geometry}, {time.perf_counter() - t0:.0f} s)")
+
+        if self.executor is None:  # in this process: a line between programmes only
+            out = []
+            for d in specs:
+                out.append(_timed_seed(d, store))
+                if time.perf_counter() - last >= every_s and len(out) < n:
+                    last = time.perf_counter()
+                    line(len(out))
+            return out
+        from concurrent.futures import FIRST_COMPLETED, wait
+
+        futures = [self.executor.submit(_timed_seed, d, store) for d in specs]
+        pending, logged = set(futures), 0
+        while pending:
+            done, pending = wait(pending, timeout=min(every_s, heartbeat_s),
+                                 return_when=FIRST_COMPLETED)
+            for f in done:
+                if f.exception() is not None:
+                    for other in pending:
+                        other.cancel()
+                    f.result()
+            k, now = n - len(pending), time.perf_counter()
+            if pending and ((k > logged and now - last >= every_s) or now - last >= heartbeat_s):
+                line(k)
+                last, logged = now, k
+        return [f.result() for f in futures]
 
     def _summarise(self, params, per_seed, seeds, geometry, programme, stage, genesis,
                    wall) -> Evaluation:

@@ -5,6 +5,7 @@ engine run."""
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -77,3 +78,45 @@ def test_cost_counts_each_seed_programme_once_and_cpu_from_the_lab_tests():
     c = cost_record(CalibrationResult({}, fake, [fake]))
     assert c["n_lab_tests"] == 5 and c["cpu_s"] == 0.25
     assert not math.isnan(c["programme_wall_s"])
+
+
+def test_seed_programmes_on_an_executor_keep_their_order_report_progress_and_fail_loudly(
+        monkeypatch):
+    """The executor's seed programmes come back in the specs' order whatever order they end
+    in, each with its timing; while they run, progress lines say how many are done; one that
+    fails raises (the others not yet started are cancelled)."""
+    import time
+    from concurrent.futures import ThreadPoolExecutor
+
+    import rocklab.analysis.calibration as calmod
+    from rocklab.analysis.calibration import CalibrationOptions, Calibrator
+
+    def slow_first(spec_data, store=None):
+        seed = spec_data["run"]["seed"]
+        time.sleep(0.4 if seed == 1 else 0.05)  # seed 1 ends last
+        return {"ucs_mpa": 100.0 + seed, "young_gpa": 20.0, "poisson": 0.25}
+
+    monkeypatch.setattr(calmod, "_evaluate_seed", slow_first)
+    lines = []
+    with ThreadPoolExecutor(2) as pool:
+        cal = Calibrator({"ucs_mpa": 100.0, "young_gpa": 20.0},
+                         CalibrationOptions(seeds=(1, 2, 3, 4), tests=("ucs",),
+                                            search="newton"), executor=pool, log=lines.append)
+        out = cal._collect([{"run": {"seed": s}} for s in (1, 2, 3, 4)], None, 5, "tiny",
+                           every_s=0.01, heartbeat_s=0.02)
+        assert [props["ucs_mpa"] for props, _ in out] == [101.0, 102.0, 103.0, 104.0]
+        assert [t["seed"] for _, t in out] == [1, 2, 3, 4]
+        assert all(t["wall_s"] > 0 and t["tests"] == [] for _, t in out)
+        assert lines and all(re.match(r"  \d of 4 seed programmes done \(\d+ lab tests at "
+                                      r"tiny, \d+ s\)$", m) for m in lines)
+        assert any(m.startswith("  3 of 4") for m in lines)  # seeds 2-4 done, 1 running
+
+        def fails(spec_data, store=None):
+            if spec_data["run"]["seed"] == 2:
+                raise RuntimeError("seed 2 collapsed")
+            time.sleep(0.05)
+            return {"ucs_mpa": 1.0}
+
+        monkeypatch.setattr(calmod, "_evaluate_seed", fails)
+        with pytest.raises(RuntimeError, match="seed 2 collapsed"):
+            cal._collect([{"run": {"seed": s}} for s in (1, 2, 3, 4)], None, 5, "tiny")
