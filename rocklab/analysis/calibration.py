@@ -344,7 +344,8 @@ class Evaluation:
     #: the specimen genesis options it ran with (SpecimenSpec fields; {} the default genesis)
     genesis: dict = field(default_factory=dict)
     #: per seed (seeds' order), what it cost: ``{"seed", "wall_s"`` (the seed's programme in
-    #: its worker [s], packing and store reads included), ``"tests": [{"test", "n_tests",
+    #: its worker [s], packing and store reads included), ``"process_cpu_s"`` (the CPU time
+    #: the worker's process spent on it [s], in this invocation), ``"tests": [{"test", "n_tests",
     #: "wall_s"}]}`` (each lab test's own wall time [s], as it ran, also when read back from
     #: the store on a resume); ``tests`` is empty for a stand-in simulator
     seed_timing: list[dict] = field(default_factory=list)
@@ -433,17 +434,20 @@ def _seed_properties(out: dict) -> dict[str, float]:
 
 def _timed_seed(spec_data: dict, store: str | None = None) -> tuple[dict[str, float], dict]:
     """(properties, timing) of one packing seed's programme: :func:`_evaluate_seed`'s
-    properties and ``{"seed", "wall_s", "tests": [{"test", "n_tests", "wall_s"}]}`` (the
-    programme's wall time in the worker [s] and each lab test's own). What the executor runs;
+    properties and ``{"seed", "wall_s", "process_cpu_s", "tests": [{"test", "n_tests",
+    "wall_s"}]}`` (the programme's wall time and the CPU time its worker process spent on it
+    [s], and each lab test's own wall time). What the executor runs;
     a stand-in for :func:`_evaluate_seed` (a test's fake simulator) is called as it is, and
     only its wall time is known."""
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     seed = int(spec_data.get("run", {}).get("seed", -1))
     if _evaluate_seed is not _ENGINE_SEED:
         props = _evaluate_seed(spec_data, store)
-        return props, {"seed": seed, "wall_s": time.perf_counter() - t0, "tests": []}
+        return props, {"seed": seed, "wall_s": time.perf_counter() - t0,
+                       "process_cpu_s": time.process_time() - c0, "tests": []}
     out = run_programme(spec_data, store=store)
     return _seed_properties(out), {"seed": seed, "wall_s": float(out["wall_s"]),
+                                   "process_cpu_s": time.process_time() - c0,
                                    "tests": list(out.get("tests_wall_s", []))}
 
 
@@ -1428,14 +1432,17 @@ def cost_record(result: CalibrationResult) -> dict:
     a resumed calibration counts a test read back at the time it took when it ran), or of the
     seed programmes' where a stand-in simulator reports no test (a fake in the tests);
     ``programme_wall_s`` the seed programmes' wall times in their workers (packing and store
-    reads included). Returns ``{"n_lab_tests", "cpu_s", "cpu_hours", "programme_wall_s",
-    "wall_s", "workers", "rows": [{"stage", "fidelity", "n_evaluations", "n_lab_tests",
-    "cpu_s"}], "by_stage": {stage: n_lab_tests}, "by_fidelity": {fidelity: n_lab_tests}}``,
+    reads included); ``process_cpu_s`` the CPU time the workers' processes spent on them in
+    this invocation (``time.process_time``: on a host shared with other jobs, less than the
+    wall times; a test read back costs next to none). Returns ``{"n_lab_tests", "cpu_s",
+    "cpu_hours", "programme_wall_s", "process_cpu_s", "wall_s", "workers", "rows":
+    [{"stage", "fidelity", "n_evaluations", "n_lab_tests", "cpu_s"}], "by_stage": {stage:
+    n_lab_tests}, "by_fidelity": {fidelity: n_lab_tests}}``,
     ``stage`` the evaluation's phase (``design``, ``batch``, ``optimum``, ``verify``,
     ``newton``), ``wall_s`` the calibration's wall time [s] (:meth:`Calibrator.run`)."""
     seen: set = set()
     rows: dict[tuple[str, str], dict] = {}
-    prog_wall = 0.0
+    prog_wall = proc_cpu = 0.0
     for ev in result.history:
         stage = ev.phase or ev.stage
         row = rows.setdefault((stage, ev.fidelity), {
@@ -1456,6 +1463,7 @@ def cost_record(result: CalibrationResult) -> dict:
             row["cpu_s"] += float(sum(x["wall_s"] for x in tests) if tests
                                   else t.get("wall_s", 0.0))
             prog_wall += float(t.get("wall_s", 0.0))
+            proc_cpu += float(t.get("process_cpu_s", 0.0))
     table = list(rows.values())
     cpu = float(sum(r["cpu_s"] for r in table))
     by_stage: dict[str, int] = {}
@@ -1465,7 +1473,7 @@ def cost_record(result: CalibrationResult) -> dict:
         by_fid[r["fidelity"]] = by_fid.get(r["fidelity"], 0) + r["n_lab_tests"]
     return {"n_lab_tests": int(sum(r["n_lab_tests"] for r in table)), "cpu_s": cpu,
             "cpu_hours": cpu / 3600.0, "programme_wall_s": prog_wall,
-            "wall_s": float(result.wall_s), "workers": int(result.workers), "rows": table,
+            "process_cpu_s": proc_cpu, "wall_s": float(result.wall_s), "workers": int(result.workers), "rows": table,
             "by_stage": by_stage, "by_fidelity": by_fid}
 
 

@@ -652,6 +652,7 @@ def _total_cost(families: dict, wall_s: float | None, workers: int) -> dict:
     total = {"n_lab_tests": sum(c["n_lab_tests"] for c in costs.values()), "cpu_s": cpu,
              "cpu_hours": cpu / 3600.0,
              "programme_wall_s": sum(c["programme_wall_s"] for c in costs.values()),
+             "process_cpu_s": sum(c.get("process_cpu_s", 0.0) for c in costs.values()),
              "wall_s": float(wall_s) if wall_s is not None
              else sum(c["wall_s"] for c in costs.values()),
              "workers": int(workers), "rows": [], "by_stage": {}, "by_fidelity": {},

@@ -454,11 +454,15 @@ def _calibration_context(folder: Path) -> dict:
         totals = {"lab tests": cost.get("n_lab_tests"), "CPU-seconds": cost.get("cpu_s"),
                   "CPU-hours": cost.get("cpu_hours"), "wall [s]": cost.get("wall_s"),
                   "wall": _hms(cost.get("wall_s")), "workers": cost.get("workers"),
-                  "seed programmes' wall in the workers [s]": cost.get("programme_wall_s")}
+                  "seed programmes' wall in the workers [s]": cost.get("programme_wall_s"),
+                  "CPU-seconds the workers' processes spent (this invocation)":
+                      cost.get("process_cpu_s")}
         sections.append(_section(
             "cost", "Cost", text="CPU time is the sum of the lab tests' own wall times (each "
                                  "runs on one core); a lab test read back on a resume counts "
-                                 "the time it took when it ran. Wall: the whole command.",
+                                 "the time it took when it ran. On a host shared with other "
+                                 "jobs the processes' own CPU time is less. Wall: the whole "
+                                 "command.",
             tables=[_kv_table(totals, units=False),
                     _table(("family", "stage", "fidelity", "evaluations", "lab tests",
                             "CPU-seconds"), rows, "by stage and fidelity")]))

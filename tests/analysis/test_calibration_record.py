@@ -38,7 +38,7 @@ def test_sobol_indices_and_range_effects_of_an_additive_response():
 
 
 def _ev(stage, fidelity, seeds, params, test_walls, phase=None, before=None):
-    timing = [{"seed": s, "wall_s": sum(test_walls) + 0.5,
+    timing = [{"seed": s, "wall_s": sum(test_walls) + 0.5, "process_cpu_s": 0.5 * sum(test_walls),
                "tests": [{"test": f"t{k}", "n_tests": 1, "wall_s": w}
                          for k, w in enumerate(test_walls)]} for s in seeds]
     ev = Evaluation(dict(params), {}, {}, [{} for _ in seeds], len(seeds) * len(test_walls),
@@ -70,6 +70,7 @@ def test_cost_counts_each_seed_programme_once_and_cpu_from_the_lab_tests():
     assert cost["cpu_s"] == pytest.approx(4 * 3.0 + 4 * 10.0)
     assert cost["cpu_hours"] == pytest.approx(cost["cpu_s"] / 3600)
     assert cost["programme_wall_s"] == pytest.approx(4 * 3.5 + 4 * 10.5)
+    assert cost["process_cpu_s"] == pytest.approx(0.5 * cost["cpu_s"])
     assert cost["wall_s"] == 42.0 and cost["workers"] == 2
     # a stand-in simulator reports no lab test: its programme's wall time is the CPU time
     fake = _ev("search", "tiny", (1,), p, [], "design")
@@ -106,7 +107,8 @@ def test_seed_programmes_on_an_executor_keep_their_order_report_progress_and_fai
                            every_s=0.01, heartbeat_s=0.02)
         assert [props["ucs_mpa"] for props, _ in out] == [101.0, 102.0, 103.0, 104.0]
         assert [t["seed"] for _, t in out] == [1, 2, 3, 4]
-        assert all(t["wall_s"] > 0 and t["tests"] == [] for _, t in out)
+        assert all(t["wall_s"] > 0 and t["tests"] == [] and t["process_cpu_s"] >= 0
+                   for _, t in out)
         assert lines and all(re.match(r"  \d of 4 seed programmes done \(\d+ lab tests at "
                                       r"tiny, \d+ s\)$", m) for m in lines)
         assert any(m.startswith("  3 of 4") for m in lines)  # seeds 2-4 done, 1 running

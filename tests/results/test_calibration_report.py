@@ -101,6 +101,10 @@ def test_calibration_json_records_sensitivities_and_cost(calibrated):
     assert sum(r["n_lab_tests"] for r in cost["rows"]) == cost["n_lab_tests"]
     assert {r["family"] for r in cost["rows"]} == {"parallel_bond"}
     assert cost["cpu_s"] > 0 and cost["cpu_hours"] == pytest.approx(cost["cpu_s"] / 3600)
+    assert set(cost) == {"n_lab_tests", "cpu_s", "cpu_hours", "programme_wall_s",
+                         "process_cpu_s", "wall_s", "workers", "rows", "by_stage",
+                         "by_fidelity", "by_family"}
+    assert 0 <= cost["process_cpu_s"] and cost["programme_wall_s"] > 0
     fam = doc["families"]["parallel_bond"]
     assert 0 < fam["cost"]["wall_s"] <= cost["wall_s"] and cost["workers"] == 1
     assert fam["sensitivities"] == sens
