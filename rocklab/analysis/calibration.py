@@ -26,6 +26,7 @@ targets are consistent with each other (a straight Mohr–Coulomb line through t
 """
 from __future__ import annotations
 
+import json
 import math
 import time
 from concurrent.futures import Executor
@@ -342,6 +343,15 @@ class Evaluation:
     geometry_mm: dict = field(default_factory=dict)
     #: the specimen genesis options it ran with (SpecimenSpec fields; {} the default genesis)
     genesis: dict = field(default_factory=dict)
+    #: per seed (seeds' order), what it cost: ``{"seed", "wall_s"`` (the seed's programme in
+    #: its worker [s], packing and store reads included), ``"process_cpu_s"`` (the CPU time
+    #: the worker's process spent on it [s], in this invocation), ``"tests": [{"test", "n_tests",
+    #: "wall_s"}]}`` (each lab test's own wall time [s], as it ran, also when read back from
+    #: the store on a resume); ``tests`` is empty for a stand-in simulator
+    seed_timing: list[dict] = field(default_factory=list)
+    #: where in the search it was made: ``design``, ``batch``, ``optimum``, ``verify``,
+    #: ``newton`` ("" for an evaluation made outside a search: its ``stage`` says it)
+    phase: str = ""
 
     @property
     def stderr(self) -> dict[str, float]:
@@ -357,7 +367,8 @@ class Evaluation:
                 "params": self.params, "mean": self.mean, "sd": self.spread,
                 "se": self.stderr, "per_seed": self.per_seed, "failure": self.failure,
                 "n_tests": self.n_tests, "wall_s": self.wall_s, "score_percent": self.score,
-                "errors_percent": errors_percent(self.mean, targets)}
+                "errors_percent": errors_percent(self.mean, targets),
+                "phase": self.phase or self.stage, "seed_timing": self.seed_timing}
 
 
 def errors_percent(mean: dict[str, float], targets: dict[str, float]) -> dict[str, float]:
@@ -387,6 +398,12 @@ class CalibrationResult:
     tradeoff: dict = field(default_factory=dict)
     #: ``--model auto``: every family's design-phase prospect (:func:`choose_family` rows)
     model_choice: list = field(default_factory=list)
+    #: what the surrogate learned (:func:`rocklab.analysis.surrogate.sensitivities`, with the
+    #: method and the searched parameters); {} for the Newton search
+    sensitivities: dict = field(default_factory=dict)
+    #: wall time of :meth:`Calibrator.run` [s] and the lab tests the executor ran at once
+    wall_s: float = 0.0
+    workers: int = 1
 
     def errors_percent(self, ev: Evaluation | None = None) -> dict[str, float]:
         ev = ev or self.verified or self.final
@@ -403,11 +420,37 @@ def _evaluate_seed(spec_data: dict, store: str | None = None) -> dict[str, float
     by :func:`rocklab.programme.run_programme`, its lab tests kept in ``store`` when given),
     with the UCS test's failure pattern as ``ucs_<key>``; top level so process pools can
     pickle it."""
-    out = run_programme(spec_data, store=store)
+    return _seed_properties(run_programme(spec_data, store=store))
+
+
+_ENGINE_SEED = _evaluate_seed
+
+
+def _seed_properties(out: dict) -> dict[str, float]:
+    """A programme record's properties with the UCS test's failure pattern as ``ucs_<key>``."""
     props = dict(out["properties"])
     for k, v in out.get("ucs_failure", {}).items():
         props[f"ucs_{k}"] = float(v)
     return props
+
+
+def _timed_seed(spec_data: dict, store: str | None = None) -> tuple[dict[str, float], dict]:
+    """(properties, timing) of one packing seed's programme: :func:`_evaluate_seed`'s
+    properties and ``{"seed", "wall_s", "process_cpu_s", "tests": [{"test", "n_tests",
+    "wall_s"}]}`` (the programme's wall time and the CPU time its worker process spent on it
+    [s], and each lab test's own wall time). What the executor runs;
+    a stand-in for :func:`_evaluate_seed` (a test's fake simulator) is called as it is, and
+    only its wall time is known."""
+    t0, c0 = time.perf_counter(), time.process_time()
+    seed = int(spec_data.get("run", {}).get("seed", -1))
+    if _evaluate_seed is not _ENGINE_SEED:
+        props = _evaluate_seed(spec_data, store)
+        return props, {"seed": seed, "wall_s": time.perf_counter() - t0,
+                       "process_cpu_s": time.process_time() - c0, "tests": []}
+    out = run_programme(spec_data, store=store)
+    return _seed_properties(out), {"seed": seed, "wall_s": float(out["wall_s"]),
+                                   "process_cpu_s": time.process_time() - c0,
+                                   "tests": list(out.get("tests_wall_s", []))}
 
 
 def _point_values(u: np.ndarray, space) -> dict[str, float]:
@@ -571,6 +614,9 @@ class _SearchState:
     notes: list = field(default_factory=list)
     deciding: list = field(default_factory=list)
     prospect: float = math.inf
+    #: when the search began (time.perf_counter) and how long the design phase took [s]
+    t0: float = 0.0
+    explore_wall_s: float = 0.0
 
 
 class Calibrator:
@@ -664,22 +710,63 @@ class Calibrator:
         geneses = [dict(self.genesis if g is None else g) for _, g in points]
         specs = [programme.spec_data(self.model, params, s, geometry, g or None)
                  for (params, _), g in zip(points, geneses) for s in seeds]
-        store = self.options.store
-        if self.executor is None:
-            runs = [_evaluate_seed(d, store) for d in specs]
-        else:
-            runs = list(self.executor.map(_evaluate_seed, specs, [store] * len(specs)))
+        timed = self._collect(specs, self.options.store, programme.n_tests, geometry.name)
+        runs = [props for props, _ in timed]
         wall = (time.perf_counter() - t0) / max(len(points), 1)
         out = []
         for k, ((params, _), g) in enumerate(zip(points, geneses)):
             per_seed = runs[k * len(seeds):(k + 1) * len(seeds)]
+            timing = [t for _, t in timed[k * len(seeds):(k + 1) * len(seeds)]]
             these = seeds
             if before is not None:
                 per_seed = list(before.per_seed) + per_seed
+                timing = list(before.seed_timing) + timing
                 these = tuple(before.seeds) + seeds
-            out.append(self._summarise(params, per_seed, these, geometry, programme, stage, g,
-                                       wall + (before.wall_s if before is not None else 0.0)))
+            ev = self._summarise(params, per_seed, these, geometry, programme, stage, g,
+                                 wall + (before.wall_s if before is not None else 0.0))
+            ev.seed_timing = timing
+            out.append(ev)
         return out
+
+    def _collect(self, specs: list[dict], store: str | None, tests_each: int, geometry: str,
+                 every_s: float = 20.0, heartbeat_s: float = 300.0) -> list:
+        """:func:`_timed_seed` of every spec (on the executor when there is one), in the specs'
+        order, with progress lines while they run: how many seed programmes are done, at most
+        every ``every_s`` seconds when one has finished, and every ``heartbeat_s`` seconds
+        while none has (a long verification is not silent; a fast batch says nothing). A
+        programme that fails cancels those not started and raises, as ``Executor.map`` does."""
+        n = len(specs)
+        t0 = last = time.perf_counter()
+
+        def line(k: int) -> None:
+            self.log(f"  {k} of {n} seed programmes done ({k * tests_each} lab tests at "
+                     f"{geometry}, {time.perf_counter() - t0:.0f} s)")
+
+        if self.executor is None:  # in this process: a line between programmes only
+            out = []
+            for d in specs:
+                out.append(_timed_seed(d, store))
+                if time.perf_counter() - last >= every_s and len(out) < n:
+                    last = time.perf_counter()
+                    line(len(out))
+            return out
+        from concurrent.futures import FIRST_COMPLETED, wait
+
+        futures = [self.executor.submit(_timed_seed, d, store) for d in specs]
+        pending, logged = set(futures), 0
+        while pending:
+            done, pending = wait(pending, timeout=min(every_s, heartbeat_s),
+                                 return_when=FIRST_COMPLETED)
+            for f in done:
+                if f.exception() is not None:
+                    for other in pending:
+                        other.cancel()
+                    f.result()
+            k, now = n - len(pending), time.perf_counter()
+            if pending and ((k > logged and now - last >= every_s) or now - last >= heartbeat_s):
+                line(k)
+                last, logged = now, k
+        return [f.result() for f in futures]
 
     def _summarise(self, params, per_seed, seeds, geometry, programme, stage, genesis,
                    wall) -> Evaluation:
@@ -724,9 +811,12 @@ class Calibrator:
     def run(self) -> CalibrationResult:
         """Calibrate: the options' search (surrogate or Newton) at the search fidelity, then the
         verification at its geometry."""
-        if self.options.search == "surrogate":
-            return self._run_surrogate()
-        return self._run_newton()
+        t0 = time.perf_counter()
+        result = self._run_surrogate() if self.options.search == "surrogate" \
+            else self._run_newton()
+        result.wall_s = time.perf_counter() - t0
+        result.workers = int(self.workers)
+        return result
 
     # -- the surrogate search -------------------------------------------------------------------
     def _space(self) -> list[tuple[str, str, float, float, bool]]:
@@ -793,7 +883,7 @@ class Calibrator:
         budget = self.options.max_iterations or n0 + 3 * self.options.batch_size
         n0 = max(3, min(n0, budget))  # the budget holds the design too
         self._state = st = _SearchState(space=space, budget=budget, base=self._clip(
-            dict(self.start or self.family.start(self.targets))))
+            dict(self.start or self.family.start(self.targets))), t0=time.perf_counter())
         self.unreachable = set()
         st.deciding = list(self.targets)
         self.log(f"{self.model}: a design of {n0} points over "
@@ -806,7 +896,19 @@ class Calibrator:
             or list(self.targets)
         _, _, everything = self._best_point(st.surrogate, list(self.targets))
         st.prospect = 100.0 * everything
+        st.explore_wall_s = time.perf_counter() - st.t0
         return st.prospect
+
+    def design_result(self) -> CalibrationResult:
+        """After :meth:`explore` alone (a family ``--model auto`` did not choose): its design as
+        a result, the best design point as ``final``, not converged, no verification."""
+        st = self._state
+        best = min(st.history, key=lambda e: e.score)
+        res = CalibrationResult(self.targets, best, list(st.history), st.notes,
+                                sum(e.n_tests for e in st.history), False, self.fidelity,
+                                self.seeds, self.model, tuple(sorted(self.unreachable)))
+        res.wall_s, res.workers = st.explore_wall_s, int(self.workers)
+        return res
 
     def _run_points(self, units: np.ndarray, label: str) -> None:
         from rocklab.analysis.surrogate import worst_error
@@ -814,6 +916,7 @@ class Calibrator:
         st = self._state
         evs = self.evaluate_many([self._point(u, st.base, st.space) for u in units])
         for u, ev in zip(units, evs):
+            ev.phase = label
             st.U.append(u)
             st.history.append(ev)
             r = self._responses(ev)
@@ -881,6 +984,7 @@ class Calibrator:
         params, genesis = at(u, r)
         final = self.evaluate(params, genesis=genesis, stage="search")
         final.score = self._score(final)
+        final.phase = "optimum"
         history.append(final)
         n_tests += final.n_tests
         self._log_eval("surrogate optimum", final)
@@ -927,7 +1031,24 @@ class Calibrator:
                                    dict(final_ev.genesis))
         result.tradeoff = {k: self._front(surrogate, k, space) for k in missed
                            if k != "young_gpa"}
+        result.wall_s, result.workers = time.perf_counter() - st.t0, int(self.workers)
+        result.sensitivities = self._sensitivities(surrogate, space, u)
         return result
+
+    def _sensitivities(self, surrogate, space, u: np.ndarray) -> dict:
+        """calibration.json's ``sensitivities``: the method, the searched parameters (name,
+        kind, range, log, ratio_to), the optimum they are taken at and, per response,
+        :func:`rocklab.analysis.surrogate.sensitivities`."""
+        from rocklab.analysis.surrogate import SENSITIVITY_METHOD, sensitivities
+
+        ratio_to = {sp.name: sp.ratio_to for sp in self.family.shape}
+        names = [name for name, *_ in space]
+        return {"method": SENSITIVITY_METHOD,
+                "parameters": [{"name": name, "kind": kind, "range": [lo, hi], "log": bool(log),
+                                "ratio_to": ratio_to.get(name)}
+                               for name, kind, lo, hi, log in space],
+                "optimum": _point_values(u, space),
+                "responses": sensitivities(surrogate, names, u)}
 
     def _front(self, surrogate, target: str, space, n: int = 8192) -> list[dict]:
         """The trade-off of a target that is missed: the surrogate's (corrected) predictions over
@@ -1058,6 +1179,7 @@ class Calibrator:
         self._probing = False
         for it in range(self.max_iterations):
             ev = self.evaluate(params)
+            ev.phase = "newton"
             n_tests += ev.n_tests
             history.append(ev)
             ev.score = self._score(ev)
@@ -1391,6 +1513,61 @@ def verification_record(result: CalibrationResult) -> dict | None:
             for k, t in result.targets.items()]
     return {"geometry": ev.fidelity, "geometry_mm": ev.geometry_mm, "seeds": list(ev.seeds),
             "n_tests": ev.n_tests, "comparison": rows}
+
+
+def cost_record(result: CalibrationResult) -> dict:
+    """What a calibration cost (``calibration.json``'s ``cost``, per family).
+
+    The lab tests run are counted once per distinct seed programme (parameters, genesis,
+    geometry and packing seed): an evaluation that grows another's seeds (a verification's
+    added seeds) holds that one's programmes too, and a programme run again is read back from
+    the store. ``cpu_s`` is the sum of the lab tests' own wall times (each runs on one core;
+    a resumed calibration counts a test read back at the time it took when it ran), or of the
+    seed programmes' where a stand-in simulator reports no test (a fake in the tests);
+    ``programme_wall_s`` the seed programmes' wall times in their workers (packing and store
+    reads included); ``process_cpu_s`` the CPU time the workers' processes spent on them in
+    this invocation (``time.process_time``: on a host shared with other jobs, less than the
+    wall times; a test read back costs next to none). Returns ``{"n_lab_tests", "cpu_s",
+    "cpu_hours", "programme_wall_s", "process_cpu_s", "wall_s", "workers", "rows":
+    [{"stage", "fidelity", "n_evaluations", "n_lab_tests", "cpu_s"}], "by_stage": {stage:
+    n_lab_tests}, "by_fidelity": {fidelity: n_lab_tests}}``,
+    ``stage`` the evaluation's phase (``design``, ``batch``, ``optimum``, ``verify``,
+    ``newton``), ``wall_s`` the calibration's wall time [s] (:meth:`Calibrator.run`)."""
+    seen: set = set()
+    rows: dict[tuple[str, str], dict] = {}
+    prog_wall = proc_cpu = 0.0
+    for ev in result.history:
+        stage = ev.phase or ev.stage
+        row = rows.setdefault((stage, ev.fidelity), {
+            "stage": stage, "fidelity": ev.fidelity, "n_evaluations": 0, "n_lab_tests": 0,
+            "cpu_s": 0.0})
+        row["n_evaluations"] += 1
+        per = ev.n_tests // max(len(ev.seeds), 1)
+        timing = list(ev.seed_timing) + [{}] * (len(ev.seeds) - len(ev.seed_timing))
+        for seed, t in zip(ev.seeds, timing):
+            key = (json.dumps(ev.params, sort_keys=True, default=str),
+                   json.dumps(ev.genesis, sort_keys=True, default=str),
+                   json.dumps(ev.geometry_mm, sort_keys=True), int(seed))
+            if key in seen:
+                continue
+            seen.add(key)
+            row["n_lab_tests"] += per
+            tests = t.get("tests") or []
+            row["cpu_s"] += float(sum(x["wall_s"] for x in tests) if tests
+                                  else t.get("wall_s", 0.0))
+            prog_wall += float(t.get("wall_s", 0.0))
+            proc_cpu += float(t.get("process_cpu_s", 0.0))
+    table = list(rows.values())
+    cpu = float(sum(r["cpu_s"] for r in table))
+    by_stage: dict[str, int] = {}
+    by_fid: dict[str, int] = {}
+    for r in table:
+        by_stage[r["stage"]] = by_stage.get(r["stage"], 0) + r["n_lab_tests"]
+        by_fid[r["fidelity"]] = by_fid.get(r["fidelity"], 0) + r["n_lab_tests"]
+    return {"n_lab_tests": int(sum(r["n_lab_tests"] for r in table)), "cpu_s": cpu,
+            "cpu_hours": cpu / 3600.0, "programme_wall_s": prog_wall,
+            "process_cpu_s": proc_cpu, "wall_s": float(result.wall_s), "workers": int(result.workers), "rows": table,
+            "by_stage": by_stage, "by_fidelity": by_fid}
 
 
 def material_spec(params: dict[str, float], name: str, fidelity: str, source: str,
