@@ -27,6 +27,7 @@ independent of the material later applied, so one specimen serves every run of a
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING, Callable, NamedTuple
 
 import numpy as np
 from numba import njit
@@ -35,6 +36,61 @@ from rocklab.engine.model import Model
 from rocklab.contact import linear
 from rocklab.engine.state import Particles, RunControl, Walls
 from rocklab.genesis.floaters import WallBoundary, remove_or_reseat_floaters
+
+if TYPE_CHECKING:  # specimen.py imports this module
+    from rocklab.genesis.specimen import SpecimenSpec
+
+
+class Genesis(NamedTuple):
+    """What genesis reads of a :class:`~rocklab.genesis.specimen.SpecimenSpec`, in SI, with the
+    servo's limits (:meth:`of` converts a spec; the sizes of the vessel come apart, as
+    :class:`Vessel`)."""
+
+    r_min_m: float  #: smallest particle radius [m]
+    r_max_m: float  #: largest particle radius [m]
+    porosity: float  #: target porosity [-]: sets how many disks are drawn
+    density_kg_m3: float  #: particle density [kg/m^3]
+    installation_stress_pa: float  #: isotropic installation stress sigma_0 [Pa]
+    packing_emod_pa: float  #: contact modulus while packing [Pa]
+    seed: int  #: packing seed
+    thickness_m: float  #: disk thickness t [m]
+    installation_gap_ratio: float  #: bond installation gap / mean radius [-]
+    procedure: str  #: one of :data:`PROCEDURES`
+    stress_tolerance: float = 0.03  #: relative tolerance of the servo on sigma_0 [-]
+    max_servo_steps: int = 60000  #: steps the servo may take at the most
+
+    @classmethod
+    def of(cls, spec: "SpecimenSpec", stress_tolerance: float = 0.03,
+           max_servo_steps: int = 60000) -> "Genesis":
+        """The genesis fields of ``spec`` (mm, MPa, GPa) in SI."""
+        r_min = spec.r_min_mm * 1e-3
+        return cls(r_min_m=r_min, r_max_m=r_min * spec.r_ratio, porosity=spec.porosity,
+                   density_kg_m3=spec.density_kg_m3,
+                   installation_stress_pa=spec.installation_stress_mpa * 1e6,
+                   packing_emod_pa=spec.packing_emod_gpa * 1e9, seed=spec.seed,
+                   thickness_m=spec.thickness_m,
+                   installation_gap_ratio=spec.installation_gap_ratio, procedure=spec.genesis,
+                   stress_tolerance=stress_tolerance, max_servo_steps=max_servo_steps)
+
+
+class Vessel(NamedTuple):
+    """The vessel genesis packs in: its walls, the box placement draws from, and its servo."""
+
+    walls: Walls
+    width_m: float  #: the box ``[0, W] x [0, H]`` of random placement [m]
+    height_m: float
+    circle_radius_m: float  #: > 0: placement only inside this circle about the box's centre [m]
+    area_m2: float  #: the vessel's area (the radii fill ``(1 - n)`` of it) [m^2 per m]
+    #: ``refresh_areas(walls, thickness_m)``: the walls' servo areas for the vessel's present size
+    refresh_areas: Callable
+    #: ``stresses(model)``: the compressive stress on each servoed wall [Pa]
+    stresses: Callable
+    servo_gain: float = 0.3  #: the servo's factor ``a`` in (0, 1)
+
+
+def _shape(spec: "SpecimenSpec", shape: str) -> None:
+    if spec.shape != shape:
+        raise ValueError(f"genesis: a {spec.shape} specimen spec given to pack a {shape}")
 
 
 @njit(cache=True)
@@ -246,11 +302,8 @@ def relax(model: Model, max_steps: int, ratio: float = 1e-3, chunk: int = 200) -
     return steps
 
 
-def pack_rectangle(width_m: float, height_m: float, r_min_m: float, r_max_m: float,
-                   porosity: float, density_kg_m3: float, installation_stress_pa: float,
-                   packing_emod_pa: float, seed: int, thickness_m: float = 1.0,
-                   stress_tolerance: float = 0.03, installation_gap_ratio: float = 1e-3,
-                   max_servo_steps: int = 60000, procedure: str = "servo") -> dict:
+def pack_rectangle(spec: "SpecimenSpec", stress_tolerance: float = 0.03,
+                   max_servo_steps: int = 60000) -> dict:
     """Pack a rectangular vessel to an isotropic stress (steps 1–5 of the module docstring).
 
     Returns
@@ -262,28 +315,33 @@ def pack_rectangle(width_m: float, height_m: float, r_min_m: float, r_max_m: flo
         elimination), ``n_floaters_reseated``, ``n_floaters_removed`` (those no admissible
         disk fits), ``n_floaters`` (left), ``steps``.
     """
-    model, radii, steps = _pack(vessel_walls(width_m, height_m), width_m, height_m, 0.0,
-                                r_min_m, r_max_m, porosity, width_m * height_m, density_kg_m3,
-                                installation_stress_pa, packing_emod_pa, seed, thickness_m,
-                                stress_tolerance, max_servo_steps, update_servo_areas,
-                                vessel_stresses_pa, procedure=procedure)
+    _shape(spec, "rectangle")
+    return pack_box(spec.width_mm * 1e-3, spec.length_mm * 1e-3,
+                    Genesis.of(spec, stress_tolerance, max_servo_steps))
+
+
+def pack_box(width_m: float, height_m: float, genesis: Genesis) -> dict:
+    """:func:`pack_rectangle` for a vessel of ``width_m`` x ``height_m`` [m] (the block a
+    :func:`carve_disk` is cut from); the same fields."""
+    g = genesis
+    vessel = Vessel(vessel_walls(width_m, height_m), width_m, height_m, 0.0, width_m * height_m,
+                    update_servo_areas, vessel_stresses_pa)
+    model, radii, steps = _pack(vessel, g)
     walls = model.walls
     w, h = vessel_size(walls)
     sig = vessel_stresses_pa(model)
-    out = _reseat_floaters(model, radii, installation_gap_ratio, float(walls.x0[3]),
-                           float(walls.y0[0]), WallBoundary.box(0.0, 0.0, w, h), r_min_m,
-                           r_max_m, steps)
+    out = _reseat_floaters(model, radii, g, float(walls.x0[3]), float(walls.y0[0]),
+                           WallBoundary.box(0.0, 0.0, w, h), steps)
     xs, ys, rs = out["x"], out["y"], out["radius"]
     return {
         **out, "vessel_width_m": w, "vessel_height_m": h, "wall_stresses_pa": sig,
-        "porosity": bulk_porosity(xs, ys, rs, w, h, 2.0 * r_max_m),
+        "porosity": bulk_porosity(xs, ys, rs, w, h, 2.0 * g.r_max_m),
         "vessel_porosity": 1.0 - float(np.sum(math.pi * rs**2)) / (w * h),
     }
 
 
-def _reseat_floaters(model: Model, radii: np.ndarray, installation_gap_ratio: float,
-                     shift_x: float, shift_y: float, boundary: WallBoundary, r_min_m: float,
-                     r_max_m: float, steps: int) -> dict:
+def _reseat_floaters(model: Model, radii: np.ndarray, genesis: Genesis, shift_x: float,
+                     shift_y: float, boundary: WallBoundary, steps: int) -> dict:
     """Step 5 of the module docstring on the packed ``model``, in coordinates shifted by
     ``(-shift_x, -shift_y)``; returns ``x, y, radius`` and the fields every packing reports.
 
@@ -292,9 +350,10 @@ def _reseat_floaters(model: Model, radii: np.ndarray, installation_gap_ratio: fl
     cycle at sigma_0 frees others; the exact re-seating adds only zero-force contacts.
     """
     p = model.particles
-    gap_tol = installation_gap_ratio * float(np.mean(radii))
+    gap_tol = genesis.installation_gap_ratio * float(np.mean(radii))
     xs, ys, rs, floaters = remove_or_reseat_floaters(p.x - shift_x, p.y - shift_y, p.radius,
-                                                     gap_tol, boundary, r_min_m, r_max_m)
+                                                     gap_tol, boundary, genesis.r_min_m,
+                                                     genesis.r_max_m)
     return {
         "x": xs, "y": ys, "radius": rs,
         "n_floaters_packed": floaters["n_initial"], "n_floaters_reseated": floaters["n_reseated"],
@@ -303,10 +362,10 @@ def _reseat_floaters(model: Model, radii: np.ndarray, installation_gap_ratio: fl
     }
 
 
-def carve_disk(diameter_m: float, r_min_m: float, r_max_m: float, **common) -> dict:
-    """A disk specimen carved from a packed block: a square vessel of side ``diameter_m + 4
-    r_max_m`` packed by :func:`pack_rectangle` (the same procedure and fields), then only the
-    disks whose centres lie within ``diameter_m / 2`` of the block's centre kept. The rim is a
+def carve_disk(spec: "SpecimenSpec") -> dict:
+    """A disk specimen of ``spec`` carved from a packed block: a square vessel of side
+    ``diameter_m + 4 r_max_m`` packed by :func:`pack_box` (the same procedure and fields), then
+    only the disks whose centres lie within ``diameter_m / 2`` of the block's centre kept. The rim is a
     cut through the packing, as a core drilled from a block or a disk cut from a bigger
     bonded-particle specimen, where :func:`pack_disk` gives a packed wall surface; the margin of
     2 ``r_max`` each side keeps the block's own walls out of the disk.
@@ -319,8 +378,11 @@ def carve_disk(diameter_m: float, r_min_m: float, r_max_m: float, **common) -> d
         inside ``diameter_m / 2 - 2 r_max``; plus ``carved_from_side_m`` and
         ``carved_particles`` / ``block_particles``.
     """
+    _shape(spec, "disk")
+    g = Genesis.of(spec)
+    diameter_m, r_max_m = spec.diameter_mm * 1e-3, g.r_max_m
     side = diameter_m + 4.0 * r_max_m
-    block = pack_rectangle(side, side, r_min_m=r_min_m, r_max_m=r_max_m, **common)
+    block = pack_box(side, side, g)
     cx, cy = 0.5 * block["vessel_width_m"], 0.5 * block["vessel_height_m"]
     rad = 0.5 * diameter_m
     keep = (block["x"] - cx) ** 2 + (block["y"] - cy) ** 2 <= rad * rad
@@ -366,11 +428,8 @@ def disk_vessel_apothems(walls: Walls, radius_m: float) -> np.ndarray:
     return walls.nx * (radius_m - walls.x0) + walls.ny * (radius_m - walls.y0)
 
 
-def pack_disk(diameter_m: float, r_min_m: float, r_max_m: float, porosity: float,
-              density_kg_m3: float, installation_stress_pa: float, packing_emod_pa: float,
-              seed: int, thickness_m: float = 1.0, stress_tolerance: float = 0.03,
-              installation_gap_ratio: float = 1e-3, max_servo_steps: int = 300000,
-              procedure: str = "servo") -> dict:
+def pack_disk(spec: "SpecimenSpec", stress_tolerance: float = 0.03,
+              max_servo_steps: int = 300000) -> dict:
     """Pack a disk specimen in a polygonal vessel (PFC's cylindrical vessel, in 2D).
 
     The facets carry one or two contacts each on small disks, so the servo settles slowly
@@ -389,6 +448,9 @@ def pack_disk(diameter_m: float, r_min_m: float, r_max_m: float, porosity: float
         vessel_diameter_m / 2)``; ``wall_stresses_pa`` is the mean, least and largest facet
         stress.
     """
+    _shape(spec, "disk")
+    g = Genesis.of(spec, stress_tolerance, max_servo_steps)
+    diameter_m = spec.diameter_mm * 1e-3
     rad = 0.5 * diameter_m
     facets = DISK_VESSEL_FACETS
     tan = math.tan(math.pi / facets)  # a facet of a regular N-gon of apothem a is 2 a tan(pi/N)
@@ -399,25 +461,22 @@ def pack_disk(diameter_m: float, r_min_m: float, r_max_m: float, porosity: float
     def stresses(model: Model) -> np.ndarray:
         return wall_normal_forces_n(model) / model.walls.servo_area_m2
 
-    model, radii, steps = _pack(disk_vessel_walls(rad, facets), diameter_m, diameter_m, rad,
-                                r_min_m, r_max_m, porosity, facets * rad**2 * tan, density_kg_m3,
-                                installation_stress_pa, packing_emod_pa, seed, thickness_m,
-                                stress_tolerance, max_servo_steps, refresh_areas, stresses,
-                                servo_gain=DISK_SERVO_GAIN, procedure=procedure)
+    model, radii, steps = _pack(Vessel(disk_vessel_walls(rad, facets), diameter_m, diameter_m,
+                                       rad, facets * rad**2 * tan, refresh_areas, stresses,
+                                       servo_gain=DISK_SERVO_GAIN), g)
     sig = stresses(model)
     apothem = disk_vessel_apothems(model.walls, rad)
     a_mean = float(np.mean(apothem))
     shift = rad - a_mean  # centre the specimen in [0, 2 a_mean]^2
-    out = _reseat_floaters(model, radii, installation_gap_ratio, shift, shift,
-                           WallBoundary.from_walls(model.walls, shift, shift), r_min_m, r_max_m,
-                           steps)
+    out = _reseat_floaters(model, radii, g, shift, shift,
+                           WallBoundary.from_walls(model.walls, shift, shift), steps)
     xs, ys, rs = out["x"], out["y"], out["radius"]
     return {
         **out, "vessel_diameter_m": 2 * a_mean,
         # the facets servo one by one, so the polygon is not quite regular
         "vessel_apothem_range_m": [float(apothem.min()), float(apothem.max())],
         "wall_stresses_pa": np.array([sig.mean(), sig.min(), sig.max()]),
-        "porosity": bulk_porosity_circle(xs, ys, rs, a_mean, a_mean, a_mean - 2.0 * r_max_m),
+        "porosity": bulk_porosity_circle(xs, ys, rs, a_mean, a_mean, a_mean - 2.0 * g.r_max_m),
         "vessel_porosity": 1.0 - float(np.sum(math.pi * rs**2)) / (float(np.sum(apothem**2)) * tan),
     }
 
@@ -429,16 +488,17 @@ CALM_STEPS = 3000
 CALM_INTERVAL = 10
 
 
-def _distribute(walls: Walls, width_m: float, height_m: float, circle_radius_m: float,
-                radii: np.ndarray, rng: np.random.Generator, density_kg_m3: float,
-                packing_emod_pa: float, thickness_m: float, r_min_m: float,
-                r_max_m: float) -> tuple[Model, np.ndarray, int]:
+def _distribute(vessel: Vessel, radii: np.ndarray, rng: np.random.Generator,
+                genesis: Genesis) -> tuple[Model, np.ndarray, int]:
     """PFC 5's ``ball distribute`` then cycling to equilibrium in a fixed vessel (Itasca, PFC
     5.0 command reference, ``ball distribute``: balls at random positions, overlaps allowed, at
     the porosity asked; then ``cycle ... calm``, ``solve``): full-size disks at uniform random
     centres inside the vessel, calmed (velocities zeroed every :data:`CALM_INTERVAL` steps for
     :data:`CALM_STEPS` steps) and relaxed frictionlessly with the walls fixed. The vessel's
     stress is whatever the porosity gives: no servo. Returns the model, radii and steps."""
+    g = genesis
+    walls, circle_radius_m = vessel.walls, vessel.circle_radius_m
+    width_m, height_m, thickness_m = vessel.width_m, vessel.height_m, g.thickness_m
     n = len(radii)
     if circle_radius_m > 0.0:  # uniform in the disk of radius (R - r) about the centre
         rad = (circle_radius_m - radii) * np.sqrt(rng.random(n))
@@ -448,11 +508,11 @@ def _distribute(walls: Walls, width_m: float, height_m: float, circle_radius_m: 
     else:
         x = radii + (width_m - 2 * radii) * rng.random(n)
         y = radii + (height_m - 2 * radii) * rng.random(n)
-    order = morton_order(x, y, 2 * r_max_m)
+    order = morton_order(x, y, 2 * g.r_max_m)
     x, y, radii = x[order], y[order], radii[order]
-    particles = Particles.create(x, y, radii, density_kg_m3, thickness_m)
-    mat = linear.material_si(emod_pa=packing_emod_pa, kratio=1.0, friction=0.0)
-    model = Model(particles, walls, mat, RunControl(damping=0.7, skin_m=0.2 * r_min_m,
+    particles = Particles.create(x, y, radii, g.density_kg_m3, thickness_m)
+    mat = linear.material_si(emod_pa=g.packing_emod_pa, kratio=1.0, friction=0.0)
+    model = Model(particles, walls, mat, RunControl(damping=0.7, skin_m=0.2 * g.r_min_m,
                                                     velocity_limit_m_s=1e4), thickness_m)
     steps = 0
     while steps < CALM_STEPS:  # the overlaps of random placement release a lot of energy
@@ -466,37 +526,34 @@ def _distribute(walls: Walls, width_m: float, height_m: float, circle_radius_m: 
     return model, radii, steps
 
 
-def _pack(walls: Walls, width_m: float, height_m: float, circle_radius_m: float,
-          r_min_m: float, r_max_m: float, porosity: float, vessel_area_m2: float,
-          density_kg_m3: float, installation_stress_pa: float, packing_emod_pa: float,
-          seed: int, thickness_m: float, stress_tolerance: float, max_servo_steps: int,
-          refresh_areas, stresses, servo_gain: float = 0.3,
-          procedure: str = "servo") -> tuple[Model, np.ndarray, int]:
-    """Steps 1-4 of the module docstring in ``walls`` (``servo``), or :func:`_distribute`
+def _pack(vessel: Vessel, genesis: Genesis) -> tuple[Model, np.ndarray, int]:
+    """Steps 1-4 of the module docstring in ``vessel`` (``servo``), or :func:`_distribute`
     (``distribute``); returns the model, radii and steps."""
+    g = genesis
+    walls, circle_radius_m = vessel.walls, vessel.circle_radius_m
+    density_kg_m3, thickness_m, r_max_m = g.density_kg_m3, g.thickness_m, g.r_max_m
+    procedure = g.procedure
     if procedure not in PROCEDURES:
         raise ValueError(f"genesis: must be one of {', '.join(PROCEDURES)} (got {procedure!r})")
-    rng = np.random.default_rng(seed)
-    radii = draw_radii(rng, (1.0 - porosity) * vessel_area_m2, r_min_m, r_max_m)
+    rng = np.random.default_rng(g.seed)
+    radii = draw_radii(rng, (1.0 - g.porosity) * vessel.area_m2, g.r_min_m, r_max_m)
     if procedure in ("distribute", "distribute_servo"):
-        model, radii, steps = _distribute(walls, width_m, height_m, circle_radius_m, radii, rng,
-                                          density_kg_m3, packing_emod_pa, thickness_m, r_min_m,
-                                          r_max_m)
+        model, radii, steps = _distribute(vessel, radii, rng, g)
         if procedure == "distribute_servo":
-            steps += _servo_stage(model, walls, installation_stress_pa, servo_gain,
-                                  stress_tolerance, max_servo_steps, refresh_areas, stresses)
+            steps += _servo_stage(model, vessel, g)
         return model, radii, steps
     uniform = rng.random((len(radii) * 200, 2))
-    x, y, placed = _place_random(width_m, height_m, 0.5 * radii, uniform, 200, circle_radius_m)
+    x, y, placed = _place_random(vessel.width_m, vessel.height_m, 0.5 * radii, uniform, 200,
+                                 circle_radius_m)
     if placed < len(radii):
         raise RuntimeError(
             f"genesis: placed only {placed} of {len(radii)} particles at half size; porosity "
-            f"{porosity} is too low for random placement")
+            f"{g.porosity} is too low for random placement")
     order = morton_order(x, y, 2 * r_max_m)
     x, y, radii = x[order], y[order], radii[order]
     particles = Particles.create(x, y, 0.5 * radii, density_kg_m3, thickness_m)
-    mat = linear.material_si(emod_pa=packing_emod_pa, kratio=1.0, friction=0.0)
-    model = Model(particles, walls, mat, RunControl(damping=0.7, skin_m=0.2 * r_min_m,
+    mat = linear.material_si(emod_pa=g.packing_emod_pa, kratio=1.0, friction=0.0)
+    model = Model(particles, walls, mat, RunControl(damping=0.7, skin_m=0.2 * g.r_min_m,
                                                     velocity_limit_m_s=1e4), thickness_m)
     steps = 0
     # radius expansion: half to full size in 40 stages (overlaps stay below ~2 % of R)
@@ -510,20 +567,19 @@ def _pack(walls: Walls, width_m: float, height_m: float, circle_radius_m: float,
         model.advance(150)
         steps += 150
     steps += relax(model, 20000, ratio=1e-2)
-    steps += _servo_stage(model, walls, installation_stress_pa, servo_gain, stress_tolerance,
-                          max_servo_steps, refresh_areas, stresses)
+    steps += _servo_stage(model, vessel, g)
     return model, radii, steps
 
 
-def _servo_stage(model: Model, walls: Walls, installation_stress_pa: float, servo_gain: float,
-                 stress_tolerance: float, max_servo_steps: int, refresh_areas, stresses) -> int:
+def _servo_stage(model: Model, vessel: Vessel, genesis: Genesis) -> int:
     """Step 4: servo the vessel walls to the installation stress; returns the steps."""
+    walls = vessel.walls
     walls.servo[:] = 1
-    walls.servo_target_pa[:] = installation_stress_pa
-    walls.servo_gain[:] = servo_gain
+    walls.servo_target_pa[:] = genesis.installation_stress_pa
+    walls.servo_gain[:] = vessel.servo_gain
     walls.servo_vmax_m_s[:] = 0.2
-    return _servo_to_stress(model, installation_stress_pa, stress_tolerance, max_servo_steps,
-                            refresh_areas, stresses)
+    return _servo_to_stress(model, genesis.installation_stress_pa, genesis.stress_tolerance,
+                            genesis.max_servo_steps, vessel.refresh_areas, vessel.stresses)
 
 
 def _set_radii(particles: Particles, radii: np.ndarray, density: float, thickness: float) -> None:

@@ -33,7 +33,7 @@ from rocklab.engine.model import Model, validate_material
 from rocklab.contact.law import ContactMaterial
 from rocklab.engine.state import Particles, RunControl, Walls
 from rocklab.genesis.floaters import bondable_pairs
-from rocklab.genesis.packing import carve_disk, pack_disk, pack_rectangle, relax
+from rocklab.genesis.packing import Genesis, carve_disk, pack_disk, pack_rectangle, relax
 
 GENESIS_VERSION = 3
 #: how close the bulk porosity must come to the target (issue 2: "within 0.5 %", read as half a
@@ -286,25 +286,14 @@ def _lock_exclusive(f) -> None:
 
 def generate_specimen(spec: SpecimenSpec) -> Specimen:
     """Run material genesis (see :mod:`rocklab.genesis.packing`) for ``spec``."""
-    r_min = spec.r_min_mm * 1e-3
-    r_max = r_min * spec.r_ratio
-    common = dict(r_min_m=r_min, r_max_m=r_max, porosity=spec.porosity,
-                  density_kg_m3=spec.density_kg_m3,
-                  installation_stress_pa=spec.installation_stress_mpa * 1e6,
-                  packing_emod_pa=spec.packing_emod_gpa * 1e9, seed=spec.seed,
-                  thickness_m=spec.thickness_m, installation_gap_ratio=spec.installation_gap_ratio,
-                  procedure=spec.genesis)
+    r_max = Genesis.of(spec).r_max_m
     if spec.shape == "rectangle":
-        out = pack_rectangle(spec.width_mm * 1e-3, spec.length_mm * 1e-3, **common)
+        out = pack_rectangle(spec)
         w, h = out["vessel_width_m"], out["vessel_height_m"]
         # the window of the bulk porosity (2 R_max inside the walls)
         window_area = (w - 4 * r_max) * (h - 4 * r_max)
-    elif spec.disk_genesis == "carved":
-        out = carve_disk(spec.diameter_mm * 1e-3, **common)
-        w = h = out["vessel_diameter_m"]
-        window_area = math.pi * (0.5 * w - 2 * r_max) ** 2
     else:
-        out = pack_disk(spec.diameter_mm * 1e-3, **common)
+        out = carve_disk(spec) if spec.disk_genesis == "carved" else pack_disk(spec)
         w = h = out["vessel_diameter_m"]
         window_area = math.pi * (0.5 * w - 2 * r_max) ** 2
     x, y, r = out["x"], out["y"], out["radius"]

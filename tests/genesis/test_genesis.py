@@ -18,6 +18,7 @@ from rocklab.engine.model import EngineInstability, Model, ParameterError, valid
 from rocklab.contact.law import ContactMaterial
 from rocklab.contact.parallel_bond import material_si
 from rocklab.engine.state import Particles, RunControl, Walls
+from rocklab.genesis.packing import Genesis, pack_box, pack_disk, pack_rectangle
 from rocklab.genesis.specimen import SpecimenSpec, generate_specimen, get_specimen
 
 RECT = dict(length_mm=20.0, width_mm=10.0, r_min_mm=0.3)
@@ -254,11 +255,8 @@ def test_a_carved_disk_is_the_block_s_interior_and_keys_apart_from_the_vessel_di
     assert s.width_m == s.height_m == pytest.approx(2 * rad)
     # every centre inside the circle, and the kept disks are exactly the block's ones inside it
     assert np.all(np.hypot(s.x - rad, s.y - rad) <= rad * (1 + 1e-12))
-    block = specimen_mod.pack_rectangle(
-        s.info["carved_from_side_m"], s.info["carved_from_side_m"], r_min_m=0.3e-3,
-        r_max_m=0.3e-3 * spec.r_ratio, porosity=spec.porosity, density_kg_m3=spec.density_kg_m3,
-        installation_stress_pa=1e5, packing_emod_pa=spec.packing_emod_gpa * 1e9, seed=1,
-        installation_gap_ratio=spec.installation_gap_ratio)
+    block = pack_box(s.info["carved_from_side_m"], s.info["carved_from_side_m"],
+                     Genesis.of(spec))
     # the block's centre after its servo (the vessel moves while it installs sigma_0)
     inside = np.hypot(block["x"] - 0.5 * block["vessel_width_m"],
                       block["y"] - 0.5 * block["vessel_height_m"]) <= rad
@@ -273,6 +271,20 @@ def test_a_carved_disk_is_the_block_s_interior_and_keys_apart_from_the_vessel_di
     # a rectangle ignores the field, and so does its cache key
     rect = SpecimenSpec(shape="rectangle", length_mm=8.0, width_mm=4.0)
     assert rect.key() == rect.model_copy(update={"disk_genesis": "carved"}).key()
+
+
+def test_genesis_takes_the_spec_in_si_and_refuses_a_spec_of_the_other_shape():
+    spec = SpecimenSpec(shape="disk", diameter_mm=12.0, r_min_mm=0.3, r_ratio=1.5, seed=4,
+                        installation_stress_mpa=0.2, packing_emod_gpa=30.0, thickness_m=0.5)
+    g = Genesis.of(spec)
+    assert (g.r_min_m, g.r_max_m, g.seed, g.thickness_m) == (0.3e-3, 0.3e-3 * 1.5, 4, 0.5)
+    assert (g.installation_stress_pa, g.packing_emod_pa) == (0.2e6, 30e9)
+    assert (g.procedure, g.max_servo_steps) == ("servo", 60000)
+    rect = SpecimenSpec(**RECT)
+    with pytest.raises(ValueError, match="a disk specimen spec given to pack a rectangle"):
+        pack_rectangle(spec)
+    with pytest.raises(ValueError, match="a rectangle specimen spec given to pack a disk"):
+        pack_disk(rect)
 
 
 @pytest.mark.slow
