@@ -176,10 +176,10 @@ def _force_loop_ms(model, steps: int) -> float:
     m.prepare()
     mod = K.for_law(m.material.law_module)
     ev = m._event_buffers()
-    P, W, C, WC, REF, EV, hist, counters, clock, eprm, lprm = m._kernel_args(
+    P, W, C, WC, REF, EV, book, eprm, lprm = m._kernel_args(
         m.particles, m.walls, m.contacts, m.wall_contacts, ev, np.zeros((0, len(m.walls), 4)))
     nc = m.contacts.count
-    dt = float(clock[K.T_DT])
+    dt = float(book.clock[K.T_DT])
     mod.ball_contacts(nc, 0, 0, 0.0, dt, P, C, EV, eprm, lprm)
     return 1e3 * cpu_time(lambda: [mod.ball_contacts(nc, 0, 0, 0.0, dt, P, C, EV, eprm, lprm)
                                    for _ in range(steps)]) / steps

@@ -484,14 +484,14 @@ def integrate_threaded(P, REF, nblocks, dt, dt_mass, dt_inertia, alpha, vlim2, h
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def advance(nsteps, P, W, C, WC, REF, EV, wall_hist, counters, clock, eprm, lprm, TH):
+def advance(nsteps, P, W, C, WC, REF, EV, BOOK, eprm, lprm, TH):
     """Advance the model ``nsteps`` steps (see :mod:`rocklab.engine.kernel` for the formulation).
 
     Parameters are the structured state of :mod:`rocklab.engine.state` (``KernelParticles``,
     ``KernelWalls``, ``KernelContacts``, ``KernelWallContacts``, ``KernelReference``, the
-    crack-log buffers), the per-step wall history, the shared counters and clock, the
-    engine's and the law's parameters, and the threaded phase's work arrays
-    (``KernelThreads``; ``None``: the serial loop, exactly as before the phase existed).
+    crack-log buffers), the per-step wall history, the shared counters and clock
+    (``KernelBook``), the engine's and the law's parameters, and the threaded phase's work
+    arrays (``KernelThreads``; ``None``: the serial loop, exactly as before the phase existed).
 
     Returns
     -------
@@ -499,6 +499,9 @@ def advance(nsteps, P, W, C, WC, REF, EV, wall_hist, counters, clock, eprm, lprm
         ``status`` is OK, NEED_GROW (call again after growing the contact arrays),
         BLOWUP_NAN or BLOWUP_VELOCITY (``counters[C_BAD_PARTICLE]`` names the particle).
     """
+    wall_hist = BOOK.wall_hist
+    counters = BOOK.counters
+    clock = BOOK.clock
     n = len(P.x)
     nw = len(W.x0)
     t = eprm.thickness_m

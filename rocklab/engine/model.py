@@ -15,11 +15,11 @@ from rocklab.engine.state import (
     Contacts,
     CrackLog,
     EngineParams,
+    KernelBook,
     KernelParticles,
     KernelReference,
     KernelThreads,
     KernelWallContacts,
-    KernelWalls,
     Particles,
     RunControl,
     WallContacts,
@@ -43,6 +43,16 @@ def validate_material(mat: ContactMaterial) -> None:
     check = getattr(mat.plugin, "validate", None)
     if check is not None:
         check(mat)
+
+
+def _clock(index: int, doc: str) -> property:
+    """A read-only property: entry ``index`` of the model's ``clock`` (a float)."""
+    return property(lambda self: float(self.clock[index]), doc=doc)
+
+
+def _counter(index: int, doc: str) -> property:
+    """A read-only property: entry ``index`` of the model's ``counters`` (an int)."""
+    return property(lambda self: int(self.counters[index]), doc=doc)
 
 
 @dataclass
@@ -111,25 +121,11 @@ class Model:
         )
 
     # -- time stepping ---------------------------------------------------------------------
-    @property
-    def time_s(self) -> float:
-        return float(self.clock[K.T_TIME])
-
-    @property
-    def timestep_s(self) -> float:
-        return float(self.clock[K.T_DT])
-
-    @property
-    def critical_timestep_s(self) -> float:
-        return float(self.clock[K.T_DT_CRIT])
-
-    @property
-    def step(self) -> int:
-        return int(self.counters[K.C_STEP])
-
-    @property
-    def n_rebuilds(self) -> int:
-        return int(self.counters[K.C_NREBUILDS])
+    time_s = _clock(K.T_TIME, "Simulated time [s].")
+    timestep_s = _clock(K.T_DT, "The timestep [s] (set at every neighbour rebuild).")
+    critical_timestep_s = _clock(K.T_DT_CRIT, "The critical timestep of the last rebuild [s].")
+    step = _counter(K.C_STEP, "Steps taken [-].")
+    n_rebuilds = _counter(K.C_NREBUILDS, "Neighbour rebuilds done [-].")
 
     def request_rebuild(self) -> None:
         """Force a neighbour rebuild (after moving particles or walls by hand)."""
@@ -250,17 +246,18 @@ class Model:
             nsteps, *self._kernel_args(p, w, c, wc, ev, hist), th)
 
     def _kernel_args(self, p, w, c, wc, ev, hist) -> tuple:
-        """The kernel's arguments between ``nsteps`` and ``th`` (arrays, parameters)."""
+        """The kernel's arguments between ``nsteps`` and ``th`` (arrays, parameters): the
+        particles, walls, contacts, wall contacts, reference positions, crack-log buffers, the
+        :class:`KernelBook` (wall history ``hist``, counters, clock) and the engine's and the
+        law's parameters."""
         return (
             KernelParticles(p.x, p.y, p.radius, p.mass, p.inertia, p.vx, p.vy, p.omega,
                             p.rotation, p.fx, p.fy, p.moment, p.fixed),
-            KernelWalls(w.x0, w.y0, w.x1, w.y1, w.nx, w.ny, w.vx, w.vy, w.fx, w.fy, w.n_contacts,
-                        w.servo, w.servo_target_pa, w.servo_area_m2, w.servo_gain,
-                        w.servo_vmax_m_s, w.active),
+            w.kernel(),
             c.kernel(), KernelWallContacts(wc.particle, wc.wall),
             KernelReference(self._ref_x, self._ref_y, self._ref_wx, self._ref_wy),
             tuple(ev[name] for name in EVENT_COLUMNS),
-            hist, self.counters, self.clock, self.engine_params(), self.material.law,
+            KernelBook(hist, self.counters, self.clock), self.engine_params(), self.material.law,
         )
 
     def _grow(self) -> None:

@@ -62,26 +62,17 @@ class KernelParticles(NamedTuple):
     fixed: np.ndarray
 
 
-class KernelWalls(NamedTuple):
-    """Wall arrays as the jitted loop takes them (views of :class:`Walls`)."""
-
-    x0: np.ndarray
-    y0: np.ndarray
-    x1: np.ndarray
-    y1: np.ndarray
-    nx: np.ndarray
-    ny: np.ndarray
-    vx: np.ndarray
-    vy: np.ndarray
-    fx: np.ndarray
-    fy: np.ndarray
-    nc: np.ndarray
-    servo: np.ndarray
-    target: np.ndarray
-    area: np.ndarray
-    gain: np.ndarray
-    vmax: np.ndarray
-    active: np.ndarray
+#: the wall arrays as the jitted loop takes them, in its order: (name in the loop, attribute of
+#: :class:`Walls`); the loop's names are short where the attribute says its unit
+KERNEL_WALL_FIELDS = (
+    ("x0", "x0"), ("y0", "y0"), ("x1", "x1"), ("y1", "y1"), ("nx", "nx"), ("ny", "ny"),
+    ("vx", "vx"), ("vy", "vy"), ("fx", "fx"), ("fy", "fy"), ("nc", "n_contacts"),
+    ("servo", "servo"), ("target", "servo_target_pa"), ("area", "servo_area_m2"),
+    ("gain", "servo_gain"), ("vmax", "servo_vmax_m_s"), ("active", "active"),
+)
+KernelWalls = NamedTuple("KernelWalls", [(name, np.ndarray) for name, _ in KERNEL_WALL_FIELDS])
+KernelWalls.__doc__ = """Wall arrays as the jitted loop takes them (views of :class:`Walls`, named
+by :data:`KERNEL_WALL_FIELDS`; :meth:`Walls.kernel`)."""
 
 
 class KernelContacts(NamedTuple):
@@ -105,6 +96,26 @@ class KernelReference(NamedTuple):
     y: np.ndarray
     wx: np.ndarray
     wy: np.ndarray
+
+
+class KernelBook(NamedTuple):
+    """What the jitted loop keeps count of between and within its calls.
+
+    Attributes
+    ----------
+    wall_hist : float64 (steps, W, 4)
+        Per step and wall: the force on it, ``x`` and ``y`` [N], and its first end point
+        ``x0, y0`` [m]; as many rows as steps recorded (none: not recorded).
+    counters : int64 (N_COUNTERS,)
+        The shared counters, at the indices ``C_*`` of :mod:`rocklab.engine.kernel` (step,
+        contacts, events, rebuild requests...).
+    clock : float64 (N_CLOCK,)
+        Time, timestep and critical timestep [s], at the indices ``T_*``.
+    """
+
+    wall_hist: np.ndarray
+    counters: np.ndarray
+    clock: np.ndarray
 
 
 class KernelThreads(NamedTuple):
@@ -284,6 +295,10 @@ class Walls:
 
     def __len__(self) -> int:
         return len(self.x0)
+
+    def kernel(self) -> KernelWalls:
+        """The arrays as the jitted loop takes them (views, not copies)."""
+        return KernelWalls(*(getattr(self, attr) for _, attr in KERNEL_WALL_FIELDS))
 
     def normal_force_n(self, k: int) -> float:
         """Compressive force the particles exert on wall ``k`` along its normal [N]."""

@@ -77,9 +77,11 @@ class _ReferenceModel(Model):
     """A model stepped by the kernel composed from the frozen pre-threads template."""
 
     def _advance_kernel(self, nsteps, p, w, c, wc, ev, hist, th):
-        # the frozen template's advance takes no thread state
+        # the frozen template's advance takes no thread state, and the wall history, counters
+        # and clock one by one (not as a KernelBook)
+        P, W, C, WC, REF, EV, book, eprm, lprm = self._kernel_args(p, w, c, wc, ev, hist)
         return K.for_law(self.material.law_module, REFERENCE_TEMPLATE).advance(
-            nsteps, *self._kernel_args(p, w, c, wc, ev, hist))
+            nsteps, P, W, C, WC, REF, EV, book.wall_hist, book.counters, book.clock, eprm, lprm)
 
 
 def _as_reference(m: Model) -> Model:
