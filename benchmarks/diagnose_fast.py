@@ -86,14 +86,14 @@ def main(argv=None) -> dict:
     ap.add_argument("--label", default="", help="what the run is (kept in the JSON)")
     args = ap.parse_args(argv)
 
-    from rocklab.analysis.synthetic import programme_dataset
+    from rocklab.analysis.synthetic import ClosedFormProgramme, programme_dataset
 
     work = args.out or Path(tempfile.mkdtemp(prefix="diagnose_fast_"))
     work.mkdir(parents=True, exist_ok=True)
     data = work / "data"
-    ds = programme_dataset(data, eps_c=args.eps_c, m_i=args.m_i or None,
-                      tensile_mpa=8.0 if args.tensile else None, seed=0,
-                      name="benchmark-programme")
+    ds = programme_dataset(data, ClosedFormProgramme(eps_c=args.eps_c, m_i=args.m_i or None,
+                                                     tensile_mpa=8.0 if args.tensile else None),
+                           seed=0, name="benchmark-programme")
     out = work / "diagnosis"
     env = dict(os.environ)
     for v in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):

@@ -16,18 +16,21 @@ Every generator writes with :func:`rocklab.data.dataset.write_dataset` and retur
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Optional, Sequence
 
 import numpy as np
 import pandas as pd
+from pydantic import BaseModel, ConfigDict, Field
 
 from rocklab.data.dataset import LabDataset, write_dataset
 
 __all__ = ["toe_curve", "toe_dataset", "hoek_brown_sigma1", "envelope_dataset", "toe_strain",
-           "measured_curve", "envelope_sigma1", "strength_factors", "blind_dataset", "surrogate_runs",
-           "scatter_dataset", "programme_dataset", "engine_dataset", "simulate_specimens",
-           "simulated_side_seed"]
+           "measured_curve", "MeasurementErrors", "envelope_sigma1", "strength_factors",
+           "blind_dataset", "BlindProgramme", "surrogate_runs", "scatter_dataset",
+           "programme_dataset", "ClosedFormProgramme", "engine_dataset", "EngineLab",
+           "simulate_specimens", "simulated_side_seed"]
 
 
 # --------------------------------------------------------------------------------------------
@@ -166,38 +169,60 @@ def scatter_dataset(folder: str | Path, ucs_mpa: float = 100.0, ucs_cov: float =
     return write_dataset(ds, folder, overwrite=overwrite)
 
 
-def programme_dataset(folder: str | Path, eps_c: float = 3e-4, m_i: float | None = 15.0,
-                      sigma_ci_mpa: float = 100.0, young_gpa: float = 40.0, n_curves: int = 3,
-                      confinements: Sequence[float] = (10.0, 20.0, 35.0, 50.0),
-                      replicates: int = 3, cov: float = 0.03, tensile_mpa: float | None = None,
-                      n_tensile: int = 3, seed: int = 0, sigma_c_mpa: float = 10.0,
-                      noise_strain: float = 5e-6, n_points: int = 120,
-                      name: str = "synthetic-programme", overwrite: bool = True) -> LabDataset:
-    """A whole lab programme in closed form: ``n_curves`` UCS curves with a closure toe
-    ``eps_c`` (as :func:`toe_dataset`) and ``replicates`` triaxial peaks per confinement on a
-    Hoek–Brown envelope ``m_i`` (``None``: the straight line of :func:`envelope_dataset`),
-    optionally ``n_tensile`` Brazilian values around ``tensile_mpa``. The UCS peaks lie on the
-    same envelope at sigma3 = 0; every peak carries a multiplicative Gaussian scatter ``cov``.
+@dataclass(frozen=True)
+class ClosedFormProgramme:
+    """The rock and the programme of :func:`programme_dataset`: ``n_curves`` UCS curves with a
+    closure toe ``eps_c`` [-] (as :func:`toe_dataset`, stress scale ``sigma_c_mpa``, Gaussian
+    strain noise ``noise_strain`` [-] on ``n_points`` rows) and ``replicates`` triaxial peaks per
+    confinement of ``confinements`` [MPa] on a Hoek–Brown envelope ``m_i`` [-] through
+    ``sigma_ci_mpa`` (``None``: the straight line of :func:`envelope_dataset`), optionally
+    ``n_tensile`` Brazilian values around ``tensile_mpa`` [MPa]; Young's modulus
+    ``young_gpa`` [GPa]; every peak carries a multiplicative Gaussian scatter ``cov`` [-]."""
+
+    eps_c: float = 3e-4
+    m_i: float | None = 15.0
+    sigma_ci_mpa: float = 100.0
+    young_gpa: float = 40.0
+    n_curves: int = 3
+    confinements: Sequence[float] = (10.0, 20.0, 35.0, 50.0)
+    replicates: int = 3
+    cov: float = 0.03
+    tensile_mpa: float | None = None
+    n_tensile: int = 3
+    sigma_c_mpa: float = 10.0
+    noise_strain: float = 5e-6
+    n_points: int = 120
+
+
+def programme_dataset(folder: str | Path, programme: ClosedFormProgramme = ClosedFormProgramme(),
+                      seed: int = 0, name: str = "synthetic-programme",
+                      overwrite: bool = True) -> LabDataset:
+    """A whole lab programme in closed form (:class:`ClosedFormProgramme`): UCS curves with a
+    closure toe and triaxial peaks on a Hoek–Brown envelope (or a straight one), optionally
+    Brazilian values. The UCS peaks lie on the same envelope at sigma3 = 0.
 
     The default (3 curves + 12 triaxial peaks) is the size of the hidden-effect data sets the
     diagnosis is tested and timed on (``benchmarks/diagnose_fast.py``).
     """
+    pg = programme
+    eps_c, m_i, sigma_ci_mpa, cov, tensile_mpa = (pg.eps_c, pg.m_i, pg.sigma_ci_mpa, pg.cov,
+                                                  pg.tensile_mpa)
     rng = np.random.default_rng(seed)
     specimens, curves = _toe_specimens(
-        rng, n_curves, lambda: sigma_ci_mpa * (1 + cov * rng.standard_normal()),
-        eps_c, sigma_c_mpa, young_gpa, noise_strain, n_points)
+        rng, pg.n_curves, lambda: sigma_ci_mpa * (1 + cov * rng.standard_normal()),
+        eps_c, pg.sigma_c_mpa, pg.young_gpa, pg.noise_strain, pg.n_points)
     phi = math.radians(40.0)
     q = (1 + math.sin(phi)) / (1 - math.sin(phi))
-    for s3 in confinements:
+    for s3 in pg.confinements:
         mean = sigma_ci_mpa + q * s3 if m_i is None else float(hoek_brown_sigma1(s3, sigma_ci_mpa, m_i))
-        for r in range(replicates):
+        for r in range(pg.replicates):
             specimens.append({"id": f"T{s3:g}{chr(97 + r)}".replace(".", "p"), "test": "triaxial",
                               "confining_mpa": float(s3),
                               "peak_stress_mpa": float(mean * (1 + cov * rng.standard_normal()))})
-    props: dict[str, float] = {"ucs_mpa": sigma_ci_mpa, "young_gpa": young_gpa}
+    props: dict[str, float] = {"ucs_mpa": sigma_ci_mpa, "young_gpa": pg.young_gpa}
     if tensile_mpa is not None:
         props["tensile_strength_mpa"] = tensile_mpa
-        for k in range(n_tensile):
+        for k in range(pg.n_tensile):
             specimens.append({"id": f"B{k + 1}", "test": "brazilian",
                               "tensile_strength_mpa": tensile_mpa * (1 + cov * rng.standard_normal())})
     ds = LabDataset.model_validate({
@@ -211,33 +236,46 @@ def programme_dataset(folder: str | Path, eps_c: float = 3e-4, m_i: float | None
 # --------------------------------------------------------------------------------------------
 # the engine as the "lab"
 # --------------------------------------------------------------------------------------------
-def simulate_specimens(params: dict[str, float], seeds: Sequence[int], fidelity: str = "tiny",
-                       tests: Sequence[str] = ("ucs",), confining_mpa: Sequence[float] = (),
-                       executor=None, model: str = "parallel_bond",
-                       genesis: dict | None = None) -> list[dict[str, Any]]:
-    """Run the lab programme once per packing seed (see
-    :func:`rocklab.analysis.diagnosis.simulate_seed`), with contact model ``model`` (registry
-    name) on specimens of the ``genesis`` options."""
+@dataclass(frozen=True)
+class EngineLab:
+    """The engine as the lab of :func:`engine_dataset`: one programme of ``tests`` (triaxial at
+    each of ``confining_mpa`` [MPa]) per packing seed of ``seeds``, on specimens of ``fidelity``
+    and the ``genesis`` options (:data:`rocklab.genesis.specimen.GENESIS_FIELDS`), with the
+    contact model ``model`` (registry name)."""
+
+    seeds: Sequence[int] = (101, 102, 103)
+    fidelity: str = "tiny"
+    tests: Sequence[str] = ("ucs",)
+    confining_mpa: Sequence[float] = ()
+    model: str = "parallel_bond"
+    genesis: dict | None = None
+
+
+def simulate_specimens(params: dict[str, float], lab: EngineLab = EngineLab(),
+                       executor=None) -> list[dict[str, Any]]:
+    """Run the lab programme of ``lab`` once per packing seed (see
+    :func:`rocklab.analysis.diagnosis.simulate_seed`) with the parameters ``params`` of its
+    contact model, on ``executor`` (``None``: here, one after the other)."""
     from functools import partial
 
     from rocklab.analysis.diagnosis import simulate_seed
 
-    run = partial(simulate_seed, model=model, genesis=genesis)
-    args = [(dict(params), int(s), fidelity, tuple(tests), tuple(confining_mpa)) for s in seeds]
+    run = partial(simulate_seed, model=lab.model, genesis=lab.genesis)
+    args = [(dict(params), int(s), lab.fidelity, tuple(lab.tests), tuple(lab.confining_mpa))
+            for s in lab.seeds]
     if executor is None:
         return [run(*a) for a in args]
     return list(executor.map(run, *zip(*args)))
 
 
-def engine_dataset(folder: str | Path, params: dict[str, float], seeds: Sequence[int] = (101, 102, 103),
-                   fidelity: str = "tiny", tests: Sequence[str] = ("ucs",),
-                   confining_mpa: Sequence[float] = (), noise_strain: float = 0.0,
-                   noise_seed: int = 0, name: str = "synthetic-engine", curves: bool = True,
-                   overwrite: bool = True, executor=None, model: str = "parallel_bond",
-                   genesis: dict | None = None) -> LabDataset:
-    """A data set measured on the engine itself: one replicate specimen per packing seed.
+def engine_dataset(folder: str | Path, params: dict[str, float], lab: EngineLab = EngineLab(),
+                   *, noise_strain: float = 0.0, noise_seed: int = 0,
+                   name: str = "synthetic-engine", curves: bool = True, overwrite: bool = True,
+                   executor=None) -> LabDataset:
+    """A data set measured on the engine itself (``lab``): one replicate specimen per packing
+    seed.
 
-    ``params`` are the fields of ``model``'s parameters (by default
+    ``params`` are the fields of ``lab.model``'s parameters (by default
     :class:`~rocklab.contact.parallel_bond.ParallelBondParams`); switch an extension on there
     (``crack_fraction``/``crack_closure_strain``, ``rolling_friction``,
     ``strength_distribution``/``strength_cov``) to hide an effect, or make the rock of another
@@ -248,9 +286,9 @@ def engine_dataset(folder: str | Path, params: dict[str, float], seeds: Sequence
     """
     from rocklab.analysis.calibration import FIDELITY
 
+    seeds, fidelity, model, genesis = lab.seeds, lab.fidelity, lab.model, lab.genesis
     w, h, d = FIDELITY[fidelity]
-    runs = simulate_specimens(params, seeds, fidelity, tests, confining_mpa, executor,
-                              model=model, genesis=genesis)
+    runs = simulate_specimens(params, lab, executor)
     rng = np.random.default_rng(noise_seed)
     specimens, curve_data = [], {}
     props: dict[str, float] = {}
@@ -333,26 +371,39 @@ def toe_strain(sigma_mpa, law: str, eps_c: float, sigma_c_mpa: float) -> np.ndar
     raise ValueError(f"toe law must be one of {', '.join(TOE_LAWS)} (got {law!r})")
 
 
+@dataclass(frozen=True)
+class MeasurementErrors:
+    """The errors of a measured UCS curve (:func:`measured_curve`):
+
+    * load cell: Gaussian noise with sd ``load_cell_sd_fs`` [-] of its full scale
+      (``load_cell_fs_mpa`` [MPa], ``None``: 1.5 x the UCS; 0.05 % FS is a class-0.5 cell) and
+      one gain error per specimen with sd ``load_cell_gain_sd`` [-];
+    * strain gauge: Gaussian noise ``gauge_sd`` [-] and quantisation to ``gauge_resolution`` [-];
+    * digitisation (``digitise_rel`` > 0: a curve read off a figure): both axes rounded to
+      ``digitise_rel`` [-] of their range, points at irregular stresses.
+    """
+
+    load_cell_fs_mpa: float | None = None
+    load_cell_sd_fs: float = 5e-4
+    load_cell_gain_sd: float = 2e-3
+    gauge_sd: float = 5e-6
+    gauge_resolution: float = 1e-6
+    digitise_rel: float = 0.0
+
+
 def measured_curve(law: str = "walsh", eps_c: float = 0.0, sigma_c_mpa: float = 20.0,
                    young_gpa: float = 40.0, ucs_mpa: float = 100.0, *, n_points: int = 150,
-                   load_cell_fs_mpa: float | None = None, load_cell_sd_fs: float = 5e-4,
-                   load_cell_gain_sd: float = 2e-3, gauge_sd: float = 5e-6,
-                   gauge_resolution: float = 1e-6, digitise_rel: float = 0.0,
-                   seed: int = 0) -> pd.DataFrame:
-    """A UCS curve to the peak with a toe of ``law`` and realistic measurement errors.
+                   errors: MeasurementErrors = MeasurementErrors(), seed: int = 0) -> pd.DataFrame:
+    """A UCS curve to the peak with a toe of ``law`` and realistic measurement ``errors``.
 
-    The true curve is ``sigma/E + toe_strain(sigma) + crack growth`` (as :func:`toe_curve`).
-    Errors, each from the generator seeded by ``seed``:
-
-    * load cell: Gaussian noise with sd ``load_cell_sd_fs`` of its full scale
-      (``load_cell_fs_mpa``, default 1.5 x the UCS; 0.05 % FS is a class-0.5 cell) and one
-      gain error per specimen with sd ``load_cell_gain_sd``;
-    * strain gauge: Gaussian noise ``gauge_sd`` and quantisation to ``gauge_resolution``;
-    * digitisation (``digitise_rel`` > 0: a curve read off a figure): both axes rounded to
-      ``digitise_rel`` of their range, points at irregular stresses.
-
-    Rows whose strain would not increase are dropped (the loader's rule).
+    The true curve is ``sigma/E + toe_strain(sigma) + crack growth`` (as :func:`toe_curve`);
+    the errors (:class:`MeasurementErrors`) are each drawn from the generator seeded by
+    ``seed``. Rows whose strain would not increase are dropped (the loader's rule).
     """
+    e = errors
+    load_cell_fs_mpa, load_cell_sd_fs, load_cell_gain_sd = (e.load_cell_fs_mpa, e.load_cell_sd_fs,
+                                                            e.load_cell_gain_sd)
+    gauge_sd, gauge_resolution, digitise_rel = e.gauge_sd, e.gauge_resolution, e.digitise_rel
     rng = np.random.default_rng(seed)
     E = young_gpa * 1e3
     if digitise_rel > 0:
@@ -441,16 +492,46 @@ def strength_factors(dist: str, cov: float, n: int, rng) -> np.ndarray:
     raise ValueError(f"dist must be lognormal, weibull or normal (got {dist!r})")
 
 
-def blind_dataset(folder: str | Path, *, toe_law: str = "walsh", eps_c: float = 0.0,
-                  sigma_c_mpa: float = 20.0, envelope_law: str = "mohr_coulomb",
-                  envelope_shape: float = 40.0, envelope_bend_per_mpa: float = 0.0,
-                  scatter_dist: str = "lognormal",
-                  scatter_cov: float = 0.04, ucs_mpa: float = 100.0, young_gpa: float = 40.0,
-                  n_curves: int = 3, confinements: Sequence[float] = (10, 20, 30, 40, 50),
-                  replicates: int = 2, n_ucs_peaks: int | None = None, n_tensile: int = 0,
-                  tensile_mpa: float = 10.0, digitise_rel: float = 0.0, seed: int = 0,
-                  name: str = "synthetic-blind", overwrite: bool = True) -> LabDataset:
-    """A lab programme with effects hidden by other mechanisms than the detectors fit.
+class BlindProgramme(BaseModel):
+    """The rock and the lab programme of :func:`blind_dataset` (a null twin: ``eps_c=0``,
+    ``envelope_law="mohr_coulomb"`` and the simulation's CoV)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    toe_law: str = Field("walsh", description="the closure-toe law (TOE_LAWS, toe_strain)")
+    eps_c: float = Field(0.0, ge=0, description="the toe's total closure strain [-]")
+    sigma_c_mpa: float = Field(20.0, gt=0, description="the toe law's stress scale [MPa]")
+    envelope_law: str = Field("mohr_coulomb", description="the law of the peak envelope "
+                                                          "(ENVELOPE_LAWS, envelope_sigma1)")
+    envelope_shape: float = Field(40.0, description="the envelope law's shape parameter "
+                                                    "(phi [deg], m_i, A or B [-])")
+    envelope_bend_per_mpa: float = Field(
+        0.0, description="the bend of the envelope, orthogonal to a line over the programme's "
+                         "levels [1/MPa] (blind_dataset)")
+    scatter_dist: str = Field("lognormal", description="the distribution of the strength "
+                                                       "factors (strength_factors)")
+    scatter_cov: float = Field(0.04, ge=0, description="their coefficient of variation [-]")
+    ucs_mpa: float = Field(100.0, gt=0, description="the unconfined strength, the envelope at "
+                                                    "sigma3 = 0 [MPa]")
+    young_gpa: float = Field(40.0, gt=0, description="Young's modulus of the curves [GPa]")
+    n_curves: int = Field(3, ge=0, description="UCS curves (measured_curve)")
+    confinements: tuple[float, ...] = Field((10, 20, 30, 40, 50),
+                                            description="confinements of the triaxial peaks [MPa]")
+    replicates: int = Field(2, ge=0, description="triaxial peaks per confinement")
+    n_ucs_peaks: Optional[int] = Field(None, ge=0, description="UCS peaks in all, curves "
+                                                               "included (None: one per curve)")
+    n_tensile: int = Field(0, ge=0, description="Brazilian values")
+    tensile_mpa: float = Field(10.0, gt=0, description="the tensile strength [MPa]")
+    digitise_rel: float = Field(0.0, ge=0, description="> 0: the curves are read off a figure, "
+                                                       "rounded to this fraction of their "
+                                                       "range [-]")
+
+
+def blind_dataset(folder: str | Path, programme: BlindProgramme = BlindProgramme(), *,
+                  seed: int = 0, name: str = "synthetic-blind",
+                  overwrite: bool = True) -> LabDataset:
+    """A lab programme (:class:`BlindProgramme`) with effects hidden by other mechanisms than
+    the detectors fit.
 
     ``n_curves`` UCS curves (:func:`measured_curve`, toe ``toe_law``/``eps_c``), peaks at each
     confinement on ``envelope_law``, every strength (UCS, triaxial, Brazilian) times a factor of
@@ -464,6 +545,13 @@ def blind_dataset(folder: str | Path, *, toe_law: str = "walsh", eps_c: float = 
     model differ in their linear parameters only.
     Summary properties are not written: the diagnosis gets the specimens only.
     """
+    pg = programme
+    toe_law, eps_c, envelope_law, envelope_shape = (pg.toe_law, pg.eps_c, pg.envelope_law,
+                                                    pg.envelope_shape)
+    envelope_bend_per_mpa, scatter_dist, scatter_cov = (pg.envelope_bend_per_mpa,
+                                                        pg.scatter_dist, pg.scatter_cov)
+    ucs_mpa, n_curves, n_ucs_peaks, confinements = (pg.ucs_mpa, pg.n_curves, pg.n_ucs_peaks,
+                                                    pg.confinements)
     rng = np.random.default_rng(seed)
     specimens: list[dict[str, Any]] = []
     curves = {}
@@ -480,8 +568,9 @@ def blind_dataset(folder: str | Path, *, toe_law: str = "walsh", eps_c: float = 
         u = (ucs_mpa + bend(0.0)) * fu[k]
         spec: dict[str, Any] = {"id": sid, "test": "ucs"}
         if k < n_curves:
-            df = measured_curve(toe_law, eps_c, sigma_c_mpa, young_gpa, u,
-                                digitise_rel=digitise_rel, seed=int(rng.integers(1 << 31)))
+            df = measured_curve(toe_law, eps_c, pg.sigma_c_mpa, pg.young_gpa, u,
+                                errors=MeasurementErrors(digitise_rel=pg.digitise_rel),
+                                seed=int(rng.integers(1 << 31)))
             spec["curve"] = f"ucs_{sid}.csv"
             spec["peak_stress_mpa"] = float(df["axial_stress_mpa"].max())
             curves[sid] = df
@@ -490,12 +579,12 @@ def blind_dataset(folder: str | Path, *, toe_law: str = "walsh", eps_c: float = 
         specimens.append(spec)
     for s3 in confinements:
         mean = float(envelope_sigma1(s3, envelope_law, ucs_mpa, envelope_shape) + bend(s3))
-        for r, f in enumerate(strength_factors(scatter_dist, scatter_cov, replicates, rng)):
+        for r, f in enumerate(strength_factors(scatter_dist, scatter_cov, pg.replicates, rng)):
             specimens.append({"id": f"T{s3:g}{chr(97 + r)}".replace(".", "p"), "test": "triaxial",
                               "confining_mpa": float(s3), "peak_stress_mpa": float(mean * f)})
-    for k, f in enumerate(strength_factors(scatter_dist, scatter_cov, n_tensile, rng)):
+    for k, f in enumerate(strength_factors(scatter_dist, scatter_cov, pg.n_tensile, rng)):
         specimens.append({"id": f"B{k + 1}", "test": "brazilian",
-                          "tensile_strength_mpa": float(tensile_mpa * f)})
+                          "tensile_strength_mpa": float(pg.tensile_mpa * f)})
     ds = LabDataset.model_validate({
         "name": name, "rock": "synthetic",
         "source": f"rocklab.analysis.synthetic.blind_dataset(toe={toe_law}:{eps_c:g}, "

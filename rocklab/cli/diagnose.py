@@ -11,7 +11,7 @@ from typing import Optional
 import typer
 
 from rocklab.cli.common import bad_input as _bad_input
-from rocklab.cli.common import err, input_errors, out
+from rocklab.cli.common import err, input_errors, out, validated_options
 from rocklab.cli.common import failed as _failed
 
 
@@ -33,12 +33,11 @@ def diagnose(
     force: bool = typer.Option(False, "--force", help="overwrite an existing output"),
 ):
     """Compare DATASET with the simulated base model; report which known deficiency shows."""
-    from rocklab.analysis.calibration import FIDELITY
+    from rocklab.analysis.diagnosis.pipeline import DiagnosisOptions
 
-    if fidelity not in FIDELITY:
-        _bad_input(f"must be one of {', '.join(FIDELITY)}", field="--fidelity", value=fidelity)
-    if not 0 < alpha < 0.5:
-        _bad_input("must be in (0, 0.5)", field="--alpha", value=alpha)
+    # the options' one check: the model the diagnosis takes (exit 2 naming the option)
+    options = dict(fidelity=fidelity, seeds=seeds, extend=extend, rescale=rescale, alpha=alpha)
+    validated_options(DiagnosisOptions, options, {})
     if out_dir is not None:
         if out_dir.exists() and not out_dir.is_dir():
             _bad_input("names an existing file, not a folder", field="--out", value=str(out_dir))
@@ -64,8 +63,7 @@ def diagnose(
     from rocklab.engine.model import EngineInstability, ParameterError
 
     try:
-        diag = run_diagnosis(ds, mat, fidelity=fidelity, seeds=seeds, extend=extend,
-                             rescale=rescale, alpha=alpha, model=model, genesis=genesis,
+        diag = run_diagnosis(ds, mat, DiagnosisOptions(**options, model=model, genesis=genesis),
                              log=lambda m: err.print(m, highlight=False))
     except ValueError as exc:
         _bad_input(str(exc))

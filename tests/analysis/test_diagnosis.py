@@ -11,10 +11,10 @@ import json
 import pytest
 import typer
 
-from rocklab.analysis.diagnosis import diagnose
+from rocklab.analysis.diagnosis import DiagnosisOptions, diagnose
 from rocklab.analysis.diagnosis.extension_fits import search
 from rocklab.analysis.diagnosis.report import write_diagnosis
-from rocklab.analysis.synthetic import engine_dataset
+from rocklab.analysis.synthetic import EngineLab, engine_dataset
 from rocklab.cli.diagnose import diagnose as diagnose_cmd
 from rocklab.spec.loader import dump_yaml
 from validation.materials import BASE
@@ -24,20 +24,21 @@ HIDDEN_CCS = 0.004  # crack_closure_strain of the hidden effect (crack_fraction 
 @pytest.fixture(scope="module")
 def null_set(tmp_path_factory):
     folder = tmp_path_factory.mktemp("null")
-    return engine_dataset(folder, BASE, seeds=range(101, 106), fidelity="tiny",
-                          tests=("ucs", "brazilian", "triaxial"), confining_mpa=(8.0, 16.0, 32.0))
+    return engine_dataset(folder, BASE, EngineLab(seeds=range(101, 106), fidelity="tiny",
+                                                  tests=("ucs", "brazilian", "triaxial"),
+                                                  confining_mpa=(8.0, 16.0, 32.0)))
 
 
 @pytest.fixture(scope="module")
 def toe_set(tmp_path_factory):
     folder = tmp_path_factory.mktemp("toe")
     return engine_dataset(folder, dict(BASE, crack_fraction=0.1, crack_closure_strain=HIDDEN_CCS),
-                          seeds=range(101, 107), fidelity="tiny", tests=("ucs",))
+                          EngineLab(seeds=range(101, 107), fidelity="tiny", tests=("ucs",)))
 
 
 @pytest.mark.slow
 def test_null_engine_data_gives_no_finding(null_set, tmp_path):
-    d = diagnose(null_set, BASE, fidelity="tiny", seeds=5, rescale=False)
+    d = diagnose(null_set, BASE, DiagnosisOptions(fidelity="tiny", seeds=5, rescale=False))
     status = {r.effect: r.detected for r in d.results}
     assert d.findings == [], [r.reason for r in d.findings]
     # every check could be run on these data (curves, 4 confinements up to ~0.5 UCS, replicates)
@@ -59,7 +60,7 @@ def test_null_engine_data_gives_no_finding(null_set, tmp_path):
 
 @pytest.mark.slow
 def test_hidden_crack_closure_is_found_and_its_extension_recovered(toe_set, tmp_path):
-    d = diagnose(toe_set, BASE, fidelity="tiny", seeds=6, extend=True)
+    d = diagnose(toe_set, BASE, DiagnosisOptions(fidelity="tiny", seeds=6, extend=True))
     assert [r.effect for r in d.findings] == ["crack_closure"]
     ev = d.findings[0].evidence
     assert ev["n_detected"] >= 5 and ev["median_delta_bic"] > 10

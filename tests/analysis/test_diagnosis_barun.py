@@ -21,7 +21,7 @@ import pytest
 import rocklab.analysis.calibration as calibration
 import rocklab.analysis.diagnosis.simulation as simulation
 from rocklab.analysis.calibration import family_design
-from rocklab.analysis.diagnosis import diagnose
+from rocklab.analysis.diagnosis import DiagnosisOptions, diagnose
 from rocklab.analysis.diagnosis.checks import family_reach
 from rocklab.cli import app
 from rocklab.mechanics import envelope_intercept_ratio
@@ -192,7 +192,8 @@ def test_a_flat_joint_material_is_not_sent_to_the_flat_joint(lab):
     lab({("flat_joint", None): (12.0, 0.85, 52.0)})  # R within its own reach
     params = calibration.flat_joint_start({"ucs_mpa": 159.65, "tensile_strength_mpa": 7.84,
                                            "young_gpa": 24.16})
-    d = diagnose(DATASET, params, model="flat_joint", fidelity="fast", seeds=3, rescale=False)
+    d = diagnose(DATASET, params, DiagnosisOptions(model="flat_joint", fidelity="fast", seeds=3,
+                                                   rescale=False))
     doc = d.to_json()
     fj = family_design("flat_joint")
     top = float((fj["ucs_mpa"] / fj["tensile_strength_mpa"]).max())
@@ -208,7 +209,7 @@ def test_flat_joint_extension_predicts_the_unseen_theta_and_c(lab):
     s = math.sin(math.radians(53.77))
     R = 2 * 21.52 * math.sqrt((1 + s) / (1 - s)) / 159.65
     fake = lab({("parallel_bond", None): (12.0, 1.1, 45.0), ("flat_joint", None): (20.36, R, 53.77)})
-    d = diagnose(DATASET, PB_SPEC, fidelity="fast", seeds=3, extend=True)
+    d = diagnose(DATASET, PB_SPEC, DiagnosisOptions(fidelity="fast", seeds=3, extend=True))
     (ext,) = d.extensions
     assert ext["contact_model"] == "flat_joint"
     assert set(ext["findings"]) == {"strength_ratio", "envelope_intercept"}
@@ -232,6 +233,6 @@ def test_no_gain_is_reported_as_none(lab):
     # a flat joint that predicts theta and C worse than the parallel bond: the verdict says so
     fake_pb = (12.0, 0.9, 53.0)
     lab({("parallel_bond", None): fake_pb, ("flat_joint", None): (12.0, 1.4, 35.0)})
-    d = diagnose(DATASET, PB_SPEC, fidelity="fast", seeds=3, extend=True)
+    d = diagnose(DATASET, PB_SPEC, DiagnosisOptions(fidelity="fast", seeds=3, extend=True))
     (ext,) = d.extensions
     assert ext["held_out_gain"] < 0 and ext["verdict"].startswith("no gain on the unseen")

@@ -38,7 +38,8 @@ import numpy as np
 import pytest
 
 from rocklab.analysis.diagnosis import MeasuredView, SimulatedSet, run_effects
-from rocklab.analysis.synthetic import blind_dataset, simulated_side_seed, surrogate_runs
+from rocklab.analysis.synthetic import (BlindProgramme, blind_dataset, simulated_side_seed,
+                                        surrogate_runs)
 
 REALISATIONS = 10
 CONF = (10.0, 20.0, 30.0, 40.0, 50.0)  # up to 0.5 sigma_ci (100 MPa)
@@ -50,7 +51,7 @@ def _miscalibration(rng) -> float:
 
 def _diagnose(folder, seed: int, reach: dict, **hidden) -> dict[str, bool | None]:
     rng = np.random.default_rng(50_000 + seed)
-    ds = blind_dataset(folder / f"s{seed}", seed=seed, confinements=CONF, **hidden)
+    ds = blind_dataset(folder / f"s{seed}", BlindProgramme(confinements=CONF, **hidden), seed=seed)
     runs = surrogate_runs(ucs_mpa=100.0 * _miscalibration(rng), young_gpa=40.0 * _miscalibration(rng),
                           friction_angle_deg=40.0 * _miscalibration(rng), confinements=CONF,
                           seeds=6, seed_cov=0.04, seed=simulated_side_seed(seed))
@@ -108,8 +109,9 @@ def test_the_simulated_side_draws_independently_of_the_measured_side(tmp_path):
     surrogate's seed-1 UCS are then one draw. simulated_side_seed breaks that link."""
     measured, same, independent = [], [], []
     for seed in range(150):
-        ds = blind_dataset(tmp_path / f"s{seed}", seed=seed, n_curves=0, n_ucs_peaks=1,
-                           confinements=(), replicates=0)
+        ds = blind_dataset(tmp_path / f"s{seed}", BlindProgramme(n_curves=0, n_ucs_peaks=1,
+                                                                 confinements=(), replicates=0),
+                           seed=seed)
         measured.append(math.log(ds.specimens[0].peak_stress_mpa / 100.0))
         for out, s in ((same, seed), (independent, simulated_side_seed(seed))):
             runs = surrogate_runs(ucs_mpa=90.0, young_gpa=40.0, friction_angle_deg=40.0,
@@ -127,9 +129,9 @@ def test_a_bent_null_keeps_the_mohr_coulomb_line_of_the_straight_one(tmp_path):
 
     fits = {}
     for bend in (0.0, -0.0121):
-        ds = blind_dataset(tmp_path / f"b{bend}", seed=1, confinements=CONF, scatter_cov=0.0,
-                           envelope_shape=26.0, envelope_bend_per_mpa=bend, n_curves=0,
-                           n_ucs_peaks=1, replicates=1, ucs_mpa=88.7)
+        ds = blind_dataset(tmp_path / f"b{bend}", BlindProgramme(
+            confinements=CONF, scatter_cov=0.0, envelope_shape=26.0, envelope_bend_per_mpa=bend,
+            n_curves=0, n_ucs_peaks=1, replicates=1, ucs_mpa=88.7), seed=1)
         view = MeasuredView.from_dataset(ds)
         fits[bend] = (mohr_coulomb_fit(view.sigma3, view.sigma1),
                       np.polyfit(view.sigma3, view.sigma1, 2)[0])

@@ -36,11 +36,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rocklab.analysis.diagnosis import (MeasuredView, SimulatedSet, diagnose, get_effect,
-                                        run_effects)
+from rocklab.analysis.diagnosis import (DiagnosisOptions, MeasuredView, SimulatedSet, diagnose,
+                                        get_effect, run_effects)
 from rocklab.analysis.diagnosis.extension_fits import ExtensionRun, extend_interlock
 from rocklab.data.dataset import load_dataset
-from rocklab.analysis.synthetic import engine_dataset
+from rocklab.analysis.synthetic import EngineLab, engine_dataset
 
 from validation.materials import BASE
 
@@ -52,10 +52,10 @@ CONFINING = (8.0, 16.0, 32.0, 48.0)  # 48 MPa (~0.6 UCS) is the held-out level
 @pytest.fixture(scope="module")
 def interlock_diagnosis(tmp_path_factory):
     folder = tmp_path_factory.mktemp("interlock")
-    ds = engine_dataset(folder, dict(BASE, rolling_friction=HIDDEN_MU), seeds=range(101, 106),
-                        fidelity="tiny", tests=("ucs", "brazilian", "triaxial"),
-                        confining_mpa=CONFINING)
-    return diagnose(ds, BASE, fidelity="tiny", seeds=6, extend=True)
+    ds = engine_dataset(folder, dict(BASE, rolling_friction=HIDDEN_MU),
+                        EngineLab(seeds=range(101, 106), fidelity="tiny",
+                                  tests=("ucs", "brazilian", "triaxial"), confining_mpa=CONFINING))
+    return diagnose(ds, BASE, DiagnosisOptions(fidelity="tiny", seeds=6, extend=True))
 
 
 @pytest.mark.slow

@@ -9,13 +9,13 @@ import numpy as np
 from rocklab.analysis.diagnosis import Diagnosis, MeasuredView, SimulatedSet, run_effects
 from rocklab.analysis.diagnosis.gain import cross_validated_gain
 from rocklab.analysis.diagnosis.report import write_diagnosis
-from rocklab.analysis.synthetic import blind_dataset, surrogate_runs
+from rocklab.analysis.synthetic import BlindProgramme, blind_dataset, surrogate_runs
 
 CONF = (10.0, 20.0, 30.0, 40.0, 50.0)
 
 
 def _diagnosis(tmp_path, reach: dict, **hidden) -> Diagnosis:
-    ds = blind_dataset(tmp_path / "data", seed=3, confinements=CONF, **hidden)
+    ds = blind_dataset(tmp_path / "data", BlindProgramme(confinements=CONF, **hidden), seed=3)
     meas = MeasuredView.from_dataset(ds)
     base = SimulatedSet({}, surrogate_runs(ucs_mpa=85.0, young_gpa=46.0, friction_angle_deg=34.0,
                                            confinements=CONF, seed=1), "surrogate")

@@ -9,8 +9,9 @@ import pytest
 from rocklab.analysis.diagnosis import MeasuredView, SimulatedSet, run_effects
 from rocklab.analysis.diagnosis.effects import (crack_closure_test, envelope_curvature_test, fit_closure,
                                       strength_ratio_test, strength_scatter_test)
-from rocklab.analysis.synthetic import (envelope_dataset, hoek_brown_sigma1, programme_dataset,
-                                        scatter_dataset, toe_curve, toe_dataset)
+from rocklab.analysis.synthetic import (ClosedFormProgramme, envelope_dataset, hoek_brown_sigma1,
+                                        programme_dataset, scatter_dataset, toe_curve,
+                                        toe_dataset)
 from rocklab.data.dataset import DatasetError, load_dataset
 
 LINEAR = toe_curve(0.0, 10.0, 40.0, 100.0, 0.0, 200, seed=0)  # the model's toe-free curve
@@ -246,13 +247,14 @@ def test_run_effects_names_exactly_the_hidden_curvature(tmp_path, paper_table5_r
 def test_programme_dataset_hides_a_toe_and_a_curvature_and_nothing_else(tmp_path, paper_table5_reach):
     # the data set benchmarks/diagnose_fast.py times: 3 curves, 12 triaxial + 3 UCS peaks
     conf = (10.0, 20.0, 35.0, 50.0)
-    ds = programme_dataset(tmp_path / "both", eps_c=3e-4, m_i=15.0, seed=0)
+    ds = programme_dataset(tmp_path / "both", ClosedFormProgramme(eps_c=3e-4, m_i=15.0), seed=0)
     assert sum(s.curve is not None for s in ds.specimens) == 3
     assert sum(s.test in ("ucs", "triaxial") for s in ds.specimens) == 15
     res = {r.effect: r.detected for r in run_effects(MeasuredView.from_dataset(ds), _fake_sim(conf=conf),
                                                  design_ranges=paper_table5_reach)}
     assert [e for e, d in res.items() if d] == ["crack_closure", "envelope_curvature"]
-    null = programme_dataset(tmp_path / "null", eps_c=0.0, m_i=None, seed=1, tensile_mpa=10.0)
+    null = programme_dataset(tmp_path / "null", ClosedFormProgramme(eps_c=0.0, m_i=None, tensile_mpa=10.0),
+                             seed=1)
     assert any(s.test == "brazilian" for s in null.specimens)
     res = {r.effect: r.detected for r in run_effects(MeasuredView.from_dataset(null), _fake_sim(conf=conf),
                                                  design_ranges=paper_table5_reach)}

@@ -52,14 +52,15 @@ def run() -> None:
     calibrated at this fidelity with these seeds (specs/barun_dolomite_parallel_bond_2026-12-13.yaml, the main job when it ran)."""
     import os
 
-    from rocklab.analysis.diagnosis import diagnose
+    from rocklab.analysis.diagnosis import DiagnosisOptions, diagnose
     from rocklab.analysis.diagnosis.extension_fits import ExtensionRun
     from rocklab.analysis.diagnosis.pipeline import fit_extensions
 
     os.chdir(REPO)  # the report names the data set relative to the repository
     log = lambda m: print(m, flush=True)  # noqa: E731
     c0, t0 = time.process_time(), time.perf_counter()
-    d = diagnose(DATASET, SPEC, fidelity=FIDELITY, seeds=SEEDS, rescale=False, log=log)
+    d = diagnose(DATASET, SPEC, DiagnosisOptions(fidelity=FIDELITY, seeds=SEEDS, rescale=False),
+                 log=log)
     d.material_source = f"material of {SPEC}"
     _write(d, time.process_time() - c0, time.perf_counter() - t0, "base")
     tests, conf = d.measured.tests_and_confinements()

@@ -42,8 +42,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from rocklab.analysis.diagnosis import diagnose
-from rocklab.analysis.synthetic import blind_dataset, programme_dataset
+from rocklab.analysis.diagnosis import DiagnosisOptions, diagnose
+from rocklab.analysis.synthetic import (BlindProgramme, ClosedFormProgramme, blind_dataset,
+                                        programme_dataset)
 from validation.report import fmt
 
 HERE = Path(__file__).parent
@@ -51,27 +52,34 @@ SIX_LEVELS = (10.0, 18.0, 26.0, 34.0, 42.0, 50.0)
 """Confinements [MPa] of ``hb20`` and ``null2``: 0.1–0.5 sigma_ci (100 MPa)."""
 
 
+def _two(**kw) -> BlindProgramme:
+    """A blind programme of 2 curves and 2 replicates per level (E 40 GPa) with ``kw``."""
+    return BlindProgramme(n_curves=2, replicates=2, young_gpa=40.0, **kw)
+
+
 def datasets(t: Path) -> dict:
     """The data sets, by name (closed form; see the module docstring)."""
     return {
-        "hb20": lambda: blind_dataset(t / "hb20", envelope_law="hoek_brown", envelope_shape=20.0,
-                                      n_curves=2, replicates=2, young_gpa=40.0, seed=13,
-                                      confinements=SIX_LEVELS),
-        "null2": lambda: blind_dataset(t / "null2", envelope_law="mohr_coulomb",
-                                       envelope_shape=40.0, n_curves=2, replicates=2,
-                                       young_gpa=40.0, seed=12, confinements=SIX_LEVELS),
-        "hb30": lambda: blind_dataset(t / "hb30", envelope_law="hoek_brown", envelope_shape=30.0,
-                                      n_curves=2, replicates=2, young_gpa=40.0, seed=14,
-                                      confinements=SIX_LEVELS),
-        "timing": lambda: programme_dataset(t / "timing", eps_c=3e-4, m_i=15.0, seed=0),
-        "hb2": lambda: blind_dataset(t / "hb2", envelope_law="hoek_brown", envelope_shape=15.0,
-                                     n_curves=2, replicates=2, young_gpa=40.0, seed=11),
-        "hb20_10seeds": lambda: blind_dataset(t / "hb20s", envelope_law="hoek_brown",
-                                              envelope_shape=20.0, n_curves=2, replicates=2,
-                                              young_gpa=40.0, seed=13, confinements=SIX_LEVELS),
+        "hb20": lambda: blind_dataset(t / "hb20", _two(envelope_law="hoek_brown",
+                                                       envelope_shape=20.0,
+                                                       confinements=SIX_LEVELS), seed=13),
+        "null2": lambda: blind_dataset(t / "null2", _two(envelope_law="mohr_coulomb",
+                                                         envelope_shape=40.0,
+                                                         confinements=SIX_LEVELS), seed=12),
+        "hb30": lambda: blind_dataset(t / "hb30", _two(envelope_law="hoek_brown",
+                                                       envelope_shape=30.0,
+                                                       confinements=SIX_LEVELS), seed=14),
+        "timing": lambda: programme_dataset(t / "timing", ClosedFormProgramme(eps_c=3e-4, m_i=15.0),
+                                            seed=0),
+        "hb2": lambda: blind_dataset(t / "hb2", _two(envelope_law="hoek_brown",
+                                                     envelope_shape=15.0), seed=11),
+        "hb20_10seeds": lambda: blind_dataset(t / "hb20s", _two(envelope_law="hoek_brown",
+                                                                envelope_shape=20.0,
+                                                                confinements=SIX_LEVELS),
+                                              seed=13),
         **{f"hb30_s{k}": (lambda k=k: blind_dataset(
-            t / f"hb30_s{k}", envelope_law="hoek_brown", envelope_shape=30.0, n_curves=2,
-            replicates=2, young_gpa=40.0, seed=k, confinements=SIX_LEVELS))
+            t / f"hb30_s{k}", _two(envelope_law="hoek_brown", envelope_shape=30.0,
+                                   confinements=SIX_LEVELS), seed=k))
            for k in range(15, 27)},
     }
 
@@ -115,7 +123,8 @@ def main() -> None:
                 if (args.sets and name not in args.sets) or name in done:
                     continue
                 t0, c0 = time.perf_counter(), time.process_time()
-                d = diagnose(make(), None, fidelity=args.fidelity, seeds=SEEDS.get(name),
+                d = diagnose(make(), None, DiagnosisOptions(fidelity=args.fidelity,
+                                                            seeds=SEEDS.get(name)),
                              log=lambda m: print(f"[{name}] {m}", flush=True))
                 r = next(x for x in d.results if x.effect == "envelope_curvature")
                 ev = r.evidence

@@ -92,19 +92,19 @@ def measure(mu: float, seeds: list[int], sim_seeds: int) -> dict:
 
     import numpy as np
 
-    from rocklab.analysis.diagnosis import diagnose
-    from rocklab.analysis.synthetic import engine_dataset
+    from rocklab.analysis.diagnosis import DiagnosisOptions, diagnose
+    from rocklab.analysis.synthetic import EngineLab, engine_dataset
 
     cpu0 = time.process_time()
     folder = folder_for(mu)
     if folder.exists():
         shutil.rmtree(folder)
     folder.mkdir(parents=True)
-    ds = engine_dataset(folder / "data", dict(BASE, rolling_friction=mu), seeds=seeds,
-                        fidelity="fast", tests=("ucs", "brazilian", "triaxial"),
-                        confining_mpa=CONFINING,
+    ds = engine_dataset(folder / "data", dict(BASE, rolling_friction=mu),
+                        EngineLab(seeds=seeds, fidelity="fast",
+                                  tests=("ucs", "brazilian", "triaxial"), confining_mpa=CONFINING),
                         name=f"engine-rolling-friction-{mu:g}".replace(".", "p"))
-    d = diagnose(ds, BASE, fidelity="fast", seeds=sim_seeds, extend=False)
+    d = diagnose(ds, BASE, DiagnosisOptions(fidelity="fast", seeds=sim_seeds, extend=False))
     save_simulated(d.simulated, folder / "simulated.json")
     checks = {r.effect: check_record(r) for r in d.results}
     sim_theta = [float(x) for x in d.simulated.friction_angles()]
@@ -126,14 +126,14 @@ def extend(mu: float, sim_seeds: int, workers: int) -> dict:
     on the findings the diagnosis makes itself (not on one handed to it)."""
     from concurrent.futures import ProcessPoolExecutor
 
-    from rocklab.analysis.diagnosis import diagnose
+    from rocklab.analysis.diagnosis import DiagnosisOptions, diagnose
     from rocklab.data.dataset import load_dataset
 
     cpu0 = time.process_time()
     t0 = time.perf_counter()
     with ProcessPoolExecutor(workers) as pool:
-        d = diagnose(load_dataset(folder_for(mu) / "data"), BASE, fidelity="fast",
-                     seeds=sim_seeds, extend=True, executor=pool,
+        d = diagnose(load_dataset(folder_for(mu) / "data"), BASE,
+                     DiagnosisOptions(fidelity="fast", seeds=sim_seeds, extend=True), executor=pool,
                      log=lambda m: print(f"[mu {mu:g}] {m}", flush=True))
     keep = ("effect", "findings", "contact_model", "parameters", "held_out_gain",
             "held_out_gain_ci", "verdict", "cross_validation", "fit", "held_out")

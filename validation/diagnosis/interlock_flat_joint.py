@@ -53,20 +53,21 @@ def measure(sim_seeds: int) -> dict:
 
     import numpy as np
 
-    from rocklab.analysis.diagnosis import diagnose
-    from rocklab.analysis.synthetic import engine_dataset
+    from rocklab.analysis.diagnosis import DiagnosisOptions, diagnose
+    from rocklab.analysis.synthetic import EngineLab, engine_dataset
 
     cpu0 = time.process_time()
     if FOLDER.exists():
         shutil.rmtree(FOLDER)
     FOLDER.mkdir(parents=True)
     material, genesis = rock()
-    ds = engine_dataset(FOLDER / "data", material, seeds=SEEDS, fidelity="fast",
-                        tests=("ucs", "brazilian", "triaxial"),
-                        confining_mpa=interlock_fast.CONFINING, model="flat_joint",
-                        genesis=genesis, name="engine-flat-joint-barun")
+    ds = engine_dataset(FOLDER / "data", material,
+                        EngineLab(seeds=SEEDS, fidelity="fast",
+                                  tests=("ucs", "brazilian", "triaxial"),
+                                  confining_mpa=interlock_fast.CONFINING, model="flat_joint",
+                                  genesis=genesis), name="engine-flat-joint-barun")
     cpu_data = time.process_time() - cpu0
-    d = diagnose(ds, BASE, fidelity="fast", seeds=sim_seeds, extend=False)
+    d = diagnose(ds, BASE, DiagnosisOptions(fidelity="fast", seeds=sim_seeds, extend=False))
     interlock_fast.save_simulated(d.simulated, FOLDER / "simulated.json")
     sim_theta = [float(x) for x in d.simulated.friction_angles()]
     return {"rock": "flat_joint", "material": material, "genesis": genesis,

@@ -48,7 +48,8 @@ from pathlib import Path
 import numpy as np
 
 from rocklab.analysis.diagnosis import CATALOGUE, MeasuredView, SimulatedSet, run_effects
-from rocklab.analysis.synthetic import blind_dataset, simulated_side_seed, surrogate_runs
+from rocklab.analysis.synthetic import (BlindProgramme, blind_dataset, simulated_side_seed,
+                                        surrogate_runs)
 from validation.materials import BASE
 
 HERE = Path(__file__).parent
@@ -172,7 +173,7 @@ def realise(work: Path, key: str, seed: int, kw: dict) -> dict:
     rng = np.random.default_rng(90_000 + seed)
     mis = [1.0 + rng.choice([-1.0, 1.0]) * rng.uniform(0.10, 0.20) for _ in range(3)]
     if BASELINE is None:
-        ds = blind_dataset(work / f"{key}_{seed}", seed=seed, confinements=CONF, **kw)
+        ds = blind_dataset(work / f"{key}_{seed}", BlindProgramme(confinements=CONF, **kw), seed=seed)
         runs = surrogate_runs(ucs_mpa=100.0 * mis[0], young_gpa=40.0 * mis[1],
                               friction_angle_deg=40.0 * mis[2], confinements=CONF, seeds=6,
                               seed_cov=SEED_COV, tensile_mpa=10.0 if kw.get("n_tensile") else None,
@@ -184,10 +185,10 @@ def realise(work: Path, key: str, seed: int, kw: dict) -> dict:
             kw["envelope_shape"] = b["friction_angle_deg"] * mis[2]
         if kw.get("scatter_cov") == SEED_COV:
             kw["scatter_cov"] = b["seed_cov"]
-        ds = blind_dataset(work / f"{key}_{seed}", seed=seed, confinements=b["confinements"],
-                           ucs_mpa=b["ucs_mpa"] * mis[0], young_gpa=b["young_gpa"] * mis[1],
-                           tensile_mpa=b["tensile_mpa"] * mis[0],
-                           sigma_c_mpa=kw.pop("sigma_c_mpa", 20.0) * b["ucs_mpa"] / 100.0, **kw)
+        ds = blind_dataset(work / f"{key}_{seed}", BlindProgramme(
+            confinements=b["confinements"], ucs_mpa=b["ucs_mpa"] * mis[0],
+            young_gpa=b["young_gpa"] * mis[1], tensile_mpa=b["tensile_mpa"] * mis[0],
+            sigma_c_mpa=kw.pop("sigma_c_mpa", 20.0) * b["ucs_mpa"] / 100.0, **kw), seed=seed)
         runs = b["runs"]
     res = run_effects(MeasuredView.from_dataset(ds), SimulatedSet({}, runs, "surrogate"),
                       alpha=max(ALPHAS))

@@ -22,7 +22,7 @@ from pathlib import Path
 
 from scipy import stats
 
-from rocklab.analysis.diagnosis import diagnose
+from rocklab.analysis.diagnosis import DiagnosisOptions, diagnose
 from rocklab.analysis.diagnosis.report import answer_lines, write_diagnosis
 from rocklab.data.dataset import load_dataset
 from validation.report import fmt
@@ -36,7 +36,7 @@ def run(rock: str, fidelity: str, seeds: int | None) -> None:
     ds = load_dataset(folder)
     t0 = time.perf_counter()
     cpu0 = time.process_time()
-    d = diagnose(ds, None, fidelity=fidelity, seeds=seeds, extend=True,
+    d = diagnose(ds, None, DiagnosisOptions(fidelity=fidelity, seeds=seeds, extend=True),
                  log=lambda m: print(f"[{rock}] {m}", flush=True))
     wall, cpu = time.perf_counter() - t0, time.process_time() - cpu0
     out = HERE / f"{rock}_{fidelity}"

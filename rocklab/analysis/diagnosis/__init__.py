@@ -23,11 +23,13 @@ from rocklab.analysis.diagnosis.catalogue import (CATALOGUE, FLAT_JOINT, Effect,
 from rocklab.analysis.diagnosis.checks import CheckContext
 from rocklab.analysis.diagnosis.extension_fits import CLOSURE_CRACK_FRACTION, ExtensionRun
 from rocklab.analysis.diagnosis.measured import MeasuredView
-from rocklab.analysis.diagnosis.pipeline import DEFAULT_SEEDS, Diagnosis, diagnose, run_effects
+from rocklab.analysis.diagnosis.pipeline import (DEFAULT_SEEDS, Diagnosis, DiagnosisOptions,
+                                                 diagnose, run_effects)
 from rocklab.analysis.diagnosis.report import report_markdown, write_diagnosis, write_figures
 from rocklab.analysis.diagnosis.simulation import SimulatedSet, simulate_seed
 
-__all__ = ["simulate_seed", "SimulatedSet", "MeasuredView", "Diagnosis", "diagnose",
+__all__ = ["simulate_seed", "SimulatedSet", "MeasuredView", "Diagnosis", "DiagnosisOptions",
+           "diagnose",
            "run_effects", "DEFAULT_SEEDS", "CATALOGUE", "Effect",
            "Extension", "ExtensionRun", "FLAT_JOINT", "get_effect",
            "register_effect", "CheckContext", "CLOSURE_CRACK_FRACTION", "report_markdown",

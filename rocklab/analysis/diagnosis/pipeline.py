@@ -15,7 +15,9 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import Callable, Optional, Sequence, Union
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from rocklab.analysis.calibration import FIDELITY, CalibrationOptions, Calibrator
 from rocklab.analysis.diagnosis.catalogue import CATALOGUE, get_effect
@@ -148,11 +150,60 @@ class Diagnosis:
         return jsonable(doc)
 
 
-def diagnose(dataset, material: dict | str | Path | None = None, *, fidelity: str = "fast",
-             seeds: Sequence[int] | int | None = None, extend: bool = False,
-             rescale: bool = True, alpha: float = 0.01, executor=None,
-             calibration_iterations: int = 6, design_ranges: dict | None = None,
-             model: str | None = None, genesis: dict | None = None,
+class DiagnosisOptions(BaseModel):
+    """How a diagnosis simulates and tests: validated once, where a user gives them (the
+    ``diagnose`` command's options, or a caller's), then trusted by :func:`diagnose`.
+
+    Field names are the command's options (``--fidelity`` is ``fidelity``), so an error names
+    the option at fault.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    fidelity: str = Field("fast", description="specimen size of the simulations: tiny, fast, "
+                                              "standard or paper")
+    seeds: Optional[Union[int, tuple[int, ...]]] = Field(
+        None, description="packing seeds (replicates of the simulation); an int is a count. "
+                          "Default DEFAULT_SEEDS for the fidelity (at least as many as the "
+                          "largest replicate group)")
+    extend: bool = Field(False, description="for each finding switch its extension on, fit its "
+                                            "parameter and report the gain")
+    rescale: bool = Field(True, description="with a given material, first apply the exact "
+                                            "scalings (moduli to E, bond strengths to the UCS) "
+                                            "from one simulation round, so calibration level "
+                                            "does not pose as an effect")
+    alpha: float = Field(0.01, description="family-wise significance level of the diagnosis "
+                                           "(Holm across the effects checked) [-], in (0, 0.5)")
+    calibration_iterations: int = Field(6, ge=1, description="Newton iterations of the "
+                                                             "calibration without a material")
+    design_ranges: Optional[dict] = Field(None, description="the reach of the simulated "
+                                                            "designs per effect (default: the "
+                                                            "measured reach tables)")
+    model: Optional[str] = Field(None, description="contact model of a material dict (default "
+                                                   "parallel_bond); a run spec names its own")
+    genesis: Optional[dict] = Field(
+        None, description="specimen genesis options (rocklab.genesis.specimen.GENESIS_FIELDS) "
+                          "of every simulated seed; a run spec gives its specimens'. With "
+                          "options other than the defaults the measured reach tables (default "
+                          "genesis) are not used: only the simulation decides")
+
+    @field_validator("fidelity")
+    @classmethod
+    def _fidelity(cls, v: str) -> str:
+        if v not in FIDELITY:
+            raise ValueError(f"must be one of {', '.join(FIDELITY)}")
+        return v
+
+    @field_validator("alpha")
+    @classmethod
+    def _alpha(cls, v: float) -> float:
+        if not 0 < v < 0.5:
+            raise ValueError("must be in (0, 0.5)")
+        return v
+
+
+def diagnose(dataset, material: dict | str | Path | None = None,
+             options: DiagnosisOptions = DiagnosisOptions(), *, executor=None,
              log: Callable[[str], None] = lambda m: None) -> Diagnosis:
     """Diagnose a measured data set against the base bonded-particle model.
 
@@ -161,32 +212,22 @@ def diagnose(dataset, material: dict | str | Path | None = None, *, fidelity: st
     dataset : str, Path or LabDataset
         The measured data set.
     material : dict, str or Path, optional
-        Parameters of the contact model ``model``, or a run-spec YAML whose ``material:`` (its
-        ``model``) and specimen genesis options are used. Without it the base model (a parallel
-        bond) is calibrated first (:class:`~rocklab.analysis.calibration.Calibrator`).
-    model : str, optional
-        Contact model of a ``material`` dict (default ``parallel_bond``); a run spec names its own.
-    genesis : dict, optional
-        Specimen genesis options (:data:`rocklab.genesis.specimen.GENESIS_FIELDS`) of every
-        simulated seed; a run spec gives its specimens'. With options other than the defaults
-        the measured reach tables (default genesis) are not used: only the simulation decides.
-    fidelity : {"tiny", "fast", "standard", "paper"}
-        Specimen size of the simulations.
-    seeds : int or sequence of int, optional
-        Packing seeds (replicates of the simulation); an int is a count. Default
-        :data:`DEFAULT_SEEDS` for the fidelity (at least as many as the largest replicate group).
-    extend : bool
-        For each finding switch its extension on, fit its parameter and report the gain.
-    rescale : bool
-        With a given material, first apply the exact scalings (moduli to E, bond strengths to
-        the UCS) from one simulation round, so calibration level does not pose as an effect.
-    alpha : float
-        Family-wise significance level of the diagnosis (Holm across the effects checked).
+        Parameters of the contact model ``options.model``, or a run-spec YAML whose
+        ``material:`` (its ``model``) and specimen genesis options are used. Without it the base
+        model (a parallel bond) is calibrated first
+        (:class:`~rocklab.analysis.calibration.Calibrator`).
+    options : DiagnosisOptions
+        Fidelity, seeds, extensions, rescaling, significance level, calibration iterations,
+        design ranges, and the model and genesis of a ``material`` dict.
+    executor : concurrent.futures.Executor, optional
+        Where the simulated seeds run (``None``: here, one after the other).
+    log : callable
+        Progress messages.
     """
+    o = options
+    fidelity, seeds, rescale, model, genesis = o.fidelity, o.seeds, o.rescale, o.model, o.genesis
     t0 = time.perf_counter()
     n0 = tests_simulated()
-    if fidelity not in FIDELITY:
-        raise ValueError(f"fidelity must be one of {', '.join(FIDELITY)} (got {fidelity!r})")
     ds = dataset if isinstance(dataset, LabDataset) else load_dataset(dataset)
     meas = MeasuredView.from_dataset(ds)
     tests, conf = meas.tests_and_confinements()
@@ -207,7 +248,7 @@ def diagnose(dataset, material: dict | str | Path | None = None, *, fidelity: st
         log(f"calibrating to {sorted(targets)} at {fidelity} fidelity ...")
         cal = Calibrator(targets, CalibrationOptions(
             seeds=tuple(seeds[:3]), fidelity=fidelity, confining_mpa=conf or (5.0, 10.0, 20.0),
-            max_iterations=calibration_iterations, search="newton"), executor=executor,
+            max_iterations=o.calibration_iterations, search="newton"), executor=executor,
             log=log)
         res = cal.run()
         params = dict(res.final.params)
@@ -241,10 +282,10 @@ def diagnose(dataset, material: dict | str | Path | None = None, *, fidelity: st
                                      if new[k] != params[k]))
             params = new
             sim = simulate(params, **run_set)
-    results = run_effects(meas, sim, alpha, design_ranges)
+    results = run_effects(meas, sim, o.alpha, o.design_ranges)
     diag = Diagnosis(dataset_label(ds), fidelity, seeds, params,
                      source, results, sim, meas, calibration=calibration, notes=notes)
-    if extend:
+    if o.extend:
         run = ExtensionRun(meas, params, seeds, fidelity, tests, conf, executor, log, genesis,
                            sim, model)
         diag.extensions.extend(fit_extensions(diag.findings, run, diag.extended))
