@@ -603,6 +603,7 @@ class LabDataset(BaseModel):
         Returns
         -------
         Curve
+            The specimen's curve, read from its CSV file once and then kept.
 
         Raises
         ------
@@ -934,6 +935,7 @@ class Curve:
         Returns
         -------
         Curve
+            The checked curve (strains [-], stresses [MPa]).
 
         Raises
         ------

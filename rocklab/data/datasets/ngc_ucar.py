@@ -4,9 +4,22 @@ The files (LuisArlegui/new_griffith_ucar_combined_failure_criterion, ``data/*.cs
 the dataset identifier, line 2 the units (``MPa``), line 3 the header ``sigma3,sigma1``, then
 one row per test, the principal stresses at failure (sigma1 >= sigma3, compression positive).
 Only conventional triaxial compression rows become specimens (``test: triaxial``,
-``confining_mpa`` = sigma3, ``peak_stress_mpa`` = sigma1); each data set's ``convert.py`` says
-which rows those are and why. Besides the file, :func:`convert` prints the diagnostics its
+``confining_mpa`` = sigma3, ``peak_stress_mpa`` = sigma1); :data:`DATASETS` says
+which rows those are (each data set's NOTES.md why). Besides the file, :func:`convert` prints the diagnostics its
 NOTES.md quotes: the rows, and Mohr-Coulomb and Hoek-Brown fits of each fit set.
+
+Tension is negative. No specimen ids, sizes or curves are given. A file mixes two kinds of
+tests (each data set's NOTES.md):
+
+* conventional triaxial compression (sigma2 = sigma3 = confining pressure, sigma1 = axial):
+  the sigma3 column holds the round confining-pressure values;
+* triaxial extension / extension-fracture tests (sigma1 = sigma2 = confining pressure,
+  sigma3 = axial stress, often tensile): the sigma1 column holds the round confining values.
+
+Only the compression rows can be expressed in ``dataset.yaml``. The extension rows are kept in
+``original/`` and summarised in NOTES.md; they are not written as ``triaxial`` or
+``brazilian`` specimens. No unit or sign conversion is needed (MPa, compression positive in
+both).
 """
 from __future__ import annotations
 
@@ -86,3 +99,51 @@ def convert(folder, original, *, name, rock, source, n_rows, compression_rows, f
         o = np.argsort(s3)
         ds = np.diff(s3[o]); m = ds > 0
         print("   local slopes dsigma1/dsigma3:", np.round((np.diff(s1[o])[m] / ds[m]), 2).tolist())
+
+
+#: the Toolkit repository and the commit every file was read at
+REPOSITORY = "LuisArlegui/new_griffith_ucar_combined_failure_criterion"
+COMMIT = "84e65149ce6345232cc97d8dc588f76d96f7cc7c"
+
+
+def _source(who: str, original: str) -> str:
+    """The ``source:`` of a data set compiled by Úcar et al. 2026 from ``data/<original>``."""
+    return (f"{who}, as compiled in Úcar, Arlegui, Belandria & Simón 2026, J. Struct. Geol. "
+            f"211:105782 (doi:10.1016/j.jsg.2026.105782); file data/{original} of {REPOSITORY} "
+            f"(commit {COMMIT}), MIT License (declared in README.md and CITATION.cff; no LICENSE "
+            "file among the files read), Copyright: repository authors R. Úcar, L. Arlegui, N. "
+            "Belandria, J.L. Simón (no explicit copyright line in the files read)")
+
+
+def _toolkit_file(original: str, rock: str, compiled: str, compression_rows: list[int],
+                  more_fit_sets: dict | None = None, n_rows: int = 19) -> dict:
+    """The arguments of :func:`convert` for the Toolkit file ``data/<original>``: its name in
+    lower case with dashes, the source of ``compiled`` (who measured what), every compression
+    row fitted, and ``more_fit_sets`` {label: rows} besides."""
+    return dict(original=original, name=original.removesuffix(".csv").lower().replace("_", "-"),
+                rock=rock, n_rows=n_rows, compression_rows=compression_rows,
+                source=_source(f"{compiled}; full reference not given in the repository)",
+                               original),
+                fit_sets={"all compression": compression_rows, **(more_fit_sets or {})})
+
+
+#: the data sets converted from a Toolkit file, by folder (the arguments of :func:`convert`);
+#: each one's NOTES.md says why its compression rows are those
+DATASETS = {
+    # compression rows: sigma3 = 0.1, 5, 10, 15, 20, 30, 40, 50 (round -> confining pressure)
+    "carrara_marble": _toolkit_file("Carrara_marble_McCormick_Rutter_2022.csv", "marble",
+                                    "McCormick & Rutter 2022 (Carrara marble",
+                                    list(range(11, 19)), {"sigma3 <= 20 MPa": list(range(11, 16))}),
+    # compression rows: sigma3 = 5, 10, 11.5, 20, 30, 40, 50, 60
+    "dunnville_sandstone": _toolkit_file("Dunnville_Sandstone_Tarokh_2022.csv", "sandstone",
+                                         "Tarokh et al. 2022 (Dunnville sandstone",
+                                         list(range(11, 19))),
+}
+
+
+def main(dataset: str) -> None:
+    """Convert the data set in the folder ``dataset`` (a key of :data:`DATASETS`) beside this
+    module: its ``original/`` file into its ``dataset.yaml``, printing the diagnostics."""
+    entry = dict(DATASETS[dataset])
+    convert(os.path.join(os.path.dirname(os.path.abspath(__file__)), dataset),
+            entry.pop("original"), **entry)
