@@ -436,29 +436,32 @@ _TYPE_WORDS = {
 }
 
 
+#: pydantic's bound errors: the words and the context key of the bound
+_BOUND_WORDS = {
+    "greater_than": ("must be >", "gt"), "greater_than_equal": ("must be >=", "ge"),
+    "less_than": ("must be <", "lt"), "less_than_equal": ("must be <=", "le"),
+    "multiple_of": ("must be a multiple of", "multiple_of"),
+}
+#: pydantic's length errors: the words, the context key of the length and what is counted
+_LENGTH_WORDS = {
+    "string_too_short": ("must have at least", "min_length", "character(s)"),
+    "string_too_long": ("must have at most", "max_length", "character(s)"),
+    "too_short": ("must have at least", "min_length", "item(s)"),
+    "too_long": ("must have at most", "max_length", "item(s)"),
+}
+
+
 def _message(err: Mapping[str, Any]) -> str:
     """A short message for one pydantic error (without the location)."""
     typ = err.get("type", "")
     ctx = err.get("ctx") or {}
     msg = str(err.get("msg", ""))
-    if typ == "greater_than":
-        text = f"must be > {_num(ctx.get('gt'))}"
-    elif typ == "greater_than_equal":
-        text = f"must be >= {_num(ctx.get('ge'))}"
-    elif typ == "less_than":
-        text = f"must be < {_num(ctx.get('lt'))}"
-    elif typ == "less_than_equal":
-        text = f"must be <= {_num(ctx.get('le'))}"
-    elif typ == "multiple_of":
-        text = f"must be a multiple of {_num(ctx.get('multiple_of'))}"
-    elif typ == "string_too_short":
-        text = f"must have at least {ctx.get('min_length')} character(s)"
-    elif typ == "string_too_long":
-        text = f"must have at most {ctx.get('max_length')} character(s)"
-    elif typ == "too_short":
-        text = f"must have at least {ctx.get('min_length')} item(s)"
-    elif typ == "too_long":
-        text = f"must have at most {ctx.get('max_length')} item(s)"
+    if typ in _BOUND_WORDS:
+        words, key = _BOUND_WORDS[typ]
+        text = f"{words} {_num(ctx.get(key))}"
+    elif typ in _LENGTH_WORDS:
+        words, key, unit = _LENGTH_WORDS[typ]
+        text = f"{words} {ctx.get(key)} {unit}"
     elif typ == "string_pattern_mismatch":
         text = f"must match the pattern {ctx.get('pattern')!r}"
     elif typ in ("literal_error", "enum"):
