@@ -237,6 +237,17 @@ def _assert_agree(ours: pd.DataFrame, ref: pd.DataFrame, response: str, rtol: fl
 # ---------------------------------------------------------------------------------------------
 # the plugin
 # ---------------------------------------------------------------------------------------------
+class TableParams(BaseModel):
+    """The parameters every analysis of a study table takes: which columns are the factors and
+    the responses, and the significance level."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    factors: list[str] | None = Field(None, description="Factor columns (default: inferred)")
+    responses: list[str] | None = Field(None, description="Response columns (default: inferred)")
+    alpha: float = Field(0.05, gt=0.0, lt=1.0, description="Significance level [-]")
+
+
 class AnovaAnalysis:
     """Main-effects multifactor ANOVA of a sweep table (Dang et al. 2021, section 3.4).
 
@@ -253,14 +264,8 @@ class AnovaAnalysis:
     name: ClassVar[str] = "anova"
     requires: ClassVar[frozenset[str]] = frozenset()
 
-    class Params(BaseModel):
+    class Params(TableParams):
         """Parameters of :class:`AnovaAnalysis`."""
-
-        model_config = ConfigDict(extra="forbid", frozen=True)
-
-        factors: list[str] | None = Field(None, description="Factor columns (default: inferred)")
-        responses: list[str] | None = Field(None, description="Response columns (default: inferred)")
-        alpha: float = Field(0.05, gt=0.0, lt=1.0, description="Significance level [-]")
 
     def run(self, table: pd.DataFrame, params: "AnovaAnalysis.Params | dict | None" = None) -> dict[str, Any]:
         """Run the ANOVA on every response; see the class docstring for the returned shape."""

@@ -31,9 +31,10 @@ from typing import Any, ClassVar, Literal
 
 import numpy as np
 import pandas as pd
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
-from rocklab.analysis.anova import AnovaAnalysis, _q, resolve_columns, significant_factors
+from rocklab.analysis.anova import (AnovaAnalysis, TableParams, _q, resolve_columns,
+                                   significant_factors)
 
 __all__ = ["RegressionAnalysis", "FORMS", "PUBLISHED_FORMS", "fit_terms", "fit_published_forms",
            "term_name"]
@@ -175,14 +176,9 @@ class RegressionAnalysis:
     name: ClassVar[str] = "regression"
     requires: ClassVar[frozenset[str]] = frozenset()
 
-    class Params(BaseModel):
+    class Params(TableParams):
         """Parameters of :class:`RegressionAnalysis`."""
 
-        model_config = ConfigDict(extra="forbid", frozen=True)
-
-        factors: list[str] | None = Field(None, description="Factor columns (default: inferred)")
-        responses: list[str] | None = Field(None, description="Response columns (default: inferred)")
-        alpha: float = Field(0.05, gt=0.0, lt=1.0, description="Significance level [-]")
         significant_only: bool = Field(True, description="Regress only on ANOVA-significant factors")
         criterion: Literal["aic", "bic"] = Field("bic", description="Criterion choosing term forms")
 
