@@ -99,6 +99,20 @@ def _strain_of(curves: dict, prefix: str, n: int) -> np.ndarray | None:
     return None
 
 
+def _origin_axes(ax, xlabel: str, ylabel: str, title: str, legend_size: str | None = None):
+    """Label, title and grid a plot whose axes both start at 0, with a legend of
+    ``legend_size`` top left if one is asked for and anything is labelled; returns ``ax``."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.set_xlim(left=0)
+    ax.set_ylim(bottom=0)
+    if legend_size is not None and ax.get_legend_handles_labels()[0]:
+        ax.legend(loc="upper left", fontsize=legend_size)
+    return ax
+
+
 def plot_stress_strain(result: TestResult, ax=None):
     """Axial stress [MPa] against axial strain, per stage; lateral strain on a twin axis."""
     if ax is None:
@@ -125,12 +139,8 @@ def plot_stress_strain(result: TestResult, ax=None):
             (h2,) = twin.plot(eps * 100.0, np.asarray(curves[lat_key], dtype=float) * 100.0,
                               color=colour, lw=1.0, ls="--", label=f"{label}lateral strain")
             handles.append(h2)
-    ax.set_xlabel("axial strain [%] (compression +)")
-    ax.set_ylabel("axial stress [MPa] (compression +)")
-    ax.set_title(f"{result.test}: stress–strain")
-    ax.grid(True, alpha=0.3)
-    ax.set_xlim(left=0)
-    ax.set_ylim(bottom=0)
+    _origin_axes(ax, "axial strain [%] (compression +)", "axial stress [MPa] (compression +)",
+                 f"{result.test}: stress–strain")
     if handles:  # on the top-most axes, so no curve hides it
         (twin or ax).legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.13),
                             ncol=2 if len(handles) > 1 else 1, fontsize="small", frameon=False)
@@ -158,15 +168,9 @@ def plot_crack_counts(result: TestResult, ax=None):
                 continue
             ax.plot(eps * 100.0, n, color=colour, ls=ls, lw=1.5,
                     label=f"{label}: {mode}" if multi else mode)
-    ax.set_xlabel("axial strain [%] (compression +)")
-    ax.set_ylabel("number of cracks (broken bonds) [-]")
-    ax.set_title(f"{result.test}: cracks by mode")
-    ax.grid(True, alpha=0.3)
-    ax.set_xlim(left=0)
-    ax.set_ylim(bottom=0)
-    if ax.get_legend_handles_labels()[0]:
-        ax.legend(loc="upper left", fontsize="small")
-    return ax
+    return _origin_axes(ax, "axial strain [%] (compression +)",
+                        "number of cracks (broken bonds) [-]", f"{result.test}: cracks by mode",
+                        "small")
 
 
 def _crack_pairs(frame: Frame, cracks: dict | None) -> dict:
@@ -343,15 +347,8 @@ def plot_envelope(result: TestResult, ax=None, summary: dict | None = None,
         _mc_line(ax, float(measured.get("friction_angle_deg", math.nan)),
                  float(measured.get("cohesion_mpa", math.nan)), top, "--", "tab:red",
                  "measured Mohr–Coulomb")
-    ax.set_xlabel("confining stress σ₃ [MPa]")
-    ax.set_ylabel("peak axial stress σ₁ [MPa]")
-    ax.set_title(f"{result.test}: strength envelope")
-    ax.set_xlim(left=0)
-    ax.set_ylim(bottom=0)
-    ax.grid(True, alpha=0.3)
-    if ax.get_legend_handles_labels()[0]:
-        ax.legend(loc="upper left", fontsize="small")
-    return ax
+    return _origin_axes(ax, "confining stress σ₃ [MPa]", "peak axial stress σ₁ [MPa]",
+                        f"{result.test}: strength envelope", "small")
 
 
 def plot_brazilian_load(result: TestResult, ax=None):
@@ -367,12 +364,8 @@ def plot_brazilian_load(result: TestResult, ax=None):
     ts = b["tensile_strength_mpa"]
     ax.plot([b["peak_displacement_mm"]], [b["peak_load_kn_per_m"]], "*", color="tab:red", ms=12,
             label=f"P_max = {b['peak_load_kn_per_m']:.4g} kN/m: σt = 2P/(πDt) = {ts:.4g} MPa")
-    ax.set_xlabel(f"diametral displacement [mm] (D = {b['diameter_mm']:.3g} mm)")
-    ax.set_ylabel("load P per unit thickness [kN/m]")
-    ax.set_title(f"{result.test}: load–displacement")
-    ax.grid(True, alpha=0.3)
-    ax.set_xlim(left=0)
-    ax.set_ylim(bottom=0)
+    _origin_axes(ax, f"diametral displacement [mm] (D = {b['diameter_mm']:.3g} mm)",
+                 "load P per unit thickness [kN/m]", f"{result.test}: load–displacement")
     d_m = b["diameter_mm"] / 1e3
     if d_m > 0 and math.isfinite(d_m):
         # sigma_t [MPa] = 2 P [kN/m] 1e3 / (pi D [m]) / 1e6
@@ -522,15 +515,8 @@ def plot_mohr(result: TestResult, ax=None, summary: dict | None = None,
         ax.plot(xs, coh + xs * math.tan(math.radians(phi)), color="k", lw=1.4,
                 label=f"Mohr–Coulomb τ = C + σ tan θ: θ = {phi:.1f}°, C = {coh:.3g} MPa")
     ax.set_aspect("equal", adjustable="box")
-    ax.set_xlabel("normal stress σ [MPa]")
-    ax.set_ylabel("shear stress τ [MPa]")
-    ax.set_title(f"{result.test}: Mohr circles at peak")
-    ax.set_xlim(left=0)
-    ax.set_ylim(bottom=0)
-    ax.grid(True, alpha=0.3)
-    if ax.get_legend_handles_labels()[0]:
-        ax.legend(loc="upper left", fontsize="x-small")
-    return ax
+    return _origin_axes(ax, "normal stress σ [MPa]", "shear stress τ [MPa]",
+                        f"{result.test}: Mohr circles at peak", "x-small")
 
 
 def save_figure(fig, stem: str | os.PathLike, formats=("png", "svg")) -> list[Path]:

@@ -245,12 +245,19 @@ def write_finding_figures(d: Diagnosis, out: Path) -> list[Path]:
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7)
         fig.text(0.01, 0.01, caps[r.effect], fontsize=6.5, wrap=True, va="bottom")
-        fig.tight_layout(rect=(0, 0.14, 1, 1))
-        p = out / f"finding_{r.effect}.png"
-        fig.savefig(p, dpi=110)
-        plt.close(fig)
-        files.append(p)
+        files.append(_save(fig, out / f"finding_{r.effect}.png", rect=(0, 0.14, 1, 1)))
     return files
+
+
+def _save(fig, path: Path, rect=None) -> Path:
+    """Lay ``fig`` out (within ``rect`` of the figure, default all of it), write it to ``path``
+    (PNG, 110 dpi), close it; returns ``path``."""
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout(rect=rect)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
 
 
 def write_figures(d: Diagnosis, out: Path) -> list[Path]:
@@ -276,11 +283,7 @@ def write_figures(d: Diagnosis, out: Path) -> list[Path]:
         ax.set_xticks(range(len(pairs)), [n for n, _, _ in pairs])
         ax.set_ylabel("simulated mean / measured")
         ax.set_title(f"summary values ({d.fidelity} fidelity, {len(sim.seeds)} seeds)")
-        fig.tight_layout()
-        p = out / "summary.png"
-        fig.savefig(p, dpi=110)
-        plt.close(fig)
-        files.append(p)
+        files.append(_save(fig, out / "summary.png"))
     sc = sim.ucs_curves()
     if m.ucs_curves and sc:
         fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
@@ -310,11 +313,7 @@ def write_figures(d: Diagnosis, out: Path) -> list[Path]:
         ax[1].set_ylabel("strain residual minus its straight part [µε]")
         ax[1].set_title("residual vs strain (0–50 % peak)" + (f": {cc.detected}" if cc else ""))
         ax[1].legend(fontsize=7)
-        fig.tight_layout()
-        p = out / "curves.png"
-        fig.savefig(p, dpi=110)
-        plt.close(fig)
-        files.append(p)
+        files.append(_save(fig, out / "curves.png"))
     t3, t1 = sim.peaks()
     if m.sigma3.size and np.unique(m.sigma3).size >= 2:
         fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
@@ -341,11 +340,7 @@ def write_figures(d: Diagnosis, out: Path) -> list[Path]:
         ax[1].set_xlabel("sigma3 [MPa]")
         ax[1].set_ylabel("measured - simulated sigma1 [MPa]")
         ax[1].set_title("residual vs confinement")
-        fig.tight_layout()
-        p = out / "envelope.png"
-        fig.savefig(p, dpi=110)
-        plt.close(fig)
-        files.append(p)
+        files.append(_save(fig, out / "envelope.png"))
     sg = sim.groups()
     keys = [k for k in m.groups if len(m.groups[k]) >= 2]
     if keys:
@@ -363,11 +358,7 @@ def write_figures(d: Diagnosis, out: Path) -> list[Path]:
         ax.set_ylabel("value / group mean")
         ax.set_title("replicate spread")
         ax.legend(fontsize=7)
-        fig.tight_layout()
-        p = out / "replicate_spread.png"
-        fig.savefig(p, dpi=110)
-        plt.close(fig)
-        files.append(p)
+        files.append(_save(fig, out / "replicate_spread.png"))
     return files
 
 
