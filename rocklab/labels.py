@@ -15,20 +15,14 @@ import re
 
 __all__ = ["PROPERTIES", "SYMBOLS", "label", "symbol", "unit", "term_label", "formula_label"]
 
+#: macro-properties: (data-set key, the paper's Table 5 column, symbol, unit)
+_MACRO = (("ucs_mpa", "UCS_MPa", "UCS", "MPa"), ("tensile_strength_mpa", "TS_MPa", "TS", "MPa"),
+          ("young_gpa", "E_GPa", "E", "GPa"), ("poisson", "nu", "ν", "-"),
+          ("friction_angle_deg", "theta_deg", "θ", "°"), ("cohesion_mpa", "C_MPa", "C", "MPa"))
 #: macro-properties: (symbol, unit), under the data-set keys and the paper's Table 5 columns
 PROPERTIES: dict[str, tuple[str, str]] = {
-    "ucs_mpa": ("UCS", "MPa"),
-    "tensile_strength_mpa": ("TS", "MPa"),
-    "young_gpa": ("E", "GPa"),
-    "poisson": ("ν", "-"),
-    "friction_angle_deg": ("θ", "°"),
-    "cohesion_mpa": ("C", "MPa"),
-    "UCS_MPa": ("UCS", "MPa"),
-    "TS_MPa": ("TS", "MPa"),
-    "E_GPa": ("E", "GPa"),
-    "nu": ("ν", "-"),
-    "theta_deg": ("θ", "°"),
-    "C_MPa": ("C", "MPa"),
+    **{key: (sym, unit) for key, _, sym, unit in _MACRO},
+    **{column: (sym, unit) for _, column, sym, unit in _MACRO},
 }
 
 #: micro-parameters as Dang et al. (2021) write them (Table 4 / Table 5 columns and spec fields)

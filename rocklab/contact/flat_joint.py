@@ -126,7 +126,7 @@ then ``fj_state_<e>`` (0 unbonded, 1 broken in tension, 2 broken in shear, 3 bon
 from __future__ import annotations
 
 import math
-from typing import ClassVar, NamedTuple, Optional
+from typing import NamedTuple, Optional
 
 import numpy as np
 from numba import njit
@@ -354,34 +354,22 @@ def stiffness(cf, cs, c, ri, rj, prm, t):
 _NUM = {"allow_inf_nan": False}
 
 
+def _unbonded_fraction(symbol: str, how: str):
+    """The Field of a fraction ``symbol`` of interfaces installed unbonded ``how``: 0 by
+    default, in [0, 1)."""
+    return Field(0.0, ge=0.0, lt=1.0, **_NUM, description=f"fraction {symbol} of interfaces "
+                 f"installed unbonded {how}, 0 <= {symbol} < 1 [-]")
+
+
 class FlatJointParams(MaterialParams):
     """Micro-parameters of a flat-jointed material, in the paper's units.
 
-    ``BOUNDS`` gives each field's physical range ``(lo, hi)`` (the same limits as the Field
-    constraints; an open end, e.g. ``phi < 90``, is noted in the field's description). The
-    calibration search stays inside them.
+    Each field's physical range is its Field constraints (an open end, e.g. ``phi < 90``, is
+    noted in the field's description); the calibration searches inside them
+    (:func:`rocklab.analysis.calibration.parameter_bounds`).
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
-
-    BOUNDS: ClassVar[dict[str, tuple[float, float]]] = {
-        "emod_gpa": (0.01, 1000.0),
-        "kratio": (1.0, 10.0),
-        "fj_tensile_mpa": (0.0, 1000.0),
-        "fj_cohesion_mpa": (0.0, 5000.0),
-        "fj_friction_angle_deg": (0.0, 90.0),
-        "friction": (0.0, 5.0),
-        "fj_radius_multiplier": (0.0, 1.0),
-        "fj_elements": (1, MAX_ELEMENTS),
-        "slit_fraction": (0.0, 1.0),
-        "gap_fraction": (0.0, 1.0),
-        "gap_mm": (0.0, 1.0),
-        "gap_sd_mm": (0.0, 1.0),
-        "strength_cov": (0.0, 1.0),
-        "linear_emod_gpa": (0.01, 1000.0),
-        "linear_kratio": (1.0, 10.0),
-        "linear_friction": (0.0, 5.0),
-    }
 
     emod_gpa: float = Field(ge=0.01, le=1000.0, **_NUM,
                             description="flat-joint effective modulus E* [GPa]; "
@@ -404,12 +392,8 @@ class FlatJointParams(MaterialParams):
                                                     "(open at 0) [-]")
     fj_elements: int = Field(2, ge=1, le=MAX_ELEMENTS,
                              description="number of elements N_r across the interface [-]")
-    slit_fraction: float = Field(0.0, ge=0.0, lt=1.0, **_NUM,
-                                 description="fraction phi_S of interfaces installed unbonded "
-                                             "with zero gap (slit), 0 <= phi_S < 1 [-]")
-    gap_fraction: float = Field(0.0, ge=0.0, lt=1.0, **_NUM,
-                                description="fraction phi_G of interfaces installed unbonded "
-                                            "with gap g_0 (gapped), 0 <= phi_G < 1 [-]")
+    slit_fraction: float = _unbonded_fraction("phi_S", "with zero gap (slit)")
+    gap_fraction: float = _unbonded_fraction("phi_G", "with gap g_0 (gapped)")
     gap_mm: float = Field(0.0, ge=0.0, le=1.0, **_NUM,
                           description="mean installation gap g_0 of gapped interfaces [mm]")
     gap_sd_mm: float = Field(0.0, ge=0.0, le=1.0, **_NUM,

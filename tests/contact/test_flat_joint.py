@@ -492,8 +492,11 @@ def test_material_and_params():
     assert close(mat.floor_stiffness_n_m, 2 * 40e9 * (1 + 1 / KRATIO))
     assert len(mat.float_fields) == 8 + 3 * 3 and len(mat.state_fields) == 4
     assert mat.column("fj_moment_nm_3") == 8 + 3 * 2 + 2
-    assert set(FlatJointParams.BOUNDS) == set(FlatJointParams.model_fields)
-    for name, (lo, hi) in FlatJointParams.BOUNDS.items():
+    from rocklab.analysis.calibration import parameter_bounds
+
+    bounds = parameter_bounds(FlatJointParams)  # the Field constraints: finite for every field
+    assert all(math.isfinite(lo) and math.isfinite(hi) for lo, hi in bounds.values())
+    for name, (lo, hi) in bounds.items():
         base = dict(MODEL.conformance_params)
         if name == "gap_fraction":
             base["gap_mm"] = 0.1
