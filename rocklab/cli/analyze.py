@@ -214,25 +214,45 @@ def _analysis(name: str):
 
 # --------------------------------------------------------------------------------------------
 # built-in commands
+def _table_analysis(name: str, table: Path, values: dict[str, Any], json_out: Optional[Path],
+                    figure: Optional[Path], numeric_factors: bool):
+    """The built-in analysis ``name`` run on the CSV ``table``, in the order a user's mistakes
+    are reported: its options ``values`` (``factors``/``responses`` comma-separated), the
+    output files, the table and its columns. Returns the result and the checked ``json_out``
+    and ``figure`` paths (``None`` stays ``None``)."""
+    analysis = _analysis(name)
+    p = _params(analysis, {**values, "factors": _split(values["factors"]),
+                           "responses": _split(values["responses"])})
+    json_out = check_output_file(json_out, "--json") if json_out is not None else None
+    figure = check_output_file(figure, "--figure") if figure is not None else None
+    data = read_table(table)
+    f, r = _columns(data, table, p.factors, p.responses, numeric_factors=numeric_factors)
+    result = _run(analysis, data, table, p.model_copy(update={"factors": f, "responses": r}))
+    return result, json_out, figure
+
+
+#: the options of the built-in commands that mean the same in each
+TABLE = typer.Argument(..., help="CSV table, one row per run.")
+FACTORS = typer.Option(None, "--factors", help="Comma-separated factor columns.")
+RESPONSES = typer.Option(None, "--responses", help="Comma-separated response columns.")
+JSON_OUT = typer.Option(None, "--json", help="Write the result as JSON here.")
+
+
 @analyze_app.command("anova")
 def anova_cmd(
-    table: Path = typer.Argument(..., help="CSV table, one row per run."),
-    factors: Optional[str] = typer.Option(None, "--factors", help="Comma-separated factor columns."),
-    responses: Optional[str] = typer.Option(None, "--responses", help="Comma-separated response columns."),
+    table: Path = TABLE,
+    factors: Optional[str] = FACTORS,
+    responses: Optional[str] = RESPONSES,
     alpha: float = typer.Option(0.05, "--alpha", help="Significance level."),
-    json_out: Optional[Path] = typer.Option(None, "--json", help="Write the result as JSON here."),
+    json_out: Optional[Path] = JSON_OUT,
     figure: Optional[Path] = typer.Option(None, "--figure", help="Write the F-statistic chart (PNG + SVG)."),
 ) -> None:
     """Main-effects multifactor ANOVA (Dang et al. 2021, eqs. 7-10, residual-error F)."""
     from rich.table import Table
 
-    analysis = _analysis("anova")
-    p = _params(analysis, {"factors": _split(factors), "responses": _split(responses), "alpha": alpha})
-    json_out = check_output_file(json_out, "--json") if json_out is not None else None
-    figure = check_output_file(figure, "--figure") if figure is not None else None
-    data = read_table(table)
-    f, r = _columns(data, table, p.factors, p.responses, numeric_factors=False)
-    result = _run(analysis, data, table, p.model_copy(update={"factors": f, "responses": r}))
+    result, json_out, figure = _table_analysis(
+        "anova", table, {"factors": factors, "responses": responses, "alpha": alpha},
+        json_out, figure, numeric_factors=False)
     from rocklab.labels import label, symbol
 
     for resp, body in result["responses"].items():
@@ -256,26 +276,22 @@ def anova_cmd(
 
 @analyze_app.command("regression")
 def regression_cmd(
-    table: Path = typer.Argument(..., help="CSV table, one row per run."),
-    factors: Optional[str] = typer.Option(None, "--factors", help="Comma-separated factor columns."),
-    responses: Optional[str] = typer.Option(None, "--responses", help="Comma-separated response columns."),
+    table: Path = TABLE,
+    factors: Optional[str] = FACTORS,
+    responses: Optional[str] = RESPONSES,
     alpha: float = typer.Option(0.05, "--alpha", help="Significance level (ANOVA and terms)."),
     criterion: str = typer.Option("bic", "--criterion", help="Information criterion: bic or aic."),
     significant_only: bool = typer.Option(True, "--significant-only/--all-factors",
                                           help="Regress on ANOVA-significant factors only."),
-    json_out: Optional[Path] = typer.Option(None, "--json", help="Write the result as JSON here."),
+    json_out: Optional[Path] = JSON_OUT,
 ) -> None:
     """Regress each response on its significant factors (Dang et al. 2021, eqs. 11-16)."""
     from rich.table import Table
 
-    analysis = _analysis("regression")
-    p = _params(analysis, {"factors": _split(factors), "responses": _split(responses),
-                           "alpha": alpha, "criterion": criterion,
-                           "significant_only": significant_only})
-    json_out = check_output_file(json_out, "--json") if json_out is not None else None
-    data = read_table(table)
-    f, r = _columns(data, table, p.factors, p.responses, numeric_factors=True)
-    result = _run(analysis, data, table, p.model_copy(update={"factors": f, "responses": r}))
+    result, json_out, _ = _table_analysis(
+        "regression", table, {"factors": factors, "responses": responses, "alpha": alpha,
+                              "criterion": criterion, "significant_only": significant_only},
+        json_out, None, numeric_factors=True)
     from rocklab.labels import formula_label, label, term_label
 
     for resp, body in result["responses"].items():

@@ -13,8 +13,8 @@ from typing import Optional
 
 import typer
 
-from rocklab.cli.common import (MAX_WORKERS, bad_input, check_output_dir, err, failed,
-                                input_errors, out, validated_options, warn)
+from rocklab.cli.common import (bad_input, check_output_dir, err, failed, input_errors, out,
+                                validated_options, warn, workers_option)
 
 export_app = typer.Typer(no_args_is_help=True, help="Export results for other tools.")
 
@@ -119,11 +119,10 @@ def run(
     out_dir: Path = typer.Option(..., "--out", help="output folder"),
     force: bool = typer.Option(False, "--force", help="overwrite an existing output"),
     quiet: bool = typer.Option(False, "--quiet", help="no progress display"),
-    workers: Optional[int] = typer.Option(
-        None, "--workers", min=1, max=MAX_WORKERS,
-        help="worker processes for the lab tests (and triaxial confinements): 1 runs in this "
-             "process, N > 1 in N processes; default: one per core (one per THREADS cores). "
-             "Results are the same numbers for any count"),
+    workers: Optional[int] = workers_option(
+        "worker processes for the lab tests (and triaxial confinements): 1 runs in this "
+        "process, N > 1 in N processes; default: one per core (one per THREADS cores). "
+        "Results are the same numbers for any count"),
     threads: Optional[int] = typer.Option(
         None, "--threads", min=1, max=1024,
         help="engine threads per lab test (overrides the spec's run.threads; default 1, the "
@@ -410,13 +409,13 @@ def calibrate(
         help="verify the result at: dataset (the data set's own specimen sizes: its "
              "specimen_sizes, or its specimens' sizes) | paper (Dang et al. 2021 Table 3) | "
              "standard | fast | tiny | none"),
+    # the iteration counts are checked once, by CalibrationOptions (1-1000 and 0-100)
     max_iterations: Optional[int] = typer.Option(
-        None, "--max-iterations", min=1, max=1000,
-        help="search evaluations at most (default: the surrogate's design plus 3 batches; "
-             "newton: 8)"),
+        None, "--max-iterations", help="search evaluations at most, 1 to 1000 (default: the "
+                                       "surrogate's design plus 3 batches; newton: 8)"),
     verify_iterations: int = typer.Option(
-        1, "--verify-iterations", min=0, max=100,
-        help="exact-scaling corrections of moduli and strengths at the --verify geometry"),
+        1, "--verify-iterations", help="exact-scaling corrections of moduli and strengths at "
+                                       "the --verify geometry, 0 to 100"),
     tolerance: float = typer.Option(5.0, "--tolerance", help="target error [%], > 0"),
     search: str = typer.Option(
         "surrogate", "--search",
@@ -424,10 +423,9 @@ def calibrate(
              "parameters, Gaussian-process surrogates, batches where the worst error is "
              "expected lowest, a multi-fidelity correction at the verification) | newton "
              "(trust-region Newton steps from one start)"),
-    workers: Optional[int] = typer.Option(
-        None, "--workers", min=1, max=MAX_WORKERS,
-        help="worker processes of the search (a local dask cluster): 1 runs in this process, "
-             "N > 1 in N processes; default: one per core"),
+    workers: Optional[int] = workers_option(
+        "worker processes of the search (a local dask cluster): 1 runs in this process, "
+        "N > 1 in N processes; default: one per core"),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", help="dask scheduler address"),
     force: bool = typer.Option(False, "--force", help="overwrite an existing calibration in --out"),
     resume: bool = typer.Option(

@@ -110,6 +110,13 @@ def validated_options(model_cls: Any, values: dict[str, Any], flags: dict[str, s
                   value=e.get("input", _UNSET) if not isinstance(e.get("input"), dict) else _UNSET)
 
 
+def workers_option(help: str) -> Any:
+    """The ``--workers`` option of a command that starts worker processes (1 to
+    :data:`MAX_WORKERS`; default ``None``: the command's own, one per core); ``help`` says what
+    the workers run."""
+    return typer.Option(None, "--workers", min=1, max=MAX_WORKERS, help=help)
+
+
 def check_output_dir(path: Path, option: str = "--out") -> Path:
     """An output folder that exists as a folder or can be made; exit 2 otherwise."""
     path = Path(path)

@@ -23,7 +23,7 @@ from typing import Optional
 import typer
 
 from rocklab.cli.common import bad_input as _bad_input
-from rocklab.cli.common import MAX_WORKERS, err, out
+from rocklab.cli.common import err, out, workers_option
 
 study_app = typer.Typer(no_args_is_help=True,
                         help="Parameter studies: designs of run specs, run resumably on dask.")
@@ -68,17 +68,20 @@ def _execute(fn, root, **kw) -> None:
     _report(report)
 
 
+#: the options ``study run`` and ``study resume`` share
+SCHEDULER = typer.Option(None, "--scheduler", help="address of an existing dask scheduler")
+WORKERS = workers_option("local worker processes: 1 runs in this process, N > 1 a local cluster "
+                         "of N; default: one per core")
+QUIET = typer.Option(False, "--quiet", help="no progress bar")
+
+
 @study_app.command("run")
 def run_cmd(
     study_file: Path = typer.Argument(..., help="study spec (YAML)"),
     out_dir: Path = typer.Option(..., "--out", help="new folder for the study store"),
-    scheduler: Optional[str] = typer.Option(None, "--scheduler",
-                                            help="address of an existing dask scheduler"),
-    workers: Optional[int] = typer.Option(
-        None, "--workers", min=1, max=MAX_WORKERS,
-        help="local worker processes: 1 runs in this process, N > 1 a local cluster of N; "
-             "default: one per core"),
-    quiet: bool = typer.Option(False, "--quiet", help="no progress bar"),
+    scheduler: Optional[str] = SCHEDULER,
+    workers: Optional[int] = WORKERS,
+    quiet: bool = QUIET,
     settings: Optional[list[str]] = typer.Option(
         None, "--set", help="FIELD.PATH=VALUE set in the study file before it is checked, "
                             "e.g. --set specimens.genesis=servo (repeatable; recorded in the "
@@ -102,13 +105,9 @@ def run_cmd(
 @study_app.command("resume")
 def resume_cmd(
     study_dir: Path = typer.Argument(..., help="study folder (made by `rocklab study run`)"),
-    scheduler: Optional[str] = typer.Option(None, "--scheduler",
-                                            help="address of an existing dask scheduler"),
-    workers: Optional[int] = typer.Option(
-        None, "--workers", min=1, max=MAX_WORKERS,
-        help="local worker processes: 1 runs in this process, N > 1 a local cluster of N; "
-             "default: one per core"),
-    quiet: bool = typer.Option(False, "--quiet", help="no progress bar"),
+    scheduler: Optional[str] = SCHEDULER,
+    workers: Optional[int] = WORKERS,
+    quiet: bool = QUIET,
     retry_failed: bool = typer.Option(False, "--retry-failed",
                                       help="also re-run the runs recorded as failed"),
 ):
