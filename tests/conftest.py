@@ -50,6 +50,50 @@ def cli():
     return CliRunner()
 
 
+@pytest.fixture(scope="module")
+def table5():
+    """The paper's Table 5 (Dang et al. 2021: the 32 PFC2D runs of its L32 design, micro- and
+    macro-parameters), one frame per test module (a test may change it); skipped if the
+    reference data are missing."""
+    import pandas as pd
+
+    from rocklab.study.design import PAPER_TABLE5_CSV
+
+    if not PAPER_TABLE5_CSV.exists():
+        pytest.skip(f"reference data {PAPER_TABLE5_CSV} not available")
+    return pd.read_csv(PAPER_TABLE5_CSV)
+
+
+# ---- run specs --------------------------------------------------------------------------------
+#: the parallel-bond material of the run specs the tests write (any valid material; the text of
+#: a spec's ``material:`` block, 12 lines)
+PB_MATERIAL_YAML = """\
+material:
+  model: parallel_bond
+  emod_gpa: 17.5
+  kratio: 2.1
+  pb_emod_gpa: 10.5
+  pb_kratio: 2.1
+  pb_tensile_mpa: 85.0
+  strength_ratio: 0.8
+  friction: 0.5
+  pb_friction_angle_deg: 45.0
+  pb_radius_multiplier: 1.0
+"""
+
+
+@pytest.fixture(scope="session")
+def run_spec_yaml():
+    """``run_spec_yaml(name, specimens, tests)``: the text of a run spec named ``name`` with
+    the ``specimens:`` and ``tests:`` entries given (YAML lines, each ending in a newline) and
+    :data:`PB_MATERIAL_YAML` between them: the name on line 2, the specimens from line 4."""
+    def build(name: str, specimens: str, tests: str) -> str:
+        return (f"schema_version: 1\nname: {name}\nspecimens:\n{specimens}{PB_MATERIAL_YAML}"
+                f"tests:\n{tests}")
+
+    return build
+
+
 # ---- fake runs: hand-built lab-test results (no engine run) ---------------------------------
 # The builders are plain functions here, handed to the tests by the fixtures below (a test module
 # never imports another test file); rocklab is imported inside them, not when pytest starts.

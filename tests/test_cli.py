@@ -11,42 +11,35 @@ import h5py
 from rocklab.cli import app
 
 
-SPEC = """\
-schema_version: 1
-name: cli-test
-specimens:
-  rect: {shape: rectangle, length_mm: 16, width_mm: 8, seed: 2}
-  disk: {shape: disk, diameter_mm: 10, seed: 2}
-material:
-  model: parallel_bond
-  emod_gpa: 17.5
-  kratio: 2.1
-  pb_emod_gpa: 10.5
-  pb_kratio: 2.1
-  pb_tensile_mpa: 85.0
-  strength_ratio: 0.8
-  friction: 0.5
-  pb_friction_angle_deg: 45.0
-  pb_radius_multiplier: 1.0
-tests:
-  - {test: ucs, specimen: rect, platen_velocity_m_s: 0.02, chunk_steps: 100}
-  - {test: brazilian, specimen: disk, platen_velocity_m_s: 0.02, chunk_steps: 100}
-measured:
-  dataset: DATASET
-"""
+@pytest.fixture
+def cli_spec(run_spec_yaml) -> str:
+    """A run spec of small specimens (seed 2), a UCS and a Brazilian test, measured against the
+    data set ``DATASET`` (replace it)."""
+    return run_spec_yaml(
+        "cli-test", "  rect: {shape: rectangle, length_mm: 16, width_mm: 8, seed: 2}\n"
+                    "  disk: {shape: disk, diameter_mm: 10, seed: 2}\n",
+        "  - {test: ucs, specimen: rect, platen_velocity_m_s: 0.02, chunk_steps: 100}\n"
+        "  - {test: brazilian, specimen: disk, platen_velocity_m_s: 0.02, chunk_steps: 100}\n"
+    ) + "measured:\n  dataset: DATASET\n"
 
 
-def _spec(tmp_path, dataset):
-    p = tmp_path / "spec.yaml"
-    p.write_text(SPEC.replace("DATASET", str(dataset)))
-    return p
+@pytest.fixture
+def spec_file(tmp_path, cli_spec):
+    """``spec_file(dataset)``: :func:`cli_spec` measured against ``dataset``, written to
+    ``tmp_path / "spec.yaml"``; returns its path."""
+    def write(dataset):
+        p = tmp_path / "spec.yaml"
+        p.write_text(cli_spec.replace("DATASET", str(dataset)))
+        return p
+
+    return write
 
 
 @pytest.mark.slow
-def test_run_writes_result_and_summary_then_refuses_to_overwrite(tmp_path, cli):
+def test_run_writes_result_and_summary_then_refuses_to_overwrite(tmp_path, cli, spec_file):
     from rocklab.data.reference import barun_dataset_path
 
-    spec = _spec(tmp_path, barun_dataset_path())
+    spec = spec_file(barun_dataset_path())
     out = tmp_path / "out"
     res = cli.invoke(app, ["run", str(spec), "--out", str(out), "--quiet"])
     assert res.exit_code == 0, res.output
@@ -70,9 +63,9 @@ def test_run_writes_result_and_summary_then_refuses_to_overwrite(tmp_path, cli):
     assert vtk.exit_code == 0 and list((tmp_path / "vtk").glob("*.pvd"))
 
 
-def test_bad_spec_exits_2_naming_file_line_and_field(tmp_path, cli):
+def test_bad_spec_exits_2_naming_file_line_and_field(tmp_path, cli, cli_spec):
     p = tmp_path / "bad.yaml"
-    p.write_text(SPEC.replace("DATASET", "x").replace("platen_velocity_m_s: 0.02, chunk_steps: 100}\n  - {test: brazilian",
+    p.write_text(cli_spec.replace("DATASET", "x").replace("platen_velocity_m_s: 0.02, chunk_steps: 100}\n  - {test: brazilian",
                                                        "platen_velocity_m_s: -1, chunk_steps: 100}\n  - {test: brazilian"))
     res = cli.invoke(app, ["run", str(p), "--out", str(tmp_path / "o"), "--quiet"])
     assert res.exit_code == 2
@@ -91,12 +84,12 @@ def test_schema_and_plugins_list_the_builtins(cli):
 
 
 @pytest.mark.slow
-def test_run_with_two_workers_gives_the_numbers_of_one(tmp_path, cli):
+def test_run_with_two_workers_gives_the_numbers_of_one(tmp_path, cli, spec_file):
     # the tests (and the triaxial confinements) in two worker processes: same summary numbers
     # as the serial run, tests reported in spec order, specimens stored once
     from rocklab.data.reference import barun_dataset_path
 
-    spec = _spec(tmp_path, barun_dataset_path())
+    spec = spec_file(barun_dataset_path())
     text = spec.read_text().replace(
         "measured:",
         "  - {test: triaxial, specimen: rect, confining_mpa: [2, 4], platen_velocity_m_s: 0.02,"
@@ -124,12 +117,12 @@ def test_run_with_two_workers_gives_the_numbers_of_one(tmp_path, cli):
     assert two["tests"][2]["summary"]["friction_angle_deg"] > 0
 
 
-def test_a_test_failing_in_a_worker_marks_the_run_failed(tmp_path, cli):
+def test_a_test_failing_in_a_worker_marks_the_run_failed(tmp_path, cli, spec_file):
     # a confinement that cannot be reached in 1000 steps raises in its worker: the run exits 1,
     # the result file is marked failed, and the other tasks are stopped rather than awaited
     from rocklab.data.reference import barun_dataset_path
 
-    spec = _spec(tmp_path, barun_dataset_path())
+    spec = spec_file(barun_dataset_path())
     spec.write_text(spec.read_text().replace(
         "measured:",
         "  - {test: triaxial, specimen: rect, confining_mpa: [400, 500], chunk_steps: 100,"
@@ -146,11 +139,11 @@ def test_a_test_failing_in_a_worker_marks_the_run_failed(tmp_path, cli):
 
 
 @pytest.mark.slow
-def test_run_replicated_on_packing_seeds_reports_mean_and_sd(tmp_path, cli):
+def test_run_replicated_on_packing_seeds_reports_mean_and_sd(tmp_path, cli, cli_spec):
     # run.packing_seeds: the programme once per packing seed; summary.json holds the means and
     # the sample sds, each test says its seed, and the printed table shows mean ± sd
     spec = tmp_path / "rep.yaml"
-    spec.write_text(SPEC.replace("measured:\n  dataset: DATASET\n", "")
+    spec.write_text(cli_spec.replace("measured:\n  dataset: DATASET\n", "")
                     .replace("  - {test: brazilian, specimen: disk, platen_velocity_m_s: 0.02, "
                              "chunk_steps: 100}\n", "")
                     + "run: {seed: 1, packing_seeds: [3, 4]}\n")

@@ -22,25 +22,24 @@ from rocklab.cli.common import format_problem
 
 HEAVY = ("numpy", "scipy", "numba", "statsmodels", "dask", "matplotlib", "h5py", "pandas")
 
-SPEC = """\
-schema_version: 1
-name: cli-input
-specimens:
-  rect: {shape: rectangle, length_mm: 16, width_mm: 8, seed: 2}
-material:
-  model: parallel_bond
-  emod_gpa: 17.5
-  kratio: 2.1
-  pb_emod_gpa: 10.5
-  pb_kratio: 2.1
-  pb_tensile_mpa: 85.0
-  strength_ratio: 0.8
-  friction: 0.5
-  pb_friction_angle_deg: 45.0
-  pb_radius_multiplier: 1.0
-tests:
-  - {test: ucs, specimen: rect, platen_velocity_m_s: 0.02, chunk_steps: 100}
-"""
+@pytest.fixture
+def cli_spec(run_spec_yaml) -> str:
+    """A run spec of one small rectangle (seed 2) and a UCS test."""
+    return run_spec_yaml(
+        "cli-input", "  rect: {shape: rectangle, length_mm: 16, width_mm: 8, seed: 2}\n",
+        "  - {test: ucs, specimen: rect, platen_velocity_m_s: 0.02, chunk_steps: 100}\n")
+
+
+@pytest.fixture
+def spec_file(tmp_path, cli_spec):
+    """``spec_file(text=cli_spec)``: ``text`` written to ``tmp_path / "spec.yaml"``; returns
+    its path."""
+    def write(text: str | None = None) -> Path:
+        p = tmp_path / "spec.yaml"
+        p.write_text(cli_spec if text is None else text)
+        return p
+
+    return write
 
 
 def _invoke(cli, args):
@@ -168,22 +167,16 @@ def test_plot_and_out_checks_on_an_incomplete_result(tmp_path, make_run, cli):
 
 
 # ---- run ---------------------------------------------------------------------------------------
-def _spec(tmp_path, text=SPEC) -> Path:
-    p = tmp_path / "spec.yaml"
-    p.write_text(text)
-    return p
-
-
-def test_run_refuses_a_folder_with_a_summary_but_no_result(tmp_path, cli):
+def test_run_refuses_a_folder_with_a_summary_but_no_result(tmp_path, cli, spec_file):
     out = tmp_path / "out"
     out.mkdir()
     (out / "summary.json").write_text('{"old": 1}')
-    _bad(cli, ["run", _spec(tmp_path), "--out", out, "--quiet"], "summary.json", "--force")
+    _bad(cli, ["run", spec_file(), "--out", out, "--quiet"], "summary.json", "--force")
     assert (out / "summary.json").read_text() == '{"old": 1}'
-    _bad(cli, ["run", _spec(tmp_path), "--out", tmp_path / "spec.yaml"], "--out", "existing file")
+    _bad(cli, ["run", spec_file(), "--out", tmp_path / "spec.yaml"], "--out", "existing file")
 
 
-def test_run_force_with_a_failing_run_leaves_no_old_summary(tmp_path, monkeypatch, cli):
+def test_run_force_with_a_failing_run_leaves_no_old_summary(tmp_path, monkeypatch, cli, spec_file):
     import rocklab.runner
 
     out = tmp_path / "out"
@@ -196,24 +189,25 @@ def test_run_force_with_a_failing_run_leaves_no_old_summary(tmp_path, monkeypatc
         raise RuntimeError("the test could not finish")
 
     monkeypatch.setattr(rocklab.runner, "run_spec", boom)
-    res = _invoke(cli, ["run", _spec(tmp_path), "--out", out, "--force", "--quiet"])
+    res = _invoke(cli, ["run", spec_file(), "--out", out, "--force", "--quiet"])
     assert res.exit_code == 1 and "could not finish" in res.stderr
     assert not (out / "summary.json").exists()
     with h5py.File(out / "result.h5") as f:
         assert f.attrs["status"] == "failed"
 
 
-def test_run_with_a_bad_spec_keeps_the_old_output(tmp_path, cli):
+def test_run_with_a_bad_spec_keeps_the_old_output(tmp_path, cli, spec_file, cli_spec):
     out = tmp_path / "out"
     out.mkdir()
     (out / "summary.json").write_text("{}")
-    _bad(cli, ["run", _spec(tmp_path, SPEC.replace("friction: 0.5", "friction: .inf")), "--out", out,
+    _bad(cli, ["run", spec_file(cli_spec.replace("friction: 0.5", "friction: .inf")), "--out", out,
                "--force"], "spec.yaml:13: material.friction: must be a finite number (got inf)")
     assert (out / "summary.json").exists()
 
 
-def test_missing_measured_dataset_names_the_field_and_relative_path(tmp_path, cli):
-    spec = _spec(tmp_path, SPEC + "measured:\n  dataset: ../nowhere/ds\n")
+def test_missing_measured_dataset_names_the_field_and_relative_path(
+        tmp_path, cli, spec_file, cli_spec):
+    spec = spec_file(cli_spec + "measured:\n  dataset: ../nowhere/ds\n")
     res = _bad(cli, ["run", spec, "--out", tmp_path / "o"],
                     f"{spec}:19: measured.dataset:", "(got '../nowhere/ds')")
     assert str((tmp_path / "../nowhere/ds").resolve()) not in res.stderr
@@ -263,7 +257,8 @@ def test_line_progress_announces_interleaved_parallel_stages_once():
     assert buf.getvalue().splitlines()[-1].endswith("stage triaxial 5 MPa: started (test 2/1)")
 
 
-def test_run_to_a_pipe_prints_a_line_per_stage_and_test(tmp_path, monkeypatch, make_ucs, cli):
+def test_run_to_a_pipe_prints_a_line_per_stage_and_test(
+        tmp_path, monkeypatch, make_ucs, cli, spec_file):
     import rocklab.runner
 
     ucs = make_ucs()
@@ -276,7 +271,7 @@ def test_run_to_a_pipe_prints_a_line_per_stage_and_test(tmp_path, monkeypatch, m
                                          wall_s=1.5)
 
     monkeypatch.setattr(rocklab.runner, "run_spec", fake_run_spec)
-    res = _invoke(cli, ["run", _spec(tmp_path), "--out", tmp_path / "o"])
+    res = _invoke(cli, ["run", spec_file(), "--out", tmp_path / "o"])
     assert res.exit_code == 0, res.output
     lines = [ln for ln in res.stderr.splitlines() if ln.startswith("[")]
     assert lines[0].endswith("stage ucs: started (test 1/1)")
@@ -285,7 +280,7 @@ def test_run_to_a_pipe_prints_a_line_per_stage_and_test(tmp_path, monkeypatch, m
 
 
 # ---- calibrate, diagnose --------------------------------------------------------------------
-def test_calibrate_options_are_checked(tmp_path, cli):
+def test_calibrate_options_are_checked(tmp_path, cli, spec_file, cli_spec):
     from rocklab.data.reference import barun_dataset_path
 
     ds = barun_dataset_path()
@@ -300,29 +295,29 @@ def test_calibrate_options_are_checked(tmp_path, cli):
     (sizeless / "dataset.yaml").write_text("name: r\nrock: r\nsource: s\n"
                                            "properties: {ucs_mpa: 100, young_gpa: 20}\n")
     _bad(cli, ["calibrate", sizeless], "--verify", "states no specimen sizes")
-    bad = _spec(tmp_path, SPEC.replace("kratio: 2.1\n  pb_emod", "kratio: -2\n  pb_emod"))
+    bad = spec_file(cli_spec.replace("kratio: 2.1\n  pb_emod", "kratio: -2\n  pb_emod"))
     _bad(cli, ["calibrate", ds, "--start", bad], f"--start: {bad}:8: material.kratio: must be > 0")
     # one genesis for every specimen: a start spec whose specimens differ in it is refused
-    two = SPEC.replace("seed: 2}", "seed: 2, installation_gap_ratio: 0.3}\n"
+    two = cli_spec.replace("seed: 2}", "seed: 2, installation_gap_ratio: 0.3}\n"
                        "  disk: {shape: disk, diameter_mm: 10, seed: 2}")
-    _bad(cli, ["calibrate", ds, "--start", _spec(tmp_path, two)],
+    _bad(cli, ["calibrate", ds, "--start", spec_file(two)],
          "specimens.disk.installation_gap_ratio", "differ in installation_gap_ratio")
 
 
-def test_calibration_keeps_the_start_specs_genesis_options(tmp_path):
+def test_calibration_keeps_the_start_specs_genesis_options(spec_file, cli_spec):
     from rocklab.spec.models import spec_genesis as _start_genesis
 
-    spec = _spec(tmp_path, SPEC.replace("seed: 2}", "seed: 2, installation_gap_ratio: 0.5, "
+    spec = spec_file(cli_spec.replace("seed: 2}", "seed: 2, installation_gap_ratio: 0.5, "
                                         "installation_stress_mpa: 0.1}"))
     # only what differs from the defaults (0.1 MPa is the default installation stress)
     assert _start_genesis(spec) == {"installation_gap_ratio": 0.5}
-    assert _start_genesis(_spec(tmp_path, SPEC)) == {}
+    assert _start_genesis(spec_file(cli_spec)) == {}
 
 
-def test_diagnose_material_errors_carry_file_and_line(tmp_path, cli):
+def test_diagnose_material_errors_carry_file_and_line(tmp_path, cli, spec_file, cli_spec):
     from rocklab.data.reference import barun_dataset_path
 
-    bad = _spec(tmp_path, SPEC.replace("emod_gpa: 17.5", "emod_gpa: true"))
+    bad = spec_file(cli_spec.replace("emod_gpa: 17.5", "emod_gpa: true"))
     _bad(cli, ["diagnose", barun_dataset_path(), "--material", bad],
               f"--material: {bad}:7: material.emod_gpa: must be a number")
     _bad(cli, ["diagnose", barun_dataset_path(), "--material", tmp_path / "none.yaml"],
@@ -376,12 +371,12 @@ def test_half_made_study_folder_gets_one_message_from_run_and_resume(tmp_path, c
     assert run.stderr == resume.stderr
 
 
-def test_run_threads_option_is_checked_and_reaches_the_spec(tmp_path, monkeypatch, cli):
+def test_run_threads_option_is_checked_and_reaches_the_spec(tmp_path, monkeypatch, cli, spec_file):
     import os
 
     import rocklab.runner
 
-    _bad(cli, ["run", _spec(tmp_path), "--out", tmp_path / "o", "--threads", "0"], "--threads")
+    _bad(cli, ["run", spec_file(), "--out", tmp_path / "o", "--threads", "0"], "--threads")
     seen = {}
 
     def capture(spec, **kw):
@@ -390,6 +385,6 @@ def test_run_threads_option_is_checked_and_reaches_the_spec(tmp_path, monkeypatc
 
     monkeypatch.setattr(rocklab.runner, "run_spec", capture)
     monkeypatch.setattr(os, "sched_getaffinity", lambda pid: set(range(6)), raising=False)
-    res = _invoke(cli, ["run", _spec(tmp_path), "--out", tmp_path / "o2", "--threads", "3", "--quiet"])
+    res = _invoke(cli, ["run", spec_file(), "--out", tmp_path / "o2", "--threads", "3", "--quiet"])
     assert res.exit_code == 1 and "stop here" in res.stderr
     assert seen == {"threads": 3, "workers": 2}  # one worker per 3 cores

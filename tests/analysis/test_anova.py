@@ -1,6 +1,5 @@
 """Multifactor ANOVA (Dang et al. 2021, section 3.4, eqs. 7-10) on the paper's Table 5."""
 import numpy as np
-import pandas as pd
 import pytest
 from pydantic import ValidationError
 
@@ -9,7 +8,7 @@ from rocklab.analysis.anova import (
     orthogonal_anova_table, plot_f_statistics, resolve_columns, significant_factors,
     statsmodels_anova_table,
 )
-from rocklab.study.design import PAPER_FACTORS, PAPER_TABLE5_CSV, apply_levels
+from rocklab.study.design import PAPER_FACTORS, apply_levels
 
 FACTORS = list(PAPER_FACTORS)
 RESPONSES = ["UCS_MPa", "TS_MPa", "E_GPa", "nu", "theta_deg", "C_MPa"]
@@ -23,13 +22,6 @@ PAPER_SIGNIFICANT = {
     "theta_deg": {"phi_bond_deg"},
     "C_MPa": {"sigma_c_bond_MPa", "lambda", "phi_bond_deg", "kn_ks_bond"},
 }
-
-
-@pytest.fixture(scope="module")
-def table5():
-    if not PAPER_TABLE5_CSV.exists():
-        pytest.skip(f"reference data {PAPER_TABLE5_CSV} not available")
-    return pd.read_csv(PAPER_TABLE5_CSV)
 
 
 @pytest.fixture(scope="module")

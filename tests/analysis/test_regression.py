@@ -1,6 +1,5 @@
 """Regression of macro- on micro-parameters (Dang et al. 2021, eqs. 11-16)."""
 import numpy as np
-import pandas as pd
 import pytest
 import statsmodels.formula.api as smf
 from pydantic import ValidationError
@@ -8,14 +7,7 @@ from pydantic import ValidationError
 from rocklab.analysis.regression import (
     PUBLISHED_FORMS, RegressionAnalysis, fit_published_forms, fit_terms, term_name,
 )
-from rocklab.study.design import PAPER_TABLE5_CSV, apply_levels, full_factorial
-
-
-@pytest.fixture(scope="module")
-def table5():
-    if not PAPER_TABLE5_CSV.exists():
-        pytest.skip(f"reference data {PAPER_TABLE5_CSV} not available")
-    return pd.read_csv(PAPER_TABLE5_CSV)
+from rocklab.study.design import apply_levels, full_factorial
 
 
 @pytest.fixture(scope="module")

@@ -7,7 +7,7 @@ import pytest
 from pyDOE3 import get_orthogonal_array
 
 from rocklab.study.design import (
-    CATALOGUE, PAPER_FACTORS, PAPER_TABLE5_CSV, apply_levels, check_paper_table5, full_factorial,
+    CATALOGUE, PAPER_FACTORS, apply_levels, check_paper_table5, full_factorial,
     is_strength2_orthogonal, latin_hypercube, list_orthogonal_arrays, orthogonal_array,
     orthogonality_report,
 )
@@ -124,13 +124,6 @@ def test_apply_levels_error_messages():
         apply_levels("L32(4^9)", dict(TABLE4, extra=[1, 2, 3, 4]))
     with pytest.raises(ValueError, match="column 1 of the array has 3"):
         apply_levels(orthogonal_array("L9(3^4)"), {"a": [1, 2]})
-
-
-@pytest.fixture(scope="module")
-def table5():
-    if not PAPER_TABLE5_CSV.exists():
-        pytest.skip(f"reference data {PAPER_TABLE5_CSV} not available")
-    return pd.read_csv(PAPER_TABLE5_CSV)
 
 
 def test_paper_table5_is_a_strength2_l32(table5):
