@@ -191,6 +191,14 @@ class LabTest(Protocol):
 # shared machinery for tests loaded between two platens
 
 
+def between_platens(ctx: TestContext, specimen: str) -> tuple[Model, Specimen]:
+    """The bonded model of the specimen named ``specimen`` (:meth:`TestContext.model`) with a
+    bottom and a top platen touching it (:func:`add_platens`), and the specimen."""
+    model, spec = ctx.model(specimen)
+    add_platens(model, spec.width_m)
+    return model, spec
+
+
 def add_platens(model: Model, specimen_width_m: float, extra_walls: Walls | None = None) -> None:
     """Put a bottom and a top platen (frictionless walls) touching the specimen.
 

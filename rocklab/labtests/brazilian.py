@@ -13,7 +13,7 @@ from rocklab.labtests.base import (
     LabTestParams,
     TestContext,
     TestResult,
-    add_platens,
+    between_platens,
     finish_result,
     load_between_platens,
     n_bonds,
@@ -37,10 +37,9 @@ class BrazilianTest:
 
     def run(self, ctx: TestContext, params: BrazilianParams) -> TestResult:
         t0 = time.perf_counter()
-        model, specimen = ctx.model(params.specimen)
+        model, specimen = between_platens(ctx, params.specimen)
         diameter = specimen.width_m
         t = model.thickness_m
-        add_platens(model, diameter)
         bonds0 = n_bonds(model)
         # stress_area = D t, so "axial stress" is P/(D t); TS = (2/pi) of its peak (eq. 4)
         record, frames = load_between_platens(model, params, self.name, ctx.progress,

@@ -34,7 +34,7 @@ from rocklab.labtests.base import (
     LabTestParams,
     TestContext,
     TestResult,
-    add_platens,
+    between_platens,
     best_fit_strain,
     finish_result,
     failure_pattern,
@@ -75,10 +75,9 @@ class UCSTest:
 
     def run(self, ctx: TestContext, params: UCSParams) -> TestResult:
         t0 = time.perf_counter()
-        model, specimen = ctx.model(params.specimen)
+        model, specimen = between_platens(ctx, params.specimen)
         width = specimen.width_m
         t = model.thickness_m
-        add_platens(model, width)
         band = 2.0 * float(specimen.radius.max())
         left, right = side_gauges(model, band)
         w0 = gauge_width_m(model, left, right)
