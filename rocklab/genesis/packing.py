@@ -306,6 +306,10 @@ def pack_rectangle(spec: "SpecimenSpec", stress_tolerance: float = 0.03,
                    max_servo_steps: int = 60000) -> dict:
     """Pack a rectangular vessel to an isotropic stress (steps 1–5 of the module docstring).
 
+    ``spec`` is a rectangle's :class:`~rocklab.genesis.specimen.SpecimenSpec`: the vessel is its
+    ``width_mm`` x ``length_mm``, the rest its genesis fields (:meth:`Genesis.of`);
+    ``stress_tolerance`` [-] and ``max_servo_steps`` bound the servo.
+
     Returns
     -------
     dict
@@ -431,6 +435,9 @@ def disk_vessel_apothems(walls: Walls, radius_m: float) -> np.ndarray:
 def pack_disk(spec: "SpecimenSpec", stress_tolerance: float = 0.03,
               max_servo_steps: int = 300000) -> dict:
     """Pack a disk specimen in a polygonal vessel (PFC's cylindrical vessel, in 2D).
+
+    ``spec`` is a disk's :class:`~rocklab.genesis.specimen.SpecimenSpec` (``diameter_mm`` and
+    its genesis fields); ``stress_tolerance`` [-] and ``max_servo_steps`` bound the servo.
 
     The facets carry one or two contacts each on small disks, so the servo settles slowly
     (12 mm disks, seeds 1-3: 116,000-182,000 steps, against under 60,000 for a rectangle).
