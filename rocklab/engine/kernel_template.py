@@ -251,7 +251,11 @@ def ball_contacts(nc, nev, step, time, dt, P, C, EV, eprm, lprm):
         i = C.i[c]
         j = C.j[c]
         dx, dy, d2, rsum = pair_separation(P, i, j)
-        if d2 >= rsum * rsum and not law_persistent(cf, cs, c):
+        # the state test first: it is the same for most contacts of a specimen (bonded or
+        # not), the touching test is not, and a branch mispredicted per contact cost 3-6 % of
+        # the loop (measured in one process, 10k packing, parallel bond; benchmarks/history.md,
+        # 2026-12-24). Both tests are pure, so the result is the same either way
+        if not law_persistent(cf, cs, c) and d2 >= rsum * rsum:
             law_release(cf, cs, c)
             continue
         pair = pair_kinematics(P, i, j, dx, dy, d2, rsum, dt, t)
@@ -333,7 +337,7 @@ def block_contact_forces(lo, hi, step, time, dt, P, C, force, ev, eprm, lprm):
         i = C.i[c]
         j = C.j[c]
         dx, dy, d2, rsum = pair_separation(P, i, j)
-        if d2 >= rsum * rsum and not law_persistent(cf, cs, c):
+        if not law_persistent(cf, cs, c) and d2 >= rsum * rsum:  # ball_contacts says why
             law_release(cf, cs, c)
             force[c, 0] = 0.0
             force[c, 1] = 0.0
