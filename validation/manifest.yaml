@@ -111,6 +111,23 @@ entries:
   notes: >-
     What the interrupted first twin calibration shows, and how to re-run it.
 
+- name: grainlearning_baseline
+  status: rendered
+  outputs: [validation/calibration/grainlearning/baseline.md]
+  raw: [validation/calibration/grainlearning/twin.json,
+        validation/calibration/grainlearning/rocklab.json,
+        validation/calibration/grainlearning/gl_raw.json,
+        validation/calibration/grainlearning/gl_scaled.json,
+        validation/calibration/grainlearning/verify.json,
+        validation/calibration/grainlearning/baseline.py]
+  render: python -m validation.calibration.grainlearning.baseline report
+  notes: >-
+    Issue 28 item 1: GrainLearning's iterative Bayesian filter and rocklab's calibrator on one
+    tiny twin, one programme, one seed per evaluation; lab tests to 5 % on every property. The
+    raw files are re-made by `python -m validation.calibration.grainlearning.baseline twin`,
+    `... rocklab` and `... gl raw` (GrainLearning in its own environment, requirements-gl.txt);
+    on a loaded 2-core host a tiny programme took 30-90 s of wall (about 7-20 s of CPU).
+
 - name: calibration_readme
   status: prose
   outputs: [validation/calibration/README.md]

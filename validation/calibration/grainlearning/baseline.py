@@ -28,12 +28,13 @@ scaled point, and that simulation decides).
     python -m validation.calibration.grainlearning.baseline rocklab     # rocklab's calibrator
     python -m validation.calibration.grainlearning.baseline gl raw      # GrainLearning (venv)
     python -m validation.calibration.grainlearning.baseline gl scaled
+    python -m validation.calibration.grainlearning.baseline verify      # best points, seeds 2-8
     python -m validation.calibration.grainlearning.baseline report      # baseline.md from raw
 
 Raw files (JSON, written as the runs go): ``twin.json``, ``rocklab.json``, ``gl_raw.json``,
-``gl_scaled.json``; lab tests are kept in ``labtests/`` (pickles, not committed), so a killed run
-resumes without losing a finished test. GrainLearning runs in its own virtual environment
-(``$ROCKLAB_GL_PYTHON``, default ``.venv-gl/bin/python`` at the repository root; made with
+``gl_scaled.json``, ``verify.json``; lab tests are kept in ``labtests/`` (pickles, not
+committed), so a killed run resumes without losing a finished test. GrainLearning runs in its
+own virtual environment (``$ROCKLAB_GL_PYTHON``, default ``.venv-gl/bin/python`` at the repository root; made with
 ``python -m venv .venv-gl && .venv-gl/bin/pip install -r
 validation/calibration/grainlearning/requirements-gl.txt``) and calls back into this module's
 ``serve`` command, which runs the lab tests in rocklab's interpreter.
@@ -63,6 +64,8 @@ PROPS = ("ucs_mpa", "tensile_strength_mpa", "young_gpa", "poisson", "friction_an
          "cohesion_mpa")
 LABELS = {"ucs_mpa": "UCS", "tensile_strength_mpa": "TS", "young_gpa": "E", "poisson": "ν",
           "friction_angle_deg": "θ", "cohesion_mpa": "C"}
+#: the properties but TS (whose seed scatter at tiny fidelity exceeds the tolerance)
+FIVE = tuple(k for k in PROPS if k != "tensile_strength_mpa")
 #: the two scales rocklab sets by its exact scalings (GrainLearning's variant ``raw`` searches
 #: them over the plugin's physical bounds, log-mapped; E_bar follows E_c at the start's ratio)
 SCALES = ("emod_gpa", "pb_tensile_mpa")
@@ -97,11 +100,11 @@ def targets() -> dict[str, float]:
     return dict(twin["means"])
 
 
-def worst_error(props: dict, tgt: dict) -> float:
-    """Worst |simulated/target - 1| [%] over the six properties (inf if one is missing or not
-    finite)."""
+def worst_error(props: dict, tgt: dict, keys=PROPS) -> float:
+    """Worst |simulated/target - 1| [%] over ``keys`` (the six properties; inf if one is
+    missing or not finite)."""
     w = 0.0
-    for k in PROPS:
+    for k in keys:
         v = props.get(k)
         if v is None or not math.isfinite(v):
             return math.inf
@@ -310,9 +313,60 @@ def run_gl(variant: str, budget_samples: int | None = None) -> int:
     return subprocess.run(cmd, cwd=ROOT).returncode
 
 
+def _gl_best(g: dict) -> dict | None:
+    """A GrainLearning run's best simulated evaluation (worst error over the six), a scaled
+    sample's confirmation run included."""
+    cands = []
+    for e in g.get("evaluations", []):
+        cands.append(e)
+        if e.get("confirm"):
+            cands.append(e["confirm"])
+    cands = [c for c in cands if c.get("worst_error_percent") is not None]
+    return min(cands, key=lambda c: c["worst_error_percent"]) if cands else None
+
+
+def verify(seeds=tuple(range(2, 9))) -> None:
+    """Each GrainLearning run's best point re-run on packing seeds 2-8, so that its mean over
+    seeds 1-8 compares with rocklab's verification (which ran on the same seeds); these lab
+    tests are reported apart, not in the search budgets."""
+    import numpy as np
+
+    tgt = targets()
+    out = _load("verify.json") or {}
+    for v in ("raw", "scaled"):
+        g = _load(f"gl_{v}.json")
+        best = _gl_best(g) if g else None
+        if best is None:
+            continue
+        runs = [best["properties"]]
+        sim = [simulate(best["params"], best["genesis"], seeds=(s,)) for s in seeds]
+        runs += [r["properties"] for r in sim]
+        mean = {k: float(np.mean([r[k] for r in runs])) for k in PROPS}
+        sd = {k: float(np.std([r[k] for r in runs], ddof=1)) for k in PROPS}
+        out[v] = {"params": best["params"], "genesis": best["genesis"],
+                  "seed1_worst_error_percent": best["worst_error_percent"],
+                  "seeds": [1, *seeds], "mean": mean, "sd": sd,
+                  "worst_error_percent": worst_error(mean, tgt),
+                  "worst5_error_percent": worst_error(mean, tgt, FIVE),
+                  "n_tests": sum(r["n_tests"] for r in sim),
+                  "cpu_s": sum(r["cpu_s"] for r in sim)}
+        _dump("verify.json", out)
+        print(v, json.dumps(out[v]), flush=True)
+
+
 # ---------------------------------------------------------------------------------------------
 # the report
 # ---------------------------------------------------------------------------------------------
+def _best(evals: list[dict], key: str) -> tuple[float, int | None]:
+    """The lowest ``key`` of ``evals`` and the lab tests run when it came."""
+    best = (math.inf, None)
+    for e in evals:
+        w = e.get(key)
+        if w is not None and w < best[0]:
+            best = (w, e["tests_so_far"])
+    return best
+
+
 def _reach(evals: list[dict], key: str = "worst_error_percent") -> dict:
     """The first evaluation within the tolerance (lab tests up to it), or the best one."""
     done, best = 0, None
@@ -384,7 +438,7 @@ def _design(roc: dict | None, gls: dict) -> list[str]:
         "properties. GrainLearning 2.0.5 in its own environment (numpy 1.26.4; "
         "`requirements-gl.txt`), its lab tests run by rocklab's interpreter.",
         "- **rocklab**: `Calibrator` with its defaults (surrogate search: Sobol' design of "
-        f"{opts.get('design_points') or '4 per searched variable'} points, batches of "
+        f"{opts.get('design_points') or 4 * len(space)} points, batches of "
         f"{opts.get('batch_size', 4)}, exact scalings, then its verification at the search "
         f"fidelity with packing seeds added while a standard error exceeds half the tolerance, "
         f"up to {opts.get('max_seeds', 8)} seeds: its own stop rule, which also counts).",
@@ -402,7 +456,8 @@ def report() -> str:
     L = ["# GrainLearning's iterative Bayesian filter against `rocklab calibrate` (issue 28)", "",
          "Rendered by `python -m validation.calibration.grainlearning.baseline report` from the "
          "raw files beside it (`twin.json`, `rocklab.json`, `gl_raw.json`, `gl_scaled.json`, "
-         "each written as its run went); the runs: the module docstring of `baseline.py`.", ""]
+         "`verify.json`, each written as its run went); the runs: the module docstring of "
+         "`baseline.py`.", ""]
     if twin_rec is None:
         L.append("No twin measured yet.")
         return publish(HERE / "baseline.md", "\n".join(L) + "\n")
@@ -419,72 +474,131 @@ def report() -> str:
           "| seed sd | " + " | ".join(fmt(twin_rec["sd"][k], ".3g") for k in PROPS) + " |",
           "| sd / mean | " + " | ".join(fmt(100 * twin_rec["sd"][k] / abs(tgt[k]), ".1f") + " %"
                                        for k in PROPS) + " |", ""]
+    noisy = [LABELS[k] for k in PROPS if twin_rec["sd"][k] / abs(tgt[k]) > TOLERANCE / 100]
+    if noisy:
+        L += [f"The seed scatter of {', '.join(noisy)} at this fidelity exceeds the tolerance: "
+              "a one-seed evaluation comes within 5 % of the mean on it partly by chance, for "
+              "both methods alike (a method that evaluates more points draws more chances), and "
+              "a mean over seeds needs many of them before its standard error is half the "
+              "tolerance (rocklab's stop rule).", ""]
     L += _design(roc, gls)
-    rows = []
-    summary = {}
+    seqs = {}
     if roc is not None and roc.get("evaluations"):
-        ev = roc["evaluations"]
-        r = _reach(ev)
-        res = roc.get("result")
-        stop = (f"stopped by its own rule after {res['n_simulated_tests']} lab tests, "
-                f"converged: {'yes' if res['converged'] else 'no'}") if res else \
-            "run not finished"
-        cpu = sum(e["cpu_s"] for e in ev)
-        summary["rocklab"] = r
-        rows.append(["rocklab calibrate (surrogate, exact scalings)", str(len(ev)),
-                     str(r["tests"]) if r["reached"] else "not reached",
-                     _fmt_pct(r["worst"]).lstrip("+"),
-                     str(sum(e["n_tests"] for e in ev)), fmt(cpu / 60, ".1f") + " min", stop])
+        seqs["rocklab"] = [dict(e) for e in roc["evaluations"]]
     for v, g in gls.items():
         if g is None or not g.get("evaluations"):
             continue
-        ev = g["evaluations"]
         seq = []
-        for e in ev:  # a scaled sample's confirmation run follows the sample itself
-            seq.append({"n_tests": e["n_tests"], "worst_error_percent":
-                        e["worst_error_percent"]})
+        for e in g["evaluations"]:  # a scaled sample's confirmation run follows the sample
+            seq.append({k: e[k] for k in ("n_tests", "worst_error_percent", "properties",
+                                          "cpu_s")})
             if e.get("confirm"):
-                seq.append({"n_tests": e["confirm"]["n_tests"],
-                            "worst_error_percent": e["confirm"]["worst_error_percent"]})
+                seq.append({k: e["confirm"][k] for k in ("n_tests", "worst_error_percent",
+                                                         "properties", "cpu_s")})
+        seqs[v] = seq
+    for seq in seqs.values():
+        done = 0
+        for e in seq:
+            done += e["n_tests"]
+            e["tests_so_far"] = done
+            e["worst5"] = worst_error(e["properties"], tgt, FIVE)
+    names = {"rocklab": "rocklab calibrate (surrogate, exact scalings)",
+             "raw": "GrainLearning IBF, all 6 parameters (scales too)",
+             "scaled": "GrainLearning IBF, 4 shape parameters + rocklab's exact scalings"}
+    rows, summary = [], {}
+    for m, seq in seqs.items():
         r = _reach(seq)
-        summary[v] = r
-        cpu = sum(e["cpu_s"] + (e["confirm"]["cpu_s"] if e.get("confirm") else 0) for e in ev)
-        iters = sorted({e["iteration"] for e in ev})
-        stop = g.get("stop", "run not finished")
-        name = {"raw": "GrainLearning IBF, all 6 parameters (scales too)",
-                "scaled": "GrainLearning IBF, 4 shape parameters + rocklab's exact scalings"}[v]
-        rows.append([name, f"{len(ev)} ({len(iters)} iter.)",
+        summary[m] = r
+        b6 = _best(seq, "worst_error_percent")
+        b5 = _best(seq, "worst5")
+        if m == "rocklab":
+            res = roc.get("result")
+            stop = (f"its own rule: {res['n_simulated_tests']} lab tests, converged "
+                    f"{'yes' if res['converged'] else 'no'}") if res else "run not finished"
+            n_ev = str(len(seq))
+        else:
+            g = gls[m]
+            stop = g.get("stop", "run stopped before its budget (CPU)")
+            n_ev = f"{len(g['evaluations'])} ({len({e['iteration'] for e in g['evaluations']})}"\
+                   " iter.)"
+        rows.append([names[m], n_ev, str(seq[-1]["tests_so_far"]),
                      str(r["tests"]) if r["reached"] else "not reached",
-                     _fmt_pct(r["worst"]).lstrip("+"), str(sum(s["n_tests"] for s in seq)),
-                     fmt(cpu / 60, ".1f") + " min", stop])
+                     f"{fmt(b6[0], '.1f')} % ({b6[1]})", f"{fmt(b5[0], '.1f')} % ({b5[1]})",
+                     fmt(sum(e["cpu_s"] for e in seq) / 60, ".1f") + " min", stop])
     L += ["## Lab tests to the tolerance (5 % on every property)", "",
           "Lab tests counted as rocklab's `n_simulated_tests` counts them (one seed's UCS, "
-          "Brazilian and each triaxial stage: 5 per evaluation), in the order they ran, up to "
-          "the first simulated evaluation whose worst error over the six properties is within "
-          "5 %. *best worst error*: that evaluation's, or the best one's if none was within. "
-          "CPU: the simulations' process time (a lab test read from the store costs none).", "",
-          "| method | evaluations | lab tests to 5 % | best worst error | lab tests run | CPU "
-          "| stop |", "|---|---|---|---|---|---|---|"]
+          "Brazilian and each triaxial stage: 5 per evaluation; a re-evaluation read from the "
+          "store counts again, as rocklab counts it), in the order they ran, up to the first "
+          "simulated evaluation whose worst error over the six properties is within 5 %. "
+          "*best*: the lowest worst error of any simulated evaluation, with the lab tests run "
+          "when it came; *five*: the same without TS (whose seed scatter exceeds the tolerance, "
+          "above). rocklab's design and batch points run at its start's moduli and strength "
+          "(unscaled); its surrogate optimum and verifications at the scaled ones; an added "
+          "verification seed is a row of its own. CPU: the simulations' process time.", "",
+          "| method | evaluations | lab tests run | lab tests to 5 % | best, six (at lab tests) "
+          "| best, five without TS (at lab tests) | CPU | stop |",
+          "|---|---|---|---|---|---|---|---|"]
     L += ["| " + " | ".join(r) + " |" for r in rows]
     L.append("")
-    gl_best = [summary[v]["tests"] for v in ("raw", "scaled")
-               if v in summary and summary[v]["reached"]]
-    if "rocklab" in summary and summary["rocklab"]["reached"]:
-        rt = summary["rocklab"]["tests"]
+    if "rocklab" in seqs and seqs["rocklab"]:
+        rseq = seqs["rocklab"]
+        rt = rseq[-1]["tests_so_far"]
+        rb6, rb5 = _best(rseq, "worst_error_percent"), _best(rseq, "worst5")
+        L += ["### At the same budget", ""]
         for v in ("raw", "scaled"):
-            if v in summary:
-                s = summary[v]
-                if s["reached"]:
-                    L.append(f"- rocklab / GrainLearning ({v}): {rt} / {s['tests']} = "
-                             f"{rt / s['tests']:.2f} of GrainLearning's lab tests "
-                             f"(goal: 0.25 or less).")
-                else:
-                    L.append(f"- GrainLearning ({v}) did not reach the tolerance in "
-                             f"{s['total']} lab tests: rocklab's {rt} are at most "
-                             f"{rt / s['total']:.2f} of what it would need (goal: 0.25 or "
-                             f"less).")
+            if v not in seqs:
+                continue
+            within = [e for e in seqs[v] if e["tests_so_far"] <= rt]
+            g6, g5 = _best(within, "worst_error_percent"), _best(within, "worst5")
+            L.append(f"- GrainLearning ({v}) within rocklab's {rt} lab tests: best "
+                     f"{fmt(g6[0], '.1f')} % on six, {fmt(g5[0], '.1f')} % on five "
+                     f"(rocklab: {fmt(rb6[0], '.1f')} % and {fmt(rb5[0], '.1f')} %); "
+                     f"over all its {seqs[v][-1]['tests_so_far']} lab tests: "
+                     f"{fmt(_best(seqs[v], 'worst_error_percent')[0], '.1f')} % and "
+                     f"{fmt(_best(seqs[v], 'worst5')[0], '.1f')} %.")
+        rr = summary["rocklab"]
+        for v in ("raw", "scaled"):
+            if v not in summary:
+                continue
+            s_ = summary[v]
+            if rr["reached"] and s_["reached"]:
+                L.append(f"- rocklab / GrainLearning ({v}), lab tests to 5 %: {rr['tests']} / "
+                         f"{s_['tests']} = {rr['tests'] / s_['tests']:.2f} (goal: 0.25 or "
+                         "less).")
+            elif rr["reached"]:
+                L.append(f"- GrainLearning ({v}) did not reach 5 % in {s_['total']} lab tests: "
+                         f"rocklab's {rr['tests']} are at most {rr['tests'] / s_['total']:.2f} "
+                         "of what it needs (goal: 0.25 or less).")
+            else:
+                L.append(f"- Neither rocklab nor GrainLearning ({v}) reached 5 % on all six in "
+                         "its run: the goal's ratio was not measured.")
         L.append("")
-    del gl_best
+    ver = _load("verify.json") or {}
+    rv = ((roc or {}).get("result") or {}).get("verification")
+    if rv or ver:
+        L += ["### The best points on packing seeds 1-8", "",
+              "One seed's errors carry its scatter, and the best of many one-seed evaluations "
+              "is partly luck. rocklab's own verification averages seeds 1-8 at its final "
+              "point; each GrainLearning run's best point (lowest worst error on seed 1) was "
+              "re-run on seeds 2-8 (`baseline verify`; these lab tests are not in the search "
+              "budgets above). Errors of the 8-seed means:", "",
+              "| point | " + " | ".join(LABELS[k] for k in PROPS) + " | worst, six | worst, five "
+              "|", "|---|" + "---|" * (len(PROPS) + 2)]
+        if rv:
+            rows_v = {r["property"]: r for r in rv["comparison"]}
+            m = {k: rows_v[k]["simulated"] for k in PROPS}
+            L.append("| rocklab, its last verification | " + " | ".join(
+                _fmt_pct(100 * (m[k] / tgt[k] - 1)) for k in PROPS) + f" | "
+                f"{fmt(worst_error(m, tgt), '.1f')} % | "
+                f"{fmt(worst_error(m, tgt, FIVE), '.1f')} % |")
+        for v in ("raw", "scaled"):
+            if v in ver:
+                m = ver[v]["mean"]
+                L.append(f"| GrainLearning ({v}), best point | " + " | ".join(
+                    _fmt_pct(100 * (m[k] / tgt[k] - 1)) for k in PROPS) + f" | "
+                    f"{fmt(ver[v]['worst_error_percent'], '.1f')} % | "
+                    f"{fmt(ver[v]['worst5_error_percent'], '.1f')} % |")
+        L.append("")
     for v, g in gls.items():
         if g is None or not g.get("evaluations"):
             continue
@@ -527,6 +641,7 @@ def main(argv=None) -> None:
     g = sub.add_parser("gl")
     g.add_argument("variant", choices=("raw", "scaled"))
     sub.add_parser("serve")
+    sub.add_parser("verify")
     sub.add_parser("report")
     args = ap.parse_args(argv)
     if args.cmd == "twin":
@@ -537,6 +652,8 @@ def main(argv=None) -> None:
         sys.exit(run_gl(args.variant))
     elif args.cmd == "serve":
         serve()
+    elif args.cmd == "verify":
+        verify()
     else:
         report()
 
