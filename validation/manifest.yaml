@@ -118,7 +118,9 @@ entries:
         validation/calibration/grainlearning/rocklab.json,
         validation/calibration/grainlearning/gl_raw.json,
         validation/calibration/grainlearning/gl_scaled.json,
-        validation/calibration/grainlearning/verify.json,
+        validation/calibration/grainlearning/verify_raw.json,
+        validation/calibration/grainlearning/verify_scaled.json,
+        validation/calibration/grainlearning/truth.json,
         validation/calibration/grainlearning/baseline.py]
   render: python -m validation.calibration.grainlearning.baseline report
   notes: >-

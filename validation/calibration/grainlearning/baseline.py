@@ -25,19 +25,21 @@ as the scaled point would give them; a sample predicted within the tolerance is 
 scaled point, and that simulation decides).
 
     python -m validation.calibration.grainlearning.baseline twin        # the target (15 tests)
+    python -m validation.calibration.grainlearning.baseline truth       # the twin on seeds 1-8
     python -m validation.calibration.grainlearning.baseline rocklab     # rocklab's calibrator
     python -m validation.calibration.grainlearning.baseline gl raw      # GrainLearning (venv)
     python -m validation.calibration.grainlearning.baseline gl scaled
-    python -m validation.calibration.grainlearning.baseline verify      # best points, seeds 2-8
+    python -m validation.calibration.grainlearning.baseline verify raw  # best point, seeds 2-8
     python -m validation.calibration.grainlearning.baseline report      # baseline.md from raw
 
 Raw files (JSON, written as the runs go): ``twin.json``, ``rocklab.json``, ``gl_raw.json``,
-``gl_scaled.json``, ``verify.json``; lab tests are kept in ``labtests/`` (pickles, not
-committed), so a killed run resumes without losing a finished test. GrainLearning runs in its
-own virtual environment (``$ROCKLAB_GL_PYTHON``, default ``.venv-gl/bin/python`` at the repository root; made with
-``python -m venv .venv-gl && .venv-gl/bin/pip install -r
-validation/calibration/grainlearning/requirements-gl.txt``) and calls back into this module's
-``serve`` command, which runs the lab tests in rocklab's interpreter.
+``gl_scaled.json``, ``verify_raw.json``, ``verify_scaled.json``, ``truth.json``; lab tests are
+kept in ``labtests/`` (pickles, not committed), so a killed run resumes without losing a finished
+test. GrainLearning runs in its own virtual environment (``$ROCKLAB_GL_PYTHON``, default
+``.venv-gl/bin/python`` at the repository root; made with ``python -m venv .venv-gl &&
+.venv-gl/bin/pip install -r validation/calibration/grainlearning/requirements-gl.txt``) and
+calls back into this module's ``serve`` command, which runs the lab tests in rocklab's
+interpreter.
 """
 from __future__ import annotations
 
@@ -197,6 +199,23 @@ def twin() -> None:
                         "host": platform.node()})
 
 
+def truth(seeds=tuple(range(1, 9))) -> None:
+    """The twin's own material on the calibrators' packing seeds (1-8), written as each seed
+    finishes: how close the answer itself comes on one seed, and on a mean."""
+    from validation.calibration.twins.twins import TWINS
+
+    tw = TWINS[TWIN]
+    tgt = targets()
+    runs = []
+    for s in seeds:
+        r = simulate(dict(tw["params"]), dict(tw["genesis"]), seeds=(s,))
+        runs.append({"seed": s, "properties": r["properties"], "cpu_s": r["cpu_s"],
+                     "worst_error_percent": worst_error(r["properties"], tgt),
+                     "worst5_error_percent": worst_error(r["properties"], tgt, FIVE)})
+        _dump("truth.json", {"twin": TWIN, "runs": runs})
+        print(json.dumps(runs[-1]), flush=True)
+
+
 # ---------------------------------------------------------------------------------------------
 # rocklab's calibrator, every evaluation logged as it finishes
 # ---------------------------------------------------------------------------------------------
@@ -325,33 +344,40 @@ def _gl_best(g: dict) -> dict | None:
     return min(cands, key=lambda c: c["worst_error_percent"]) if cands else None
 
 
-def verify(seeds=tuple(range(2, 9))) -> None:
-    """Each GrainLearning run's best point re-run on packing seeds 2-8, so that its mean over
+def verify(variant: str, seeds=tuple(range(2, 9))) -> None:
+    """A GrainLearning run's best point re-run on packing seeds 2-8, so that its mean over
     seeds 1-8 compares with rocklab's verification (which ran on the same seeds); these lab
-    tests are reported apart, not in the search budgets."""
+    tests are reported apart, not in the search budgets. Writes ``verify_<variant>.json``."""
     import numpy as np
 
     tgt = targets()
-    out = _load("verify.json") or {}
-    for v in ("raw", "scaled"):
-        g = _load(f"gl_{v}.json")
-        best = _gl_best(g) if g else None
-        if best is None:
-            continue
-        runs = [best["properties"]]
-        sim = [simulate(best["params"], best["genesis"], seeds=(s,)) for s in seeds]
-        runs += [r["properties"] for r in sim]
-        mean = {k: float(np.mean([r[k] for r in runs])) for k in PROPS}
-        sd = {k: float(np.std([r[k] for r in runs], ddof=1)) for k in PROPS}
-        out[v] = {"params": best["params"], "genesis": best["genesis"],
-                  "seed1_worst_error_percent": best["worst_error_percent"],
-                  "seeds": [1, *seeds], "mean": mean, "sd": sd,
-                  "worst_error_percent": worst_error(mean, tgt),
-                  "worst5_error_percent": worst_error(mean, tgt, FIVE),
-                  "n_tests": sum(r["n_tests"] for r in sim),
-                  "cpu_s": sum(r["cpu_s"] for r in sim)}
-        _dump("verify.json", out)
-        print(v, json.dumps(out[v]), flush=True)
+    g = _load(f"gl_{variant}.json")
+    best = _gl_best(g) if g else None
+    if best is None:
+        raise SystemExit(f"no evaluation in gl_{variant}.json")
+    runs = [best["properties"]]
+    if variant == "scaled":
+        # the wrapper's answer is a sample's scaled point: the one the scalings predict best,
+        # never simulated unless predicted within the tolerance, so seed 1 runs too
+        cands = [e for e in g["evaluations"] if e.get("scaled_params")]
+        e = min(cands, key=lambda c: c["scaled_worst_error_percent"])
+        best = {"params": e["scaled_params"], "genesis": e["genesis"],
+                "worst_error_percent": e["scaled_worst_error_percent"]}
+        runs, seeds = [], (1, *seeds)
+    sim = []
+    for s in seeds:
+        sim.append(simulate(best["params"], best["genesis"], seeds=(s,)))
+        print(f"seed {s}: {json.dumps(sim[-1]['properties'])}", flush=True)
+    runs += [r["properties"] for r in sim]
+    mean = {k: float(np.mean([r[k] for r in runs])) for k in PROPS}
+    sd = {k: float(np.std([r[k] for r in runs], ddof=1)) for k in PROPS}
+    _dump(f"verify_{variant}.json", {
+        "variant": variant, "params": best["params"], "genesis": best["genesis"],
+        "seed1_worst_error_percent": best["worst_error_percent"],
+        "seeds": sorted({1, *seeds}),
+        "mean": mean, "sd": sd, "worst_error_percent": worst_error(mean, tgt),
+        "worst5_error_percent": worst_error(mean, tgt, FIVE),
+        "n_tests": sum(r["n_tests"] for r in sim), "cpu_s": sum(r["cpu_s"] for r in sim)})
 
 
 # ---------------------------------------------------------------------------------------------
@@ -456,8 +482,9 @@ def report() -> str:
     L = ["# GrainLearning's iterative Bayesian filter against `rocklab calibrate` (issue 28)", "",
          "Rendered by `python -m validation.calibration.grainlearning.baseline report` from the "
          "raw files beside it (`twin.json`, `rocklab.json`, `gl_raw.json`, `gl_scaled.json`, "
-         "`verify.json`, each written as its run went); the runs: the module docstring of "
-         "`baseline.py`.", ""]
+         "`verify_raw.json`, `verify_scaled.json`, `truth.json`, each written as its run "
+         "went); the runs: "
+         "the module docstring of `baseline.py`.", ""]
     if twin_rec is None:
         L.append("No twin measured yet.")
         return publish(HERE / "baseline.md", "\n".join(L) + "\n")
@@ -474,13 +501,41 @@ def report() -> str:
           "| seed sd | " + " | ".join(fmt(twin_rec["sd"][k], ".3g") for k in PROPS) + " |",
           "| sd / mean | " + " | ".join(fmt(100 * twin_rec["sd"][k] / abs(tgt[k]), ".1f") + " %"
                                        for k in PROPS) + " |", ""]
-    noisy = [LABELS[k] for k in PROPS if twin_rec["sd"][k] / abs(tgt[k]) > TOLERANCE / 100]
+    rv0 = ((roc or {}).get("result") or {}).get("verification")
+    sd8 = {}
+    if rv0:
+        sd8 = {r["property"]: r["seed_std"] for r in rv0["comparison"]}
+        L[-1:-1] = ["| sd / mean, 8 seeds at rocklab's final point | " + " | ".join(
+            fmt(100 * sd8[k] / abs(tgt[k]), ".1f") + " %" for k in PROPS) + " |"]
+    noisy = [LABELS[k] for k in PROPS
+             if max(twin_rec["sd"][k], sd8.get(k, 0.0)) / abs(tgt[k]) > TOLERANCE / 100]
     if noisy:
-        L += [f"The seed scatter of {', '.join(noisy)} at this fidelity exceeds the tolerance: "
+        L += [f"The seed scatter of {', '.join(noisy)} at this fidelity exceeds the tolerance "
+              "(three seeds of the twin under-state it; eight seeds of rocklab's final point "
+              "give the last row), so the twin's three-seed mean is itself uncertain by about "
+              "the scatter over the square root of three, and "
               "a one-seed evaluation comes within 5 % of the mean on it partly by chance, for "
               "both methods alike (a method that evaluates more points draws more chances), and "
               "a mean over seeds needs many of them before its standard error is half the "
               "tolerance (rocklab's stop rule).", ""]
+    tr = _load("truth.json")
+    if tr and tr.get("runs"):
+        import statistics
+
+        runs = tr["runs"]
+        mean = {k: statistics.fmean(r["properties"][k] for r in runs) for k in PROPS}
+        L += [f"**The answer itself on the calibrators' seeds** (`baseline truth`: the twin's "
+              f"material on packing seed{'s' if len(runs) > 1 else ''} "
+              f"{', '.join(str(r['seed']) for r in runs)}, not counted in any budget):", "",
+              "| seed | " + " | ".join(LABELS[k] for k in PROPS) + " | worst, six | worst, "
+              "five |", "|---|" + "---|" * (len(PROPS) + 2)]
+        for r in runs + ([{"seed": "mean", "properties": mean}] if len(runs) > 1 else []):
+            m = r["properties"]
+            L.append(f"| {r['seed']} | " + " | ".join(_fmt_pct(100 * (m[k] / tgt[k] - 1))
+                                                       for k in PROPS)
+                     + f" | {fmt(worst_error(m, tgt), '.1f')} % | "
+                     f"{fmt(worst_error(m, tgt, FIVE), '.1f')} % |")
+        L.append("")
     L += _design(roc, gls)
     seqs = {}
     if roc is not None and roc.get("evaluations"):
@@ -518,7 +573,7 @@ def report() -> str:
             n_ev = str(len(seq))
         else:
             g = gls[m]
-            stop = g.get("stop", "run stopped before its budget (CPU)")
+            stop = g.get("stop", "stopped for the session's time (partial)")
             n_ev = f"{len(g['evaluations'])} ({len({e['iteration'] for e in g['evaluations']})}"\
                    " iter.)"
         rows.append([names[m], n_ev, str(seq[-1]["tests_so_far"]),
@@ -573,15 +628,50 @@ def report() -> str:
                 L.append(f"- Neither rocklab nor GrainLearning ({v}) reached 5 % on all six in "
                          "its run: the goal's ratio was not measured.")
         L.append("")
-    ver = _load("verify.json") or {}
+    # what was measured, what was not, and what it cost
+    # per programme (5 lab tests): an entry of several seeds is divided by its seeds; one read
+    # from the store (no CPU) is left out
+    raw_entries = [e for m in seqs for e in
+                   ((roc or {}).get("evaluations", []) if m == "rocklab"
+                    else gls[m]["evaluations"]) if e.get("cpu_s", 0) > 0.5]
+    cpus = [5 * e["cpu_s"] / e["n_tests"] for e in raw_entries]
+    walls = [5 * e["wall_s"] / e["n_tests"] for e in raw_entries]
+    if cpus:
+        per = sum(cpus) / len(cpus)
+        budget = GL_SETTINGS["num_samples"] * GL_SETTINGS["num_iter"]
+        L += ["### What was measured, what was not, and the cost", ""]
+        for v, g in gls.items():
+            if g is None or not g.get("evaluations"):
+                continue
+            n = len(g["evaluations"])
+            if "stop" not in g:
+                last = max(e["iteration"] for e in g["evaluations"])
+                L.append(f"- GrainLearning ({v}) ran {n} of its {budget} samples, up to "
+                         f"iteration {last} (of 0-{GL_SETTINGS['num_iter'] - 1}; iteration 0 is "
+                         "its Halton start, the filter's resampling begins with iteration 1) "
+                         "before it was stopped for the session's time: a partial run.")
+            else:
+                L.append(f"- GrainLearning ({v}): {g['stop']}.")
+        L += [f"- A tiny-fidelity programme (5 lab tests, one seed) cost {per:.1f} s of CPU on "
+              f"average ({min(cpus):.1f}-{max(cpus):.1f} s) and {min(walls):.0f}-"
+              f"{max(walls):.0f} s of wall on the shared 2-core host, whose load average "
+              "stood at 10-15 from other jobs during these runs (read with uptime). "
+              f"GrainLearning's full budget of {budget} samples is then about "
+              f"{budget * per / 3600:.1f} CPU-hours (about half that in wall on two free "
+              "cores); rocklab's run cost "
+              f"{sum(e['cpu_s'] for e in seqs.get('rocklab', [])) / 60:.1f} CPU-minutes.", ""]
+    ver = {v: _load(f"verify_{v}.json") for v in ("raw", "scaled")}
+    ver = {v: r for v, r in ver.items() if r}
     rv = ((roc or {}).get("result") or {}).get("verification")
     if rv or ver:
         L += ["### The best points on packing seeds 1-8", "",
               "One seed's errors carry its scatter, and the best of many one-seed evaluations "
               "is partly luck. rocklab's own verification averages seeds 1-8 at its final "
-              "point; each GrainLearning run's best point (lowest worst error on seed 1) was "
-              "re-run on seeds 2-8 (`baseline verify`; these lab tests are not in the search "
-              "budgets above). Errors of the 8-seed means:", "",
+              "point; GrainLearning (raw)'s best point (lowest worst error on seed 1) was "
+              "re-run on seeds 2-8, and GrainLearning (scaled)'s answer, the scaled point of "
+              "the sample whose scaled errors were predicted lowest, on seeds 1-8 (`baseline "
+              "verify raw|scaled`; these lab tests are not in the search budgets above). "
+              "Errors of the 8-seed means:", "",
               "| point | " + " | ".join(LABELS[k] for k in PROPS) + " | worst, six | worst, five "
               "|", "|---|" + "---|" * (len(PROPS) + 2)]
         if rv:
@@ -591,6 +681,17 @@ def report() -> str:
                 _fmt_pct(100 * (m[k] / tgt[k] - 1)) for k in PROPS) + f" | "
                 f"{fmt(worst_error(m, tgt), '.1f')} % | "
                 f"{fmt(worst_error(m, tgt, FIVE), '.1f')} % |")
+        tr8 = _load("truth.json")
+        truth_worst = None
+        if tr8 and len(tr8.get("runs", [])) > 1:
+            import statistics
+
+            m = {k: statistics.fmean(r["properties"][k] for r in tr8["runs"]) for k in PROPS}
+            L.append(f"| the twin's own material (seeds 1-{len(tr8['runs'])}) | " + " | ".join(
+                _fmt_pct(100 * (m[k] / tgt[k] - 1)) for k in PROPS) + f" | "
+                f"{fmt(worst_error(m, tgt), '.1f')} % | "
+                f"{fmt(worst_error(m, tgt, FIVE), '.1f')} % |")
+            truth_worst = worst_error(m, tgt)
         for v in ("raw", "scaled"):
             if v in ver:
                 m = ver[v]["mean"]
@@ -599,6 +700,13 @@ def report() -> str:
                     f"{fmt(ver[v]['worst_error_percent'], '.1f')} % | "
                     f"{fmt(ver[v]['worst5_error_percent'], '.1f')} % |")
         L.append("")
+        if truth_worst is not None and truth_worst > TOLERANCE:
+            L += ["Reading: the twin's own material, averaged over the calibrators' seeds, is "
+                  "itself outside 5 % of its three-seed target  (the twin's row): on this target at tiny "
+                  "fidelity 5 % on all six is not a property of a material but of seed luck, "
+                  "so 'lab tests to 5 %' could not be measured for either method. What was "
+                  "measured is the quality at a budget: the errors of each method's answer on "
+                  "eight seeds, against the same errors of the true material.", ""]
     for v, g in gls.items():
         if g is None or not g.get("evaluations"):
             continue
@@ -637,15 +745,19 @@ def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
     sub.add_parser("twin")
+    sub.add_parser("truth")
     sub.add_parser("rocklab")
     g = sub.add_parser("gl")
     g.add_argument("variant", choices=("raw", "scaled"))
     sub.add_parser("serve")
-    sub.add_parser("verify")
+    vp = sub.add_parser("verify")
+    vp.add_argument("variant", choices=("raw", "scaled"))
     sub.add_parser("report")
     args = ap.parse_args(argv)
     if args.cmd == "twin":
         twin()
+    elif args.cmd == "truth":
+        truth()
     elif args.cmd == "rocklab":
         run_rocklab()
     elif args.cmd == "gl":
@@ -653,7 +765,7 @@ def main(argv=None) -> None:
     elif args.cmd == "serve":
         serve()
     elif args.cmd == "verify":
-        verify()
+        verify(args.variant)
     else:
         report()
 
