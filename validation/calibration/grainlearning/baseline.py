@@ -703,10 +703,11 @@ def report() -> str:
         if truth_worst is not None and truth_worst > TOLERANCE:
             L += ["Reading: the twin's own material, averaged over the calibrators' seeds, is "
                   "itself outside 5 % of its three-seed target (the twin's row): on this "
-                  "target at tiny fidelity 5 % on all six is not a property of a material but of seed luck, "
-                  "so 'lab tests to 5 %' could not be measured for either method. What was "
-                  "measured is the quality at a budget: the errors of each method's answer on "
-                  "eight seeds, against the same errors of the true material.", ""]
+                  "target at tiny fidelity 5 % on all six is not a property of a material but "
+                  "of seed luck, so 'lab tests to 5 %' could not be measured for either "
+                  "method. What was measured is the quality at a budget: the errors of each "
+                  "method's answer on eight seeds, against the same errors of the true "
+                  "material.", ""]
     for v, g in gls.items():
         if g is None or not g.get("evaluations"):
             continue
