@@ -31,10 +31,40 @@ settings.register_profile("explore", max_examples=10 * FUZZ_EXAMPLES, derandomiz
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 
+# Generated time loops (rocklab.engine.kernel.for_law) are named by a hash of their source, so
+# they are shared with the user's runs and between sessions: numba's on-disk cache
+# (NUMBA_CACHE_DIR) then compiles each law once, not once per test session (a fresh private
+# folder gave every kernel a new path, and numba's cache is keyed by the file: about a minute of
+# compilation per law and session). Set before ROCKLAB_CACHE_DIR is replaced below; inherited by
+# the subprocesses and worker pools the tests start. Numba writes its cache files to a unique
+# temporary file and renames it into place, so the xdist workers may share it.
+os.environ.setdefault("ROCKLAB_KERNEL_DIR", os.path.join(
+    os.environ.get("ROCKLAB_CACHE_DIR") or os.path.join(os.path.expanduser("~"), ".cache",
+                                                        "rocklab"), "kernels"))
+
+
 @pytest.fixture(scope="session", autouse=True)
 def _rocklab_cache(tmp_path_factory):
-    os.environ.setdefault("ROCKLAB_CACHE_DIR", str(tmp_path_factory.mktemp("rocklab-cache")))
+    """A private specimen cache for the session, never the user's. Under pytest-xdist the
+    workers of one session share it (the folder above their own base folders): a specimen is
+    packed once per session, not once per worker (the cache is process-safe: a lock per
+    specimen, files written whole)."""
+    base = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        base = base.parent  # the controller's base folder, common to its workers
+    folder = base / "rocklab-cache"
+    folder.mkdir(exist_ok=True)
+    os.environ.setdefault("ROCKLAB_CACHE_DIR", str(folder))
     yield
+
+
+def pytest_xdist_auto_num_workers(config):
+    """``-n auto`` (pyproject.toml's addopts): one worker per CPU this process may use (xdist
+    would count physical cores, one on a 2-vCPU machine)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
 
 
 @pytest.fixture(scope="session")
@@ -174,3 +204,41 @@ def make_run():
     """``make_run(status="complete")``: a :class:`RunRecord` of one specimen, a UCS and a
     triaxial test."""
     return _fake_run
+
+
+# ---- pytest-xdist: what runs together, and in which order ------------------------------------
+# The README's test command runs on every CPU (``-n auto --dist loadgroup``, pyproject.toml).
+# - A module-scoped fixture is set up once per worker that runs a test using it, so the tests of
+#   a module that use one are sent to one worker together (xdist_group = the module): the YADE
+#   comparison, the tiny interlock diagnosis, the smoke study's cluster run are computed once.
+# - xdist hands out its units (a group, or one test) in collection order as workers free up, so
+#   the workers collect the heavy units first: the grouped tests, then the other slow ones, then
+#   the rest; the many short tests at the end even out the two workers' finishing times. A run
+#   without xdist keeps pytest's order.
+def _module_fixtures(item) -> bool:
+    info = getattr(item, "_fixtureinfo", None)
+    if info is None:
+        return False
+    return any(defs and defs[-1].scope == "module" for defs in info.name2fixturedefs.values())
+
+
+def pytest_collection_modifyitems(config, items):
+    if not hasattr(config, "workerinput"):  # not an xdist worker
+        return
+    group_of, slow_groups = {}, set()
+    for item in items:
+        if item.get_closest_marker("xdist_group") is None and _module_fixtures(item):
+            item.add_marker(pytest.mark.xdist_group(item.module.__name__))
+        mark = item.get_closest_marker("xdist_group")
+        if mark is not None:
+            name = mark.args[0] if mark.args else mark.kwargs.get("name", "default")
+            group_of[item.nodeid] = name
+            if item.get_closest_marker("slow") is not None:
+                slow_groups.add(name)
+
+    def rank(item) -> int:
+        if group_of.get(item.nodeid) in slow_groups:
+            return 0  # a group holding a slow test: its shared fixture is the costly part
+        return 1 if item.get_closest_marker("slow") is not None else 2
+
+    items.sort(key=rank)  # stable: pytest's order within each rank

@@ -2,11 +2,15 @@
 
 * The threaded phase gives the same numbers, bit for bit, for 1, 2 and 4 threads: each thread
   count runs in its own process (numba sizes its thread pool from ``NUMBA_NUM_THREADS`` when
-  it starts, and this test process runs with 1, see ``tests/conftest.py``), 2,000 steps of a
+  it starts, and this test process runs with 1, see ``tests/conftest.py``), 500 steps of a
   bonded lattice of 3,000 disks loaded by a fast platen, with bonds breaking (parallel bond),
   and every state array and the crack log are compared with ``np.array_equal``. The flat
   joint, whose interfaces have several elements (several breaks of one contact in one step),
-  runs the same comparison on a smaller lattice.
+  runs the same comparison on a smaller lattice. 500 steps already hold what the comparison
+  needs (measured: parallel bond 3,848 breaks in 427 distinct steps and 9 rebuilds of the
+  contact list, flat joint 2,853 breaks and 4 rebuilds); the test had run 2,000, and a
+  threaded step's cost on a loaded 2-core machine is mostly waiting for the pool's threads
+  (12 s for 500 steps on 4 threads, 40 s for 2,000, in a fresh process each).
 * The serial default is the loop as it was before the threaded phase existed: the same run
   through a kernel composed from a frozen copy of that template
   (``reference/serial_kernel_template_b53dc3e.py``, the template of commit b53dc3e) gives the
@@ -34,7 +38,7 @@ HERE = Path(__file__).resolve().parent
 import threads_case as case  # this folder's case script, on the path under pytest (rootdir mode)
 
 REFERENCE_TEMPLATE = HERE / "reference" / "serial_kernel_template_b53dc3e.py"
-STEPS = 2000
+STEPS = 500  # of the runs in a fresh process per thread count (see the module docstring)
 
 
 def _run_in_process(tmp_path, model: str, numba_threads: int, nx: int, ny: int) -> dict:

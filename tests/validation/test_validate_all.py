@@ -4,7 +4,12 @@ stale).
 * the manifest lists every committed report (a new .md under ``validation/``, or a .json that
   is neither an entry's output nor under its raw files, fails here until it has an entry);
 * every ``rendered`` entry re-renders byte for byte from its committed raw files (the CI check,
-  one test per entry) and the committed files are unchanged afterwards;
+  one test per entry) and the committed files are unchanged afterwards; the renders run in a
+  copy of the checkout's tracked files (as they are in the work tree), because a render
+  rewrites its reports in place until the runner puts the committed bytes back, and under
+  pytest-xdist another worker may read one of them meanwhile (``README.md``, the reach table
+  ``rocklab/data/reach/flat_joint.csv``) or re-render another entry with the same output
+  (``benchmarks/results.md``);
 * on a small repository tree in a temporary folder: an altered committed report is STALE with
   exit 1 and its committed bytes are put back; a failing or interrupted render restores them
   too; volatile masks and the JSON tolerance accept only what they claim to; bad input exits 2
@@ -13,6 +18,7 @@ stale).
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 import sys
 import textwrap
@@ -87,18 +93,56 @@ def test_manifest_entries_are_well_formed():
 RENDERED = [e.name for e in M.load(MANIFEST).entries if e.status == "rendered"]
 
 
+def _git_path(*args: str) -> str | None:
+    proc = subprocess.run(["git", "-C", str(REPO), "rev-parse", *args], capture_output=True,
+                          text=True)
+    return proc.stdout.strip() if proc.returncode == 0 and proc.stdout.strip() else None
+
+
+@pytest.fixture(scope="module")
+def checkout_copy(tmp_path_factory) -> tuple[Path, dict]:
+    """The checkout's tracked files, copied as they are in the work tree (about 14 MB), and
+    the git environment that makes the copy the checkout's work tree for the renders' ``git``
+    calls (the commit a report names, ``--dirty``) on a copy of the index, so git never writes
+    the checkout's own: the renders below run there, and no other test ever reads a report
+    while it is rewritten."""
+    dst = tmp_path_factory.mktemp("checkout")
+    for rel in _tracked("."):
+        src = REPO / rel
+        if src.is_file():  # a tracked file deleted in the work tree stays deleted
+            (dst / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(src, dst / rel)
+    env: dict[str, str] = {}
+    git_dir, index = _git_path("--absolute-git-dir"), _git_path("--git-path", "index")
+    if git_dir and index:  # not an sdist
+        index_path = Path(index) if Path(index).is_absolute() else REPO / index
+        own_index = dst.parent / f"{dst.name}.git-index"
+        shutil.copy2(index_path, own_index)
+        env = {"GIT_DIR": git_dir, "GIT_WORK_TREE": str(dst), "GIT_INDEX_FILE": str(own_index)}
+    return dst, env
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name", RENDERED)
-def test_committed_report_re_renders_identically(name):
+def test_committed_report_re_renders_identically(name, checkout_copy, monkeypatch):
     """The CI check: re-render from the committed raw files; nothing may differ, and the
     committed outputs (and figures) are byte for byte what they were before."""
-    man = _committed_manifest()
+    checkout_copy, git_env = checkout_copy
+    for k, v in git_env.items():
+        monkeypatch.setenv(k, v)
+    man = M.load(checkout_copy / "validation" / "manifest.yaml")
+    root = man.root
+    assert root.resolve() == checkout_copy.resolve()
     (entry,) = M.select(man, [name])
-    before = {p: (REPO / p).read_bytes() for p in entry.outputs + entry.also_writes
-              if (REPO / p).is_file()}
+    for p in entry.outputs + entry.also_writes + entry.raw:  # the copy is the checkout
+        assert (root / p).is_file() == (REPO / p).is_file(), p
+        if (REPO / p).is_file():
+            assert (root / p).read_bytes() == (REPO / p).read_bytes(), p
+    before = {p: (root / p).read_bytes() for p in entry.outputs + entry.also_writes
+              if (root / p).is_file()}
     (outcome,) = M.run(man, [entry], render_only=True)
-    after = {p: (REPO / p).read_bytes() for p in entry.outputs + entry.also_writes
-             if (REPO / p).is_file()}
+    after = {p: (root / p).read_bytes() for p in entry.outputs + entry.also_writes
+             if (root / p).is_file()}
     assert after == before, "validate all changed a committed file"
     assert outcome.state == "ok", f"{name}: {outcome.state}\n{outcome.detail}"
 
