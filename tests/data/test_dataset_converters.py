@@ -19,13 +19,11 @@ DATASETS = Path(ngc_ucar.__file__).resolve().parent
 
 @pytest.mark.parametrize("name", ["carrara_marble", "dunnville_sandstone"])
 def test_converter_writes_the_committed_dataset(name, tmp_path, capsys):
-    conv = importlib.import_module(f"rocklab.data.datasets.{name}.convert")
+    importlib.import_module(f"rocklab.data.datasets.{name}.convert")  # the module's entry
     src = DATASETS / name
     shutil.copytree(src / "original", tmp_path / "original")
-    ngc_ucar.convert(str(tmp_path), conv.ORIGINAL, name=conv.NAME, rock=conv.ROCK,
-                     source=conv.SOURCE, n_rows=conv.N_ROWS,
-                     compression_rows=conv.COMPRESSION_ROWS, fit_sets=conv.FIT_SETS,
-                     series_prefix=conv.SERIES_PREFIX)
+    entry = dict(ngc_ucar.DATASETS[name])  # what ``convert.py`` hands to ngc_ucar.main
+    ngc_ucar.convert(str(tmp_path), entry.pop("original"), **entry)
     assert (tmp_path / "dataset.yaml").read_bytes() == (src / "dataset.yaml").read_bytes()
     assert capsys.readouterr().out  # the diagnostics NOTES.md quotes
 
