@@ -811,11 +811,11 @@ class Calibrator:
     def run(self) -> CalibrationResult:
         """Calibrate: the options' search (surrogate or Newton) at the search fidelity, then the
         verification at its geometry."""
+        if self.options.search == "surrogate":
+            return self._run_surrogate()  # finish() times it (it also ends --model auto)
         t0 = time.perf_counter()
-        result = self._run_surrogate() if self.options.search == "surrogate" \
-            else self._run_newton()
-        result.wall_s = time.perf_counter() - t0
-        result.workers = int(self.workers)
+        result = self._run_newton()
+        result.wall_s, result.workers = time.perf_counter() - t0, int(self.workers)
         return result
 
     # -- the surrogate search -------------------------------------------------------------------
@@ -875,7 +875,7 @@ class Calibrator:
         reach measured. Returns the prospect: the surrogate's lowest predicted worst error [%]
         over every target (reachable or not) after the exact scalings, which is what
         ``--model auto`` compares families by (:func:`choose_family`)."""
-        from rocklab.analysis.surrogate import unit_design, worst_error
+        from rocklab.analysis.surrogate import unit_design
 
         space = self._space()
         d = len(space)
