@@ -5,10 +5,11 @@ Usage::
     python -m benchmarks.main_job [--workers 2] [--out DIR] [--json FILE]
 
 Runs the README's main-job command in a subprocess with ``--workers`` worker processes (the
-default of ``rocklab run`` is one per core), into ``--out`` (a temporary folder by default), and
-reports: the wall time of the whole command (start-up, specimen cache, every lab test, writing
-the results), the CPU time of the command and its workers, the peak resident memory of the
-largest process, each test's steps and wall time as the run recorded them, the steps of each
+default of ``rocklab run`` is one per core), into ``--out`` (a temporary folder by default; the
+command's printed table is kept there as ``printed.txt``), and reports: the wall time of the
+whole command (start-up, specimen cache, every lab test, writing the results), the CPU time
+of the command and its workers, the peak resident memory of the largest process, each test's
+steps and wall time as the run recorded them, the steps of each
 triaxial stage, and whether the six simulated properties are the same numbers, bit for bit, as
 the committed main-job record ``validation/calibration/barun_main_job/summary.json`` (the check
 that an engine change kept the main job's results).
@@ -82,6 +83,8 @@ def main(argv=None) -> dict:
     wall = time.perf_counter() - t0
     if res.returncode != 0:
         raise SystemExit(f"main job failed ({res.returncode}):\n{res.stderr[-3000:]}")
+    # what the command printed (the measured-vs-simulated table), kept beside its results
+    (out_dir / "printed.txt").write_text(res.stdout)
     usage = resource.getrusage(resource.RUSAGE_CHILDREN)
     summary = json.loads((out_dir / "summary.json").read_text())
     record = json.loads(RECORD.read_text())

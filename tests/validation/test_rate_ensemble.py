@@ -103,3 +103,56 @@ def test_the_confined_peak_is_held_to_the_ucs_limit(rate_ensemble):
     c20 = h["changes"]["sigma1_peak_mpa at 20 MPa"]
     assert c20["n_seeds"] == 3
     assert c20["mean_percent"] == pytest.approx(c["mean_percent"])
+
+
+def test_a_row_without_its_own_wall_time_is_counted_in_the_steps_not_the_wall(rate_ensemble):
+    rows = _rows([60.0, 61.0], [59.0, 60.0])
+    rows[0]["wall_s"] = None    # a row taken from a lab-programme run (rows_from_run)
+    doc = rate_ensemble.summarize(rows)
+    fast = next(c for c in doc["conditions"] if c["platen_velocity_m_s"] == 0.1)
+    assert fast["n_seeds"] == 2 and fast["wall_s_median"] == 1.0
+
+
+@pytest.mark.slow
+def test_a_programme_runs_triaxial_stage_is_the_one_confinement_test(rate_ensemble, tmp_path):
+    """rows_from_run takes a ``rocklab run`` with packing seeds apart into the ensemble's rows:
+    each triaxial stage equals, to the last digit and step, the one-confinement test the
+    ensemble itself runs on the same packing seed (a stage builds its model afresh)."""
+    from pathlib import Path
+
+    from rocklab.labtests.base import TestContext
+    from rocklab.labtests.triaxial import TriaxialTest
+    from rocklab.runner import control_from_spec, material_from_spec, run_spec
+    from rocklab.results.store import RunWriter
+    from rocklab.spec.models import load_run_spec
+    from ruamel.yaml import YAML
+
+    spec_path = tmp_path / "spec.yaml"
+    YAML().dump({"schema_version": 1, "name": "stage-identity",
+                 "specimens": {"rect": {"shape": "rectangle", "length_mm": 16, "width_mm": 8,
+                                        "r_min_mm": 0.3, "r_ratio": 1.66, "seed": 1}},
+                 "material": {"model": "parallel_bond", "emod_gpa": 17.5, "kratio": 2.1,
+                              "pb_emod_gpa": 10.5, "pb_kratio": 2.1, "pb_tensile_mpa": 85.0,
+                              "strength_ratio": 0.8, "friction": 0.5,
+                              "pb_friction_angle_deg": 85.0, "pb_radius_multiplier": 1.3},
+                 "tests": [{"test": "triaxial", "specimen": "rect", "confining_mpa": [5, 10],
+                            "platen_velocity_m_s": 0.2}],
+                 "run": {"seed": 1, "packing_seeds": [2, 3]}}, spec_path)
+    spec = load_run_spec(spec_path)
+    out = tmp_path / "run"
+    with RunWriter(out / "result.h5") as writer:
+        outcome = run_spec(spec, on_test_done=writer.add_test, workers=1)
+    rows = rate_ensemble.rows_from_run(Path(out), "barun")
+    assert sorted((r["test"], r["seed"]) for r in rows) == [
+        ("triaxial_10", 2), ("triaxial_10", 3), ("triaxial_5", 2), ("triaxial_5", 3)]
+    assert all(r["wall_s"] is None and r["platen_velocity_m_s"] == 0.2 for r in rows)
+    row = next(r for r in rows if r["test"] == "triaxial_10" and r["seed"] == 3)
+    one = spec.model_copy(update={"specimens": {"rect": spec.specimens["rect"].model_copy(
+        update={"seed": 3})}})
+    ctx = TestContext(dict(one.specimens), material_from_spec(one)[0], control_from_spec(one),
+                      seed=3)
+    alone = TriaxialTest().run(ctx, TriaxialTest.Params(specimen="rect", confining_mpa=[10.0],
+                                                        platen_velocity_m_s=0.2, frames=0))
+    assert row["sigma1_peak_mpa"] == alone.summary["c10_sigma1_peak_mpa"]
+    assert row["steps"] == alone.steps
+    assert outcome.properties_per_seed[3]

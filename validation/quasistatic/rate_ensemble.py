@@ -15,14 +15,18 @@ Verdict per property and halving (rule: |dUCS| < 2 %, |dE| < 1 %, |dnu| < 2 %, |
 * ``fails``: the whole interval lies outside it (a rate effect larger than the rule);
 * ``unresolved``: the interval straddles the limit (more seeds needed).
 
-Raw rows go to ``rate_ensemble.jsonl`` as each test ends; a re-run skips the rows already there
-(resumable). ``--render`` prints the tables of ``rate_ensemble.md`` from the rows, no
-simulation (``validation/manifest.yaml``, mode ``embedded``: the prose around them is written
-by hand).
+``--material`` chooses the material: ``step6`` (the default, the paper's parallel bond) or
+``barun``, the main job's flat joint as ``specs/barun_dolomite.yaml`` defines it (its specimens,
+material and run options; only the packing seed and the loading change), issue 32 item 1.
+
+Raw rows go to ``rate_ensemble.jsonl`` (``rate_ensemble_barun.jsonl`` for ``barun``) as each
+test ends; a re-run skips the rows already there (resumable). ``--render`` prints the tables of
+``rate_ensemble.md`` (``rate_ensemble_barun.md``) from the rows, no simulation
+(``validation/manifest.yaml``, mode ``embedded``: the prose around them is written by hand).
 
 Usage: python -m validation.quasistatic.rate_ensemble [--seeds 1 12] [--velocities 0.1 0.05 0.025]
-       [--loading constant] [--tests ucs brazilian triaxial_10] [--workers 2]
-       python -m validation.quasistatic.rate_ensemble --render
+       [--loading constant] [--tests ucs brazilian triaxial_10] [--workers 2] [--material barun]
+       python -m validation.quasistatic.rate_ensemble --render [--material barun]
 """
 from __future__ import annotations
 
@@ -39,6 +43,17 @@ from scipy import stats
 
 HERE = Path(__file__).resolve().parent
 RAW = HERE / "rate_ensemble.jsonl"
+# the main job's spec, whose flat-jointed material ``--material barun`` loads
+MAIN_JOB_SPEC = HERE.parents[1] / "specs" / "barun_dolomite.yaml"
+MATERIAL_LABELS = {
+    "step6": "paper Table 6 step 6 (parallel bond), Table 3 geometry, damping 0.7",
+    "barun": "the main job's flat joint (specs/barun_dolomite.yaml: its specimens, material and "
+             "run options), Table 3 geometry"}
+
+
+def raw_path(material: str) -> Path:
+    """The raw rows of one material's ensemble."""
+    return RAW if material == "step6" else HERE / f"rate_ensemble_{material}.jsonl"
 # the rule's limits; the confined peak is held to the UCS's (the rule names no confined test)
 LIMITS = {"ucs_mpa": 2.0, "young_gpa": 1.0, "poisson": 2.0, "sigma1_peak_mpa": 2.0}
 DEFAULT_V = 0.05  # LabTestParams.platen_velocity_m_s's default [m/s]
@@ -49,27 +64,51 @@ TEST_OUTPUTS = {"ucs": ("ucs_mpa", "young_gpa", "poisson"),
                 **{f"triaxial_{s3:g}": ("sigma1_peak_mpa",) for s3 in TRIAXIAL_CONFINING_MPA}}
 
 
+# a test's steps relative to the UCS's at the same speed (the main job's flat joint, seed 1:
+# Brazilian 0.4, triaxial 2.0, 2.5 and 3.5 at 5, 10 and 20 MPa), to start the longest first
+RELATIVE_STEPS = {"brazilian": 0.4, "ucs": 1.0, "triaxial_5": 2.0, "triaxial_10": 2.5,
+                  "triaxial_20": 3.5}
+
+
+def unit_cost(u: dict) -> float:
+    """The expected cost of a unit, for the schedule only: its test's relative steps over the
+    platen speed (the steps to a given strain go as 1/v)."""
+    return RELATIVE_STEPS[u["test"]] / float(u["platen_velocity_m_s"])
+
+
 def unit_key(u: dict) -> tuple:
     return (u["test"], u["loading"], float(u["platen_velocity_m_s"]), int(u["seed"]))
 
 
-def run_unit(unit: dict) -> dict:
-    """One lab test on one packing (runs in a worker process, one numba thread)."""
-    from rocklab.contact.parallel_bond import MODEL, ParallelBondParams
-    from rocklab.engine.state import RunControl
+def test_context(material: str, seed: int):
+    """The TestContext of one packing seed: the paper's step-6 parallel bond on its Table 3
+    specimens (``step6``), or the main job's spec with its packing seed replaced (``barun``)."""
     from rocklab.genesis.specimen import SpecimenSpec
     from rocklab.labtests.base import TestContext
+    if material == "step6":
+        from rocklab.contact.parallel_bond import MODEL, ParallelBondParams
+        from rocklab.engine.state import RunControl
+        # the paper's step-6 micro-parameters and Table 3 specimens
+        from validation.quasistatic.rate_halving import SPECIMENS, STEP6
+        specimens = {name: SpecimenSpec(**dict(spec.model_dump(), seed=seed))
+                     for name, spec in SPECIMENS.items()}
+        return TestContext(specimens, MODEL.material(ParallelBondParams(**STEP6)),
+                           RunControl(damping=0.7), seed=seed)
+    from rocklab.runner import control_from_spec, material_from_spec
+    from rocklab.spec.models import load_run_spec
+    spec = load_run_spec(MAIN_JOB_SPEC)
+    specimens = {name: s.model_copy(update={"seed": seed}) for name, s in spec.specimens.items()}
+    return TestContext(specimens, material_from_spec(spec)[0], control_from_spec(spec), seed=seed)
+
+
+def run_unit(unit: dict) -> dict:
+    """One lab test on one packing (runs in a worker process, one numba thread)."""
     from rocklab.labtests.brazilian import BrazilianTest
     from rocklab.labtests.triaxial import TriaxialTest
     from rocklab.labtests.ucs import UCSTest
-    # the paper's step-6 micro-parameters and Table 3 specimens
-    from validation.quasistatic.rate_halving import SPECIMENS, STEP6
 
     seed = int(unit["seed"])
-    specimens = {name: SpecimenSpec(**dict(spec.model_dump(), seed=seed))
-                 for name, spec in SPECIMENS.items()}
-    ctx = TestContext(specimens, MODEL.material(ParallelBondParams(**STEP6)),
-                      RunControl(damping=0.7), seed=seed)
+    ctx = test_context(unit.get("material", "step6"), seed)
     name = unit["test"]
     common = dict(platen_velocity_m_s=unit["platen_velocity_m_s"], loading=unit["loading"],
                   frames=0)
@@ -94,6 +133,47 @@ def run_unit(unit: dict) -> dict:
     return dict(unit, steps=int(r.steps), wall_s=time.perf_counter() - t0,
                 peak_axial_strain=float(summary.get("peak_axial_strain", float("nan"))),
                 **{k: float(summary[k]) for k in TEST_OUTPUTS[name]})
+
+
+def rows_from_run(folder: Path, material: str) -> list[dict]:
+    """The ensemble rows a ``rocklab run`` of the material's spec with ``run.packing_seeds``
+    already computed (read from its ``folder/result.h5``): each seed's UCS
+    and Brazilian, and each triaxial stage as the one-confinement test ``triaxial_<MPa>`` (a
+    stage builds its model from the specimen afresh, as the one-stage test does, so the numbers
+    are the same; ``python -m validation.quasistatic.rate_ensemble --check-run`` shows it on a
+    seed both computed). A stage's steps are its curve's last step; its wall time is not
+    recorded apart (``wall_s`` null). The run's tests may keep frames: a frame copies the state
+    and changes no number."""
+    import h5py
+
+    rows = []
+    with h5py.File(folder / "result.h5", "r") as h5:
+        for group in h5["tests"].values():
+            params = json.loads(group["params"][()])
+            summary = dict(group["summary"].attrs)
+            test = str(group.attrs["test"])
+            base = dict(loading=params["loading"],
+                        platen_velocity_m_s=float(params["platen_velocity_m_s"]),
+                        seed=int(params["packing_seed"]), material=material,
+                        source=f"rocklab run, {folder.name}")
+            if test == "triaxial":
+                for sigma3 in params["confining_mpa"]:
+                    prefix = f"c{sigma3:g}_".replace(".", "p")
+                    name = f"triaxial_{sigma3:g}"
+                    if name not in TEST_OUTPUTS:
+                        continue
+                    rows.append(dict(base, test=name,
+                                     steps=int(group["curves"][prefix + "step"][-1]),
+                                     wall_s=None,
+                                     peak_axial_strain=float(summary[prefix + "peak_axial_strain"]),
+                                     sigma1_peak_mpa=float(summary[prefix + "sigma1_peak_mpa"])))
+            elif test in TEST_OUTPUTS:
+                rows.append(dict(base, test=test, steps=int(group.attrs["steps"]),
+                                 wall_s=float(group.attrs["wall_s"]),
+                                 peak_axial_strain=float(summary.get("peak_axial_strain",
+                                                                     math.nan)),
+                                 **{k: float(summary[k]) for k in TEST_OUTPUTS[test]}))
+    return rows
 
 
 def read_rows(path: Path = RAW) -> list[dict]:
@@ -147,7 +227,7 @@ def paired_changes(rows: list[dict], loading: str, fast: float, slow: float,
     return out
 
 
-def summarize(rows: list[dict]) -> dict:
+def summarize(rows: list[dict], material: str = "step6") -> dict:
     conds = sorted({(r["test"], r["loading"], r["platen_velocity_m_s"]) for r in rows},
                    key=lambda c: (c[0], c[1], -c[2]))
     conditions = []
@@ -156,7 +236,9 @@ def summarize(rows: list[dict]) -> dict:
                (test, loading, v)]
         c = dict(test=test, loading=loading, platen_velocity_m_s=v, n_seeds=len(sel),
                  steps_mean=float(np.mean([r["steps"] for r in sel])),
-                 wall_s_median=float(np.median([r["wall_s"] for r in sel])))
+                 # a row taken from a lab-programme run has no wall time of its own
+                 wall_s_median=float(np.median([r["wall_s"] for r in sel
+                                                if r["wall_s"] is not None] or [math.nan])))
         for k in TEST_OUTPUTS[test]:
             vals = np.array([r[k] for r in sel])
             c[f"{k}_mean"] = float(vals.mean())
@@ -183,7 +265,7 @@ def summarize(rows: list[dict]) -> dict:
                         changes=paired_changes(rows, "constant", DEFAULT_V, v, slow_loading=lo))
                    for lo, v in schedules
                    if not any(lo == h_lo and math.isclose(v, h_v) for h_lo, h_v in halved)]
-    return dict(material="paper Table 6 step 6 (parallel bond), Table 3 geometry, damping 0.7",
+    return dict(material=MATERIAL_LABELS[material],
                 rule="|dUCS| < 2 %, |dE| < 1 %, |dnu| < 2 % when the velocity is halved; "
                      "verdict on the 95 % CI of the seed-paired mean change",
                 conditions=conditions, halvings=halvings, against_default=against)
@@ -241,9 +323,10 @@ def markdown(doc: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def render() -> None:
-    """Print the tables (blank-line separated blocks) that ``rate_ensemble.md`` embeds."""
-    print(markdown(summarize(read_rows())), end="")
+def render(material: str = "step6") -> None:
+    """Print the tables (blank-line separated blocks) that ``rate_ensemble.md`` (or the
+    material's own report) embeds."""
+    print(markdown(summarize(read_rows(raw_path(material)), material)), end="")
 
 
 def main() -> None:
@@ -255,27 +338,56 @@ def main() -> None:
     ap.add_argument("--tests", nargs="+", default=["ucs", "brazilian"],
                     choices=sorted(TEST_OUTPUTS))
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    ap.add_argument("--material", default="step6", choices=sorted(MATERIAL_LABELS))
     ap.add_argument("--render", action="store_true", help="only print the tables")
+    ap.add_argument("--from-run", type=Path, metavar="DIR",
+                    help="append the rows a `rocklab run` of the material's spec with "
+                         "run.packing_seeds computed (DIR/result.h5), except "
+                         "those already there; no simulation")
+    ap.add_argument("--check-run", type=Path, metavar="DIR",
+                    help="compare the rows of that run with the rows this script computed for "
+                         "the same test, schedule and seed (equal to the last digit, or exit 1)")
     args = ap.parse_args()
     if args.render:
-        render()
+        render(args.material)
         return
-    done = {unit_key(r) for r in read_rows()}
-    units = [dict(test=t, loading=lo, platen_velocity_m_s=v, seed=s)
+    raw = raw_path(args.material)
+    if args.from_run or args.check_run:
+        folder = args.from_run or args.check_run
+        have = {unit_key(r): r for r in read_rows(raw)}
+        taken = rows_from_run(folder, args.material)
+        if args.check_run:
+            pairs = [(r, have[unit_key(r)]) for r in taken
+                     if unit_key(r) in have and "source" not in have[unit_key(r)]]
+            differ = [(a, b) for a, b in pairs
+                      if any(a[k] != b[k] for k in TEST_OUTPUTS[a["test"]] + ("steps",))]
+            for a, b in pairs:
+                print(unit_key(a), "run:", {k: a[k] for k in TEST_OUTPUTS[a["test"]] + ("steps",)},
+                      "ensemble:", {k: b[k] for k in TEST_OUTPUTS[b["test"]] + ("steps",)})
+            print(f"{len(pairs)} rows in both, {len(differ)} differ")
+            raise SystemExit(1 if differ or not pairs else 0)
+        new = [r for r in taken if unit_key(r) not in have]
+        with raw.open("a") as fh:
+            for r in new:
+                fh.write(json.dumps(r) + "\n")
+        print(f"{len(new)} rows taken from {folder} ({len(taken) - len(new)} already there)")
+        return
+    done = {unit_key(r) for r in read_rows(raw)}
+    units = [dict(test=t, loading=lo, platen_velocity_m_s=v, seed=s, material=args.material)
              for s in range(args.seeds[0], args.seeds[1] + 1)
              for t in args.tests for lo in args.loading for v in args.velocities]
     units = [u for u in units if unit_key(u) not in done]
     # seed order first (a cut-off run leaves whole seeds), the slowest test of a seed first
-    units.sort(key=lambda u: (u["seed"], u["test"] == "brazilian", u["platen_velocity_m_s"]))
+    units.sort(key=lambda u: (u["seed"], -unit_cost(u)))
     os.environ["NUMBA_NUM_THREADS"] = "1"
-    with ProcessPoolExecutor(args.workers) as pool, RAW.open("a") as fh:
+    with ProcessPoolExecutor(args.workers) as pool, raw.open("a") as fh:
         futs = {pool.submit(run_unit, u): u for u in units}
         for f in as_completed(futs):
             row = f.result()
             fh.write(json.dumps(row) + "\n")
             fh.flush()
             print(json.dumps(row), flush=True)
-    render()
+    render(args.material)
 
 
 if __name__ == "__main__":
