@@ -19,7 +19,6 @@ from rocklab.engine.state import (
     KernelParticles,
     KernelReference,
     KernelThreads,
-    KernelWallContacts,
     Particles,
     RunControl,
     WallContacts,
@@ -43,6 +42,13 @@ def validate_material(mat: ContactMaterial) -> None:
     check = getattr(mat.plugin, "validate", None)
     if check is not None:
         check(mat)
+
+
+def _event_dtype(name: str) -> type:
+    """The dtype of the crack-log column ``name`` (indices int64, the mode int8, else float64)."""
+    if name in ("step", "particle_i", "particle_j"):
+        return np.int64
+    return np.int8 if name == "mode" else np.float64
 
 
 def _clock(index: int, doc: str) -> property:
@@ -79,6 +85,12 @@ class Model:
     wall_contacts: WallContacts | None = None
     cracks: CrackLog = field(default_factory=CrackLog)
 
+    #: what a 3D model (:class:`rocklab.engine.model3d.Model3D`) sets otherwise: the contacts'
+    #: class, the contact capacity per particle a model starts with, the crack log's columns
+    _contacts_class = Contacts
+    _contacts_per_particle = 4
+    _event_columns = EVENT_COLUMNS
+
     def __post_init__(self):
         try:
             dim = K.law_dimension(self.material.law_module)
@@ -87,26 +99,34 @@ class Model:
         if dim != 2:
             raise ParameterError(f"material: {self.material.model!r} is a {dim}D contact model; "
                                  "a 3D model runs in rocklab.engine.model3d.Model3D")
+        self._allocate()
+        n = len(self.particles)
+        self._ref_x = np.zeros(n)
+        self._ref_y = np.zeros(n)
+        self._ref_wx = np.zeros(len(self.walls))
+        self._ref_wy = np.zeros(len(self.walls))
+        self.last_wall_history = np.zeros((0, len(self.walls), 4))
+        threads = self.control.threads
+        if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
+            raise ParameterError(f"threads: must be an integer >= 1 (got {threads!r})")
+
+    def _allocate(self) -> None:
+        """A new model's contact and wall-contact arrays (unless given), ``_contacts_per_particle``
+        contacts per particle to start with, its counters and clock (a rebuild requested) and no
+        work buffers yet."""
         n = len(self.particles)
         if self.contacts is None:
-            self.contacts = Contacts.allocate(4 * n + 16, self.material.float_fields,
-                                              self.material.state_fields)
+            self.contacts = self._contacts_class.allocate(
+                self._contacts_per_particle * n + 16, self.material.float_fields,
+                self.material.state_fields)
         if self.wall_contacts is None:
             self.wall_contacts = WallContacts.allocate(n // 4 + 64)
         self.counters = np.zeros(K.N_COUNTERS, dtype=np.int64)
         self.counters[K.C_NCONTACTS] = self.contacts.count
         self.counters[K.C_NEED_REBUILD] = 1
         self.clock = np.zeros(K.N_CLOCK, dtype=np.float64)
-        self._ref_x = np.zeros(n)
-        self._ref_y = np.zeros(n)
-        self._ref_wx = np.zeros(len(self.walls))
-        self._ref_wy = np.zeros(len(self.walls))
         self._events = None
         self._threads = None
-        self.last_wall_history = np.zeros((0, len(self.walls), 4))
-        threads = self.control.threads
-        if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
-            raise ParameterError(f"threads: must be an integer >= 1 (got {threads!r})")
 
     # -- parameters ------------------------------------------------------------------------
     def engine_params(self) -> EngineParams:
@@ -142,10 +162,8 @@ class Model:
         c = self.contacts
         cap = int(self.material.plugin.max_breaks(c.cf[: c.count], c.cs[: c.count])) + 1
         if self._events is None or len(self._events["step"]) < cap:
-            ints = {"step", "particle_i", "particle_j"}
-            self._events = {name: np.zeros(cap, dtype=np.int64 if name in ints else
-                                           (np.int8 if name == "mode" else np.float64))
-                            for name in EVENT_COLUMNS}
+            self._events = {name: np.zeros(cap, dtype=_event_dtype(name))
+                            for name in self._event_columns}
         return self._events
 
     def _thread_buffers(self, ev: dict, blocks: int) -> KernelThreads:
@@ -159,9 +177,7 @@ class Model:
         t = self._threads
         if (t is None or len(t.i_start) != n + 1 or len(t.force) != cap
                 or t.ev[0].shape != (blocks, ecap)):
-            ints = {"step", "particle_i", "particle_j"}
-            scratch = tuple(np.zeros((blocks, ecap), dtype=np.int64 if name in ints else
-                                     (np.int8 if name == "mode" else np.float64))
+            scratch = tuple(np.zeros((blocks, ecap), dtype=_event_dtype(name))
                             for name in EVENT_COLUMNS)
             t = KernelThreads(np.zeros(n + 1, dtype=np.int64), np.zeros(n + 1, dtype=np.int64),
                               np.zeros(cap, dtype=np.int32), np.zeros((cap, 4)), scratch,
@@ -261,7 +277,7 @@ class Model:
             KernelParticles(p.x, p.y, p.radius, p.mass, p.inertia, p.vx, p.vy, p.omega,
                             p.rotation, p.fx, p.fy, p.moment, p.fixed),
             w.kernel(),
-            c.kernel(), KernelWallContacts(wc.particle, wc.wall),
+            c.kernel(), wc.kernel(),
             KernelReference(self._ref_x, self._ref_y, self._ref_wx, self._ref_wy),
             tuple(ev[name] for name in EVENT_COLUMNS),
             KernelBook(hist, self.counters, self.clock), self.engine_params(), self.material.law,
@@ -307,7 +323,7 @@ class Model:
             return 0
         self.prepare()
         if pairs is None:
-            i, j, _, _, _, overlap = self.contact_geometry()
+            i, j, *_, overlap = self.contact_geometry()
             sel = -overlap <= installation_gap_m
             pairs = np.stack([i[sel], j[sel]], axis=1)
         return int(self.material.plugin.install(self, pairs, rng, None))
@@ -354,13 +370,16 @@ class Model:
         mean_contact = float(np.mean(fn[fn > 0])) if np.any(fn > 0) else 0.0
         if mean_contact == 0.0:
             return 0.0
-        free = p.fixed == 0
-        res = np.hypot(p.fx[free], p.fy[free])
-        return float(np.mean(res) / mean_contact)
+        return float(np.mean(self._resultant_forces(p.fixed == 0)) / mean_contact)
+
+    def _resultant_forces(self, free: np.ndarray) -> np.ndarray:
+        """``|F|`` [N] of the particles where ``free`` is true."""
+        p = self.particles
+        return np.hypot(p.fx[free], p.fy[free])
 
     def coordination(self, gap_m: float = 0.0) -> np.ndarray:
         """Number of neighbours within ``gap_m`` (or bonded) per particle."""
-        i, j, _, _, d, overlap = self.contact_geometry()
+        i, j, *_, overlap = self.contact_geometry()
         touching = (-overlap <= gap_m) | self.intact_bonds()
         cnt = np.zeros(len(self.particles), dtype=np.int64)
         np.add.at(cnt, i[touching], 1)

@@ -18,7 +18,7 @@ from rocklab.contact.law import ParameterError
 from rocklab.contact.law3d import EVENT_COLUMNS_3D
 from rocklab.engine import kernel as K
 from rocklab.engine.model import Model
-from rocklab.engine.state import KernelBook, RunControl, WallContacts
+from rocklab.engine.state import KernelBook, RunControl
 from rocklab.engine.state3d import Contacts3, CrackLog3, EngineParams3, KernelReference3
 
 __all__ = ["Model3D", "bonded_assembly", "neighbour_pairs", "read_spheres"]
@@ -40,6 +40,10 @@ class Model3D(Model):
 
     cracks: CrackLog3 = field(default_factory=CrackLog3)
 
+    _contacts_class = Contacts3
+    _contacts_per_particle = 8
+    _event_columns = EVENT_COLUMNS_3D
+
     def __post_init__(self):
         if K.law_dimension(self.material.law_module) != 3:
             raise ParameterError(f"material: {self.material.model!r} is a 2D contact model "
@@ -47,21 +51,11 @@ class Model3D(Model):
         if self.control.threads != 1:
             raise ParameterError(f"threads: the 3D loop is serial, must be 1 "
                                  f"(got {self.control.threads!r})")
+        self._allocate()
         n = len(self.particles)
-        if self.contacts is None:
-            self.contacts = Contacts3.allocate(8 * n + 16, self.material.float_fields,
-                                               self.material.state_fields)
-        if self.wall_contacts is None:
-            self.wall_contacts = WallContacts.allocate(n // 4 + 64)
-        self.counters = np.zeros(K.N_COUNTERS, dtype=np.int64)
-        self.counters[K.C_NCONTACTS] = self.contacts.count
-        self.counters[K.C_NEED_REBUILD] = 1
-        self.clock = np.zeros(K.N_CLOCK, dtype=np.float64)
         nw = len(self.walls)
         self._ref = KernelReference3(np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(nw),
                                      np.zeros(nw), np.zeros(nw))
-        self._events = None
-        self._threads = None
         self.last_wall_history = np.zeros((0, nw, 6))
 
     # -- parameters ------------------------------------------------------------------------
@@ -100,16 +94,6 @@ class Model3D(Model):
             self._hist = None
         self.last_wall_history = hist
 
-    def _event_buffers(self):
-        c = self.contacts
-        cap = int(self.material.plugin.max_breaks(c.cf[: c.count], c.cs[: c.count])) + 1
-        if self._events is None or len(self._events["step"]) < cap:
-            ints = {"step", "particle_i", "particle_j"}
-            self._events = {name: np.zeros(cap, dtype=np.int64 if name in ints else
-                                           (np.int8 if name == "mode" else np.float64))
-                            for name in EVENT_COLUMNS_3D}
-        return self._events
-
     def _call(self, nsteps: int, hist=None):
         c = self.contacts
         wc = self.wall_contacts
@@ -124,7 +108,7 @@ class Model3D(Model):
             book_hist = full[len(full) - nsteps:] if nsteps else full[:0]
         status, steps = K.for_law(self.material.law_module).advance(
             nsteps, self.particles.kernel(), self.walls.kernel(), c.kernel(),
-            _wall_contacts(wc), self._ref, tuple(ev[name] for name in EVENT_COLUMNS_3D),
+            wc.kernel(), self._ref, tuple(ev[name] for name in EVENT_COLUMNS_3D),
             KernelBook(book_hist, self.counters, self.clock), self.engine_params(),
             self.material.law)
         c.count = int(self.counters[K.C_NCONTACTS])
@@ -133,29 +117,6 @@ class Model3D(Model):
         if nev:
             self.cracks.extend(ev, nev)
         return int(status), int(steps)
-
-    def _grow(self) -> None:
-        need = int(self.counters[K.C_REQUIRED_CAPACITY])
-        if need > self.contacts.capacity:
-            self.contacts = self.contacts.grown(int(need * 1.5) + 16)
-        needw = int(self.counters[K.C_REQUIRED_WALL_CAPACITY])
-        if needw > len(self.wall_contacts.particle):
-            self.wall_contacts = WallContacts.allocate(int(needw * 1.5) + 16)
-        self.counters[K.C_NEED_REBUILD] = 1
-
-    # -- bonds -----------------------------------------------------------------------------
-    def install_bonds(self, installation_gap_m: float, rng: np.random.Generator,
-                      pairs: np.ndarray | None = None) -> int:
-        """Install the material's bonds at ``pairs``, or at every pair with gap <=
-        ``installation_gap_m``. Returns the number of bonds installed."""
-        if not self.material.bonded:
-            return 0
-        self.prepare()
-        if pairs is None:
-            i, j, *_, overlap = self.contact_geometry()
-            sel = -overlap <= installation_gap_m
-            pairs = np.stack([i[sel], j[sel]], axis=1)
-        return int(self.material.plugin.install(self, pairs, rng, None))
 
     # -- observables -----------------------------------------------------------------------
     def kinetic_energy_j(self) -> float:
@@ -176,35 +137,13 @@ class Model3D(Model):
         d = np.sqrt(dx * dx + dy * dy + dz * dz)
         return i, j, dx / d, dy / d, dz / d, d, p.radius[i] + p.radius[j] - d
 
-    def unbalanced_force_ratio(self) -> float:
-        """Mean |resultant force| per free sphere / mean contact force (YADE's measure)."""
+    def _resultant_forces(self, free: np.ndarray) -> np.ndarray:
+        """``|F|`` [N] of the spheres where ``free`` is true (a zero where none is: the ratio
+        of a specimen held entirely by its boundary is 0)."""
         p = self.particles
-        if self.contacts.count == 0:
-            return 0.0
-        fn = np.abs(self.material.plugin.normal_forces(self))
-        mean_contact = float(np.mean(fn[fn > 0])) if np.any(fn > 0) else 0.0
-        if mean_contact == 0.0:
-            return 0.0
-        free = p.fixed == 0
         if not free.any():
-            return 0.0
-        res = np.sqrt(p.fx[free] ** 2 + p.fy[free] ** 2 + p.fz[free] ** 2)
-        return float(np.mean(res) / mean_contact)
-
-    def coordination(self, gap_m: float = 0.0) -> np.ndarray:
-        """Number of neighbours within ``gap_m`` (or bonded) per sphere."""
-        i, j, *_, overlap = self.contact_geometry()
-        touching = (-overlap <= gap_m) | self.intact_bonds()
-        cnt = np.zeros(len(self.particles), dtype=np.int64)
-        np.add.at(cnt, i[touching], 1)
-        np.add.at(cnt, j[touching], 1)
-        return cnt
-
-
-def _wall_contacts(wc: WallContacts):
-    from rocklab.engine.state import KernelWallContacts
-
-    return KernelWallContacts(wc.particle, wc.wall)
+            return np.zeros(1)
+        return np.sqrt(p.fx[free] ** 2 + p.fy[free] ** 2 + p.fz[free] ** 2)
 
 
 def bonded_assembly(spheres: np.ndarray, bond_pairs: np.ndarray, material, *,

@@ -62,13 +62,18 @@ class KernelParticles(NamedTuple):
     fixed: np.ndarray
 
 
+#: the arrays every wall has after its geometry, velocity and force, 2D and 3D alike (its
+#: contact count, servo and whether it is active), as the loops take them
+KERNEL_SERVO_FIELDS = (
+    ("nc", "n_contacts"), ("servo", "servo"), ("target", "servo_target_pa"),
+    ("area", "servo_area_m2"), ("gain", "servo_gain"), ("vmax", "servo_vmax_m_s"),
+    ("active", "active"),
+)
 #: the wall arrays as the jitted loop takes them, in its order: (name in the loop, attribute of
 #: :class:`Walls`); the loop's names are short where the attribute says its unit
 KERNEL_WALL_FIELDS = (
     ("x0", "x0"), ("y0", "y0"), ("x1", "x1"), ("y1", "y1"), ("nx", "nx"), ("ny", "ny"),
-    ("vx", "vx"), ("vy", "vy"), ("fx", "fx"), ("fy", "fy"), ("nc", "n_contacts"),
-    ("servo", "servo"), ("target", "servo_target_pa"), ("area", "servo_area_m2"),
-    ("gain", "servo_gain"), ("vmax", "servo_vmax_m_s"), ("active", "active"),
+    ("vx", "vx"), ("vy", "vy"), ("fx", "fx"), ("fy", "fy"), *KERNEL_SERVO_FIELDS,
 )
 KernelWalls = NamedTuple("KernelWalls", [(name, np.ndarray) for name, _ in KERNEL_WALL_FIELDS])
 KernelWalls.__doc__ = """Wall arrays as the jitted loop takes them (views of :class:`Walls`, named
@@ -206,6 +211,14 @@ def _f64(n):
     return np.zeros(n, dtype=np.float64)
 
 
+def servo_defaults(w: int) -> dict[str, np.ndarray]:
+    """The :data:`KERNEL_SERVO_FIELDS` arrays of ``w`` new walls, by attribute: no contacts,
+    no servo (target 0 Pa, area 1 m^2, gain 0.5, at most 1 m/s), active."""
+    return dict(n_contacts=np.zeros(w, dtype=np.int64), servo=np.zeros(w, dtype=np.uint8),
+                servo_target_pa=_f64(w), servo_area_m2=np.ones(w), servo_gain=np.full(w, 0.5),
+                servo_vmax_m_s=np.full(w, 1.0), active=np.ones(w, dtype=np.uint8))
+
+
 @dataclass
 class Particles:
     """Disk arrays, each of shape (N,)."""
@@ -288,9 +301,7 @@ class Walls:
         return cls(
             x0=p0[:, 0].copy(), y0=p0[:, 1].copy(), x1=p1[:, 0].copy(), y1=p1[:, 1].copy(),
             nx=nrm[:, 0].copy(), ny=nrm[:, 1].copy(), vx=_f64(w), vy=_f64(w), fx=_f64(w), fy=_f64(w),
-            n_contacts=np.zeros(w, dtype=np.int64), servo=np.zeros(w, dtype=np.uint8),
-            servo_target_pa=_f64(w), servo_area_m2=np.ones(w), servo_gain=np.full(w, 0.5),
-            servo_vmax_m_s=np.full(w, 1.0), active=np.ones(w, dtype=np.uint8),
+            **servo_defaults(w),
         )
 
     def __len__(self) -> int:
@@ -386,9 +397,35 @@ class WallContacts:
         capacity = max(int(capacity), 16)
         return cls(np.zeros(capacity, dtype=np.int64), np.zeros(capacity, dtype=np.int64), 0)
 
+    def kernel(self) -> KernelWallContacts:
+        """The arrays as the jitted loops take them (views, not copies)."""
+        return KernelWallContacts(self.particle, self.wall)
+
+
+class EventColumns:
+    """What a crack log does with its columns (lists named by its ``COLUMNS``), 2D and 3D."""
+
+    COLUMNS: tuple[str, ...] = ()
+
+    def extend(self, buffers: dict, n: int) -> None:
+        """Append the first ``n`` events of the loop's buffers (arrays by column name)."""
+        for name in self.COLUMNS:
+            getattr(self, name).extend(buffers[name][:n].tolist())
+
+    def __len__(self) -> int:
+        return len(self.step)
+
+    def as_arrays(self) -> dict[str, np.ndarray]:
+        dtypes = {"step": np.int64, "particle_i": np.int64, "particle_j": np.int64, "mode": np.int8}
+        return {c: np.asarray(getattr(self, c), dtype=dtypes.get(c, np.float64)) for c in self.COLUMNS}
+
+    def count_by_mode(self) -> dict[str, int]:
+        modes = np.asarray(self.mode, dtype=np.int64)
+        return {"tensile": int((modes == 1).sum()), "shear": int((modes == 2).sum())}
+
 
 @dataclass
-class CrackLog:
+class CrackLog(EventColumns):
     """Bond-break events (the crack log), appended as the run goes."""
 
     step: list = field(default_factory=list)
@@ -404,18 +441,3 @@ class CrackLog:
 
     COLUMNS = ("step", "time_s", "x_m", "y_m", "particle_i", "particle_j", "mode",
                "normal_force_n", "shear_force_n", "moment_nm")
-
-    def extend(self, buffers: dict, n: int) -> None:
-        for name in self.COLUMNS:
-            getattr(self, name).extend(buffers[name][:n].tolist())
-
-    def __len__(self) -> int:
-        return len(self.step)
-
-    def as_arrays(self) -> dict[str, np.ndarray]:
-        dtypes = {"step": np.int64, "particle_i": np.int64, "particle_j": np.int64, "mode": np.int8}
-        return {c: np.asarray(getattr(self, c), dtype=dtypes.get(c, np.float64)) for c in self.COLUMNS}
-
-    def count_by_mode(self) -> dict[str, int]:
-        modes = np.asarray(self.mode, dtype=np.int64)
-        return {"tensile": int((modes == 1).sum()), "shear": int((modes == 2).sum())}

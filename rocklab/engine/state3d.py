@@ -15,7 +15,7 @@ from typing import NamedTuple
 import numpy as np
 
 from rocklab.contact.law3d import EVENT_COLUMNS_3D
-from rocklab.engine.state import Contacts
+from rocklab.engine.state import KERNEL_SERVO_FIELDS, Contacts, EventColumns, _f64, servo_defaults
 
 #: ``Particles3.fixed`` bits: velocity x, y, z and spin x, y, z prescribed
 FIX_X, FIX_Y, FIX_Z, FIX_WX, FIX_WY, FIX_WZ = 1, 2, 4, 8, 16, 32
@@ -40,38 +40,22 @@ class EngineParams3(NamedTuple):
     velocity_limit_m_s: float
 
 
-class KernelParticles3(NamedTuple):
-    """Sphere arrays as the 3D loop takes them (views of :class:`Particles3`)."""
-
-    x: np.ndarray
-    y: np.ndarray
-    z: np.ndarray
-    r: np.ndarray
-    mass: np.ndarray
-    inertia: np.ndarray
-    vx: np.ndarray
-    vy: np.ndarray
-    vz: np.ndarray
-    wx: np.ndarray
-    wy: np.ndarray
-    wz: np.ndarray
-    q: np.ndarray
-    fx: np.ndarray
-    fy: np.ndarray
-    fz: np.ndarray
-    mx: np.ndarray
-    my: np.ndarray
-    mz: np.ndarray
-    fixed: np.ndarray
+#: the sphere arrays as the 3D loop takes them: (name in the loop, attribute of
+#: :class:`Particles3`); the loop's names are short where the attribute is a word
+KERNEL_PARTICLE3_FIELDS = tuple(
+    (name, {"r": "radius", "q": "orientation"}.get(name, name)) for name in (
+        "x", "y", "z", "r", "mass", "inertia", "vx", "vy", "vz", "wx", "wy", "wz", "q",
+        "fx", "fy", "fz", "mx", "my", "mz", "fixed"))
+KernelParticles3 = NamedTuple("KernelParticles3",
+                              [(name, np.ndarray) for name, _ in KERNEL_PARTICLE3_FIELDS])
+KernelParticles3.__doc__ = "Sphere arrays as the 3D loop takes them (views of :class:`Particles3`)."
 
 
 #: the wall arrays as the 3D loop takes them: (name in the loop, attribute of :class:`Walls3`)
 KERNEL_WALL3_FIELDS = (
     ("px", "px"), ("py", "py"), ("pz", "pz"), ("nx", "nx"), ("ny", "ny"), ("nz", "nz"),
     ("vx", "vx"), ("vy", "vy"), ("vz", "vz"), ("fx", "fx"), ("fy", "fy"), ("fz", "fz"),
-    ("nc", "n_contacts"), ("servo", "servo"), ("target", "servo_target_pa"),
-    ("area", "servo_area_m2"), ("gain", "servo_gain"), ("vmax", "servo_vmax_m_s"),
-    ("active", "active"),
+    *KERNEL_SERVO_FIELDS,
 )
 KernelWalls3 = NamedTuple("KernelWalls3", [(name, np.ndarray) for name, _ in KERNEL_WALL3_FIELDS])
 KernelWalls3.__doc__ = "Wall arrays as the 3D loop takes them (views of :class:`Walls3`)."
@@ -97,10 +81,6 @@ class KernelReference3(NamedTuple):
     wx: np.ndarray
     wy: np.ndarray
     wz: np.ndarray
-
-
-def _f64(n):
-    return np.zeros(n, dtype=np.float64)
 
 
 @dataclass
@@ -150,10 +130,7 @@ class Particles3:
         return len(self.x)
 
     def kernel(self) -> KernelParticles3:
-        return KernelParticles3(self.x, self.y, self.z, self.radius, self.mass, self.inertia,
-                                self.vx, self.vy, self.vz, self.wx, self.wy, self.wz,
-                                self.orientation, self.fx, self.fy, self.fz, self.mx, self.my,
-                                self.mz, self.fixed)
+        return KernelParticles3(*(getattr(self, attr) for _, attr in KERNEL_PARTICLE3_FIELDS))
 
 
 @dataclass
@@ -197,10 +174,7 @@ class Walls3:
         return cls(
             px=pt[:, 0].copy(), py=pt[:, 1].copy(), pz=pt[:, 2].copy(), nx=nrm[:, 0].copy(),
             ny=nrm[:, 1].copy(), nz=nrm[:, 2].copy(), vx=_f64(w), vy=_f64(w), vz=_f64(w),
-            fx=_f64(w), fy=_f64(w), fz=_f64(w), n_contacts=np.zeros(w, dtype=np.int64),
-            servo=np.zeros(w, dtype=np.uint8), servo_target_pa=_f64(w),
-            servo_area_m2=np.ones(w), servo_gain=np.full(w, 0.5), servo_vmax_m_s=np.full(w, 1.0),
-            active=np.ones(w, dtype=np.uint8))
+            fx=_f64(w), fy=_f64(w), fz=_f64(w), **servo_defaults(w))
 
     def __len__(self) -> int:
         return len(self.px)
@@ -239,7 +213,7 @@ class Contacts3(Contacts):
 
 
 @dataclass
-class CrackLog3:
+class CrackLog3(EventColumns):
     """Bond-break events of a 3D run, in the columns of
     :data:`rocklab.contact.law3d.EVENT_COLUMNS_3D`."""
 
@@ -257,19 +231,3 @@ class CrackLog3:
     bend_moment_nm: list = field(default_factory=list)
 
     COLUMNS = EVENT_COLUMNS_3D
-
-    def extend(self, buffers: dict, n: int) -> None:
-        for name in self.COLUMNS:
-            getattr(self, name).extend(buffers[name][:n].tolist())
-
-    def __len__(self) -> int:
-        return len(self.step)
-
-    def as_arrays(self) -> dict[str, np.ndarray]:
-        dtypes = {"step": np.int64, "particle_i": np.int64, "particle_j": np.int64, "mode": np.int8}
-        return {c: np.asarray(getattr(self, c), dtype=dtypes.get(c, np.float64))
-                for c in self.COLUMNS}
-
-    def count_by_mode(self) -> dict[str, int]:
-        modes = np.asarray(self.mode, dtype=np.int64)
-        return {"tensile": int((modes == 1).sum()), "shear": int((modes == 2).sum())}
