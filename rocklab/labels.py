@@ -25,17 +25,18 @@ PROPERTIES: dict[str, tuple[str, str]] = {
     **{column: (sym, unit) for _, column, sym, unit in _MACRO},
 }
 
-#: micro-parameters as Dang et al. (2021) write them (Table 4 / Table 5 columns and spec fields)
+#: micro-parameters as Dang et al. (2021) write them: (Table 4 / Table 5 column, spec field,
+#: symbol, unit)
+_MICRO = (
+    ("Ec_GPa", "emod_gpa", "E_c", "GPa"), ("Ec_bond_GPa", "pb_emod_gpa", "Ē_c", "GPa"),
+    ("kn_ks", "kratio", "k_n/k_s", "-"), ("kn_ks_bond", "pb_kratio", "k̄_n/k̄_s", "-"),
+    ("sigma_c_bond_MPa", "pb_tensile_mpa", "σ̄_c", "MPa"), ("K_sigma", "strength_ratio", "K_σ", "-"),
+    ("mu", "friction", "μ", "-"), ("phi_bond_deg", "pb_friction_angle_deg", "φ̄", "°"),
+    ("lambda", "pb_radius_multiplier", "λ", "-"),
+)
+#: micro-parameters by table column and by spec field: (symbol, unit)
 SYMBOLS: dict[str, tuple[str, str]] = {
-    "Ec_GPa": ("E_c", "GPa"), "emod_gpa": ("E_c", "GPa"),
-    "Ec_bond_GPa": ("Ē_c", "GPa"), "pb_emod_gpa": ("Ē_c", "GPa"),
-    "kn_ks": ("k_n/k_s", "-"), "kratio": ("k_n/k_s", "-"),
-    "kn_ks_bond": ("k̄_n/k̄_s", "-"), "pb_kratio": ("k̄_n/k̄_s", "-"),
-    "sigma_c_bond_MPa": ("σ̄_c", "MPa"), "pb_tensile_mpa": ("σ̄_c", "MPa"),
-    "K_sigma": ("K_σ", "-"), "strength_ratio": ("K_σ", "-"),
-    "mu": ("μ", "-"), "friction": ("μ", "-"),
-    "phi_bond_deg": ("φ̄", "°"), "pb_friction_angle_deg": ("φ̄", "°"),
-    "lambda": ("λ", "-"), "pb_radius_multiplier": ("λ", "-"),
+    **{key: (sym, unit) for column, field, sym, unit in _MICRO for key in (column, field)},
     # the flat joint's (Potyondy 2012, as the plugin's fields name them) and the genesis's
     "fj_tensile_mpa": ("σ_c", "MPa"), "fj_cohesion_mpa": ("c", "MPa"),
     "fj_friction_angle_deg": ("φ", "°"), "fj_radius_multiplier": ("λ", "-"),
