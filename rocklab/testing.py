@@ -81,7 +81,7 @@ import warnings
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, NamedTuple
 
 import numpy as np
 
@@ -641,10 +641,7 @@ def check_contact_model(model: Any, *, params: Mapping[str, Any] | None = None,
     except ParameterError as exc:
         ck.fail("material_valid", f"the engine rejects the material: {exc}", exc)
     ck.passed("material_valid")
-    if dim == 3:
-        _check_two_spheres(ck, mat)
-    else:
-        _check_two_particles(ck, mat)
+    _check_pair_model(ck, mat, _SPHERES if dim == 3 else _DISKS)
     return ck.done()
 
 
@@ -695,6 +692,16 @@ def _check_law_signatures(ck: _Checker, law, module: str,
 LAW_HOOKS = ("install", "bond_summary", "max_breaks", "normal_forces", "strain_energy_j")
 
 
+def _prepared(m, gap_ratio: float, radius: float, bond: bool):
+    """A two-particle model ``m`` at ``gap_ratio`` R, its pair bonded (``bond`` and a bonded
+    material) or its contacts built."""
+    if bond and m.material.bonded:
+        m.install_bonds(max(gap_ratio, 0.0) * radius + 1e-12, np.random.default_rng(0))
+    else:
+        m.prepare()
+    return m
+
+
 def _pair(mat, gap_ratio: float, radius: float = 0.4e-3, bond: bool = False):
     """Two fixed disks along x with the given gap (negative: overlap) / radius."""
     from rocklab.engine.model import Model
@@ -702,12 +709,8 @@ def _pair(mat, gap_ratio: float, radius: float = 0.4e-3, bond: bool = False):
 
     p = Particles.create([0.0, 2 * radius + gap_ratio * radius], [0.0, 0.0], [radius, radius], 2950.0)
     p.fixed[:] = 7  # velocities prescribed: the forces are measured, not integrated
-    m = Model(p, Walls.empty(), mat, RunControl(damping=0.0))
-    if bond and mat.bonded:
-        m.install_bonds(max(gap_ratio, 0.0) * radius + 1e-12, np.random.default_rng(0))
-    else:
-        m.prepare()
-    return m
+    return _prepared(Model(p, Walls.empty(), mat, RunControl(damping=0.0)), gap_ratio, radius,
+                     bond)
 
 
 def _balance(m) -> tuple[float, float, float]:
@@ -748,59 +751,6 @@ def _check_hooks(ck: _Checker, m) -> None:
                f"strain_energy_j of a compressed pair must be finite and > 0; got {e!r}")
 
 
-def _check_two_particles(ck: _Checker, mat) -> None:
-    from rocklab.engine.model import EngineInstability
-
-    radius = 0.4e-3
-    kn = mat.wall_emod_pa  # the order of the normal stiffness of a pair, 2 t E R/(2R), t = 1 m
-    scale = kn * 0.01 * radius  # the force at 1 % overlap
-    try:
-        # zero overlap (touching, and slightly apart): no force, with or without a bond
-        for gap in (0.0, 1e-3):
-            for bond in (False, True):
-                m = _pair(mat, gap, radius, bond=bond)
-                m.advance(3)
-                p = m.particles
-                f = max(abs(p.fx).max(), abs(p.fy).max(), abs(p.moment).max() / radius)
-                what = f"{'bonded ' if bond and mat.bonded else ''}pair at gap {gap:g} R"
-                ck.require("zero_force_at_zero_overlap", f <= 1e-9 * scale,
-                           f"a {what} at rest carries a force of {f:.3e} N (expected 0)")
-        # compression with a relative sliding/rolling motion: third law, repulsion, moments
-        m = _pair(mat, -0.01, radius)
-        p = m.particles
-        p.vy[1] = 1e-3
-        p.omega[0] = 2.0
-        m.advance(20)
-        fsum, fmag, torque = _balance(m)
-        ck.require("newton_third_law", fmag > 0 and fsum <= 1e-9 * fmag,
-                   f"compressed pair: F_0 + F_1 = {fsum:.3e} N for |F| = {fmag:.3e} N")
-        ck.require("angular_momentum", torque <= 1e-9 * fmag * 2 * radius,
-                   f"compressed pair: total torque {torque:.3e} N m about the origin "
-                   f"(|F| = {fmag:.3e} N): the moments do not balance the force couple")
-        nx = np.sign(p.x[1] - p.x[0])
-        ck.require("compression_repels", p.fx[1] * nx > 0,
-                   f"an overlapping pair attracts: force on the second particle {p.fx[1]:.3e} N")
-        _check_hooks(ck, m)
-        if mat.bonded:
-            m = _pair(mat, 0.0, radius, bond=True)
-            ck.require("bond_installed", m.n_bonds_intact() == 1,
-                       f"install_bonds made {m.n_bonds_intact()} bonds on a touching pair")
-            p = m.particles
-            p.vx[1] = 1e-3  # open the bond a little (well below its strength)
-            p.vy[1] = 2e-4
-            m.advance(10)
-            fsum, fmag, torque = _balance(m)
-            ck.require("newton_third_law", fmag > 0 and fsum <= 1e-9 * fmag,
-                       f"bond in tension: F_0 + F_1 = {fsum:.3e} N for |F| = {fmag:.3e} N")
-            ck.require("angular_momentum", torque <= 1e-9 * fmag * 2 * radius,
-                       f"bond in tension: total torque {torque:.3e} N m about the origin")
-            ck.require("bond_pulls_back", p.fx[1] * nx < 0 and len(m.cracks) == 0,
-                       f"an opened bond must pull the particles together: force on the second "
-                       f"particle {p.fx[1]:.3e} N, {len(m.cracks)} break(s)")
-    except EngineInstability as exc:
-        ck.fail("two_particle_model", f"the two-particle model blew up: {exc}", exc)
-
-
 #: the axis of the two-sphere checks, oblique to x, y and z (every vector component is used)
 _AXIS_3D = np.array([1.0, 2.0, 2.0]) / 3.0
 
@@ -815,12 +765,8 @@ def _pair3(mat, gap_ratio: float, radius: float = 0.4e-3, bond: bool = False):
     xj = (2 * radius + gap_ratio * radius) * _AXIS_3D
     p = Particles3.create([0.0, xj[0]], [0.0, xj[1]], [0.0, xj[2]], [radius, radius], 2950.0)
     p.fixed[:] = FIX_ALL  # velocities prescribed: the forces are measured, not integrated
-    m = Model3D(p, Walls3.empty(), mat, RunControl(damping=0.0))
-    if bond and mat.bonded:
-        m.install_bonds(max(gap_ratio, 0.0) * radius + 1e-12, np.random.default_rng(0))
-    else:
-        m.prepare()
-    return m
+    return _prepared(Model3D(p, Walls3.empty(), mat, RunControl(damping=0.0)), gap_ratio,
+                     radius, bond)
 
 
 def _balance3(m) -> tuple[float, float, float]:
@@ -837,60 +783,129 @@ def _balance3(m) -> tuple[float, float, float]:
     return fsum, fmag, torque
 
 
-def _check_two_spheres(ck: _Checker, mat) -> None:
-    """The two-particle checks of :func:`_check_two_particles` on spheres (3D laws)."""
+def _sliding(p) -> None:
+    """A compressed disk pair's relative motion: the second slides, the first rolls."""
+    p.vy[1] = 1e-3
+    p.omega[0] = 2.0
+
+
+def _opening(p) -> None:
+    """A bonded disk pair opened a little (well below the bond's strength), with some shear."""
+    p.vx[1] = 1e-3
+    p.vy[1] = 2e-4
+
+
+def _sliding3(p) -> None:
+    """A compressed sphere pair's relative motion: sliding, rolling and twisting."""
+    p.vy[1], p.vz[1] = 1e-3, -5e-4
+    p.wx[0], p.wz[0], p.wy[1] = 2.0, -1.0, 1.5
+
+
+def _opening3(p) -> None:
+    """A bonded sphere pair opened a little (well below its strength), with some shear and
+    bending."""
+    p.vx[1], p.vy[1], p.vz[1] = 1e-3 * _AXIS_3D + np.array([2e-4, 0.0, -1e-4])
+    p.wy[1] = 0.5
+
+
+class _PairCase(NamedTuple):
+    """What the two-particle checks (:func:`_check_pair_model`) do differently in 2D and 3D."""
+
+    build: Callable
+    """``build(mat, gap_ratio, radius, bond=...)``: the prepared two-particle model"""
+    largest_load: Callable
+    """``largest_load(p, radius)``: the largest force component or moment / radius [N]"""
+    sliding: Callable
+    """``sliding(p)``: a compressed pair's relative velocities set"""
+    opening: Callable
+    """``opening(p)``: a bonded pair's opening velocities set"""
+    balance: Callable
+    """``balance(m)``: ``(|F_0 + F_1|, |F|, |total torque|)``"""
+    push: Callable
+    """``push(p)``: the force on the second particle along the pair's axis [N] (> 0: away)"""
+    stiffness_scale: Callable
+    """``stiffness_scale(mat, radius)``: the order of a pair's normal stiffness [N/m]"""
+    pair: str
+    """what the messages call the pair"""
+    second: str
+    """what the messages call its second particle"""
+
+
+_DISKS = _PairCase(
+    build=_pair,
+    largest_load=lambda p, radius: max(abs(p.fx).max(), abs(p.fy).max(),
+                                       abs(p.moment).max() / radius),
+    sliding=_sliding, opening=_opening, balance=_balance,
+    push=lambda p: float(p.fx[1] * np.sign(p.x[1] - p.x[0])),
+    # 2 t E R/(2R), t = 1 m
+    stiffness_scale=lambda mat, radius: mat.wall_emod_pa,
+    pair="pair", second="particle")
+_SPHERES = _PairCase(
+    build=_pair3,
+    largest_load=lambda p, radius: max(np.abs(np.stack([p.fx, p.fy, p.fz])).max(),
+                                       np.abs(np.stack([p.mx, p.my, p.mz])).max() / radius),
+    sliding=_sliding3, opening=_opening3, balance=_balance3,
+    push=lambda p: float(np.array([p.fx[1], p.fy[1], p.fz[1]]) @ _AXIS_3D),
+    # pi E R^2/(2R)
+    stiffness_scale=lambda mat, radius: mat.wall_emod_pa * radius,
+    pair="sphere pair", second="sphere")
+
+
+def _check_balance(ck: _Checker, balance: tuple[float, float, float], radius: float,
+                   what: str) -> None:
+    """Newton's third law and the balance of moments of a two-particle model, from its
+    ``balance`` ``(|F_0 + F_1|, |F|, |total torque|)`` [N, N, N m] (``what``: the case, for the
+    messages); the particles' radius ``radius`` [m] sets the torque's scale."""
+    fsum, fmag, torque = balance
+    ck.require("newton_third_law", fmag > 0 and fsum <= 1e-9 * fmag,
+               f"{what}: F_0 + F_1 = {fsum:.3e} N for |F| = {fmag:.3e} N")
+    ck.require("angular_momentum", torque <= 1e-9 * fmag * 2 * radius,
+               f"{what}: total torque {torque:.3e} N m about the origin "
+               f"(|F| = {fmag:.3e} N): the moments do not balance the force couple")
+
+
+def _check_pair_model(ck: _Checker, mat, case: _PairCase) -> None:
+    """The physics of a law on two particles (disks or spheres, ``case``): no force at zero
+    overlap, Newton's third law and the balance of moments under compression with relative
+    motion, repulsion, the hooks, and for a bonded law a bond that pulls an opened pair back."""
     from rocklab.engine.model import EngineInstability
 
     radius = 0.4e-3
-    kn = mat.wall_emod_pa * radius  # the order of a pair's normal stiffness, pi E R^2/(2R)
-    scale = kn * 0.01 * radius  # the force at 1 % overlap
+    scale = case.stiffness_scale(mat, radius) * 0.01 * radius  # the force at 1 % overlap
     try:
+        # zero overlap (touching, and slightly apart): no force, with or without a bond
         for gap in (0.0, 1e-3):
             for bond in (False, True):
-                m = _pair3(mat, gap, radius, bond=bond)
+                m = case.build(mat, gap, radius, bond=bond)
                 m.advance(3)
-                p = m.particles
-                f = max(np.abs(np.stack([p.fx, p.fy, p.fz])).max(),
-                        np.abs(np.stack([p.mx, p.my, p.mz])).max() / radius)
-                what = f"{'bonded ' if bond and mat.bonded else ''}sphere pair at gap {gap:g} R"
+                f = case.largest_load(m.particles, radius)
+                what = f"{'bonded ' if bond and mat.bonded else ''}{case.pair} at gap {gap:g} R"
                 ck.require("zero_force_at_zero_overlap", f <= 1e-9 * scale,
                            f"a {what} at rest carries a force of {f:.3e} N (expected 0)")
-        # compression with relative sliding, rolling and twisting: third law, repulsion, moments
-        m = _pair3(mat, -0.01, radius)
-        p = m.particles
-        p.vy[1], p.vz[1] = 1e-3, -5e-4
-        p.wx[0], p.wz[0], p.wy[1] = 2.0, -1.0, 1.5
+        # compression with a relative motion: third law, repulsion, moments
+        m = case.build(mat, -0.01, radius)
+        case.sliding(m.particles)
         m.advance(20)
-        fsum, fmag, torque = _balance3(m)
-        ck.require("newton_third_law", fmag > 0 and fsum <= 1e-9 * fmag,
-                   f"compressed sphere pair: F_0 + F_1 = {fsum:.3e} N for |F| = {fmag:.3e} N")
-        ck.require("angular_momentum", torque <= 1e-9 * fmag * 2 * radius,
-                   f"compressed sphere pair: total torque {torque:.3e} N m about the origin "
-                   f"(|F| = {fmag:.3e} N): the moments do not balance the force couple")
-        f1 = np.array([p.fx[1], p.fy[1], p.fz[1]])
-        ck.require("compression_repels", float(f1 @ _AXIS_3D) > 0,
-                   f"an overlapping sphere pair attracts: force on the second sphere {f1}")
+        _check_balance(ck, case.balance(m), radius, f"compressed {case.pair}")
+        push = case.push(m.particles)
+        ck.require("compression_repels", push > 0,
+                   f"an overlapping {case.pair} attracts: force on the second {case.second} "
+                   f"{push:.3e} N along the pair's axis")
         _check_hooks(ck, m)
         if mat.bonded:
-            m = _pair3(mat, 0.0, radius, bond=True)
+            m = case.build(mat, 0.0, radius, bond=True)
             ck.require("bond_installed", m.n_bonds_intact() == 1,
                        f"install_bonds made {m.n_bonds_intact()} bonds on a touching pair")
-            p = m.particles
-            # open the bond a little (well below its strength), with some shear and bending
-            p.vx[1], p.vy[1], p.vz[1] = 1e-3 * _AXIS_3D + np.array([2e-4, 0.0, -1e-4])
-            p.wy[1] = 0.5
+            case.opening(m.particles)
             m.advance(10)
-            fsum, fmag, torque = _balance3(m)
-            ck.require("newton_third_law", fmag > 0 and fsum <= 1e-9 * fmag,
-                       f"bond in tension: F_0 + F_1 = {fsum:.3e} N for |F| = {fmag:.3e} N")
-            ck.require("angular_momentum", torque <= 1e-9 * fmag * 2 * radius,
-                       f"bond in tension: total torque {torque:.3e} N m about the origin")
-            f1 = np.array([p.fx[1], p.fy[1], p.fz[1]])
-            ck.require("bond_pulls_back", float(f1 @ _AXIS_3D) < 0 and len(m.cracks) == 0,
-                       f"an opened bond must pull the spheres together: force on the second "
-                       f"sphere {f1}, {len(m.cracks)} break(s)")
+            _check_balance(ck, case.balance(m), radius, "bond in tension")
+            push = case.push(m.particles)
+            ck.require("bond_pulls_back", push < 0 and len(m.cracks) == 0,
+                       f"an opened bond must pull the {case.pair} together: force on the second "
+                       f"{case.second} {push:.3e} N along the pair's axis, "
+                       f"{len(m.cracks)} break(s)")
     except EngineInstability as exc:
-        ck.fail("two_particle_model", f"the two-sphere model blew up: {exc}", exc)
+        ck.fail("two_particle_model", f"the two-{case.second} model blew up: {exc}", exc)
 
 
 # ---------------------------------------------------------------------------------------------
