@@ -84,6 +84,8 @@ which gives ``bonded = False`` and the hooks that say so (``install`` without bo
 """
 from __future__ import annotations
 
+import importlib
+
 import math
 from dataclasses import dataclass
 from typing import Any, Callable, NamedTuple
@@ -288,6 +290,28 @@ class ContactMaterial:
         if name in self.state_fields:
             return self.state_fields.index(name)
         raise KeyError(f"contact model {self.model!r} has no per-contact field {name!r}")
+
+
+def compose_material(law_module: str, law: NamedTuple, plugin: Any, wall_emod_pa: float,
+                     floor_stiffness_n_m: float, bonded: bool = False,
+                     params: Any = None) -> ContactMaterial:
+    """The :class:`ContactMaterial` of the law in the module ``law_module`` (its row layout
+    from the module's ``FLOAT_FIELDS`` and ``STATE_FIELDS``) with the parameters ``law``, for
+    ``plugin`` (whose name the model takes); ``params``: the validated parameters (default
+    ``law``). ``wall_emod_pa`` [Pa] and ``floor_stiffness_n_m`` [N/m] as the attributes say."""
+    module = importlib.import_module(law_module)
+    return ContactMaterial(
+        model=plugin.name, law_module=law_module, law=law, float_fields=module.FLOAT_FIELDS,
+        state_fields=module.STATE_FIELDS, wall_emod_pa=float(wall_emod_pa),
+        floor_stiffness_n_m=floor_stiffness_n_m, bonded=bonded,
+        params=law if params is None else params, plugin=plugin)
+
+
+def contact_radii(model) -> tuple[np.ndarray, np.ndarray]:
+    """``(R_i, R_j)`` [m] of each live contact of ``model`` (2D or 3D)."""
+    c = model.contacts
+    r = model.particles.radius
+    return r[c.i[: c.count]], r[c.j[: c.count]]
 
 
 class ContactArrays(NamedTuple):

@@ -148,6 +148,26 @@ def rotate_history(pair, vx, vy, vz):
 
 
 @njit(inline="always", cache=True)
+def shear_update(pair, hx, hy, hz, k):
+    """A shear force ``h`` [N] of the previous step carried into this step's frame
+    (:func:`rotate_history`), incremented, ``h <- h - k d(delta_s)`` (``k`` the shear stiffness
+    [N/m]), and kept in the contact plane (the rotation keeps it there up to round-off: the
+    normal component left is taken off). Returns the new vector."""
+    nx = pair.nx
+    ny = pair.ny
+    nz = pair.nz
+    fx, fy, fz = rotate_history(pair, hx, hy, hz)
+    fx -= k * pair.dusx
+    fy -= k * pair.dusy
+    fz -= k * pair.dusz
+    s = fx * nx + fy * ny + fz * nz
+    fx -= s * nx
+    fy -= s * ny
+    fz -= s * nz
+    return fx, fy, fz
+
+
+@njit(inline="always", cache=True)
 def log_break3(log, nev, pair, x, y, z, mode, normal_force_n, shear_force_n, twist_moment_nm,
                bend_moment_nm):
     """Append one break of ``pair`` at ``(x, y, z)`` [m] to the 3D crack log as event ``nev``

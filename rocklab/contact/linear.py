@@ -22,7 +22,13 @@ import numpy as np
 from numba import njit
 from pydantic import ConfigDict, Field
 
-from rocklab.contact.law import ContactMaterial, MaterialParams, UnbondedContactModel
+from rocklab.contact.law import (
+    ContactMaterial,
+    MaterialParams,
+    UnbondedContactModel,
+    compose_material,
+    contact_radii,
+)
 
 
 @njit(inline="always", cache=True)
@@ -103,7 +109,7 @@ class LinearLaw(NamedTuple):
 
 @njit(inline="always", cache=True)
 def persistent(cf, cs, c):
-    """Unbonded grains: a contact lives only while its disks touch."""
+    """Unbonded grains: a contact lives only while its particles touch (2D and 3D)."""
     return False
 
 
@@ -148,20 +154,14 @@ def material_si(emod_pa: float, kratio: float, friction: float, rolling_friction
                 plugin=None) -> ContactMaterial:
     """The engine material of an unbonded linear material in SI units."""
     law = LinearLaw(float(emod_pa), 1.0 / float(kratio), float(friction), float(rolling_friction))
-    plugin = plugin or MODEL
-    return ContactMaterial(
-        model=plugin.name, law_module=__name__, law=law, float_fields=FLOAT_FIELDS,
-        state_fields=STATE_FIELDS, wall_emod_pa=float(emod_pa),
-        floor_stiffness_n_m=2.0 * float(emod_pa) * (1.0 + law.inv_kratio), bonded=False,
-        params=law, plugin=plugin)
+    return compose_material(__name__, law, plugin or MODEL, emod_pa,
+                            2.0 * float(emod_pa) * (1.0 + law.inv_kratio))
 
 
 # -- Python-side helpers shared by the laws built on the linear contact ----------------------
 def linear_normal_stiffness(model) -> np.ndarray:
     """``k_n = 2 t E min(R1,R2)/(R1+R2)`` of each live contact [N/m]."""
-    c = model.contacts
-    r = model.particles.radius
-    ri, rj = r[c.i[: c.count]], r[c.j[: c.count]]
+    ri, rj = contact_radii(model)
     return 2.0 * model.thickness_m * model.material.law.emod_pa * np.minimum(ri, rj) / (ri + rj)
 
 

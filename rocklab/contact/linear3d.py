@@ -25,22 +25,28 @@ with it.
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
-from pydantic import ConfigDict, Field
-
 from rocklab.contact.law import (
     ContactMaterial,
-    MaterialParams,
     ParameterError,
     UnbondedContactModel,
+    compose_material,
+    contact_radii,
 )
-from rocklab.contact.law3d import rotate_history
-# the locked-in forces at installation are the 2D law's (they read only the contact geometry)
-from rocklab.contact.linear import LinearModel, keep_locked_in_forces  # noqa: F401
+from rocklab.contact.law3d import rotate_history, shear_update
+# the locked-in forces at installation are the 2D law's (they read only the contact geometry),
+# and so are the parameters (E, 1/kappa, mu, mu_r), their spec form and an unbonded contact's
+# persistence
+from rocklab.contact.linear import (  # noqa: F401
+    LinearLaw,
+    LinearModel,
+    LinearParams,
+    keep_locked_in_forces,
+    persistent,
+)
 
 #: the seam's dimension (rocklab.contact.law3d)
 DIMENSION = 3
@@ -57,13 +63,8 @@ F_RGAP = 3
 F_MRX = 4
 
 
-class Linear3Law(NamedTuple):
-    """The law's parameters, SI (what the jitted functions receive as ``prm``)."""
-
-    emod_pa: float
-    inv_kratio: float
-    friction: float
-    rolling_friction: float
+#: the law's parameters, SI (what the jitted functions receive as ``prm``): the 2D law's
+Linear3Law = LinearLaw
 
 
 @njit(inline="always", cache=True)
@@ -72,12 +73,6 @@ def sphere_normal_stiffness(radius_i, radius_j, emod_pa):
     (PFC 6 linear model, deformability method)."""
     rmin = radius_i if radius_i < radius_j else radius_j
     return math.pi * rmin * rmin * emod_pa / (radius_i + radius_j)
-
-
-@njit(inline="always", cache=True)
-def persistent(cf, cs, c):
-    """Unbonded grains: a contact lives only while its spheres touch."""
-    return False
 
 
 @njit(inline="always", cache=True)
@@ -140,15 +135,7 @@ def interact(cf, cs, c, pair, prm, log):
     ks = kn * prm.inv_kratio
     ov = pair.overlap + cf[c, F_RGAP]
     fn = kn * ov if ov > 0.0 else 0.0
-    fx, fy, fz = rotate_history(pair, cf[c, F_FSX], cf[c, F_FSY], cf[c, F_FSZ])
-    fx -= ks * pair.dusx
-    fy -= ks * pair.dusy
-    fz -= ks * pair.dusz
-    # in the contact plane (the rotation keeps it there up to round-off)
-    s = fx * nx + fy * ny + fz * nz
-    fx -= s * nx
-    fy -= s * ny
-    fz -= s * nz
+    fx, fy, fz = shear_update(pair, cf[c, F_FSX], cf[c, F_FSY], cf[c, F_FSZ], ks)
     # Coulomb: scaled to mu F_n when beyond it (out of contact F_n = 0 clears it)
     cap = prm.friction * fn
     mag = math.sqrt(fx * fx + fy * fy + fz * fz)
@@ -179,20 +166,14 @@ def material_si(emod_pa: float, kratio: float, friction: float, rolling_friction
             raise ParameterError(f"{name}: must be >= 0 and finite (got {value!r})")
     law = Linear3Law(float(emod_pa), 1.0 / float(kratio), float(friction),
                      float(rolling_friction))
-    plugin = plugin or MODEL
-    return ContactMaterial(
-        model=plugin.name, law_module=__name__, law=law, float_fields=FLOAT_FIELDS,
-        state_fields=STATE_FIELDS, wall_emod_pa=float(emod_pa),
-        floor_stiffness_n_m=math.pi * float(emod_pa) * (1.0 + law.inv_kratio), bonded=False,
-        params=law, plugin=plugin)
+    return compose_material(__name__, law, plugin or MODEL, emod_pa,
+                            math.pi * float(emod_pa) * (1.0 + law.inv_kratio))
 
 
 # -- Python-side helpers shared by the 3D laws built on the linear contact -------------------
 def linear_normal_stiffness(model) -> np.ndarray:
     """``k_n = pi min(R1,R2)^2 E / (R1+R2)`` of each live contact [N/m]."""
-    c = model.contacts
-    r = model.particles.radius
-    ri, rj = r[c.i[: c.count]], r[c.j[: c.count]]
+    ri, rj = contact_radii(model)
     return math.pi * np.minimum(ri, rj) ** 2 * model.material.law.emod_pa / (ri + rj)
 
 
@@ -231,18 +212,9 @@ def strain_energy_j(model) -> float:
     return e
 
 
-class Linear3Params(MaterialParams):
-    """Parameters of the linear sphere contact, in the 2D model's units and limits
-    (:class:`rocklab.contact.linear.LinearParams`)."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-    emod_gpa: float = Field(gt=0, le=1000.0, description="effective modulus E_c [GPa]")
-    kratio: float = Field(gt=0, le=100.0,
-                          description="normal-to-shear stiffness ratio k_n/k_s [-]")
-    friction: float = Field(ge=0, le=10.0, description="friction coefficient mu [-]")
-    rolling_friction: float = Field(0.0, ge=0, le=2.0,
-                                    description="rolling-resistance coefficient mu_r [-]")
+class Linear3Params(LinearParams):
+    """Parameters of the linear sphere contact: the 2D model's
+    (:class:`rocklab.contact.linear.LinearParams`), the same names, units and limits."""
 
 
 class Linear3Model(UnbondedContactModel):

@@ -40,7 +40,13 @@ from numba import njit
 from pydantic import ConfigDict, Field, model_validator
 
 from rocklab.contact import linear as _linear
-from rocklab.contact.law import ContactMaterial, MaterialParams, ParameterError, log_break
+from rocklab.contact.law import (
+    ContactMaterial,
+    MaterialParams,
+    ParameterError,
+    compose_material,
+    log_break,
+)
 
 #: bond state codes (PFC's ``pb_state``): never bonded, broken in tension, in shear, bonded
 BOND_NONE = 0
@@ -219,18 +225,20 @@ def material_si(plugin=None, **values) -> ContactMaterial:
     (:class:`~rocklab.contact.law.ParameterError` naming the field and value)."""
     si = ParallelBondSI(**values)
     validate_si(si)
-    law = ParallelBondLaw(
+    law = bond_law(si)
+    return compose_material(__name__, law, plugin or MODEL, si.emod_pa,
+                            2.0 * float(si.emod_pa) * (1.0 + law.inv_kratio), si.bonded, si)
+
+
+def bond_law(si: ParallelBondSI) -> ParallelBondLaw:
+    """The law's parameters (what the jitted functions receive) of the SI material ``si``, 2D
+    and 3D: the reciprocal stiffness ratios and ``tan(phi_bar)``."""
+    return ParallelBondLaw(
         emod_pa=float(si.emod_pa), inv_kratio=1.0 / float(si.kratio), friction=float(si.friction),
         rolling_friction=float(si.rolling_friction), pb_emod_pa=float(si.pb_emod_pa),
         pb_inv_kratio=1.0 / float(si.pb_kratio),
         pb_tan_friction=math.tan(math.radians(si.pb_friction_angle_deg)),
         pb_moment_factor=float(si.pb_moment_factor))
-    plugin = plugin or MODEL
-    return ContactMaterial(
-        model=plugin.name, law_module=__name__, law=law, float_fields=FLOAT_FIELDS,
-        state_fields=STATE_FIELDS, wall_emod_pa=float(si.emod_pa),
-        floor_stiffness_n_m=2.0 * float(si.emod_pa) * (1.0 + law.inv_kratio),
-        bonded=si.bonded, params=si, plugin=plugin)
 
 
 def _check_positive(name: str, value: float) -> None:
@@ -318,6 +326,10 @@ class ParallelBondModel:
     bonded = True
     description = ("PFC linearpbond: linear contact in parallel with a finite-size elastic bond "
                    "carrying force and moment; tensile / Mohr-Coulomb shear failure")
+    #: the linear part's module and the row's column of the bond's normal force (the 3D
+    #: plugin's differ: :class:`rocklab.contact.parallel_bond3d.ParallelBond3Model`)
+    linear_part = _linear
+    bond_normal_column = F_BFN
 
     def material(self, params: ParallelBondParams) -> ContactMaterial:
         return material_si(
@@ -379,7 +391,7 @@ class ParallelBondModel:
     def bond_summary(self, cf: np.ndarray, cs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Per contact row: the bond state (0 none, 1/2 broken in tension/shear, 3 intact) and
         the bond's tension-positive normal force [N]."""
-        return cs[:, S_BOND].copy(), cf[:, F_BFN].copy()
+        return cs[:, S_BOND].copy(), cf[:, self.bond_normal_column].copy()
 
     def max_breaks(self, cf: np.ndarray, cs: np.ndarray) -> int:
         return int(np.count_nonzero(cs[:, S_BOND] == BOND_INTACT))
@@ -388,9 +400,9 @@ class ParallelBondModel:
         """Compression-positive normal force of each live contact, linear part minus bond [N]."""
         c = model.contacts
         n = c.count
-        fn = _linear.normal_forces(model)
+        fn = self.linear_part.normal_forces(model)
         bonded = c.cs[:n, S_BOND] == BOND_INTACT
-        return fn - np.where(bonded, c.cf[:n, F_BFN], 0.0)
+        return fn - np.where(bonded, c.cf[:n, self.bond_normal_column], 0.0)
 
     def strain_energy_j(self, model) -> float:
         """Elastic energy in the linear springs and the intact bonds [J]."""

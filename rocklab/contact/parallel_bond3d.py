@@ -50,8 +50,8 @@ import numpy as np
 from numba import njit
 
 from rocklab.contact import linear3d as _linear
-from rocklab.contact.law import ContactMaterial, ParameterError
-from rocklab.contact.law3d import log_break3, rotate_history
+from rocklab.contact.law import ContactMaterial, ParameterError, compose_material
+from rocklab.contact.law3d import log_break3, rotate_history, shear_update
 from pydantic import model_validator
 
 from rocklab.contact.parallel_bond import (
@@ -59,8 +59,13 @@ from rocklab.contact.parallel_bond import (
     BOND_BROKEN_TENSION,
     BOND_INTACT,
     BOND_NONE,
+    ParallelBondLaw,
+    ParallelBondModel,
     ParallelBondParams,
     ParallelBondSI,
+    S_BOND,
+    bond_law,
+    persistent,  # noqa: F401 - the law's persistent: an intact bond holds (row layout as in 2D)
     strength_factors,
     validate_si,
 )
@@ -84,14 +89,10 @@ F_BMX = F_BFN + 4
 F_BSIG = F_BFN + 7
 F_BCOH = F_BFN + 8
 F_BRBAR = F_BFN + 9
-S_BOND = 0
 
-#: The law's parameters, SI: the linear law's (:class:`rocklab.contact.linear3d.Linear3Law`,
-#: which the linear part reads from this same tuple), then the bond's.
-ParallelBond3Law = NamedTuple("ParallelBond3Law", [
-    *_linear.Linear3Law.__annotations__.items(),
-    ("pb_emod_pa", float), ("pb_inv_kratio", float), ("pb_tan_friction", float),
-    ("pb_moment_factor", float)])
+#: The law's parameters, SI: the 2D law's (:class:`rocklab.contact.parallel_bond.ParallelBondLaw`:
+#: the linear law's, which the linear part reads from this same tuple, then the bond's)
+ParallelBond3Law = ParallelBondLaw
 
 
 class BondSection(NamedTuple):
@@ -145,12 +146,6 @@ def bond_failure3(normal_force_n, shear_force_n, twist_nm, bend_nm, sec, tensile
 
 
 @njit(inline="always", cache=True)
-def persistent(cf, cs, c):
-    """An intact bond holds its pair together, touching or not."""
-    return cs[c, S_BOND] == BOND_INTACT
-
-
-@njit(inline="always", cache=True)
 def release(cf, cs, c):
     """Spheres apart and no bond: the linear part's history goes."""
     _linear.release(cf, cs, c)
@@ -188,14 +183,7 @@ def interact(cf, cs, c, pair, prm, log):
         ksa = sec.ks_pa_m * sec.area_m2
         bfn = cf[c, F_BFN] + kna * pair.dun
         # shear force: carried into this frame, incremented, kept in the plane
-        sx, sy, sz = rotate_history(pair, cf[c, F_BFSX], cf[c, F_BFSX + 1], cf[c, F_BFSX + 2])
-        sx -= ksa * pair.dusx
-        sy -= ksa * pair.dusy
-        sz -= ksa * pair.dusz
-        s = sx * nx + sy * ny + sz * nz
-        sx -= s * nx
-        sy -= s * ny
-        sz -= s * nz
+        sx, sy, sz = shear_update(pair, cf[c, F_BFSX], cf[c, F_BFSX + 1], cf[c, F_BFSX + 2], ksa)
         # moment: carried into this frame, split into twist (along n) and bend (in the plane)
         bx, by, bz = rotate_history(pair, cf[c, F_BMX], cf[c, F_BMX + 1], cf[c, F_BMX + 2])
         mt = bx * nx + by * ny + bz * nz
@@ -249,17 +237,9 @@ def material_si(plugin=None, **values) -> ContactMaterial:
     for name in ("crack_fraction", "crack_closure_strain"):
         if getattr(si, name) != 0:
             raise ParameterError(f"{name}: not available in 3D yet (got {getattr(si, name)!r})")
-    law = ParallelBond3Law(
-        emod_pa=float(si.emod_pa), inv_kratio=1.0 / float(si.kratio), friction=float(si.friction),
-        rolling_friction=float(si.rolling_friction), pb_emod_pa=float(si.pb_emod_pa), pb_inv_kratio=1.0 / float(si.pb_kratio),
-        pb_tan_friction=math.tan(math.radians(si.pb_friction_angle_deg)),
-        pb_moment_factor=float(si.pb_moment_factor))
-    plugin = plugin or MODEL
-    return ContactMaterial(
-        model=plugin.name, law_module=__name__, law=law, float_fields=FLOAT_FIELDS,
-        state_fields=STATE_FIELDS, wall_emod_pa=float(si.emod_pa),
-        floor_stiffness_n_m=math.pi * float(si.emod_pa) * (1.0 + law.inv_kratio),
-        bonded=si.bonded, params=si, plugin=plugin)
+    law = bond_law(si)
+    return compose_material(__name__, law, plugin or MODEL, si.emod_pa,
+                            math.pi * float(si.emod_pa) * (1.0 + law.inv_kratio), si.bonded, si)
 
 
 class ParallelBond3Params(ParallelBondParams):
@@ -275,14 +255,16 @@ class ParallelBond3Params(ParallelBondParams):
         return self
 
 
-class ParallelBond3Model:
+class ParallelBond3Model(ParallelBondModel):
     """The plugin object of ``parallel_bond3d`` (linear + linear parallel bond, spheres). Not
     registered as an entry point yet: the specs and lab tests that would select it are 2D
-    (issue 31, items 2-3)."""
+    (issue 31, items 2-3). The 2D plugin's ``validate``, ``bond_summary``, ``max_breaks`` and
+    ``normal_forces``, on the 3D rows."""
 
     name = "parallel_bond3d"
     Params = ParallelBond3Params
-    bonded = True
+    linear_part = _linear
+    bond_normal_column = F_BFN
     description = ("PFC3D linearpbond: linear sphere contact in parallel with a disk-shaped "
                    "elastic bond carrying force, twisting and bending moment; tensile / "
                    "Mohr-Coulomb shear failure")
@@ -299,9 +281,6 @@ class ParallelBond3Model:
             pb_moment_factor=params.pb_moment_factor,
             strength_distribution=params.strength_distribution,
             strength_cov=params.strength_cov, rolling_friction=params.rolling_friction)
-
-    def validate(self, material: ContactMaterial) -> None:
-        validate_si(material.params)
 
     def install(self, model, pairs: np.ndarray, rng: np.random.Generator,
                 packing_emod_pa: float | None = None) -> int:
@@ -327,21 +306,6 @@ class ParallelBond3Model:
         c.bond_cohesion_pa[rows] = si.pb_cohesion_pa * factor
         model.bonds_changed()
         return len(rows)
-
-    def bond_summary(self, cf: np.ndarray, cs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Per contact row: the bond state (0 none, 1/2 broken in tension/shear, 3 intact) and
-        the bond's tension-positive normal force [N]."""
-        return cs[:, S_BOND].copy(), cf[:, F_BFN].copy()
-
-    def max_breaks(self, cf: np.ndarray, cs: np.ndarray) -> int:
-        return int(np.count_nonzero(cs[:, S_BOND] == BOND_INTACT))
-
-    def normal_forces(self, model) -> np.ndarray:
-        """Compression-positive normal force of each live contact, linear part minus bond [N]."""
-        c = model.contacts
-        n = c.count
-        bonded = c.cs[:n, S_BOND] == BOND_INTACT
-        return _linear.normal_forces(model) - np.where(bonded, c.cf[:n, F_BFN], 0.0)
 
     def strain_energy_j(self, model) -> float:
         """Elastic energy in the linear springs and the intact bonds [J]:
