@@ -92,6 +92,51 @@ T_DT_CRIT = 2
 N_CLOCK = 4
 
 
+# The integer bookkeeping of the neighbour search, shared by the 2D and the 3D cell lists
+# (rocklab.engine.kernel3d): inlined at numba's IR level, so each search compiles as if written
+# out, and, integers only, gives the same keys in the same order either way.
+@njit(inline="always", cache=True)
+def cell_order(cell_of, start):
+    """The counting sort's second half: ``start`` holds each cell's count at ``start[c + 1]``
+    and becomes the cells' offsets (``start[c]:start[c + 1]``); returns ``order``, the particles
+    cell by cell (ascending index within a cell)."""
+    n = len(cell_of)
+    for c in range(len(start) - 1):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    order = np.empty(n, dtype=np.int64)
+    for p in range(n):
+        c = cell_of[p]
+        order[fill[c]] = p
+        fill[c] += 1
+    return order
+
+
+@njit(inline="always", cache=True)
+def append_key(keys, count, capacity, key):
+    """``key`` written at ``keys[count]`` while the list has room (``count < capacity``); the new
+    count either way (a count above the capacity asks for a larger list)."""
+    if count < capacity:
+        keys[count] = key
+    return count + 1
+
+
+@njit(inline="always", cache=True)
+def sort_group(keys, first, count, capacity):
+    """Sort ``keys[first:count]`` in place (insertion sort: a particle has few candidates), if
+    the list held them all (``count <= capacity``). With the groups of ascending particles in
+    turn, the whole list is then sorted, without a global sort (which cost a third of the
+    search at 10^5)."""
+    if count <= capacity:
+        for a in range(first + 1, count):
+            k = keys[a]
+            b = a - 1
+            while b >= first and keys[b] > k:
+                keys[b + 1] = keys[b]
+                b -= 1
+            keys[b + 1] = k
+
+
 @njit(cache=True)
 def _cell_list(x, y, xmin, ymin, cell, ncx, ncy):
     n = len(x)
@@ -106,15 +151,7 @@ def _cell_list(x, y, xmin, ymin, cell, ncx, ncy):
         c = cy * ncx + cx
         cell_of[p] = c
         start[c + 1] += 1
-    for c in range(ncell):
-        start[c + 1] += start[c]
-    fill = start[:-1].copy()
-    order = np.empty(n, dtype=np.int64)
-    for p in range(n):
-        c = cell_of[p]
-        order[fill[c]] = p
-        fill[c] += 1
-    return cell_of, start, order
+    return cell_of, start, cell_order(cell_of, start)
 
 
 @njit(cache=True)
@@ -167,19 +204,8 @@ def candidate_keys(x, y, r, skin, capacity):
                     dy = y[q] - y[p]
                     reach = r[p] + r[q] + skin
                     if dx * dx + dy * dy < reach * reach:
-                        if count < capacity:
-                            keys[count] = p * n + q
-                        count += 1
-        # sort p's few keys (insertion sort): with the groups in ascending p, the whole list
-        # is then sorted, without a global sort (which cost a third of the search at 10^5)
-        if count <= capacity:
-            for a in range(first + 1, count):
-                k = keys[a]
-                b = a - 1
-                while b >= first and keys[b] > k:
-                    keys[b + 1] = keys[b]
-                    b -= 1
-                keys[b + 1] = k
+                        count = append_key(keys, count, capacity, p * n + q)
+        sort_group(keys, first, count, capacity)
     return keys, count
 
 

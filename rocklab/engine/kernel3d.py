@@ -43,6 +43,7 @@ import numpy as np
 from numba import njit
 
 from rocklab.contact.law3d import Pair3
+from rocklab.engine.kernel import append_key, cell_order, sort_group
 
 # ball-ball keys, cell lists: the same conventions as the 2D engine's
 
@@ -62,15 +63,7 @@ def _cell_list3(x, y, z, lo, cell, nc):
         c = (cz * ncy + cy) * ncx + cx
         cell_of[p] = c
         start[c + 1] += 1
-    for c in range(ncx * ncy * ncz):
-        start[c + 1] += start[c]
-    fill = start[:-1].copy()
-    order = np.empty(n, dtype=np.int64)
-    for p in range(n):
-        c = cell_of[p]
-        order[fill[c]] = p
-        fill[c] += 1
-    return cell_of, start, order
+    return cell_of, start, cell_order(cell_of, start)
 
 
 @njit(cache=True)
@@ -134,18 +127,8 @@ def candidate_keys3(x, y, z, r, skin, capacity):
                         dz = z[q] - z[p]
                         reach = r[p] + r[q] + skin
                         if dx * dx + dy * dy + dz * dz < reach * reach:
-                            if count < capacity:
-                                keys[count] = p * n + q
-                            count += 1
-        # p's few keys sorted in place: with the groups in ascending p the list is sorted
-        if count <= capacity:
-            for a in range(first + 1, count):
-                k = keys[a]
-                b = a - 1
-                while b >= first and keys[b] > k:
-                    keys[b + 1] = keys[b]
-                    b -= 1
-                keys[b + 1] = k
+                            count = append_key(keys, count, capacity, p * n + q)
+        sort_group(keys, first, count, capacity)
     return keys, count
 
 
