@@ -235,9 +235,7 @@ class Model:
         c = self.contacts
         w = self.walls
         wc = self.wall_contacts
-        ev = self._event_buffers()
-        self.counters[K.C_NCONTACTS] = c.count
-        self.counters[K.C_NEVENTS] = 0
+        ev = self._begin_call()
         if hist is None:
             hist = np.zeros((0, len(w), 4))
         threads = int(self.control.threads)
@@ -256,12 +254,25 @@ class Model:
         else:
             # the serial contact loop
             status, steps = self._advance_kernel(nsteps, p, w, c, wc, ev, hist, None)
-        c.count = int(self.counters[K.C_NCONTACTS])
-        wc.count = int(self.counters[K.C_NWALLCONTACTS])
+        self._end_call(ev)
+        return int(status), int(steps)
+
+    def _begin_call(self) -> dict:
+        """Before a call of the loop: the live contact count handed over, the event count
+        zeroed; returns the crack-log buffers (:meth:`_event_buffers`)."""
+        ev = self._event_buffers()
+        self.counters[K.C_NCONTACTS] = self.contacts.count
+        self.counters[K.C_NEVENTS] = 0
+        return ev
+
+    def _end_call(self, ev: dict) -> None:
+        """After a call of the loop: the live contact and wall-contact counts taken back, the
+        events it logged in ``ev`` appended to the crack log."""
+        self.contacts.count = int(self.counters[K.C_NCONTACTS])
+        self.wall_contacts.count = int(self.counters[K.C_NWALLCONTACTS])
         nev = int(self.counters[K.C_NEVENTS])
         if nev:
             self.cracks.extend(ev, nev)
-        return int(status), int(steps)
 
     def _advance_kernel(self, nsteps, p, w, c, wc, ev, hist, th):
         """One call of the jitted loop (``kernel_template.advance``) on this model's arrays."""

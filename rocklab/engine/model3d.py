@@ -95,11 +95,7 @@ class Model3D(Model):
         self.last_wall_history = hist
 
     def _call(self, nsteps: int, hist=None):
-        c = self.contacts
-        wc = self.wall_contacts
-        ev = self._event_buffers()
-        self.counters[K.C_NCONTACTS] = c.count
-        self.counters[K.C_NEVENTS] = 0
+        ev = self._begin_call()
         full = getattr(self, "_hist", None)
         if full is None or len(full) == 0:
             book_hist = np.zeros((0, len(self.walls), 6))
@@ -107,15 +103,11 @@ class Model3D(Model):
             # the steps done so far in this advance() are counted from the end
             book_hist = full[len(full) - nsteps:] if nsteps else full[:0]
         status, steps = K.for_law(self.material.law_module).advance(
-            nsteps, self.particles.kernel(), self.walls.kernel(), c.kernel(),
-            wc.kernel(), self._ref, tuple(ev[name] for name in EVENT_COLUMNS_3D),
+            nsteps, self.particles.kernel(), self.walls.kernel(), self.contacts.kernel(),
+            self.wall_contacts.kernel(), self._ref, tuple(ev[name] for name in EVENT_COLUMNS_3D),
             KernelBook(book_hist, self.counters, self.clock), self.engine_params(),
             self.material.law)
-        c.count = int(self.counters[K.C_NCONTACTS])
-        wc.count = int(self.counters[K.C_NWALLCONTACTS])
-        nev = int(self.counters[K.C_NEVENTS])
-        if nev:
-            self.cracks.extend(ev, nev)
+        self._end_call(ev)
         return int(status), int(steps)
 
     # -- observables -----------------------------------------------------------------------
