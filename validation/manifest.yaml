@@ -493,6 +493,19 @@ entries:
   notes: >-
     The tables are rendered; the findings around them are prose.
 
+- name: rate_ensemble_barun
+  status: rendered
+  mode: embedded
+  outputs: [validation/quasistatic/rate_ensemble_barun.md]
+  raw: [validation/quasistatic/rate_ensemble_barun.jsonl]
+  render: python -m validation.quasistatic.rate_ensemble --render --material barun
+  fresh:
+    full:
+      command: python -m validation.quasistatic.rate_ensemble --material barun --seeds 1 8 --velocities 0.1 0.05 --tests triaxial_5 triaxial_10 triaxial_20
+      cost: "the main job's flat-jointed triaxial at 5, 10 and 20 MPa, at 0.1 and 0.05 m/s, on the paper's geometry: about 2.8 million steps a packing seed, 45-70 CPU min each; appends to rate_ensemble_barun.jsonl (rows already there are skipped); the committed file also holds the rows of the main job's three-seed run (--from-run) and of the commands in rate_ensemble_barun.md"
+  notes: >-
+    Issue 32 item 1. The tables are rendered; the findings around them are prose.
+
 - name: adaptive_loading
   status: rendered
   mode: embedded

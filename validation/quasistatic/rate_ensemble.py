@@ -265,7 +265,7 @@ def summarize(rows: list[dict], material: str = "step6") -> dict:
                         changes=paired_changes(rows, "constant", DEFAULT_V, v, slow_loading=lo))
                    for lo, v in schedules
                    if not any(lo == h_lo and math.isclose(v, h_v) for h_lo, h_v in halved)]
-    return dict(material=MATERIAL_LABELS[material],
+    return dict(material=MATERIAL_LABELS[material], raw=raw_path(material).name,
                 rule="|dUCS| < 2 %, |dE| < 1 %, |dnu| < 2 % when the velocity is halved; "
                      "verdict on the 95 % CI of the seed-paired mean change",
                 conditions=conditions, halvings=halvings, against_default=against)
@@ -294,7 +294,7 @@ def _change_table(title: str, lead_header: str, groups: list[tuple[str, dict]]) 
 def markdown(doc: dict) -> str:
     lines = ["# Rate effect of the platen velocity, on an ensemble of packings",
              "",
-             "Written by `rate_ensemble.py` from `rate_ensemble.jsonl` (one row per test). "
+             f"Written by `rate_ensemble.py` from `{doc['raw']}` (one row per test). "
              f"Material: {doc['material']}. Packings: seeds of the paper's specimens. "
              f"Rule: {doc['rule']}.",
              "",

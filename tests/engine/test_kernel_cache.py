@@ -1,0 +1,85 @@
+"""The same spec and seed must give the same numbers whether a process compiled the time loop
+or loaded it from numba's on-disk cache. Today they do not: a known defect, kept here as a
+strict expected failure until its fix lands.
+
+With the fastmath flag 'contract' (rocklab.engine.kernel.FASTMATH), numba 0.68's in-process
+compile and the object code it caches fuse multiply-adds differently, so the process that
+compiled a loop and every later one give other numbers. Measured on the main job's Brazilian
+(packing seed 1, 2026-12-24): 91,750 steps and TS 8.0036 MPa in the process that compiled the
+flat-joint loop, 61,000 steps and 7.9862 MPa in the next one, which loaded it (the committed
+records have the loaded loop's numbers; a fresh machine's first run compiles). Without
+'contract' the two agree (this test passes), but every packing genesis makes changes with it,
+and so do the committed figures made from packings (the YADE cross-check's CI results, the
+interlock diagnosis' engine data), which must be re-recorded in the same change.
+
+Here two fresh processes share empty kernel and numba caches: the first compiles the genesis
+loop (linear law) and the flat-joint loop and caches them, the second loads both. Each packs the
+specimen itself (its own specimen cache) and runs a Brazilian test on it; their particle
+positions and results must agree to the last bit.
+"""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+pytestmark = pytest.mark.slow
+
+# strict: the day the loops agree, this run fails, and the marker must go with the fix
+KNOWN_DEFECT = pytest.mark.xfail(
+    strict=True, reason="fastmath 'contract': a compiled and a cache-loaded loop give other "
+                        "numbers (numba 0.68); the fix re-records the packing-made figures")
+
+ROOT = Path(__file__).resolve().parents[2]
+
+SCRIPT = r'''
+import hashlib, sys
+from rocklab.contact.flat_joint import MODEL
+from rocklab.labtests.brazilian import BrazilianTest
+from rocklab.testing import SMOKE_FAST_PARAMS, smoke_context, smoke_specimen
+
+# the main job's flat joint (specs/barun_dolomite.yaml) on the smoke disk
+material = MODEL.material(MODEL.Params(
+    emod_gpa=22.35, kratio=2.09, fj_tensile_mpa=12.8, fj_cohesion_mpa=69.0, friction=1.01,
+    fj_friction_angle_deg=30.0, fj_radius_multiplier=1.0, fj_elements=2, slit_fraction=0.0))
+spec = smoke_specimen("disk").model_copy(update={"installation_gap_ratio": 0.5})
+ctx = smoke_context({"disk": spec}, material, cache_dir=sys.argv[1])
+specimen = ctx.specimen("disk")
+result = BrazilianTest().run(ctx, BrazilianTest.Params(specimen="disk", **SMOKE_FAST_PARAMS))
+print("packing", hashlib.sha256(specimen.x.tobytes() + specimen.y.tobytes()).hexdigest())
+print("steps", result.steps)
+print("ts", repr(result.summary["tensile_strength_mpa"]))
+print("cracks", len(result.cracks["step"]))
+'''
+
+
+def _advance_index(numba_cache: Path) -> list[Path]:
+    """numba's cache index of the flat-joint loop's ``advance`` (one file per function)."""
+    return sorted(numba_cache.rglob("rocklab_kernel_rocklab_contact_flat_joint_*.advance-*.nbi"))
+
+
+@KNOWN_DEFECT
+def test_a_loaded_loop_gives_the_numbers_of_the_compiled_one(tmp_path):
+    kernels, numba_cache = tmp_path / "kernels", tmp_path / "numba"
+    # empty caches: the first process compiles every jitted function, the second loads them all
+    env = dict(os.environ, ROCKLAB_KERNEL_DIR=str(kernels), NUMBA_CACHE_DIR=str(numba_cache),
+               PYTHONPATH=str(ROOT))
+
+    def run(tag: str) -> str:
+        out = subprocess.run([sys.executable, "-c", SCRIPT, str(tmp_path / f"specimens_{tag}")],
+                             env=env, cwd=ROOT, capture_output=True, text=True, timeout=1800)
+        assert out.returncode == 0, out.stderr[-3000:]
+        return out.stdout
+
+    compiled = run("compiled")
+    index = _advance_index(numba_cache)
+    assert index, "the first process cached no flat-joint loop"
+    stamps = {p: p.stat().st_mtime_ns for p in index}
+    loaded = run("loaded")
+    # the second process loaded the loop: numba wrote no new overload into the index
+    assert {p: p.stat().st_mtime_ns for p in index} == stamps
+    assert loaded == compiled
+    assert "steps" in compiled and "ts " in compiled
