@@ -104,7 +104,7 @@ def test_context(material: str, seed: int):
 def run_unit(unit: dict) -> dict:
     """One lab test on one packing (runs in a worker process, one numba thread)."""
     from rocklab.labtests.brazilian import BrazilianTest
-    from rocklab.labtests.triaxial import TriaxialTest
+    from rocklab.labtests.triaxial import TriaxialTest, stage_key
     from rocklab.labtests.ucs import UCSTest
 
     seed = int(unit["seed"])
@@ -123,7 +123,7 @@ def run_unit(unit: dict) -> dict:
     t0 = time.perf_counter()
     r = test.run(ctx, params)
     if name.startswith("triaxial_"):  # the one stage's entries, without its prefix ("c10_")
-        prefix = f"c{sigma3:g}_".replace(".", "p")
+        prefix = stage_key(sigma3)
         summary = {k[len(prefix):]: v for k, v in r.summary.items() if k.startswith(prefix)}
     else:
         summary = r.summary
@@ -146,6 +146,8 @@ def rows_from_run(folder: Path, material: str) -> list[dict]:
     and changes no number."""
     import h5py
 
+    from rocklab.labtests.triaxial import stage_key
+
     rows = []
     with h5py.File(folder / "result.h5", "r") as h5:
         for group in h5["tests"].values():
@@ -158,7 +160,7 @@ def rows_from_run(folder: Path, material: str) -> list[dict]:
                         source=f"rocklab run, {folder.name}")
             if test == "triaxial":
                 for sigma3 in params["confining_mpa"]:
-                    prefix = f"c{sigma3:g}_".replace(".", "p")
+                    prefix = stage_key(sigma3)
                     name = f"triaxial_{sigma3:g}"
                     if name not in TEST_OUTPUTS:
                         continue
@@ -174,6 +176,36 @@ def rows_from_run(folder: Path, material: str) -> list[dict]:
                                                                      math.nan)),
                                  **{k: float(summary[k]) for k in TEST_OUTPUTS[test]}))
     return rows
+
+
+def _compared(row: dict) -> dict:
+    """What a run's row and the ensemble's own must share: the test's outputs and its steps."""
+    return {k: row[k] for k in TEST_OUTPUTS[row["test"]] + ("steps",)}
+
+
+def check_run(folder: Path, material: str, raw: Path) -> int:
+    """Print the rows of the run in ``folder`` beside this script's own rows of the same unit;
+    the exit code: 0 when every such pair agrees to the last digit and step, else 1 (also when
+    no unit is in both)."""
+    have = {unit_key(r): r for r in read_rows(raw) if "source" not in r}
+    pairs = [(r, have[unit_key(r)]) for r in rows_from_run(folder, material)
+             if unit_key(r) in have]
+    for run_row, own in pairs:
+        print(unit_key(run_row), "run:", _compared(run_row), "ensemble:", _compared(own))
+    differ = sum(_compared(a) != _compared(b) for a, b in pairs)
+    print(f"{len(pairs)} rows in both, {differ} differ")
+    return 1 if differ or not pairs else 0
+
+
+def take_run(folder: Path, material: str, raw: Path) -> None:
+    """Append to ``raw`` the rows of the run in ``folder`` whose unit it does not hold yet."""
+    have = {unit_key(r) for r in read_rows(raw)}
+    taken = rows_from_run(folder, material)
+    new = [r for r in taken if unit_key(r) not in have]
+    with raw.open("a") as fh:
+        for r in new:
+            fh.write(json.dumps(r) + "\n")
+    print(f"{len(new)} rows taken from {folder} ({len(taken) - len(new)} already there)")
 
 
 def read_rows(path: Path = RAW) -> list[dict]:
@@ -352,25 +384,10 @@ def main() -> None:
         render(args.material)
         return
     raw = raw_path(args.material)
-    if args.from_run or args.check_run:
-        folder = args.from_run or args.check_run
-        have = {unit_key(r): r for r in read_rows(raw)}
-        taken = rows_from_run(folder, args.material)
-        if args.check_run:
-            pairs = [(r, have[unit_key(r)]) for r in taken
-                     if unit_key(r) in have and "source" not in have[unit_key(r)]]
-            differ = [(a, b) for a, b in pairs
-                      if any(a[k] != b[k] for k in TEST_OUTPUTS[a["test"]] + ("steps",))]
-            for a, b in pairs:
-                print(unit_key(a), "run:", {k: a[k] for k in TEST_OUTPUTS[a["test"]] + ("steps",)},
-                      "ensemble:", {k: b[k] for k in TEST_OUTPUTS[b["test"]] + ("steps",)})
-            print(f"{len(pairs)} rows in both, {len(differ)} differ")
-            raise SystemExit(1 if differ or not pairs else 0)
-        new = [r for r in taken if unit_key(r) not in have]
-        with raw.open("a") as fh:
-            for r in new:
-                fh.write(json.dumps(r) + "\n")
-        print(f"{len(new)} rows taken from {folder} ({len(taken) - len(new)} already there)")
+    if args.check_run:
+        raise SystemExit(check_run(args.check_run, args.material, raw))
+    if args.from_run:
+        take_run(args.from_run, args.material, raw)
         return
     done = {unit_key(r) for r in read_rows(raw)}
     units = [dict(test=t, loading=lo, platen_velocity_m_s=v, seed=s, material=args.material)
