@@ -166,13 +166,17 @@ def linear_normal_stiffness(model) -> np.ndarray:
 
 
 def normal_forces(model) -> np.ndarray:
-    """Compression-positive linear normal force of each live contact [N]."""
+    """Compression-positive linear normal force of each live contact [N]: ``k_n (u + g_r)``,
+    the overlap ``u`` shifted by the reference gap ``g_r``, as :func:`interact` pushes."""
     *_, overlap = model.contact_geometry()
-    return linear_normal_stiffness(model) * np.maximum(overlap, 0.0)
+    c = model.contacts
+    return linear_normal_stiffness(model) * np.maximum(overlap + c.cf[: c.count, F_RGAP], 0.0)
 
 
 def strain_energy_j(model) -> float:
-    """Energy in the linear springs of the live contacts and the wall contacts [J]."""
+    """Energy in the linear springs of the live contacts and the wall contacts [J]:
+    ``k_n (u + g_r)^2 / 2 + F_s^2 / (2 k_s)`` per touching contact (the spring :func:`interact`
+    pushes with), ``k_n,w u^2 / 2`` per wall contact."""
     c = model.contacts
     n = c.count
     e = 0.0
@@ -180,7 +184,7 @@ def strain_energy_j(model) -> float:
         *_, overlap = model.contact_geometry()
         kn = linear_normal_stiffness(model)
         ks = kn * model.material.law.inv_kratio
-        ov = np.maximum(overlap, 0.0)
+        ov = np.maximum(overlap + c.cf[:n, F_RGAP], 0.0)
         e += float(np.sum(0.5 * kn * ov**2 + 0.5 * np.where(ov > 0, c.cf[:n, F_FS], 0.0) ** 2 / ks))
     wc = model.wall_contacts
     if wc.count:

@@ -9,7 +9,8 @@ re-scaled first). Each set costs about 12 CPU minutes, too much for every CI run
 ``validation/diagnosis/interlock_fast/mu_<mu_r>/`` (the measured data set in the lab-data format
 and the simulated seeds), and these tests run the whole catalogue of checks on them again: the
 hidden interlock is named by its own effect, ``envelope_convexity`` (measured peaks that gain
-strength with confinement faster than the model's), for both strengths, and nothing is found in
+strength with confinement faster than the model's), at mu_r 1.5; at mu_r 0.8 the check is at the
+edge of its power (found on one build's packings, not on another's), and nothing is found in
 the null twin. A slow test re-runs one triaxial test of each side in the engine and asserts the
 kept peak bit for bit, so the kept data are what the current engine gives.
 
@@ -83,9 +84,9 @@ def _replay(mu: float):
     return run_effects(meas, sim, 0.01)
 
 
-@pytest.mark.parametrize("mu", [0.8, 1.5])
-def test_hidden_interlock_is_found_at_fast_fidelity_by_its_own_effect(mu):
-    results = _replay(mu)
+def test_hidden_interlock_is_found_at_fast_fidelity_by_its_own_effect():
+    """mu_r 1.5 (its data made by the build with fastmath 'contract', interlock_fast.jsonl)."""
+    results = _replay(1.5)
     found = {r.effect for r in results if r.detected}
     assert "envelope_convexity" in found, [r.reason for r in results]
     assert found <= INTERLOCK_FAMILY, found
@@ -93,6 +94,21 @@ def test_hidden_interlock_is_found_at_fast_fidelity_by_its_own_effect(mu):
     assert conv.evidence["holm_p_value"] < 0.01 and conv.evidence["likelihood_ratio"]["t"] > 0
     cause, ext = get_effect("envelope_convexity").resolve(conv)
     assert "interlock" in cause and ext.contact_model == "pb_rolling"
+
+
+def test_weaker_hidden_interlock_is_at_the_edge_of_the_checks_power_and_never_misnamed():
+    """mu_r 0.8 bends the envelope about as much as convex_power's B = 3 (power.md), where the
+    convexity check's power at alpha 0.01 is 0.40 (0.22-0.61) with 3 replicates x 5 levels: it
+    was found on the packings of the build with fastmath 'contract' (t = 3.99, p 1.4e-4) and is
+    not on today's (t = 2.09, p 0.022, Holm 0.086; measured theta 34.9 against 26.1 deg). What
+    holds on both: the residual is convex (t > 0) and no other cause is named."""
+    results = _replay(0.8)
+    found = {r.effect for r in results if r.detected}
+    assert found <= INTERLOCK_FAMILY, found
+    conv = next(r for r in results if r.effect == "envelope_convexity")
+    assert conv.evidence["likelihood_ratio"]["t"] > 0
+    null = next(r for r in _replay(0.0) if r.effect == "envelope_convexity")
+    assert conv.evidence["p_value"] < null.evidence["p_value"]
 
 
 def test_null_twin_at_fast_fidelity_gives_no_finding():
@@ -147,7 +163,13 @@ def test_interlock_extension_recovers_the_hidden_rolling_friction(interlock_diag
     held = ext["held_out"]
     assert "48 MPa" in held["on"]
     assert ext["held_out_gain"] > 0 and held["rms_after_mpa"] < held["rms_before_mpa"]
-    assert "survives" in ext["verdict"]
+    # whether the cross-validated gain's 95 % bootstrap interval (5 folds) also excludes zero is
+    # a matter of power at this fidelity, not a property of the extension: on the packings of
+    # the build with fastmath 'contract' it did; on today's (2026-12-25) the gain is 4.22e3
+    # MPa^2 with interval [-81.4, 1.08e4], so the verdict says it does not survive. The verdict
+    # must say what its interval says
+    low, high = ext["held_out_gain_ci"]
+    assert ("survives" in ext["verdict"]) == (low > 0 or high < 0), ext["verdict"]
     # the fitted model has the mechanism: its friction angle moves from the base model's
     # towards the measured one. How far depends on the fitted value: with the packings of
     # GENESIS_VERSION 3 the fit is 0.15, one grid step below the hidden 0.4 (the refinement

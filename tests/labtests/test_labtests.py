@@ -60,10 +60,12 @@ def test_ucs_reports_declared_outputs_and_passes_its_checks(ucs_base):
     assert s["ucs_mpa"] == curves["axial_stress_mpa"][k]
     # the run went past the peak and stopped by the post-peak rule (70 % of the peak)
     assert curves["axial_stress_mpa"][-1] < 0.7 * s["ucs_mpa"]
-    assert 0 < s["poisson"] < 0.5 and s["young_gpa"] > 0
-    # the measurement circle sees the same elastic response inside the specimen: before the
-    # first cracks both read nu of the packing (within the gauges' sampling)
-    assert 0 < s["poisson_circle"] < 0.5
+    # in 2D an isotropic elastic solid has -1 < nu < 1 (bulk modulus E / (2 (1 - nu)) > 0); the
+    # secant nu at half the peak also holds the dilation of pre-peak cracks, which on this
+    # 20 x 10 mm specimen reads 0.21-0.73 over packing seeds 3-7 (measured 2026-12-25), so the
+    # 3D bound 0.5 is not one here
+    assert 0 < s["poisson"] < 1 and s["young_gpa"] > 0
+    assert 0 < s["poisson_circle"] < 1
     assert len(curves["circle_axial_strain"]) == len(curves["axial_strain"])
     assert s["n_cracks_tensile"] + s["n_cracks_shear"] > 0
     assert ucs_base.checks["force_imbalance_at_half_peak"] < 0.02

@@ -183,7 +183,8 @@ def report() -> str:
              + " MPa. mu_r 0 is the null twin. The engine data each diagnosis saw are kept in "
              "`interlock_fast/mu_<mu_r>/` (the measured data set and the simulated seeds).", "",
              "| mu_r | θ measured | θ simulated | curvature t (sign: + convex) | findings | "
-             + " | ".join(effects) + " | CPU |", "|---|---|---|---|---|" + "---|" * (len(effects) + 1)]
+             + " | ".join(effects) + " | CPU | commit |",
+             "|---|---|---|---|---|" + "---|" * (len(effects) + 2)]
     for r in recs:
         c = r["checks"]
         t = c.get("envelope_convexity", c.get("envelope_curvature", {})).get("t")
@@ -192,7 +193,7 @@ def report() -> str:
                      f"{r['simulated_friction_angle_mean']:.1f}° | "
                      + ("—" if t is None else f"{t:+.2f}") + " | "
                      + (", ".join(r.get("findings", [])) or "none") + " | " + " | ".join(cells)
-                     + f" | {r['cpu_s'] / 60:.1f} min |")
+                     + f" | {r['cpu_s'] / 60:.1f} min | {r['commit']} |")
     lines += ["", "The checks are the diagnosis's catalogue (Holm across them, family-wise "
               "alpha 0.01); each verdict shows the check's own p and the Holm-adjusted p. A "
               "finding also needs the check's effect-size criteria (crack_closure's toe of at "
@@ -200,7 +201,11 @@ def report() -> str:
               "'no'. `curvature t` is the weighted likelihood-ratio statistic of the residual "
               "envelope's quadratic term (`rocklab.analysis.diagnosis.effects.curvature_lr_test`): "
               "`envelope_curvature` tests it for a concave residual, `envelope_convexity` for a "
-              "convex one."]
+              "convex one. The rows come from two builds of the time loop: 1e93a05 had the fastmath flag "
+              "'contract' (its packings differ), c5bd84e has not; mu_r 0.8 was found on the "
+              "first build's packings and is not on the second's, at the edge of the convexity "
+              "check's power (power.md: 0.40, 0.22-0.61, at alpha 0.01 for the like-sized B = 3). "
+              "mu_r 1.5 was not re-run on the second build."]
     ext_recs = [json.loads(x) for x in EXTEND_RAW.read_text().splitlines() if x.strip()] \
         if EXTEND_RAW.exists() else []
     if ext_recs:

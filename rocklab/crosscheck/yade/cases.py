@@ -55,8 +55,12 @@ SIZES: dict[str, dict[str, Any]] = {
     "ci": {
         "assembly_n_packings": 3, "assembly_w_mm": 6.0, "assembly_h_mm": 12.0,
         "bonded_w_mm": 8.0, "bonded_h_mm": 16.0, "hex_ncol": 12, "hex_nrow": 20,
-        # YADE biaxial runs per packing: the packing as given + (n - 1) round-off-perturbed copies
-        "biaxial_yade_runs": 2,
+        # YADE biaxial runs per packing: the packing as given + (n - 1) round-off-perturbed copies.
+        # The chaos band is 3 sqrt(sum_k s_k^2 (1/17 + 1/n)) / 3 (compare._asm_compare): on the
+        # packings of 2026-12-25 (fastmath without 'contract') rocklab's per-packing sds of the
+        # eps_v window mean are 4.6, 3.0 and 7.7 % (1.9-2.8 % on the earlier packings), so
+        # n = 2 gave a 7.1 % band against the 5 % tolerance, n = 4 5.3 %, n = 5 4.8 %
+        "biaxial_yade_runs": 5,
     },
     "full": {
         "assembly_n_packings": 12, "assembly_w_mm": 8.0, "assembly_h_mm": 16.0,
