@@ -12,12 +12,16 @@
 #   about 36 deg per unit of mu; TS follows sigma_c, UCS follows c.
 # This spec is step 7: step 6 (kappa* 2.13, E* 22.45; worst 6.3 % on seed 1, but nu +10.1 % as a
 #   mean over packing seeds 1-3) with kappa* 2.09 and E* 22.35, to centre nu's three-seed mean
-#   (measured dnu/dkappa* 0.30 from steps 5a/5b). On seed 1 it prints UCS -5.6 %, TS +1.9 %,
+#   (measured dnu/dkappa* 0.30 from steps 5a/5b). Steps 1-7 ran on the earlier build of the time
+#   loop (fastmath 'contract'); on that build, on seed 1 it printed UCS -5.6 %, TS +1.9 %,
 #   E +1.3 %, nu -8.2 %, theta +6.3 %, C +1.2 % (worst 8.2 %; the paper's PFC2D calibration:
-#   8.4 %; validation/calibration/barun_main_job/printed.txt), and its UCS specimen fails in a
-#   band after the peak (localization index 0.61 at 66 deg). On packing seeds 1-3 the means are
+#   8.4 %; barun_main_job/steps/step7_summary.json), and its UCS specimen failed in a band
+#   after the peak (localization index 0.61 at 66 deg). On packing seeds 1-3 the means were
 #   UCS -0.0 %, TS +2.1 %, E +1.2 %, nu +5.4 %, theta +7.2 %, C +4.0 % (worst 7.2 %;
-#   barun_main_job/steps.md). Every parameter lies inside FlatJointParams.BOUNDS. theta and C
+#   barun_main_job/steps.md). On the current build (no 'contract', other packings) this spec,
+#   run on packing seeds 1-3, prints the means UCS +2.0 %, TS +5.7 %, E +1.2 %, nu +9.6 %,
+#   theta +8.6 %, C +2.9 % (worst 9.6 %; barun_main_job/summary.json, printed.txt).
+#   Every parameter lies inside FlatJointParams.BOUNDS. theta and C
 #   are the Mohr-Coulomb line through the UCS and the triaxial peaks, as the paper fits them.
 schema_version: 1
 name: barun-dolomite
@@ -58,5 +62,6 @@ tests:
 run:
   damping: 0.7
   seed: 1
+  packing_seeds: [1, 2, 3]   # a packing is one sample: means and sds over three
 measured:
   dataset: ../rocklab/data/datasets/barun_dolomite

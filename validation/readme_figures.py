@@ -4,8 +4,10 @@
 
 Each block is a markdown table separated by a blank line; `rocklab validate all` checks (mode
 ``embedded``) that every block appears verbatim in README.md, so a README figure cannot drift
-from its raw file. Sources: the main job's committed runs
-(``validation/calibration/barun_main_job/steps/step7_summary.json`` and ``verify_step7_*.json``),
+from its raw file. Sources: the main job's committed run
+(``validation/calibration/barun_main_job/summary.json``), its hand calibration's three-seed
+check (``steps/step7_summary.json`` and ``verify_step7_*.json``), its timing
+(:data:`MAIN_JOB_BENCH`),
 the paper's Table 7 (``rocklab.data.reference``), ``validation/paper/step6_pfc5/summary.json``,
 ``validation/paper/reference_set/report.json`` and ``validation/l32/comparison.json``.
 """
@@ -34,31 +36,48 @@ def _row(label: str, offsets: dict[str, float]) -> str:
             + f" | {100 * worst:.1f} % |")
 
 
+#: the main job's timing on this project's host: ``python -m benchmarks.main_job`` (the README
+#: command, the same numbers as the committed run)
+MAIN_JOB_BENCH = ROOT / "benchmarks" / "results" / "session15" / "main_job_3seeds.json"
+
+
+def _sd_row(label: str, spread: dict[str, float]) -> str:
+    return f"| {label} | " + " | ".join(f"± {100 * spread[k]:.1f} %" for k in KEYS) + " | |"
+
+
 def main_job_block() -> str:
+    """The main job against Barun's Table 1: the committed run's means over its packing seeds
+    and their sample sds, the hand calibration's own three-seed check (its steps, made by an
+    earlier build), and the paper's PFC2D calibration; then the run's cost."""
     from rocklab.data.reference import paper_table
 
     measured = steps.MEASURED
-    seeds = steps.verification_rows()["step7"]
-    seed1 = {k: seeds[1][k] / measured[k] - 1 for k in KEYS}
-    mean = {k: sum(seeds[s][k] for s in seeds) / len(seeds) / measured[k] - 1 for k in KEYS}
+    run = json.loads((HERE / "calibration" / "barun_main_job" / "summary.json").read_text())
+    n = len(run["packing_seeds"])
+    mean = {k: run["properties"][k] / measured[k] - 1 for k in KEYS}
+    spread = {k: run["properties_sd"][k] / measured[k] for k in KEYS}
+    hand = steps.verification_rows()["step7"]
+    hand_mean = {k: sum(hand[s][k] for s in hand) / len(hand) / measured[k] - 1 for k in KEYS}
     t7 = paper_table("table7").set_index("quantity")
     pfc = {k: float(t7.loc["simulated_PFC2D", TABLE_COLUMN[k]])
            / float(t7.loc["measured", TABLE_COLUMN[k]]) - 1 for k in KEYS}
+    seeds = sorted({t["params"]["packing_seed"] for t in run["tests"]})
     lines = ["| against Barun's Table 1 | " + " | ".join(LABEL[k] for k in KEYS) + " | worst |",
              "|---|" + "---|" * (len(KEYS) + 1),
-             _row("rocklab main job, packing seed 1", seed1),
-             _row(f"rocklab, mean of packing seeds {min(seeds)}–{max(seeds)}", mean),
+             _row(f"rocklab main job, mean of packing seeds {seeds[0]}–{seeds[-1]}", mean),
+             _sd_row(f"its sample sd over the {n} packings (% of measured)", spread),
+             _row(f"the hand calibration's own check, mean of packing seeds "
+                  f"{min(hand)}–{max(hand)} (step 7, the earlier build)", hand_mean),
              _row("the paper's PFC2D calibration (Table 7)", pfc)]
-    run = json.loads((HERE / "calibration" / "barun_main_job" / "summary.json").read_text())
-    prov = run["provenance"]
-    bench = json.loads((HERE.parent / "benchmarks" / "results" / "session9"
-                        / "main_job_lpt.json").read_text())
-    lines += ["", "| the main job (seed 1) | worker processes | wall |",
-              "|---|---|---|",
-              f"| the committed run, `rocklab run specs/barun_dolomite.yaml` (an earlier "
-              f"session) | {prov['workers']} | {prov['wall_s'] / 60:.0f} min |",
-              f"| `python -m benchmarks.main_job` (the same command, this host alone; the same "
-              f"six numbers) | {bench['workers']} | {bench['wall_s'] / 60:.0f} min |"]
+    bench = json.loads(MAIN_JOB_BENCH.read_text())
+    same = ("the committed run" if all(bench["properties"][k] == run[k] for k in KEYS)
+            else "not the committed run's numbers")
+    lines += ["", f"| the main job ({n} packing seeds) | worker processes | wall | CPU |",
+              "|---|---|---|---|",
+              f"| `rocklab run specs/barun_dolomite.yaml`, timed by `python -m benchmarks.main_job` "
+              f"({same}; a shared host, see above) | {bench['workers']} | "
+              f"{bench['wall_s'] / 60:.0f} min | "
+              f"{bench['cpu_s'] / 60:.0f} min |"]
     return "\n".join(lines)
 
 

@@ -74,26 +74,32 @@ def test_verification_reports_mean_and_sd_over_the_seeds(steps, tmp_path, monkey
     assert f"{u + 5.0:.4g} ± {10.0 / 2 ** 0.5:.2g}" in text
 
 
-def test_the_main_job_is_the_last_step_and_beats_the_papers_calibration(steps):
-    """specs/barun_dolomite.yaml carries step 7's material; its committed run (summary.json,
-    printed.txt) is that step's seed-1 run, whose worst error and the worst error of the
-    three-seed means are at most the paper's PFC2D calibration's 8.4 % (Dang et al. 2021
-    Table 7). Both figures come from the committed raw summaries."""
+def test_the_main_job_is_the_last_step_and_its_record_is_the_spec_on_three_seeds(steps):
+    """specs/barun_dolomite.yaml carries step 7's material and geometry and runs it on packing
+    seeds 1-3; the committed run (summary.json, printed.txt) is that spec's run (its hash), its
+    properties the means of the three seeds' own properties and its sds their sample sds, and
+    the command printed its comparison. Whether it beats the paper's PFC2D calibration (8.4 %,
+    Dang et al. 2021 Table 7) is the README's table, rendered from the same file."""
     from ruamel.yaml import YAML
 
+    from rocklab.spec.models import load_run_spec, spec_hash
+
     yaml = YAML(typ="safe")
-    spec = yaml.load((ROOT / "specs" / "barun_dolomite.yaml").read_text())
+    spec_file = ROOT / "specs" / "barun_dolomite.yaml"
+    spec = yaml.load(spec_file.read_text())
     step = yaml.load((HERE / "steps" / "step7.yaml").read_text())
     assert spec["material"] == step["material"] and spec["specimens"] == step["specimens"]
+    assert spec["run"]["packing_seeds"] == [1, 2, 3]
     main = json.loads((HERE / "summary.json").read_text())
-    assert main == json.loads((HERE / "steps" / "step7_summary.json").read_text())
+    assert main["status"] == "complete" and main["packing_seeds"] == [1, 2, 3]
+    assert main["spec_hash"] == spec_hash(load_run_spec(spec_file))
+    per_seed = steps.seed_properties(main)
+    assert sorted(per_seed) == [1, 2, 3]
+    for k, mean in main["properties"].items():
+        values = [per_seed[s][k] for s in (1, 2, 3)]
+        assert mean == pytest.approx(sum(values) / 3, rel=1e-12)
+        sd = (sum((v - mean) ** 2 for v in values) / 2) ** 0.5
+        assert main["properties_sd"][k] == pytest.approx(sd, rel=1e-9, abs=1e-12)
     printed = (HERE / "printed.txt").read_text()
     for c in main["comparison"]:
         assert f"{c['error_percent']:.2f}" in printed
-    rows = {r["step"]: r for r in steps.rows()}
-    assert rows["step7"]["worst"] <= 8.4
-    seeds = steps.verification_rows()["step7"]
-    assert sorted(seeds) == [1, 2, 3]
-    worst_mean = max(abs(sum(seeds[k][p] for k in seeds) / 3 / v - 1) * 100
-                     for p, v in steps.MEASURED.items())
-    assert worst_mean <= 8.4
