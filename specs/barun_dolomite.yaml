@@ -58,5 +58,6 @@ tests:
 run:
   damping: 0.7
   seed: 1
+  packing_seeds: [1, 2, 3]   # a packing is one sample: means and sds over three
 measured:
   dataset: ../rocklab/data/datasets/barun_dolomite

@@ -65,8 +65,12 @@ from numba import njit
 from rocklab.contact.law import Pair
 
 
-# no 'nnan'/'ninf': the blow-up check needs isnan to survive (numba issue #2919)
-FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
+# no 'nnan'/'ninf': the blow-up check needs isnan to survive (numba issue #2919).
+# no 'contract': with it, numba 0.68's in-process compile and the object code it caches fuse
+# multiply-adds differently, so the process that compiled a loop and every later one that loads
+# it from the cache gave other numbers for one spec and seed (main job Brazilian, packing 1:
+# 91,750 steps / TS 8.0036 MPa against 61,000 / 7.9862); tests/engine/test_kernel_cache.py
+FASTMATH = {"nsz", "arcp", "afn", "reassoc"}
 
 OK = 0
 NEED_GROW = 1

@@ -1,16 +1,13 @@
 """The same spec and seed must give the same numbers whether a process compiled the time loop
-or loaded it from numba's on-disk cache. Today they do not: a known defect, kept here as a
-strict expected failure until its fix lands.
+or loaded it from numba's on-disk cache.
 
-With the fastmath flag 'contract' (rocklab.engine.kernel.FASTMATH), numba 0.68's in-process
-compile and the object code it caches fuse multiply-adds differently, so the process that
-compiled a loop and every later one give other numbers. Measured on the main job's Brazilian
+With the fastmath flag 'contract' (once in rocklab.engine.kernel.FASTMATH), numba 0.68's
+in-process compile and the object code it caches fused multiply-adds differently, so the process
+that compiled a loop and every later one gave other numbers. Measured on the main job's Brazilian
 (packing seed 1, 2026-12-24): 91,750 steps and TS 8.0036 MPa in the process that compiled the
-flat-joint loop, 61,000 steps and 7.9862 MPa in the next one, which loaded it (the committed
-records have the loaded loop's numbers; a fresh machine's first run compiles). Without
-'contract' the two agree (this test passes), but every packing genesis makes changes with it,
-and so do the committed figures made from packings (the YADE cross-check's CI results, the
-interlock diagnosis' engine data), which must be re-recorded in the same change.
+flat-joint loop, 61,000 steps and 7.9862 MPa in the next one, which loaded it; a fresh machine's
+first run compiles, which is why it printed other figures than the records. The flag is gone;
+this test keeps it gone.
 
 Here two fresh processes share empty kernel and numba caches: the first compiles the genesis
 loop (linear law) and the flat-joint loop and caches them, the second loads both. Each packs the
@@ -27,11 +24,6 @@ from pathlib import Path
 import pytest
 
 pytestmark = pytest.mark.slow
-
-# strict: the day the loops agree, this run fails, and the marker must go with the fix
-KNOWN_DEFECT = pytest.mark.xfail(
-    strict=True, reason="fastmath 'contract': a compiled and a cache-loaded loop give other "
-                        "numbers (numba 0.68); the fix re-records the packing-made figures")
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -61,7 +53,6 @@ def _advance_index(numba_cache: Path) -> list[Path]:
     return sorted(numba_cache.rglob("rocklab_kernel_rocklab_contact_flat_joint_*.advance-*.nbi"))
 
 
-@KNOWN_DEFECT
 def test_a_loaded_loop_gives_the_numbers_of_the_compiled_one(tmp_path):
     kernels, numba_cache = tmp_path / "kernels", tmp_path / "numba"
     # empty caches: the first process compiles every jitted function, the second loads them all
