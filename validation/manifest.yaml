@@ -525,7 +525,7 @@ entries:
   fresh:
     ci:
       command: rocklab validate yade --size ci --check validation/yade/ci/results.json --out {out}
-      cost: "29 CPU minutes (2026-12-25; 15 of the YADE runs are the biaxial ensemble, about 1.5 CPU min each); needs YADE 2023.02a"
+      cost: "19 CPU minutes, 10 min wall on a quiet 2-core host (2026-12-25; 15 of the YADE runs are the biaxial ensemble, about 1 CPU min each); needs YADE 2023.02a"
     full:
       command: rocklab validate yade --size full --out {out}
       cost: "12 packings, about 30 min on 2 free cores; no committed full-size raw file to check against"

@@ -1,8 +1,8 @@
 """rocklab vs YADE 2023.02a on identical specimens (issue 4), CI sizes.
 
 The whole comparison (``rocklab.crosscheck.yade.run_all('ci')``) runs once per module, YADE in a
-background process while rocklab runs (29 CPU minutes, measured 2026-12-25; each of the
-biaxial ensemble's 15 YADE runs, 3 packings x 5, costs about 1.5); the tests then check the rows
+background process while rocklab runs (19 CPU minutes, 10 min wall on a quiet 2-core host,
+2026-12-25; each of the biaxial ensemble's 15 YADE runs, 3 packings x 5, about 1 CPU minute); the tests then check the rows
 of each case, and that the fresh run reproduces the committed ``validation/yade/ci/results.json``
 within every row's tolerance. A missing ``yade`` executable fails the module in CI (``$CI`` set)
 and skips it locally.
