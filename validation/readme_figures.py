@@ -61,7 +61,7 @@ def main_job_block() -> str:
     t7 = paper_table("table7").set_index("quantity")
     pfc = {k: float(t7.loc["simulated_PFC2D", TABLE_COLUMN[k]])
            / float(t7.loc["measured", TABLE_COLUMN[k]]) - 1 for k in KEYS}
-    seeds = sorted({t["params"]["packing_seed"] for t in run["tests"]})
+    seeds = sorted(run["packing_seeds"])
     lines = ["| against Barun's Table 1 | " + " | ".join(LABEL[k] for k in KEYS) + " | worst |",
              "|---|" + "---|" * (len(KEYS) + 1),
              _row(f"rocklab main job, mean of packing seeds {seeds[0]}–{seeds[-1]}", mean),

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import statistics
 from pathlib import Path
 
 import pytest
@@ -98,8 +99,8 @@ def test_the_main_job_is_the_last_step_and_its_record_is_the_spec_on_three_seeds
     for k, mean in main["properties"].items():
         values = [per_seed[s][k] for s in (1, 2, 3)]
         assert mean == pytest.approx(sum(values) / 3, rel=1e-12)
-        sd = (sum((v - mean) ** 2 for v in values) / 2) ** 0.5
-        assert main["properties_sd"][k] == pytest.approx(sd, rel=1e-9, abs=1e-12)
+        assert main["properties_sd"][k] == pytest.approx(statistics.stdev(values), rel=1e-9,
+                                                         abs=1e-12)
     printed = (HERE / "printed.txt").read_text()
     for c in main["comparison"]:
         assert f"{c['error_percent']:.2f}" in printed
