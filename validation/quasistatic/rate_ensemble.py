@@ -101,6 +101,19 @@ def test_context(material: str, seed: int):
     return TestContext(specimens, material_from_spec(spec)[0], control_from_spec(spec), seed=seed)
 
 
+def build_commit() -> str:
+    """The commit of the checkout that computes a row (``+dirty`` when its tree has changes):
+    a row is paired only with rows of the same build, since another loop build gives another
+    sample of a packing's chaotic run."""
+    import subprocess
+    here = str(HERE)
+    head = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], cwd=here,
+                          capture_output=True, text=True).stdout.strip() or "unknown"
+    dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=here,
+                           capture_output=True, text=True).stdout.strip()
+    return head + ("+dirty" if dirty else "")
+
+
 def run_unit(unit: dict) -> dict:
     """One lab test on one packing (runs in a worker process, one numba thread)."""
     from rocklab.labtests.brazilian import BrazilianTest
@@ -130,7 +143,8 @@ def run_unit(unit: dict) -> dict:
     bad = [k for k in TEST_OUTPUTS[name] if not math.isfinite(summary[k])]
     if bad:
         raise RuntimeError(f"{unit}: non-finite {bad}")
-    return dict(unit, steps=int(r.steps), wall_s=time.perf_counter() - t0,
+    return dict(unit, commit=unit.get("commit") or build_commit(),
+                steps=int(r.steps), wall_s=time.perf_counter() - t0,
                 peak_axial_strain=float(summary.get("peak_axial_strain", float("nan"))),
                 **{k: float(summary[k]) for k in TEST_OUTPUTS[name]})
 
@@ -150,6 +164,8 @@ def rows_from_run(folder: Path, material: str) -> list[dict]:
 
     rows = []
     with h5py.File(folder / "result.h5", "r") as h5:
+        prov = h5["provenance"].attrs
+        commit = str(prov["rocklab_commit"])[:12] + ("+dirty" if prov["rocklab_dirty"] else "")
         for group in h5["tests"].values():
             params = json.loads(group["params"][()])
             summary = dict(group["summary"].attrs)
@@ -157,7 +173,7 @@ def rows_from_run(folder: Path, material: str) -> list[dict]:
             base = dict(loading=params["loading"],
                         platen_velocity_m_s=float(params["platen_velocity_m_s"]),
                         seed=int(params["packing_seed"]), material=material,
-                        source=f"rocklab run, {folder.name}")
+                        source=f"rocklab run, {folder.name}", commit=commit)
             if test == "triaxial":
                 for sigma3 in params["confining_mpa"]:
                     prefix = stage_key(sigma3)
@@ -394,6 +410,9 @@ def main() -> None:
              for s in range(args.seeds[0], args.seeds[1] + 1)
              for t in args.tests for lo in args.loading for v in args.velocities]
     units = [u for u in units if unit_key(u) not in done]
+    commit = build_commit()  # once, in the parent: the workers compute on this checkout
+    for u in units:
+        u["commit"] = commit
     # seed order first (a cut-off run leaves whole seeds), the slowest test of a seed first
     units.sort(key=lambda u: (u["seed"], -unit_cost(u)))
     os.environ["NUMBA_NUM_THREADS"] = "1"
