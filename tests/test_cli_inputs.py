@@ -289,6 +289,8 @@ def test_calibrate_options_are_checked(tmp_path, cli, spec_file, cli_spec):
     _bad(cli, ["calibrate", ds, "--tolerance", "nan"], "--tolerance")
     _bad(cli, ["calibrate", ds, "--verify", "huge"], "--verify", "must be dataset or one of")
     _bad(cli, ["calibrate", ds, "--max-seeds", "0"], "--max-seeds")
+    _bad(cli, ["calibrate", ds, "--bridge", "huge"], "--bridge", "must be auto, none or one of")
+    _bad(cli, ["calibrate", ds, "--bridge-iterations", "-1"], "--bridge-iterations")
     _bad(cli, ["calibrate", ds, "--run-seeds", "33"], "--run-seeds")
     # the default verification is at the data set's own specimens: one that states none is
     # told so before any lab test runs

@@ -532,6 +532,14 @@ class CalibrationOptions(BaseModel):
                     "disk diameter [mm] (rocklab.data.dataset.LabDataset.geometry_mm)")
     verify_iterations: int = Field(2, ge=0, le=100, description="exact-scaling corrections at "
                                                                 "the verification geometry")
+    bridge_fidelity: Optional[str] = Field(
+        "auto", description="a named rung between the search and the verification geometry "
+                            "where the multi-fidelity corrections iterate first (surrogate "
+                            "search): 'auto' is fast when the search is at tiny and the "
+                            "verification geometry is larger than fast, else none; None: "
+                            "none (the corrections run at the verification geometry only)")
+    bridge_iterations: int = Field(2, ge=0, le=100, description="corrections at the bridge "
+                                                                "rung before the verification")
     confining_mpa: tuple[Annotated[float, Field(gt=0, le=1000)], ...] = Field(
         (5.0, 10.0, 20.0), description="confinements of the confined tests [MPa]")
     tolerance_percent: float = Field(5.0, gt=0, le=100, description="target error [%]")
@@ -581,6 +589,13 @@ class CalibrationOptions(BaseModel):
             raise ValueError(f"must be dataset or one of {', '.join(FIDELITIES)}")
         return v
 
+    @field_validator("bridge_fidelity")
+    @classmethod
+    def _known_bridge(cls, v):
+        if v is not None and v != "auto" and v not in FIDELITIES:
+            raise ValueError(f"must be auto, none or one of {', '.join(FIDELITIES)}")
+        return v
+
     @model_validator(mode="after")
     def _dataset_sizes(self):
         if self.verify_fidelity == "dataset" and self.verify_sizes_mm is None:
@@ -595,6 +610,31 @@ class CalibrationOptions(BaseModel):
         if self.verify_fidelity == "dataset":
             return Fidelity("dataset", *self.verify_sizes_mm)
         return FIDELITIES[self.verify_fidelity]
+
+    def bridge_geometry(self) -> Fidelity | None:
+        """The rung the corrections iterate at before the verification geometry, or None.
+
+        Why a bridge: a search at tiny fidelity (8 x 16 mm, about ten disks across) is off
+        the target geometry by more than its tolerance, and a flat-jointed seed programme at
+        the paper's geometry costs about 12 fast ones (5x the disks, 2.5x the steps). Measured
+        on the Barun flat joint (validation/calibration/barun_auto/NOTES.md and
+        barun_main_job/steps.md, step 1): the offsets to the paper's geometry were C +66 %,
+        theta -17 %, E +16 % from tiny, and C +4, theta -7, E +4 points from fast. So the
+        corrections first learn the large tiny-to-fast offset where a seed is cheap, and the
+        verification geometry then corrects what remains. 'auto' bridges at fast when the
+        search is at tiny and the verification's rectangle is wider than fast's."""
+        target = self.verify_geometry()
+        if target is None or self.bridge_fidelity is None:
+            return None
+        if self.bridge_fidelity == "auto":
+            fast = FIDELITIES["fast"]
+            if self.fidelity == "tiny" and target.rect_width_mm > fast.rect_width_mm:
+                return fast
+            return None
+        bridge = FIDELITIES[self.bridge_fidelity]
+        if bridge.name in (self.fidelity, target.name) or bridge == target:
+            return None  # the search or the verification geometry itself: no rung between
+        return bridge
 
     @field_validator("seeds")
     @classmethod
@@ -670,6 +710,8 @@ class Calibrator:
         self.family = family(options.model)
         self.verify_fidelity = options.verify_geometry()
         self.verify_iterations = options.verify_iterations
+        self.bridge_fidelity = options.bridge_geometry()
+        self.bridge_iterations = options.bridge_iterations
         self.genesis = dict(options.genesis)
         self.executor = executor
         self.log = log
@@ -1011,36 +1053,52 @@ class Calibrator:
                      f"{final.score:.1f} %: the verification starts at point {best + 1}")
         verified = None
         if self.verify_fidelity is not None:
-            offsets: list[dict[str, float]] = []
-            latest = None
-            for k in range(self.verify_iterations + 1):
-                # a later verification starts on the seeds the previous one needed: the
-                # comparison is paired and their spread is already known
-                ev = self.evaluate(params, fidelity=self.verify_fidelity, stage="verify",
-                                   genesis=genesis,
-                                   seeds=latest.seeds if latest is not None
-                                   else self._worker_full_seeds())
-                ev, extra = self._add_seeds(ev)
-                n_tests += ev.n_tests
-                ev.score = self._score(ev)
-                history.append(ev)
-                latest = ev
-                self._log_eval(f"verification {k + 1}", ev)
-                if verified is None or ev.score < verified.score:
-                    verified = ev
-                if self._holds(ev) or k == self.verify_iterations:
-                    break
-                # the target geometry's responses less the cheap surrogate's at the same point:
-                # the multi-fidelity offset (module docstring of rocklab.analysis.surrogate)
-                surrogate.offset = {}
-                cheap, _ = surrogate.predict(u[None, :])
-                measured = self._responses(ev)
-                offsets.append({n: measured[n] - float(cheap[n][0]) for n in measured
-                                if n in cheap})
-                surrogate.offset = {n: float(np.mean([o[n] for o in offsets if n in o]))
-                                    for n in offsets[-1]}
-                u, r, _ = self._best_point(surrogate, deciding)
-                params, genesis = at(u, r)
+            # the rungs the corrections iterate at: the bridge (if any), then the verification
+            # geometry; each rung's offset is learned afresh from its own evaluations, starting
+            # at the point the rung before it corrected to
+            rungs = [(self.verify_fidelity, self.verify_iterations, "verify")]
+            if self.bridge_fidelity is not None:
+                rungs.insert(0, (self.bridge_fidelity, self.bridge_iterations, "bridge"))
+            k_verify = 0
+            for geometry, iterations, stage in rungs:
+                offsets: list[dict[str, float]] = []
+                latest = None
+                for k in range(iterations + 1):
+                    # a later evaluation at a rung starts on the seeds the previous one needed:
+                    # the comparison is paired and their spread is already known
+                    ev = self.evaluate(params, fidelity=geometry, stage=stage, genesis=genesis,
+                                       seeds=latest.seeds if latest is not None
+                                       else self._worker_full_seeds())
+                    ev, extra = self._add_seeds(ev)
+                    n_tests += ev.n_tests
+                    ev.score = self._score(ev)
+                    history.append(ev)
+                    latest = ev
+                    if stage == "verify":
+                        k_verify += 1
+                        self._log_eval(f"verification {k_verify}", ev)
+                        if verified is None or ev.score < verified.score:
+                            verified = ev
+                    else:
+                        self._log_eval(f"bridge {k + 1} ({geometry.name})", ev)
+                    holds = self._holds(ev)
+                    if stage == "verify" and (holds or k == iterations):
+                        break
+                    if stage == "bridge" and holds:
+                        break  # the bridge holds: on to the verification at this point
+                    # the rung's responses less the cheap surrogate's at the same point: the
+                    # multi-fidelity offset (module docstring of rocklab.analysis.surrogate)
+                    surrogate.offset = {}
+                    cheap, _ = surrogate.predict(u[None, :])
+                    measured = self._responses(ev)
+                    offsets.append({n: measured[n] - float(cheap[n][0]) for n in measured
+                                    if n in cheap})
+                    surrogate.offset = {n: float(np.mean([o[n] for o in offsets if n in o]))
+                                        for n in offsets[-1]}
+                    u, r, _ = self._best_point(surrogate, deciding)
+                    params, genesis = at(u, r)
+                    if stage == "bridge" and k == iterations:
+                        break  # the last correction the bridge teaches: verify there
         final_ev = verified or final
         converged = self._holds(final_ev)
         err = errors_percent(final_ev.mean, self.targets)

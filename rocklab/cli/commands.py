@@ -419,6 +419,15 @@ def calibrate(
         help="corrections after the first verification at the --verify geometry, 0 to 100 "
              "(surrogate: the measured offset corrects the surrogate; newton: the exact "
              "scalings); it stops sooner once the tolerance holds"),
+    bridge: str = typer.Option(
+        "auto", "--bridge",
+        help="a rung where the corrections iterate before the --verify geometry: auto (fast "
+             "when the search is at tiny and the verification geometry is larger) | tiny | "
+             "fast | standard | paper | none"),
+    bridge_iterations: int = typer.Option(
+        2, "--bridge-iterations",
+        help="corrections at the --bridge rung, 0 to 100 (it moves on sooner once the "
+             "tolerance holds there)"),
     tolerance: float = typer.Option(5.0, "--tolerance", help="target error [%], > 0"),
     search: str = typer.Option(
         "surrogate", "--search",
@@ -460,6 +469,7 @@ def calibrate(
     if model != "auto" and model not in FAMILIES:
         bad_input(f"must be auto or one of {', '.join(FAMILIES)}", field="--model", value=model)
     flags = {"verify_fidelity": "--verify", "tolerance_percent": "--tolerance",
+             "bridge_fidelity": "--bridge", "bridge_iterations": "--bridge-iterations",
              "seeds": "--seeds", "max_seeds": "--max-seeds"}
     # the options' one check: the model the calibrator takes (exit 2 naming the option)
     options = validated_options(CalibrationOptions, dict(
@@ -467,6 +477,8 @@ def calibrate(
         seeds=tuple(range(1, seeds + 1)), fidelity=fidelity,
         verify_fidelity=None if verify in ("none", "dataset") else verify,
         max_iterations=max_iterations, verify_iterations=verify_iterations,
+        bridge_fidelity=None if bridge == "none" else bridge,
+        bridge_iterations=bridge_iterations,
         tolerance_percent=tolerance, search=search, max_seeds=max_seeds), flags)
     if out_dir is not None:
         if out_dir.exists() and not out_dir.is_dir():

@@ -612,7 +612,8 @@ def plot_run(run_path: str | os.PathLike | RunRecord, out_dir: str | os.PathLike
 
 #: colours of the evaluations' phases (calibration.json's evaluations[].phase, else .stage)
 PHASE_COLOURS = {"design": "tab:blue", "batch": "tab:orange", "search": "tab:blue",
-                 "newton": "tab:blue", "optimum": "tab:green", "verify": "tab:red"}
+                 "newton": "tab:blue", "optimum": "tab:green", "bridge": "tab:purple",
+                 "verify": "tab:red"}
 
 #: the surrogate's dimensionless responses as a reader writes them
 RESPONSE_LABELS = {"poisson": "ν", "friction_angle_deg": "θ [°]",

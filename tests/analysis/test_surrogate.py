@@ -251,3 +251,75 @@ def test_a_measured_point_better_than_the_optimum_is_the_one_verified(monkeypatc
     for k in ("kratio", "strength_ratio", "pb_friction_angle_deg"):
         assert ver.params[k] == pytest.approx(best.params[k])
     assert ver.score < optimum.score
+
+
+def graded_seed(spec_data: dict, store=None) -> dict:
+    """The twin with a size effect that grows with the specimen: none at tiny (8 mm wide), 5/8
+    of it at fast (16 mm), all of it at the paper's 40 mm (nu +0.04, UCS/TS x1.15, theta +4
+    deg), so a fast rung sits between the search and the target geometry."""
+    rect = spec_data["specimens"]["rect"]
+    grade = (1.0 - 8.0 / rect["width_mm"]) / (1.0 - 8.0 / 40.0)
+    props = fake_seed(dict(spec_data, specimens=dict(spec_data["specimens"],
+                                                      rect=dict(rect, width_mm=8.0))))
+    theta = props["friction_angle_deg"] + 4.0 * grade
+    sq = lambda t: math.sqrt((1 + math.sin(math.radians(t))) / (1 - math.sin(math.radians(t))))
+    return dict(props, poisson=props["poisson"] + 0.04 * grade,
+                tensile_strength_mpa=props["tensile_strength_mpa"] / (1.0 + 0.15 * grade),
+                friction_angle_deg=theta,
+                cohesion_mpa=props["cohesion_mpa"] * sq(props["friction_angle_deg"]) / sq(theta))
+
+
+@pytest.mark.slow
+def test_the_corrections_iterate_at_the_bridge_rung_before_the_target_geometry(monkeypatch):
+    """--bridge auto (issue 28 item 1, the cost of the multi-fidelity correction): a search at
+    tiny verified at a 40 mm data set first corrects at fast, where a seed is cheap, and the
+    answer is the target geometry's, within the tolerance."""
+    monkeypatch.setattr(calmod, "_evaluate_seed", graded_seed)
+    hidden = hidden_material()
+    sizes = (40.0, 80.0, 40.0)
+
+    def at_target(seed):
+        return graded_seed({"specimens": {"rect": {"width_mm": sizes[0],
+                                                   "installation_gap_ratio": HIDDEN["gap"]}},
+                            "material": hidden, "run": {"seed": seed}})
+
+    runs = [at_target(s) for s in (101, 102, 103)]
+    targets = {k: float(np.mean([r[k] for r in runs])) for k in runs[0]}
+    opts = CalibrationOptions(seeds=(1, 2), fidelity="tiny", verify_fidelity="dataset",
+                              verify_sizes_mm=sizes, verify_iterations=3,
+                              tolerance_percent=5.0)
+    assert opts.bridge_geometry().name == "fast"
+    log = []
+    res = Calibrator(targets, opts, log=log.append).run()
+    stages = [(e.stage, e.fidelity) for e in res.history if e.stage != "search"]
+    bridge = [s for s in stages if s[0] == "bridge"]
+    verify = [s for s in stages if s[0] == "verify"]
+    # the bridge ran at fast before any verification, and the verification at the data set's
+    assert bridge and all(f == "fast" for _, f in bridge) and len(bridge) <= 3
+    assert verify and all(f == "dataset" for _, f in verify)
+    assert stages.index(verify[0]) > stages.index(bridge[-1])
+    ver = res.verified
+    assert ver is not None and ver.fidelity == "dataset"
+    errors = errors_percent(ver.mean, targets)
+    assert max(abs(e) for e in errors.values()) <= 5.0, (errors, log)
+    assert any(line.startswith("bridge 1 (fast)") or "bridge 1 (fast)" in line for line in log)
+    # the cost record counts the bridge apart
+    cost = calmod.cost_record(res)
+    assert cost["by_stage"].get("bridge", 0) > 0 and cost["by_fidelity"]["fast"] > 0
+
+
+def test_the_bridge_rung_resolves_from_the_search_and_the_target_geometry():
+    from pydantic import ValidationError
+
+    big = dict(verify_fidelity="dataset", verify_sizes_mm=(40.0, 80.0, 40.0))
+    assert CalibrationOptions(fidelity="tiny", **big).bridge_geometry().name == "fast"
+    # no rung between: a search at fast, a verification at fast, or none asked for
+    assert CalibrationOptions(fidelity="fast", **big).bridge_geometry() is None
+    assert CalibrationOptions(fidelity="tiny", verify_fidelity="fast").bridge_geometry() is None
+    assert CalibrationOptions(fidelity="tiny", bridge_fidelity=None, **big) \
+        .bridge_geometry() is None
+    assert CalibrationOptions(fidelity="tiny", verify_fidelity=None).bridge_geometry() is None
+    assert CalibrationOptions(fidelity="tiny", bridge_fidelity="standard", **big) \
+        .bridge_geometry().name == "standard"
+    with pytest.raises(ValidationError, match="must be auto, none or one of"):
+        CalibrationOptions(bridge_fidelity="huge")
