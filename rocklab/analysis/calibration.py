@@ -615,8 +615,9 @@ class CalibrationOptions(BaseModel):
         """The rung the corrections iterate at before the verification geometry, or None.
 
         Why a bridge: a search at tiny fidelity (8 x 16 mm, about ten disks across) is off
-        the target geometry by more than its tolerance, and a flat-jointed seed programme at
-        the paper's geometry costs about 12 fast ones (5x the disks, 2.5x the steps). Measured
+        the target geometry by more than its tolerance, and a seed programme at the paper's
+        geometry (40 x 80 mm) costs roughly 15 fast ones (16 x 32 mm): 6.25x the disks, and
+        2.5x the steps to the same strain at the same platen speed. Measured
         on the Barun flat joint (validation/calibration/barun_auto/NOTES.md and
         barun_main_job/steps.md, step 1): the offsets to the paper's geometry were C +66 %,
         theta -17 %, E +16 % from tiny, and C +4, theta -7, E +4 points from fast. So the
