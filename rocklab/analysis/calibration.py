@@ -1083,9 +1083,16 @@ class Calibrator:
                     else:
                         self._log_eval(f"bridge {k + 1} ({geometry.name})", ev)
                     holds = self._holds(ev)
-                    if stage == "verify" and (holds or k == iterations):
+                    unresolved = not holds and self._within_unresolvable(ev)
+                    if unresolved:
+                        self.log(f"{'verification' if stage == 'verify' else 'bridge'}: every "
+                                 f"target is within the tolerance on the mean of "
+                                 f"{len(ev.seeds)} seeds, but the seed scatter keeps a 95 % "
+                                 "interval wider than it at --max-seeds; a correction could "
+                                 "not be told from that noise, so none is made")
+                    if stage == "verify" and (holds or unresolved or k == iterations):
                         break
-                    if stage == "bridge" and holds:
+                    if stage == "bridge" and (holds or unresolved):
                         break  # the bridge holds: on to the verification at this point
                     # the rung's responses less the cheap surrogate's at the same point: the
                     # multi-fidelity offset (module docstring of rocklab.analysis.surrogate)
@@ -1178,6 +1185,17 @@ class Calibrator:
             if abs(err[k]) + 1.96 * 100.0 * se.get(k, 0.0) / abs(t) > self.tolerance_percent:
                 return False
         return True
+
+    def _within_unresolvable(self, ev: Evaluation) -> bool:
+        """Every deciding target's mean is within the tolerance, and the evaluation already has
+        ``options.max_seeds`` seeds, so its interval cannot be narrowed further: the point is as
+        good as the seed scatter lets a calibration tell (e.g. nu at the paper's geometry, seed
+        sd ~8 % of Barun's: at 8 seeds the 95 % half-width is ~5 %, the whole tolerance)."""
+        if not _plausible(ev) or len(ev.seeds) < self.options.max_seeds:
+            return False
+        err = errors_percent(ev.mean, self.targets)
+        return all(abs(err[k]) <= self.tolerance_percent for k in self.targets
+                   if k not in self.unreachable and k in err)
 
     def _reach(self, surrogate, history: list[Evaluation], space) -> list[dict]:
         """What the design reached, over every searched parameter: each dimensionless target

@@ -323,3 +323,36 @@ def test_the_bridge_rung_resolves_from_the_search_and_the_target_geometry():
         .bridge_geometry().name == "standard"
     with pytest.raises(ValidationError, match="must be auto, none or one of"):
         CalibrationOptions(bridge_fidelity="huge")
+
+
+def noisy_nu_seed(spec_data: dict, store=None) -> dict:
+    """The twin with nu 8 % above and below its value on odd and even packing seeds (the seed sd
+    of a flat joint's nu at the paper's geometry is ~8 %), the rest as fake_seed."""
+    props = fake_seed(spec_data)
+    sign = 1.0 if spec_data["run"]["seed"] % 2 else -1.0
+    return dict(props, poisson=props["poisson"] * (1.0 + 0.08 * sign))
+
+
+@pytest.mark.slow
+def test_no_correction_is_made_that_the_seed_scatter_could_not_tell_apart(monkeypatch):
+    """A verification within the tolerance on every mean, at max_seeds, whose interval the seed
+    scatter keeps wider than the tolerance: the calibrator stops there (and says so) instead of
+    spending its remaining corrections on noise; it does not call that converged."""
+    monkeypatch.setattr(calmod, "_evaluate_seed", noisy_nu_seed)
+    hidden = hidden_material()
+    runs = [twin_properties(hidden, HIDDEN["gap"], 16.0, s) for s in (101, 102, 103)]
+    targets = {k: float(np.mean([r[k] for r in runs])) for k in runs[0]}
+    log = []
+    opts = CalibrationOptions(seeds=(1, 2), fidelity="tiny", verify_fidelity="fast",
+                              verify_iterations=3, tolerance_percent=5.0, max_seeds=4)
+    res = Calibrator(targets, opts, log=log.append).run()
+    verify = [e for e in res.history if e.stage == "verify"]
+    stops = [line for line in log if "could not be told from that noise" in line]
+    # nu's seed sd is ~9 % of its mean over 4 seeds, so its 95 % half-width is ~9 %: the
+    # tolerance cannot hold on it; the calibrator stops at the first verification whose means
+    # are all within 5 %, with the seeds at max_seeds, and does not call it converged
+    assert len(stops) == 1 and not res.converged, log
+    assert len(verify) < 4 and len(verify[-1].seeds) == 4
+    assert res.history[-1] is verify[-1]
+    errors = errors_percent(verify[-1].mean, targets)
+    assert max(abs(e) for e in errors.values()) <= 5.0
