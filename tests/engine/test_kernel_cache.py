@@ -53,13 +53,21 @@ def _advance_index(numba_cache: Path) -> list[Path]:
     return sorted(numba_cache.rglob("rocklab_kernel_rocklab_contact_flat_joint_*.advance-*.nbi"))
 
 
-def test_a_loaded_loop_gives_the_numbers_of_the_compiled_one(tmp_path):
+def test_a_loaded_loop_and_another_cpu_target_give_the_numbers_of_the_compiled_one(tmp_path):
+    """Also: a fresh host compiles the loops for its own CPU. The same Brazilian compiled for the
+    generic x86-64 target (no AVX: what an older or another vendor's host could get), in caches
+    of its own, must agree to the last bit with this host's, so the committed records do not
+    depend on the machine they ran on (issue 28 item 5). Measured 2026-12-25 on a znver1 host:
+    the host, generic, haswell and skylake-avx512 targets all gave the same packing hash,
+    7,100 steps, TS 20.090363820346074 MPa and 143 cracks."""
     kernels, numba_cache = tmp_path / "kernels", tmp_path / "numba"
     # empty caches: the first process compiles every jitted function, the second loads them all
     env = dict(os.environ, ROCKLAB_KERNEL_DIR=str(kernels), NUMBA_CACHE_DIR=str(numba_cache),
                PYTHONPATH=str(ROOT))
+    for key in ("NUMBA_CPU_NAME", "NUMBA_CPU_FEATURES"):
+        env.pop(key, None)  # this host's CPU
 
-    def run(tag: str) -> str:
+    def run(tag: str, env=env) -> str:
         out = subprocess.run([sys.executable, "-c", SCRIPT, str(tmp_path / f"specimens_{tag}")],
                              env=env, cwd=ROOT, capture_output=True, text=True, timeout=1800)
         assert out.returncode == 0, out.stderr[-3000:]
@@ -74,3 +82,7 @@ def test_a_loaded_loop_gives_the_numbers_of_the_compiled_one(tmp_path):
     assert {p: p.stat().st_mtime_ns for p in index} == stamps
     assert loaded == compiled
     assert "steps" in compiled and "ts " in compiled
+    generic = run("generic", dict(env, NUMBA_CPU_NAME="generic",
+                                  ROCKLAB_KERNEL_DIR=str(tmp_path / "kernels_generic"),
+                                  NUMBA_CACHE_DIR=str(tmp_path / "numba_generic")))
+    assert generic == compiled
