@@ -539,7 +539,9 @@ class CalibrationOptions(BaseModel):
                             "verification geometry is larger than fast, else none; None: "
                             "none (the corrections run at the verification geometry only)")
     bridge_iterations: int = Field(2, ge=0, le=100, description="corrections at the bridge "
-                                                                "rung before the verification")
+                                                                "rung before the verification, "
+                                                                "on the first verification's "
+                                                                "seeds (none added)")
     confining_mpa: tuple[Annotated[float, Field(gt=0, le=1000)], ...] = Field(
         (5.0, 10.0, 20.0), description="confinements of the confined tests [MPa]")
     tolerance_percent: float = Field(5.0, gt=0, le=100, description="target error [%]")
@@ -1070,30 +1072,36 @@ class Calibrator:
                     ev = self.evaluate(params, fidelity=geometry, stage=stage, genesis=genesis,
                                        seeds=latest.seeds if latest is not None
                                        else self._worker_full_seeds())
-                    ev, extra = self._add_seeds(ev)
+                    if stage == "verify":
+                        # the answer: seeds added while a standard error exceeds half the
+                        # tolerance. The bridge is a stepping stone whose offset only steers
+                        # the next point, so it keeps its first (worker-full) seeds
+                        ev, extra = self._add_seeds(ev)
                     n_tests += ev.n_tests
                     ev.score = self._score(ev)
                     history.append(ev)
                     latest = ev
-                    if stage == "verify":
+                    if stage == "bridge":
+                        self._log_eval(f"bridge {k + 1} ({geometry.name})", ev)
+                        if self._within(ev):
+                            self.log(f"bridge: every target's mean is within the tolerance at "
+                                     f"{geometry.name}: on to the verification geometry")
+                            break
+                    else:
                         k_verify += 1
                         self._log_eval(f"verification {k_verify}", ev)
                         if verified is None or ev.score < verified.score:
                             verified = ev
-                    else:
-                        self._log_eval(f"bridge {k + 1} ({geometry.name})", ev)
-                    holds = self._holds(ev)
-                    unresolved = not holds and self._within_unresolvable(ev)
-                    if unresolved:
-                        self.log(f"{'verification' if stage == 'verify' else 'bridge'}: every "
-                                 f"target is within the tolerance on the mean of "
-                                 f"{len(ev.seeds)} seeds, but the seed scatter keeps a 95 % "
-                                 "interval wider than it at --max-seeds; a correction could "
-                                 "not be told from that noise, so none is made")
-                    if stage == "verify" and (holds or unresolved or k == iterations):
-                        break
-                    if stage == "bridge" and (holds or unresolved):
-                        break  # the bridge holds: on to the verification at this point
+                        holds = self._holds(ev)
+                        unresolved = not holds and self._within_unresolvable(ev)
+                        if unresolved:
+                            self.log(f"verification: every target is within the tolerance on "
+                                     f"the mean of {len(ev.seeds)} seeds, but the seed scatter "
+                                     "keeps a 95 % interval wider than it at --max-seeds; a "
+                                     "correction could not be told from that noise, so none "
+                                     "is made")
+                        if holds or unresolved or k == iterations:
+                            break
                     # the rung's responses less the cheap surrogate's at the same point: the
                     # multi-fidelity offset (module docstring of rocklab.analysis.surrogate)
                     surrogate.offset = {}
@@ -1191,7 +1199,12 @@ class Calibrator:
         ``options.max_seeds`` seeds, so its interval cannot be narrowed further: the point is as
         good as the seed scatter lets a calibration tell (e.g. nu at the paper's geometry, seed
         sd ~8 % of Barun's: at 8 seeds the 95 % half-width is ~5 %, the whole tolerance)."""
-        if not _plausible(ev) or len(ev.seeds) < self.options.max_seeds:
+        return len(ev.seeds) >= self.options.max_seeds and self._within(ev)
+
+    def _within(self, ev: Evaluation) -> bool:
+        """Every deciding target's mean (a point estimate, no interval) is within the
+        tolerance."""
+        if not _plausible(ev):
             return False
         err = errors_percent(ev.mean, self.targets)
         return all(abs(err[k]) <= self.tolerance_percent for k in self.targets

@@ -426,8 +426,9 @@ def calibrate(
              "fast | standard | paper | none"),
     bridge_iterations: int = typer.Option(
         2, "--bridge-iterations",
-        help="corrections at the --bridge rung, 0 to 100 (it moves on sooner once the "
-             "tolerance holds there)"),
+        help="corrections at the --bridge rung, 0 to 100, on the first verification's seeds "
+             "(none added: the bridge only steers); it moves on sooner once every target's "
+             "mean is within the tolerance there"),
     tolerance: float = typer.Option(5.0, "--tolerance", help="target error [%], > 0"),
     search: str = typer.Option(
         "surrogate", "--search",

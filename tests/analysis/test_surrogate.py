@@ -298,6 +298,12 @@ def test_the_corrections_iterate_at_the_bridge_rung_before_the_target_geometry(m
     assert bridge and all(f == "fast" for _, f in bridge) and len(bridge) <= 3
     assert verify and all(f == "dataset" for _, f in verify)
     assert stages.index(verify[0]) > stages.index(bridge[-1])
+    # the bridge only steers: it keeps the first verification's (worker-full) seeds, and stops
+    # once its means are within the tolerance
+    bridges = [e for e in res.history if e.stage == "bridge"]
+    assert all(e.seeds == (1, 2) for e in bridges)
+    assert all(max(abs(x) for x in errors_percent(e.mean, targets).values()) > 5.0
+               for e in bridges[:-1])
     ver = res.verified
     assert ver is not None and ver.fidelity == "dataset"
     errors = errors_percent(ver.mean, targets)
