@@ -222,21 +222,9 @@ class Specimen:
         return len(self.x)
 
     def save(self, path: Path) -> None:
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        # a unique temporary name: several workers may pack the same specimen at once
-        tmp = path.with_name(f"{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
-        with h5py.File(tmp, "w") as f:
-            f.attrs["spec"] = self.spec.model_dump_json()
-            f.attrs["key"] = self.spec.key()
-            f.attrs["info"] = json.dumps(self.info)
-            f.attrs["width_m"] = self.width_m
-            f.attrs["height_m"] = self.height_m
-            for name in ("x", "y", "radius"):
-                d = f.create_dataset(name, data=getattr(self, name))
-                d.attrs["unit"] = "m"
-            f.create_dataset("bond_pairs", data=self.bond_pairs)
-        os.replace(tmp, path)
+        write_specimen_file(path, self.spec, self.info, {"x": self.x, "y": self.y,
+                                                         "radius": self.radius},
+                            self.bond_pairs, {"width_m": self.width_m, "height_m": self.height_m})
 
     @classmethod
     def load(cls, path: Path) -> "Specimen":
@@ -247,6 +235,27 @@ class Specimen:
                        json.loads(f.attrs["info"]))
 
 
+def write_specimen_file(path: Path, spec, info: dict, arrays_m: dict, bond_pairs: np.ndarray,
+                        attrs: dict) -> None:
+    """A specimen's HDF5 file (2D and 3D): the spec (JSON) and its cache key, the info,
+    ``attrs``, each array of ``arrays_m`` [m] and the bondable pairs; written to a unique
+    temporary name first (several workers may pack the same specimen at once), then moved."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f"{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
+    with h5py.File(tmp, "w") as f:
+        f.attrs["spec"] = spec.model_dump_json()
+        f.attrs["key"] = spec.key()
+        f.attrs["info"] = json.dumps(info)
+        for name, value in attrs.items():
+            f.attrs[name] = value
+        for name, data in arrays_m.items():
+            d = f.create_dataset(name, data=data)
+            d.attrs["unit"] = "m"
+        f.create_dataset("bond_pairs", data=bond_pairs)
+    os.replace(tmp, path)
+
+
 def cache_dir() -> Path:
     return Path(os.environ.get("ROCKLAB_CACHE_DIR", Path.home() / ".cache" / "rocklab"))
 
@@ -255,22 +264,28 @@ def get_specimen(spec: SpecimenSpec, use_cache: bool = True) -> Specimen:
     """The specimen for ``spec``: from the cache if generated before, else generated and cached."""
     if not use_cache:
         return generate_specimen(spec)
-    path = cache_dir() / "specimens" / f"{spec.key()}.h5"
+    return cached(cache_dir() / "specimens" / f"{spec.key()}.h5", Specimen.load,
+                  lambda: generate_specimen(spec))
+
+
+def cached(path: Path, load, generate):
+    """``load(path)`` if the file is there and whole, else ``generate()``, saved there (its
+    ``save(path)``) and returned: one process generates, the others wait for its file, so genesis
+    runs once per specimen (the 2D and the 3D caches)."""
     if path.exists():  # the usual case, without the lock (files appear whole: os.replace)
         try:
-            return Specimen.load(path)
+            return load(path)
         except (OSError, KeyError, ValueError):
             pass  # a torn file from a killed run of older code: regenerate under the lock
     path.parent.mkdir(parents=True, exist_ok=True)
-    # one process generates, the others wait for its file: genesis runs once per specimen
     with open(path.with_name(path.name + ".lock"), "a") as lock:
         _lock_exclusive(lock)
         if path.exists():
             try:
-                return Specimen.load(path)
+                return load(path)
             except (OSError, KeyError, ValueError):
                 path.unlink(missing_ok=True)  # a torn file from a killed run: regenerate
-        specimen = generate_specimen(spec)
+        specimen = generate()
         specimen.save(path)  # atomic: a unique temporary file, then os.replace
         return specimen
 
