@@ -1,0 +1,80 @@
+"""The 3D UCS of a bonded cylinder (issue 31 item 3, first part): the curve, E and nu at half the
+peak, and the exact scalings the 2D UCS is held to (tests/labtests/test_labtests.py), on a
+6 x 12 mm cylinder of 752 spheres (parallel bond, installation gap 0.1 mean radii)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from rocklab.contact.parallel_bond3d import MODEL as PB3
+from rocklab.genesis.specimen3d import Specimen3, Specimen3Spec, get_specimen3
+from rocklab.labtests.ucs3d import UCS3Params, run_ucs3
+
+BASE = dict(emod_gpa=20.0, kratio=2.0, pb_emod_gpa=20.0, pb_kratio=2.0, pb_tensile_mpa=30.0,
+            strength_ratio=1.5, friction=0.5, pb_friction_angle_deg=30.0,
+            pb_radius_multiplier=1.0)
+
+
+def initial_modulus_gpa(r: dict) -> float:
+    """The slope of the curve up to 30 % of the peak [GPa]."""
+    st, e = r["axial_stress_mpa"], r["axial_strain"]
+    k = int(np.argmax(st))
+    m = (st > 0) & (st <= 0.3 * st[k]) & (np.arange(len(st)) < k)
+    return float(np.polyfit(e[m], st[m], 1)[0] / 1e3)
+
+
+@pytest.fixture(scope="module")
+def runs():
+    specimen = get_specimen3(Specimen3Spec(shape="cylinder", diameter_mm=6, length_mm=12,
+                                           installation_gap_ratio=0.1, seed=1))
+    variants = {"base": {}, "stiff": {"emod_gpa": 40.0, "pb_emod_gpa": 40.0},
+                "strong": {"pb_tensile_mpa": 45.0}}
+    return {name: run_ucs3(specimen, PB3.material(PB3.Params(**dict(BASE, **upd))),
+                           UCS3Params())
+            for name, upd in variants.items()}
+
+
+@pytest.mark.slow
+def test_the_curve_rises_to_a_peak_and_the_post_peak_rule_stops_it(runs):
+    r = runs["base"]
+    st, e, lat = r["axial_stress_mpa"], r["axial_strain"], r["lateral_strain"]
+    k = int(np.argmax(st))
+    assert 0 < k < len(st) - 1 and st[k] == r["ucs_mpa"] > 0
+    assert np.all(np.diff(e) > 0)  # the platens close throughout
+    # stopped by the post-peak rule (below 0.7 of the peak after cracking), not the hard stop
+    assert st[-1] < 0.7 * st[k] and e[-1] < UCS3Params().max_axial_strain
+    assert r["n_cracks"] > 0
+    # the specimen bulges: lateral strain (compression positive) falls below zero while loaded
+    assert np.all(lat[1:k + 1] < 0)
+    # nu of a bonded sphere model lies below its 3D ceiling of 1/4 (Zhao et al., IJNAMG 2018);
+    # measured 0.164 (seed 1) and 0.170 (seed 2)
+    assert 0.0 < r["poisson"] < 0.25
+
+
+@pytest.mark.slow
+def test_modulus_scales_with_both_moduli(runs):
+    # as in 2D: doubling E_c and E_bar doubles every stiffness; measured on seeds 1 and 2
+    # (2026-12-25): initial modulus ratio 1.975 / 1.977 (2D bound 2 %), E at half the peak
+    # 1.979 / 1.978 (2D bound 5 %), UCS 1.028 / 1.008 (2D bound: the seed band, 20 %)
+    base, stiff = runs["base"], runs["stiff"]
+    assert initial_modulus_gpa(stiff) / initial_modulus_gpa(base) == pytest.approx(2.0, rel=0.02)
+    assert stiff["young_gpa"] / base["young_gpa"] == pytest.approx(2.0, rel=0.05)
+    assert stiff["ucs_mpa"] / base["ucs_mpa"] == pytest.approx(1.0, rel=0.20)
+
+
+@pytest.mark.slow
+def test_strength_scales_with_bond_strength(runs):
+    # bond strengths x 1.5: UCS x 1.5 (measured 1.473 / 1.504 on seeds 1 / 2; the 2D bound,
+    # 6 %), E at half the peak unchanged (1.0085 / 1.0079; 2D bound 2 %)
+    base, strong = runs["base"], runs["strong"]
+    assert strong["ucs_mpa"] / base["ucs_mpa"] == pytest.approx(1.5, rel=0.06)
+    assert strong["young_gpa"] / base["young_gpa"] == pytest.approx(1.0, rel=0.02)
+
+
+def test_a_non_cylinder_is_refused():
+    empty = np.zeros(0)
+    specimen = Specimen3(Specimen3Spec(shape="prism", width_mm=5, depth_mm=5, length_mm=8),
+                         empty, empty, empty, empty, np.zeros((0, 2), dtype=np.int64),
+                         (5e-3, 5e-3, 8e-3), {})
+    with pytest.raises(ValueError, match="a cylinder needed"):
+        run_ucs3(specimen, PB3.material(PB3.Params(**BASE)))
