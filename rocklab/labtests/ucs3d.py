@@ -1,4 +1,5 @@
-"""Uniaxial compression of a 3D cylinder (issue 31 item 3, first part): UCS, E and nu.
+"""Uniaxial compression of a 3D cylinder and the Brazilian test of a 3D disk (issue 31 item 3,
+first part): UCS, E, nu and TS.
 
 The 2D UCS's procedure (:mod:`rocklab.labtests.ucs`, Dang et al. 2021 eqs. 2-3) on a
 :class:`~rocklab.genesis.specimen3d.Specimen3` of ``shape: cylinder``:
@@ -16,7 +17,10 @@ The 2D UCS's procedure (:mod:`rocklab.labtests.ucs`, Dang et al. 2021 eqs. 2-3) 
 * the test stops once the stress has fallen below ``stop_post_peak_fraction`` of its peak after
   bonds broke, or at ``max_axial_strain``.
 
-Not a registered lab-test plugin yet: specs cannot name 3D shapes (issue 31 item 3).
+The Brazilian (:func:`run_brazilian3`) loads a ``disk3d`` across a diameter between the same
+platens and reads ``TS = 2 P / (pi D t)``.
+
+Not registered lab-test plugins yet: specs cannot name 3D shapes (issue 31 item 3).
 """
 from __future__ import annotations
 
@@ -70,14 +74,66 @@ def build_model3(specimen: Specimen3, material, control: RunControl | None = Non
     return model
 
 
-def _platens(model: Model3D) -> Walls3:
-    """Two platens touching the specimen's ends: wall 0 at the bottom (normal +z), 1 at the
-    top (normal -z), through the axis."""
+#: the loading axis of each test: its index in (x, y, z)
+AXES = {"x": 0, "y": 1, "z": 2}
+
+
+def add_platens3(model: Model3D, axis: str) -> None:
+    """Two frictionless platens touching the specimen across ``axis``: wall 0 at its low end
+    (normal +axis), wall 1 at its high end (normal -axis), through the specimen's centroid;
+    the model takes them (fresh wall arrays and a rebuild, its contacts kept)."""
     p = model.particles
-    cx, cy = float(np.mean(p.x)), float(np.mean(p.y))
-    bottom = float(np.min(p.z - p.radius))
-    top = float(np.max(p.z + p.radius))
-    return Walls3.create([(cx, cy, bottom), (cx, cy, top)], [(0, 0, 1), (0, 0, -1)])
+    coords = (p.x, p.y, p.z)
+    k = AXES[axis]
+    centre = [float(np.mean(c)) for c in coords]
+    low, high = list(centre), list(centre)
+    low[k] = float(np.min(coords[k] - p.radius))
+    high[k] = float(np.max(coords[k] + p.radius))
+    normal = [0.0, 0.0, 0.0]
+    normal[k] = 1.0
+    model.walls = Walls3.create([low, high], [normal, [-v for v in normal]])
+    model.__post_init__()
+
+
+def load_between_platens3(model: Model3D, axis: str, params: UCS3Params, area_m2: float,
+                          measure=None) -> dict:
+    """Close the platens of :func:`add_platens3` at ``params.platen_velocity_m_s`` (each at
+    half, after the ramp) until the post-peak rule or the hard stop; per chunk record the
+    closure strain, the mean platen force over ``area_m2`` [MPa] and ``measure(model)`` (a dict
+    of more columns). Returns the columns as arrays (a zero row first), ``steps`` and
+    ``n_cracks``."""
+    k = AXES[axis]
+    walls = model.walls
+    pos = (walls.px, walls.py, walls.pz)[k]
+    vel = (walls.vx, walls.vy, walls.vz)[k]
+    gap0 = float(pos[1] - pos[0])
+    first = measure(model) if measure is not None else {}
+    curves = {"axial_strain": [0.0], "axial_stress_mpa": [0.0],
+              **{name: [0.0] for name in first}}
+    peak, steps = 0.0, 0
+    n_cracks0 = len(model.cracks)
+    while True:
+        ramp = min(1.0, (steps + params.chunk_steps) / params.ramp_steps) \
+            if params.ramp_steps else 1.0
+        vel[0] = 0.5 * params.platen_velocity_m_s * ramp
+        vel[1] = -vel[0]
+        model.advance(params.chunk_steps, record_walls=True)
+        steps += params.chunk_steps
+        hist = model.last_wall_history
+        # the spheres push the low platen toward -axis and the high one toward +axis
+        stress = 0.5 * (hist[:, 1, k].mean() - hist[:, 0, k].mean()) / area_m2
+        strain = (gap0 - float(pos[1] - pos[0])) / gap0
+        curves["axial_strain"].append(strain)
+        curves["axial_stress_mpa"].append(stress / 1e6)
+        for name, value in (measure(model) if measure is not None else {}).items():
+            curves[name].append(value)
+        peak = max(peak, stress)
+        broke = len(model.cracks) > n_cracks0
+        if strain >= params.max_axial_strain or (
+                broke and peak > 0 and stress < params.stop_post_peak_fraction * peak):
+            break
+    return {**{name: np.asarray(v) for name, v in curves.items()}, "steps": steps,
+            "n_cracks": len(model.cracks) - n_cracks0}
 
 
 def run_ucs3(specimen: Specimen3, material, params: UCS3Params = UCS3Params(),
@@ -91,45 +147,45 @@ def run_ucs3(specimen: Specimen3, material, params: UCS3Params = UCS3Params(),
     t0 = time.perf_counter()
     model = build_model3(specimen, material, control, seed, params.relax_steps)
     p = model.particles
-    model.walls = _platens(model)
-    model.__post_init__()  # new walls: fresh wall arrays and a rebuild (contacts kept)
+    add_platens3(model, "z")
     walls = model.walls
-    gap0 = float(walls.pz[1] - walls.pz[0])
-    area = math.pi * (0.5 * specimen.size_m[0]) ** 2
     cx, cy = float(walls.px[0]), float(walls.py[0])
     zc = 0.5 * float(walls.pz[0] + walls.pz[1])
     rho0 = np.hypot(p.x - cx, p.y - cy)
-    band = (np.abs(p.z - zc) < gap0 / 6.0) & (rho0 > 0.25 * specimen.size_m[0])
+    band = (np.abs(p.z - zc) < float(walls.pz[1] - walls.pz[0]) / 6.0) \
+        & (rho0 > 0.25 * specimen.size_m[0])
     rb0 = rho0[band]
-    curves = {"axial_strain": [0.0], "axial_stress_mpa": [0.0], "lateral_strain": [0.0]}
-    peak, steps = 0.0, 0
-    n_cracks0 = len(model.cracks)
-    while True:
-        ramp = min(1.0, (steps + params.chunk_steps) / params.ramp_steps) \
-            if params.ramp_steps else 1.0
-        v = 0.5 * params.platen_velocity_m_s * ramp
-        walls.vz[0], walls.vz[1] = v, -v
-        model.advance(params.chunk_steps, record_walls=True)
-        steps += params.chunk_steps
-        hist = model.last_wall_history
-        force = 0.5 * (hist[:, 0, 2].mean() - hist[:, 1, 2].mean())  # compression positive
-        stress = -force / area  # the spheres push the bottom platen down (f_z < 0 on it)
-        strain = (gap0 - float(walls.pz[1] - walls.pz[0])) / gap0
-        rho = np.hypot(p.x[band] - cx, p.y[band] - cy)
-        lateral = float(np.sum(rb0 * (rho - rb0)) / np.sum(rb0 * rb0))
-        curves["axial_strain"].append(strain)
-        curves["axial_stress_mpa"].append(stress / 1e6)
-        curves["lateral_strain"].append(-lateral)  # expansion: negative (compression +)
-        peak = max(peak, stress)
-        broke = len(model.cracks) > n_cracks0
-        if strain >= params.max_axial_strain or (
-                broke and peak > 0 and stress < params.stop_post_peak_fraction * peak):
-            break
-    arrays = {k: np.asarray(v) for k, v in curves.items()}
-    moduli = moduli_at_half_peak(arrays["axial_strain"], arrays["axial_stress_mpa"],
-                                 arrays["lateral_strain"])
+
+    def lateral(m: Model3D) -> dict:
+        rho = np.hypot(m.particles.x[band] - cx, m.particles.y[band] - cy)
+        # expansion is negative (compression positive)
+        return {"lateral_strain": -float(np.sum(rb0 * (rho - rb0)) / np.sum(rb0 * rb0))}
+
+    out = load_between_platens3(model, "z", params, math.pi * (0.5 * specimen.size_m[0]) ** 2,
+                                lateral)
+    moduli = moduli_at_half_peak(out["axial_strain"], out["axial_stress_mpa"],
+                                 out["lateral_strain"])
     return {"ucs_mpa": moduli["peak_stress_mpa"], "young_gpa": moduli["young_gpa"],
             "poisson": moduli["poisson"], "tangent_young_gpa": moduli["tangent_young_gpa"],
             "peak_axial_strain": moduli["peak_axial_strain"],
-            "n_cracks": len(model.cracks) - n_cracks0, "steps": steps,
-            "wall_s": time.perf_counter() - t0, **arrays}
+            "wall_s": time.perf_counter() - t0, **out}
+
+
+def run_brazilian3(specimen: Specimen3, material, params: UCS3Params = UCS3Params(),
+                   control: RunControl | None = None, seed: int = 0) -> dict:
+    """The Brazilian test of a disk3d (ISRM 1978; Dang et al. 2021 eq. 4 in 3D): platens
+    across y load the disk along a diameter; ``tensile_strength_mpa = 2 P / (pi D t)`` at the
+    peak load ``P`` [N], ``D`` and ``t`` the servoed disk's diameter and thickness. Returns
+    it, the peak load ``peak_load_n``, ``n_cracks``, ``steps``, ``wall_s`` and the curves
+    (``axial_stress_mpa`` is ``P / (D t)``)."""
+    if specimen.spec.shape != "disk3d":
+        raise ValueError(f"run_brazilian3: a {specimen.spec.shape} specimen given, a disk3d "
+                         "needed")
+    t0 = time.perf_counter()
+    model = build_model3(specimen, material, control, seed, params.relax_steps)
+    add_platens3(model, "y")
+    diameter, thickness = specimen.size_m
+    out = load_between_platens3(model, "y", params, diameter * thickness)
+    peak_load = float(np.max(out["axial_stress_mpa"])) * 1e6 * diameter * thickness
+    return {"tensile_strength_mpa": 2.0 * peak_load / (math.pi * diameter * thickness) / 1e6,
+            "peak_load_n": peak_load, "wall_s": time.perf_counter() - t0, **out}

@@ -1,6 +1,7 @@
-"""The 3D UCS of a bonded cylinder (issue 31 item 3, first part): the curve, E and nu at half the
-peak, and the exact scalings the 2D UCS is held to (tests/labtests/test_labtests.py), on a
-6 x 12 mm cylinder of 752 spheres (parallel bond, installation gap 0.1 mean radii)."""
+"""The 3D UCS of a bonded cylinder and the 3D Brazilian (issue 31 item 3, first part): the curve,
+E and nu at half the peak, TS = 2P/(pi D t), and the exact scalings the 2D UCS is held to
+(tests/labtests/test_labtests.py), on a 6 x 12 mm cylinder of 752 spheres and an 8 x 4 mm disk of
+454 (parallel bond, installation gap 0.1 mean radii)."""
 from __future__ import annotations
 
 import numpy as np
@@ -8,7 +9,7 @@ import pytest
 
 from rocklab.contact.parallel_bond3d import MODEL as PB3
 from rocklab.genesis.specimen3d import Specimen3, Specimen3Spec, get_specimen3
-from rocklab.labtests.ucs3d import UCS3Params, run_ucs3
+from rocklab.labtests.ucs3d import UCS3Params, run_brazilian3, run_ucs3
 
 BASE = dict(emod_gpa=20.0, kratio=2.0, pb_emod_gpa=20.0, pb_kratio=2.0, pb_tensile_mpa=30.0,
             strength_ratio=1.5, friction=0.5, pb_friction_angle_deg=30.0,
@@ -78,3 +79,32 @@ def test_a_non_cylinder_is_refused():
                          (5e-3, 5e-3, 8e-3), {})
     with pytest.raises(ValueError, match="a cylinder needed"):
         run_ucs3(specimen, PB3.material(PB3.Params(**BASE)))
+
+
+@pytest.fixture(scope="module")
+def brazilian():
+    disk = get_specimen3(Specimen3Spec(shape="disk3d", diameter_mm=8, installation_gap_ratio=0.1,
+                                       seed=1))
+    return {name: run_brazilian3(disk, PB3.material(PB3.Params(**dict(BASE, **upd))))
+            for name, upd in (("base", {}), ("strong", {"pb_tensile_mpa": 45.0}))}
+
+
+@pytest.mark.slow
+def test_the_brazilian_strength_is_2p_over_pi_d_t_and_scales_with_the_bonds(brazilian):
+    r = brazilian["base"]
+    disk = r["axial_stress_mpa"]  # P / (D t) [MPa]
+    assert r["tensile_strength_mpa"] == pytest.approx(2.0 * float(disk.max()) / np.pi, rel=1e-12)
+    assert r["tensile_strength_mpa"] > 0 and r["n_cracks"] > 0
+    assert disk[-1] < 0.7 * disk.max()  # stopped by the post-peak rule
+    # bond strengths x 1.5: TS x 1.5; measured 1.475 / 1.570 on seeds 1 / 2 of this 450-sphere
+    # disk (2026-12-25), inside the 6 % the 2D UCS scaling is held to
+    ratio = brazilian["strong"]["tensile_strength_mpa"] / r["tensile_strength_mpa"]
+    assert ratio == pytest.approx(1.5, rel=0.06)
+
+
+def test_a_brazilian_needs_a_disk3d():
+    empty = np.zeros(0)
+    specimen = Specimen3(Specimen3Spec(shape="cylinder", diameter_mm=6), empty, empty, empty,
+                         empty, np.zeros((0, 2), dtype=np.int64), (6e-3, 12e-3), {})
+    with pytest.raises(ValueError, match="a disk3d needed"):
+        run_brazilian3(specimen, PB3.material(PB3.Params(**BASE)))
