@@ -468,6 +468,28 @@ def quasi_static_checks(record: LoadingRecord, peak_index: int) -> tuple[dict[st
     return checks, warnings
 
 
+def servo_to_confinement(advance_chunk: Callable[[], np.ndarray], target_pa: float,
+                         tolerance: float, chunk_steps: int, max_steps: int,
+                         settled_chunks: int = 4) -> tuple[int, np.ndarray, bool]:
+    """A triaxial's stage 1: call ``advance_chunk()`` (advance ``chunk_steps`` steps with the
+    walls servoed, return the walls' stresses [Pa]) until every stress is within ``tolerance``
+    of ``target_pa`` for ``settled_chunks`` chunks in a row, or ``max_steps``. Returns the
+    steps done, the last stresses and whether it settled (the caller raises, naming its test).
+    2D and 3D triaxials share it, so that "confined" means the same in both."""
+    done = settled = 0
+    sig = np.full(1, np.nan)
+    while done < max_steps:
+        sig = advance_chunk()
+        done += chunk_steps
+        if np.max(np.abs(sig - target_pa)) / target_pa < tolerance:
+            settled += 1
+            if settled >= settled_chunks:
+                return done, sig, True
+        else:
+            settled = 0
+    return done, sig, False
+
+
 def has_failed(model: Model) -> bool:
     """Whether the material has cracked (always true for an unbonded one).
 

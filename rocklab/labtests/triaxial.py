@@ -27,6 +27,7 @@ from rocklab.labtests.base import (
     n_bonds,
     platen_gap_m,
     quasi_static_checks,
+    servo_to_confinement,
 )
 
 
@@ -183,20 +184,15 @@ class TriaxialTest:
             walls.servo_area_m2[2:4] = platen_gap_m(model) * t
 
         # stage 1: isotropic confinement
-        done = 0
-        settled = 0
-        while done < params.max_confinement_steps:
+        def confine_chunk() -> np.ndarray:
             update_areas()
             model.advance(params.chunk_steps)
-            done += params.chunk_steps
-            sig = np.array([walls.normal_force_n(k) for k in range(4)]) / walls.servo_area_m2
-            if np.max(np.abs(sig - target)) / target < params.confinement_tolerance:
-                settled += 1
-                if settled >= 4:
-                    break
-            else:
-                settled = 0
-        else:
+            return np.array([walls.normal_force_n(k) for k in range(4)]) / walls.servo_area_m2
+
+        done, sig, settled = servo_to_confinement(
+            confine_chunk, target, params.confinement_tolerance, params.chunk_steps,
+            params.max_confinement_steps)
+        if not settled:
             raise RuntimeError(
                 f"triaxial: confinement {sigma3_mpa} MPa not reached within "
                 f"{params.max_confinement_steps} steps (stresses {sig / 1e6} MPa)")

@@ -1,5 +1,6 @@
-"""Uniaxial compression of a 3D cylinder and the Brazilian test of a 3D disk (issue 31 item 3,
-first part): UCS, E, nu and TS.
+"""Uniaxial compression and the triaxial of a 3D cylinder, and the Brazilian test of a 3D disk
+(issue 31 item 3, first part): UCS, E, nu, TS, and the confined peaks with their Mohr-Coulomb
+envelope.
 
 The 2D UCS's procedure (:mod:`rocklab.labtests.ucs`, Dang et al. 2021 eqs. 2-3) on a
 :class:`~rocklab.genesis.specimen3d.Specimen3` of ``shape: cylinder``:
@@ -20,6 +21,9 @@ The 2D UCS's procedure (:mod:`rocklab.labtests.ucs`, Dang et al. 2021 eqs. 2-3) 
 The Brazilian (:func:`run_brazilian3`) loads a ``disk3d`` across a diameter between the same
 platens and reads ``TS = 2 P / (pi D t)``.
 
+The triaxial (:func:`run_triaxial3`) confines the cylinder with a servoed boundary of planar
+facets (fistPkg's servoed cylindrical wall, faceted) and loads it axially at each confinement.
+
 Not registered lab-test plugins yet: specs cannot name 3D shapes (issue 31 item 3).
 """
 from __future__ import annotations
@@ -36,7 +40,7 @@ from rocklab.engine.state import RunControl
 from rocklab.engine.state3d import Particles3, Walls3
 from rocklab.genesis.packing import relax
 from rocklab.genesis.specimen3d import Specimen3
-from rocklab.labtests.base import moduli_at_half_peak
+from rocklab.labtests.base import moduli_at_half_peak, servo_to_confinement
 
 
 class UCS3Params(BaseModel):
@@ -51,6 +55,10 @@ class UCS3Params(BaseModel):
     stop_post_peak_fraction: float = Field(0.7, gt=0, lt=1,
                                            description="stop below this fraction of the peak")
     max_axial_strain: float = Field(0.05, gt=0, lt=0.5, description="hard stop strain [-]")
+    post_peak_strain_factor: float = Field(
+        2.0, gt=1.0, description="also stop once the strain reaches this multiple of the peak "
+                                 "strain with the load below the peak (confined specimens "
+                                 "soften too little to reach the fraction rule)")
     relax_steps: int = Field(20000, ge=0, description="relaxation after bonding, vessel gone")
 
 
@@ -95,12 +103,18 @@ def add_platens3(model: Model3D, axis: str) -> None:
     model.__post_init__()
 
 
-def load_between_platens3(model: Model3D, axis: str, params: UCS3Params, area_m2: float,
-                          measure=None) -> dict:
+def load_between_platens3(model: Model3D, axis: str, params: UCS3Params, area_m2,
+                          measure=None, servo_update=None,
+                          stress_offset_mpa: float = 0.0) -> dict:
     """Close the platens of :func:`add_platens3` at ``params.platen_velocity_m_s`` (each at
     half, after the ramp) until the post-peak rule or the hard stop; per chunk record the
-    closure strain, the mean platen force over ``area_m2`` [MPa] and ``measure(model)`` (a dict
-    of more columns). Returns the columns as arrays (a zero row first), ``steps`` and
+    closure strain, the mean platen force over ``area_m2`` [MPa] (a number, or a callable of the
+    model: the present cross-section) and ``measure(model)`` (a dict of more columns);
+    ``servo_update(model)`` runs before every chunk (a servoed boundary's areas). The stop
+    rules are the 2D ones: the stress less ``stress_offset_mpa`` (a confinement) below
+    ``stop_post_peak_fraction`` of its peak after bonds broke, or the strain at
+    ``post_peak_strain_factor`` times the peak's with the stress below the peak, or the hard
+    stop. Returns the columns as arrays (a zero row first), ``steps`` and
     ``n_cracks``."""
     k = AXES[axis]
     walls = model.walls
@@ -110,27 +124,35 @@ def load_between_platens3(model: Model3D, axis: str, params: UCS3Params, area_m2
     first = measure(model) if measure is not None else {}
     curves = {"axial_strain": [0.0], "axial_stress_mpa": [0.0],
               **{name: [0.0] for name in first}}
-    peak, steps = 0.0, 0
+    peak, peak_strain, steps = 0.0, 0.0, 0
+    offset = stress_offset_mpa * 1e6
     n_cracks0 = len(model.cracks)
     while True:
         ramp = min(1.0, (steps + params.chunk_steps) / params.ramp_steps) \
             if params.ramp_steps else 1.0
         vel[0] = 0.5 * params.platen_velocity_m_s * ramp
         vel[1] = -vel[0]
+        if servo_update is not None:
+            servo_update(model)
         model.advance(params.chunk_steps, record_walls=True)
         steps += params.chunk_steps
         hist = model.last_wall_history
         # the spheres push the low platen toward -axis and the high one toward +axis
-        stress = 0.5 * (hist[:, 1, k].mean() - hist[:, 0, k].mean()) / area_m2
+        area = area_m2(model) if callable(area_m2) else area_m2
+        stress = 0.5 * (hist[:, 1, k].mean() - hist[:, 0, k].mean()) / area
         strain = (gap0 - float(pos[1] - pos[0])) / gap0
         curves["axial_strain"].append(strain)
         curves["axial_stress_mpa"].append(stress / 1e6)
         for name, value in (measure(model) if measure is not None else {}).items():
             curves[name].append(value)
-        peak = max(peak, stress)
+        if stress > peak:
+            peak, peak_strain = stress, strain
         broke = len(model.cracks) > n_cracks0
         if strain >= params.max_axial_strain or (
-                broke and peak > 0 and stress < params.stop_post_peak_fraction * peak):
+                broke and peak > offset
+                and stress - offset < params.stop_post_peak_fraction * (peak - offset)) or (
+                broke and peak_strain > 0 and stress < peak
+                and strain >= params.post_peak_strain_factor * peak_strain):
             break
     return {**{name: np.asarray(v) for name, v in curves.items()}, "steps": steps,
             "n_cracks": len(model.cracks) - n_cracks0}
@@ -189,3 +211,126 @@ def run_brazilian3(specimen: Specimen3, material, params: UCS3Params = UCS3Param
     peak_load = float(np.max(out["axial_stress_mpa"])) * 1e6 * diameter * thickness
     return {"tensile_strength_mpa": 2.0 * peak_load / (math.pi * diameter * thickness) / 1e6,
             "peak_load_n": peak_load, "wall_s": time.perf_counter() - t0, **out}
+
+
+class Triaxial3Params(UCS3Params):
+    """The 3D triaxial: the confinements and the lateral servo (the 2D
+    :class:`~rocklab.labtests.triaxial.TriaxialParams`' names and defaults)."""
+
+    confining_mpa: tuple[float, ...] = Field((5.0, 10.0, 20.0), min_length=1,
+                                             description="confining stresses sigma_3 [MPa]")
+    facets: int = Field(24, ge=8, le=256, description="facets of the lateral boundary")
+    servo_gain: float = Field(0.5, gt=0, lt=1, description="servo factor a in (0, 1)")
+    servo_max_velocity_m_s: float = Field(1.0, gt=0, description="servo wall speed cap [m/s]")
+    confinement_tolerance: float = Field(0.02, gt=0, lt=0.5,
+                                         description="relative stress error accepted in stage 1")
+    max_confinement_steps: int = Field(100000, ge=1000)
+
+
+def add_lateral_facets(model: Model3D, facets: int) -> tuple[float, float]:
+    """The platens of :func:`add_platens3` (axis z, walls 0 and 1) and a lateral boundary of
+    ``facets`` planes (walls 2..) about the specimen's axis, each touching the outermost
+    sphere: a rigid-wall "servo membrane" as fistPkg's triaxial cylinder uses (Potyondy 2017,
+    ``ct`` test: a cylindrical wall servoed to the confinement), faceted because rocklab's 3D
+    walls are planes. Returns the axis ``(cx, cy)``."""
+    p = model.particles
+    cx, cy = float(np.mean(p.x)), float(np.mean(p.y))
+    zc = float(np.mean(p.z))
+    bottom = float(np.min(p.z - p.radius))
+    top = float(np.max(p.z + p.radius))
+    apothem = float(np.max(np.hypot(p.x - cx, p.y - cy) + p.radius))
+    pts = [(cx, cy, bottom), (cx, cy, top)]
+    nrm = [(0.0, 0.0, 1.0), (0.0, 0.0, -1.0)]
+    for k in range(facets):
+        phi = 2.0 * math.pi * k / facets
+        pts.append((cx + apothem * math.cos(phi), cy + apothem * math.sin(phi), zc))
+        nrm.append((-math.cos(phi), -math.sin(phi), 0.0))
+    model.walls = Walls3.create(pts, nrm)
+    model.__post_init__()
+    return cx, cy
+
+
+def _facet_apothems(walls: Walls3, cx: float, cy: float) -> np.ndarray:
+    return walls.nx[2:] * (cx - walls.px[2:]) + walls.ny[2:] * (cy - walls.py[2:])
+
+
+def run_triaxial3(specimen: Specimen3, material, params: Triaxial3Params = Triaxial3Params(),
+                  control: RunControl | None = None, seed: int = 0) -> dict:
+    """The triaxial of a cylinder at each confinement, a fresh bonded model for each (as the 2D
+    triaxial's stages). Stage 1: every wall servoed to sigma_3 until all are within
+    ``confinement_tolerance`` for 4 chunks in a row; stage 2: the platens close at the platen
+    speed while the facets keep sigma_3 (their areas follow the specimen). sigma_1 is the
+    platen force over the boundary's present cross-section ``N a^2 tan(pi/N)``. Returns
+    ``sigma1_peak_mpa`` per confinement, the Mohr-Coulomb fit of the peaks
+    (:func:`rocklab.mechanics.mohr_coulomb_fit`: ``friction_angle_deg``, ``cohesion_mpa``) when
+    there are two or more, ``steps``, ``wall_s`` and each stage's curves (prefix ``c<MPa>_``;
+    ``lateral_stress_mpa`` is the facets' mean stress)."""
+    from rocklab.mechanics import mohr_coulomb_fit
+
+    if specimen.spec.shape != "cylinder":
+        raise ValueError(f"run_triaxial3: a {specimen.spec.shape} specimen given, a cylinder "
+                         "needed")
+    t0 = time.perf_counter()
+    n = params.facets
+    tan = math.tan(math.pi / n)
+    out: dict = {"sigma1_peak_mpa": [], "confining_mpa": list(params.confining_mpa)}
+    total = 0
+    for sigma3 in params.confining_mpa:
+        model = build_model3(specimen, material, control, seed, params.relax_steps)
+        cx, cy = add_lateral_facets(model, n)
+        walls = model.walls
+        target = sigma3 * 1e6
+
+        def cross_section(m: Model3D) -> float:
+            a = float(np.mean(_facet_apothems(m.walls, cx, cy)))
+            return n * a * a * tan
+
+        def update_areas(m: Model3D) -> None:
+            w = m.walls
+            a = float(np.mean(_facet_apothems(w, cx, cy)))
+            w.servo_area_m2[0:2] = n * a * a * tan
+            w.servo_area_m2[2:] = 2.0 * a * tan * float(w.pz[1] - w.pz[0])
+
+        walls.servo[:] = 1
+        walls.servo_target_pa[:] = target
+        walls.servo_gain[:] = params.servo_gain
+        walls.servo_vmax_m_s[:] = params.servo_max_velocity_m_s
+        def confine_chunk() -> np.ndarray:
+            update_areas(model)
+            model.advance(params.chunk_steps, record_walls=True)
+            f = model.last_wall_history[:, :, 0:3].mean(axis=0)
+            return -(f[:, 0] * walls.nx + f[:, 1] * walls.ny + f[:, 2] * walls.nz) \
+                / walls.servo_area_m2
+
+        done, sig, settled = servo_to_confinement(
+            confine_chunk, target, params.confinement_tolerance, params.chunk_steps,
+            params.max_confinement_steps)
+        if not settled:
+            raise RuntimeError(f"triaxial3: confinement {sigma3} MPa not reached within "
+                               f"{params.max_confinement_steps} steps (stresses "
+                               f"{np.round(sig / 1e6, 3)} MPa)")
+        walls.servo[0:2] = 0  # stage 2: the platens are driven, the facets keep sigma_3
+
+        def lateral_stress(m: Model3D) -> dict:
+            h = m.last_wall_history
+            if len(h) == 0:
+                return {"lateral_stress_mpa": sigma3}
+            w = m.walls
+            f = h[:, 2:, 0:3].mean(axis=0)
+            sig_f = -(f[:, 0] * w.nx[2:] + f[:, 1] * w.ny[2:] + f[:, 2] * w.nz[2:]) \
+                / w.servo_area_m2[2:]
+            return {"lateral_stress_mpa": float(np.mean(sig_f)) / 1e6}
+
+        stage = load_between_platens3(model, "z", params, cross_section, lateral_stress,
+                                      servo_update=update_areas, stress_offset_mpa=sigma3)
+        prefix = f"c{sigma3:g}_"
+        out["sigma1_peak_mpa"].append(float(np.max(stage["axial_stress_mpa"])))
+        out.update({prefix + k: v for k, v in stage.items()})
+        total += done + stage["steps"]
+    if len(params.confining_mpa) >= 2:
+        mc = mohr_coulomb_fit(params.confining_mpa, out["sigma1_peak_mpa"])
+        out["friction_angle_deg"] = float(mc["friction_angle_deg"])
+        out["cohesion_mpa"] = float(mc["cohesion_mpa"])
+    out["steps"] = total
+    out["wall_s"] = time.perf_counter() - t0
+    return out

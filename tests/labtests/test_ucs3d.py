@@ -9,7 +9,8 @@ import pytest
 
 from rocklab.contact.parallel_bond3d import MODEL as PB3
 from rocklab.genesis.specimen3d import Specimen3, Specimen3Spec, get_specimen3
-from rocklab.labtests.ucs3d import UCS3Params, run_brazilian3, run_ucs3
+from rocklab.labtests.ucs3d import (Triaxial3Params, UCS3Params, run_brazilian3, run_triaxial3,
+                                    run_ucs3)
 
 BASE = dict(emod_gpa=20.0, kratio=2.0, pb_emod_gpa=20.0, pb_kratio=2.0, pb_tensile_mpa=30.0,
             strength_ratio=1.5, friction=0.5, pb_friction_angle_deg=30.0,
@@ -108,3 +109,31 @@ def test_a_brazilian_needs_a_disk3d():
                          empty, np.zeros((0, 2), dtype=np.int64), (6e-3, 12e-3), {})
     with pytest.raises(ValueError, match="a disk3d needed"):
         run_brazilian3(specimen, PB3.material(PB3.Params(**BASE)))
+
+
+@pytest.mark.slow
+def test_triaxial_peaks_rise_with_confinement_and_the_facets_hold_it(runs):
+    specimen = get_specimen3(Specimen3Spec(shape="cylinder", diameter_mm=6, length_mm=12,
+                                           installation_gap_ratio=0.1, seed=1))
+    r = run_triaxial3(specimen, PB3.material(PB3.Params(**BASE)),
+                      Triaxial3Params(confining_mpa=(2.0, 10.0)))
+    low, high = r["sigma1_peak_mpa"]
+    # measured 70.9 and 95.8 MPa (and 82.9 at 5 MPa: theta 30.5 deg, C 18.8 MPa over the three);
+    # the UCS of the same specimen is 47.9 MPa
+    assert high > low > runs["base"]["ucs_mpa"]
+    assert 0.0 < r["friction_angle_deg"] < 90.0 and r["cohesion_mpa"] > 0.0
+    for sigma3 in (2.0, 10.0):
+        stage = {k[len(f"c{sigma3:g}_"):]: v for k, v in r.items()
+                 if k.startswith(f"c{sigma3:g}_")}
+        k = int(np.argmax(stage["axial_stress_mpa"]))
+        # the confinement was held: the facets' stress at the peak within 5 % of sigma_3
+        assert stage["lateral_stress_mpa"][k] == pytest.approx(sigma3, rel=0.05)
+        assert stage["n_cracks"] > 0
+
+
+def test_a_triaxial_needs_a_cylinder():
+    empty = np.zeros(0)
+    specimen = Specimen3(Specimen3Spec(shape="disk3d", diameter_mm=8), empty, empty, empty,
+                         empty, np.zeros((0, 2), dtype=np.int64), (8e-3, 4e-3), {})
+    with pytest.raises(ValueError, match="a cylinder needed"):
+        run_triaxial3(specimen, PB3.material(PB3.Params(**BASE)))
