@@ -276,6 +276,31 @@ def source_commit() -> dict:
                                          f"not a git checkout)", "dirty": None}
 
 
+def numpy_simd() -> str:
+    """numpy's highest x86-64 SIMD level in use (``X86_V4``, ``X86_V3``, ``X86_V2``), or the
+    machine's name elsewhere."""
+    try:
+        from numpy._core._multiarray_umath import __cpu_features__ as features
+    except ImportError:
+        return platform.machine()
+    for level in ("X86_V4", "X86_V3", "X86_V2"):
+        if features.get(level):
+            return level
+    return platform.machine()
+
+
+def blas_coretype() -> str:
+    """The kernel set numpy's OpenBLAS runs (threadpoolctl's ``architecture``), or ``""``."""
+    try:
+        from threadpoolctl import threadpool_info
+    except ImportError:
+        return ""
+    for lib in threadpool_info():
+        if lib.get("internal_api") == "openblas":
+            return str(lib.get("architecture") or "")
+    return ""
+
+
 def collect_provenance(plugins: Iterable[Any] = (), *, started: str | None = None,
                        finished: str | None = None, **extra: Any) -> dict:
     """The provenance dict of a run.
@@ -309,6 +334,9 @@ def collect_provenance(plugins: Iterable[Any] = (), *, started: str | None = Non
         "python_implementation": platform.python_implementation(),
         "platform": platform.platform(),
         "cpu": platform.processor() or platform.machine(),
+        # the float kernels numpy and OpenBLAS ran round the fits (rocklab._pin_float_kernels)
+        "numpy_simd": numpy_simd(),
+        "blas_coretype": blas_coretype(),
         "host": socket.gethostname(),
         "plugins": plugs,
         "started": started or _now(),
