@@ -137,7 +137,27 @@ entries:
       cost: "about 45 min on one core of a loaded host: the flat-jointed twin's lab programme at fast fidelity on three packing seeds"
   notes: >-
     The flat-jointed twin rock's "measured" data (issue 28 item 7); measure.log is the run's
-    output, one line per seed. Its calibration has not run yet.
+    output, one line per seed.
+
+- name: twins_fj_gap04_calibration
+  status: fresh_only
+  outputs: [validation/calibration/twins/fj_gap04/calibration/calibration.json,
+            validation/calibration/twins/fj_gap04/run.json]
+  raw: [validation/calibration/twins/fj_gap04/dataset.yaml]
+  fresh:
+    full:
+      command: "python -m validation.calibration.twins.twins calibrate fj_gap04 --workers 2 --model auto"
+      cost: "about 25 min on 2 workers: 610 lab tests, 0.77 CPU-hours (calibrate.log, run.json)"
+  notes: >-
+    The unattended calibration of the flat-jointed twin (issue 28 item 7): search at tiny
+    fidelity, four verifications at fast fidelity on packing seeds 1-8.
+
+- name: twins_fj_gap04_notes
+  status: no_raw
+  outputs: [validation/calibration/twins/fj_gap04/NOTES.md]
+  reason: "a run notebook: its figures are read from calibrate.log beside it and calibration.json; the verdict is twins.md, rendered"
+  notes: >-
+    What the twin's calibration showed, and how it was run.
 
 - name: twins_report
   status: rendered
@@ -145,6 +165,9 @@ entries:
   raw: [validation/calibration/twins/pb_gap03/calibration/calibration.json,
         validation/calibration/twins/pb_gap03/run.json,
         validation/calibration/twins/pb_gap03/measured.json,
+        validation/calibration/twins/fj_gap04/calibration/calibration.json,
+        validation/calibration/twins/fj_gap04/run.json,
+        validation/calibration/twins/fj_gap04/measured.json,
         validation/calibration/twins/twins.py]
   render: python -m validation.calibration.twins.twins report
   notes: >-

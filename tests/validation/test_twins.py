@@ -38,16 +38,18 @@ def test_rocklab_run_of_material_yaml_repeats_the_verification_seed_for_seed():
     assert spec["material"] == {"model": doc["model"], **ver["params"]}
 
 
-def test_the_twin_report_is_within_item_7s_criterion_from_the_raw_files():
-    """twins.md's verdict re-computed: each property of the last verification within
+@pytest.mark.parametrize("twin", ["pb_gap03", "fj_gap04"])
+def test_the_twin_report_is_within_item_7s_criterion_from_the_raw_files(twin):
+    """twins.md's verdict re-computed: each property of the answer's verification within
     max(5 %, 2.5 standard errors of the difference between the twin's mean and the calibrated
     mean)."""
-    doc = json.loads((PB / "calibration" / "calibration.json").read_text())
-    meas = json.loads((PB / "measured.json").read_text())["runs"]
+    folder = HERE / twin
+    doc = json.loads((folder / "calibration" / "calibration.json").read_text())
+    meas = json.loads((folder / "measured.json").read_text())["runs"]
     rows = {r["property"]: r for r in doc["verification"]["comparison"]}
     assert len(rows) == 6
     for key, r in rows.items():
         values = [m["properties"][key] for m in meas]
         se = math.hypot(np.std(values, ddof=1) / math.sqrt(len(values)), r["seed_se"])
         assert abs(r["error_percent"]) <= max(5.0, 250.0 * se / abs(r["measured"])), key
-    assert "| pb_gap03 |" in (HERE / "twins.md").read_text()
+    assert f"| {twin} |" in (HERE / "twins.md").read_text()
