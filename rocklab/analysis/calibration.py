@@ -463,6 +463,17 @@ def _point_values(u: np.ndarray, space) -> dict[str, float]:
     return out
 
 
+def _same_point(params: dict, genesis: dict, ev: "Evaluation", rtol: float = 1e-6) -> bool:
+    """Whether ``params`` and ``genesis`` are ``ev``'s to ``rtol`` (a rescaling that lands on the
+    evaluated point again, up to rounding)."""
+    def close(a: dict, b: dict) -> bool:
+        return a.keys() == b.keys() and all(
+            math.isclose(float(a[k]), float(b[k]), rel_tol=rtol, abs_tol=1e-12)
+            if isinstance(a[k], (int, float)) and isinstance(b[k], (int, float)) else a[k] == b[k]
+            for k in a)
+    return close(params, ev.params) and close(genesis, ev.genesis)
+
+
 def _fmt_point(u: np.ndarray, space) -> str:
     """The parameters of a unit-cube point, for the log."""
     return ", ".join(f"{name} {v:.3g}" for name, v in _point_values(u, space).items())
@@ -504,6 +515,21 @@ def balanced_targets(targets: dict[str, float], base: dict[str, float]) -> tuple
 #: half-width of the reach's noise margin, in predictive standard deviations (a two-sided 95 %
 #: band of a normal predictive distribution)
 REACH_Z = 1.96
+
+#: the corrections' trust region (Calibrator.finish): its half-width at the start, as a fraction
+#: of each searched parameter's range; it is halved after every verification that does not
+#: improve on the best and never grows. On five synthetic twins whose size effect depends on the
+#: point (tests/analysis/test_surrogate.py's gap_graded_twin(a, b): nu +a x gap and UCS/TS
+#: x(1 + b x gap) at the verification geometry, (a, b) = (0.1, 0.5), (0.2, 1), (0.3, 2),
+#: (-0.1, -0.3), (0, 0)), the best of four corrections averaged a worst error of 1.46 % (1.41,
+#: 2.61, 0.62, 2.05, 0.59), against 3.24 % with no region and the offset averaged over the
+#: verifications (the rule before). On the flat-jointed twin fj_gap04 (three corrections at
+#: fast fidelity): 5.0 % against 10.2 %. A region that doubled after an improvement went from
+#: 5.5 % (after the scalings) to 27.4 % there: the tiny-fidelity surrogate's offsets hold only
+#: near where they were measured
+TRUST_RADIUS = 0.5
+#: the smallest half-width a correction looks within before it stops (1/64 of a range)
+TRUST_RADIUS_MIN = 1.0 / 64.0
 
 
 class CalibrationOptions(BaseModel):
@@ -964,19 +990,26 @@ class Calibrator:
         res.wall_s, res.workers = st.explore_wall_s, int(self.workers)
         return res
 
-    def _run_points(self, units: np.ndarray, label: str) -> None:
+    def _scaled_score(self, ev: Evaluation) -> float:
+        """The worst error [%] the evaluation's point gives after the exact scalings (its moduli
+        and strengths rescaled onto the targets: :func:`rocklab.analysis.surrogate.worst_error`
+        of its dimensionless responses), over the deciding targets; inf if implausible."""
         from rocklab.analysis.surrogate import worst_error
 
+        if not _plausible(ev):
+            return math.inf
+        r = self._responses(ev)
+        return 100.0 * float(worst_error({k: np.array(v) for k, v in r.items()}, self.targets,
+                                         self._state.deciding))
+
+    def _run_points(self, units: np.ndarray, label: str) -> None:
         st = self._state
         evs = self.evaluate_many([self._point(u, st.base, st.space) for u in units])
         for u, ev in zip(units, evs):
             ev.phase = label
             st.U.append(u)
             st.history.append(ev)
-            r = self._responses(ev)
-            ev.score = 100.0 * float(worst_error({k: np.array(v) for k, v in r.items()},
-                                                 self.targets, st.deciding)) \
-                if _plausible(ev) else math.inf
+            ev.score = self._scaled_score(ev)
             self.log(f"{label} {len(st.history)} ({self.model}, {ev.fidelity}): worst error "
                      f"after scaling {ev.score:.1f} % ({_fmt_point(u, st.space)})")
 
@@ -989,15 +1022,24 @@ class Calibrator:
         y = {k: np.array([r.get(k, math.nan) for r in rows]) for k in RESPONSES}
         return Surrogate(seed=len(st.history)).fit(z, y)
 
-    def _best_point(self, sur, keys: list[str]) -> tuple[np.ndarray, dict, float]:
+    def _best_point(self, sur, keys: list[str], center: np.ndarray | None = None,
+                    radius: float = 1.0) -> tuple[np.ndarray, dict, float]:
         """The point of the searched box (8192 quasi-random candidates and the evaluated
         points) where the surrogate's predicted worst error over ``keys`` is lowest: the unit
-        point, the predicted responses there, and that worst error (a fraction)."""
+        point, the predicted responses there, and that worst error (a fraction). With
+        ``center``, only the trust region: the box of half-width ``radius`` (unit-cube
+        coordinates) about it, the centre itself among the candidates."""
         from rocklab.analysis.surrogate import worst_error
 
         rng = np.random.default_rng(0)
         d = len(self._state.space)
-        cand = np.vstack([rng.random((8192, d)), np.array(self._state.U)])
+        done = np.array(self._state.U)
+        cand = rng.random((8192, d))
+        if center is not None:
+            lo, hi = np.clip(center - radius, 0.0, 1.0), np.clip(center + radius, 0.0, 1.0)
+            cand = np.vstack([center[None, :], lo + (hi - lo) * cand])
+            done = done[np.all(np.abs(done - center) <= radius, axis=1)]
+        cand = np.vstack([cand, done]) if len(done) else cand
         mean, _ = sur.predict(cand)
         worst = worst_error(mean, self.targets, keys)
         i = int(np.argmin(worst))
@@ -1064,8 +1106,18 @@ class Calibrator:
                 rungs.insert(0, (self.bridge_fidelity, self.bridge_iterations, "bridge"))
             k_verify = 0
             for geometry, iterations, stage in rungs:
-                offsets: list[dict[str, float]] = []
                 latest = None
+                # the trust region the corrections move in (model management of a cheap model
+                # by an expensive one, Alexandrov, Dennis, Lewis & Torczon 1998): the offset is
+                # the one measured at the rung's best evaluation after the exact scalings (the
+                # region's centre), which makes the corrected surrogate exact there and holds
+                # only near it, so a correction moves at most ``radius`` of each parameter's
+                # range from that centre, half as far after a verification that did not improve
+                center, radius, rung_best = u, TRUST_RADIUS, math.inf
+                center_offset: dict[str, float] = {}
+                center_ev = None
+                rung_evs: list[Evaluation] = []
+                missed = 0  # verifications at this rung that did not improve on its best
                 for k in range(iterations + 1):
                     # a later evaluation at a rung starts on the seeds the previous one needed:
                     # the comparison is paired and their spread is already known
@@ -1080,7 +1132,18 @@ class Calibrator:
                     n_tests += ev.n_tests
                     ev.score = self._score(ev)
                     history.append(ev)
+                    rung_evs.append(ev)
                     latest = ev
+                    # judged after the exact scalings: the next point's moduli and strengths
+                    # are rescaled from the centre's offset anyway, so a point is as good as
+                    # its shape (nu, theta, the strength ratios)
+                    scaled = self._scaled_score(ev)
+                    improved = scaled < rung_best
+                    if improved:
+                        center, center_ev, rung_best = u, ev, scaled
+                    else:
+                        radius *= 0.5
+                        missed += 1
                     if stage == "bridge":
                         self._log_eval(f"bridge {k + 1} ({geometry.name})", ev)
                         if self._within(ev):
@@ -1103,16 +1166,51 @@ class Calibrator:
                         if holds or unresolved or k == iterations:
                             break
                     # the rung's responses less the cheap surrogate's at the same point: the
-                    # multi-fidelity offset (module docstring of rocklab.analysis.surrogate)
-                    surrogate.offset = {}
-                    cheap, _ = surrogate.predict(u[None, :])
-                    measured = self._responses(ev)
-                    offsets.append({n: measured[n] - float(cheap[n][0]) for n in measured
-                                    if n in cheap})
-                    surrogate.offset = {n: float(np.mean([o[n] for o in offsets if n in o]))
-                                        for n in offsets[-1]}
-                    u, r, _ = self._best_point(surrogate, deciding)
+                    # multi-fidelity offset (module docstring of rocklab.analysis.surrogate),
+                    # the centre's
+                    if improved:
+                        surrogate.offset = {}
+                        cheap, _ = surrogate.predict(center[None, :])
+                        measured = self._responses(ev)
+                        center_offset = {n: measured[n] - float(cheap[n][0]) for n in measured
+                                         if n in cheap}
+                    surrogate.offset = dict(center_offset)
+                    if improved and missed and ev.score - scaled > 0.5 * self.tolerance_percent:
+                        # once the corrected surrogate has mispredicted at this geometry (a
+                        # verification that did not improve), and the exact scalings alone would
+                        # bring the new centre from its measured worst error to its scaled one:
+                        # take that step first; it needs no surrogate (the corrected one is exact
+                        # at the centre, so these are the centre's own responses) and moves no
+                        # shape parameter
+                        u = center
+                        r = {n: float(v[0]) for n, v in surrogate.predict(center[None, :])[0]
+                             .items()}
+                        params, genesis = at(u, r)
+                        if not any(_same_point(params, genesis, e) for e in rung_evs):
+                            self.log(f"{stage} correction {k + 1}: the best point on its exact "
+                                     f"scalings ({ev.score:.1f} % as measured, {scaled:.1f} % "
+                                     "after the scalings)")
+                            if stage == "bridge" and k == iterations:
+                                break
+                            continue
+                    u, r, _ = self._best_point(surrogate, deciding, center, radius)
                     params, genesis = at(u, r)
+                    # a proposal this rung has measured would re-run its programme on the same
+                    # seeds: look closer about the centre instead (no lab test is run for it)
+                    while any(_same_point(params, genesis, e) for e in rung_evs) \
+                            and radius > TRUST_RADIUS_MIN:
+                        radius *= 0.5
+                        u, r, _ = self._best_point(surrogate, deciding, center, radius)
+                        params, genesis = at(u, r)
+                    if any(_same_point(params, genesis, e) for e in rung_evs):
+                        self.log(f"{stage}: the corrected surrogate expects nothing better than "
+                                 f"the points measured here (best {rung_best:.1f} % after the "
+                                 f"exact scalings) down to {radius:.3g} of each parameter's "
+                                 "range: no further correction here")
+                        break
+                    self.log(f"{stage} correction {k + 1}: within {radius:.3g} of each "
+                             f"parameter's range about the rung's best point ({rung_best:.1f} % "
+                             f"after the exact scalings)")
                     if stage == "bridge" and k == iterations:
                         break  # the last correction the bridge teaches: verify there
         final_ev = verified or final

@@ -25,7 +25,12 @@ Multi-fidelity: a verification at the target geometry measures the responses the
 difference to the cheap surrogate's prediction at the same ``z`` is an additive offset (a
 constant bridge function, Kennedy & O'Hagan 2000 with unit scale), which the search adds to
 every prediction afterwards, so it steers the cheap surrogate towards what the target geometry
-gives.
+gives. The offset is the one measured at the best evaluation of the geometry so far (judged
+after the exact scalings), and it is trusted only near that point: each correction moves within
+a trust region about it, halved after a verification that did not improve (Alexandrov, Dennis,
+Lewis & Torczon 1998, Structural Optimization 15:16-23); once a correction has mispredicted, a
+new best point far off its strength or modulus scale is first verified on its exact scalings
+alone (``Calibrator.finish``).
 """
 from __future__ import annotations
 

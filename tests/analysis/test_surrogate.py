@@ -362,3 +362,128 @@ def test_no_correction_is_made_that_the_seed_scatter_could_not_tell_apart(monkey
     assert res.history[-1] is verify[-1]
     errors = errors_percent(verify[-1].mean, targets)
     assert max(abs(e) for e in errors.values()) <= 5.0
+
+
+def gap_graded_twin(nu_per_gap: float, ratio_per_gap: float, strength_per_gap: float = 0.0):
+    """The twin whose size effect depends on where in the searched box a point lies: at the
+    16 mm geometry nu gains ``nu_per_gap`` x the installation gap, UCS/TS x(1 + ``ratio_per_gap``
+    gap) and UCS, TS and C x(1 + ``strength_per_gap`` gap), so an offset measured at one point is
+    wrong at a far one (what the real flat-joint twin fj_gap04 showed: free corrections went
+    from a verified 15.1 % worst error to 15.6 and 18.8 %). Returns the seed function."""
+    def seed(spec_data: dict, store=None) -> dict:
+        rect = spec_data["specimens"]["rect"]
+        props = fake_seed(dict(spec_data, specimens=dict(spec_data["specimens"],
+                                                          rect=dict(rect, width_mm=8.0))))
+        if rect["width_mm"] <= 10.0:
+            return props
+        gap = rect.get("installation_gap_ratio", 1e-3)
+        f = 1.0 + strength_per_gap * gap
+        return dict(props, poisson=props["poisson"] + nu_per_gap * gap,
+                    ucs_mpa=props["ucs_mpa"] * f, cohesion_mpa=props["cohesion_mpa"] * f,
+                    tensile_strength_mpa=props["tensile_strength_mpa"] * f
+                    / (1.0 + ratio_per_gap * gap))
+    return seed
+
+
+def graded_targets(seed) -> dict:
+    """The hidden material's means over packing seeds 101-103 at the 16 mm geometry."""
+    spec = {"specimens": {"rect": {"width_mm": 16.0, "installation_gap_ratio": HIDDEN["gap"]}},
+            "material": hidden_material()}
+    runs = [seed(dict(spec, run={"seed": s})) for s in (101, 102, 103)]
+    return {k: float(np.mean([r[k] for r in runs])) for k in runs[0]}
+
+
+@pytest.mark.slow
+def test_the_corrections_move_in_a_trust_region_exact_at_its_centre(monkeypatch):
+    """Each correction (issue 28 item 1, the multi-fidelity step): the surrogate corrected by
+    the offset of the geometry's best evaluation so far (after the exact scalings) reproduces
+    that evaluation's responses at its point (the centre), and the next point lies within the
+    trust region about it, whose half-width is kept after a verification that improved on the
+    best and halved after one that did not. The answer is the best verification as measured."""
+    seed = gap_graded_twin(0.25, 0.5)
+    monkeypatch.setattr(calmod, "_evaluate_seed", seed)
+    targets = graded_targets(seed)
+    calls = []
+    best_point = Calibrator._best_point
+
+    def spy(self, sur, keys, center=None, radius=1.0):
+        u, r, w = best_point(self, sur, keys, center, radius)
+        if center is not None:
+            verified = [e for e in self._state.history if e.stage == "verify"]
+            best = min(verified, key=self._scaled_score)
+            mean, _ = sur.predict(center[None, :])
+            calls.append({"radius": radius, "u": u, "center": center, "best": best,
+                          "latest": verified[-1],
+                          "scores": [self._scaled_score(e) for e in verified],
+                          "at_center": {k: float(v[0]) for k, v in mean.items()},
+                          "measured": self._responses(best)})
+        return u, r, w
+
+    monkeypatch.setattr(Calibrator, "_best_point", spy)
+    opts = CalibrationOptions(seeds=(1, 2), fidelity="tiny", verify_fidelity="fast",
+                              verify_iterations=4, tolerance_percent=0.5, max_seeds=2)
+    res = Calibrator(targets, opts).run()
+    # a verification that did not improve, at another point than the centre's: the case where
+    # the centre's offset and the latest's differ
+    assert any(c["latest"] is not c["best"]
+               and c["latest"].params["kratio"] != pytest.approx(c["best"].params["kratio"],
+                                                                 rel=0.02)
+               for c in calls)
+    for c in calls:
+        for name, value in c["measured"].items():
+            assert c["at_center"][name] == pytest.approx(value, rel=1e-9, abs=1e-12), name
+        assert np.all(np.abs(c["u"] - c["center"]) <= c["radius"] + 1e-12)
+    # the half-width: TRUST_RADIUS at the first correction, kept after an improvement, halved
+    # after a verification that did not improve; halved again, without a lab test, while the
+    # proposal is a point already measured
+    groups: dict[int, list[dict]] = {}
+    for c in calls:
+        groups.setdefault(len(c["scores"]), []).append(c)
+    runs_of = sorted(groups)
+    assert len(runs_of) >= 3 and groups[runs_of[0]][0]["radius"] == pytest.approx(
+        calmod.TRUST_RADIUS)
+    for n in runs_of:
+        radii = [c["radius"] for c in groups[n]]
+        assert all(b == pytest.approx(0.5 * a) for a, b in zip(radii, radii[1:]))
+    for n0, n1 in zip(runs_of, runs_of[1:]):
+        last, first = groups[n0][-1], groups[n1][0]
+        improved = first["scores"][-1] < min(first["scores"][:-1])
+        expected = last["radius"] if improved else 0.5 * last["radius"]
+        assert first["radius"] == pytest.approx(expected)
+    assert res.verified is min((e for e in res.history if e.stage == "verify"),
+                               key=lambda e: e.score)
+
+
+@pytest.mark.slow
+def test_after_a_miss_the_best_point_is_taken_onto_its_exact_scalings(monkeypatch):
+    """Once a correction has mispredicted at the verification geometry, a new best point whose
+    measured worst error exceeds its scaled one by more than half the tolerance is verified
+    next on its exact scalings alone (its shape parameters kept), and measures the scaled
+    error (what the flat-joint twin fj_gap04 needed: 15.8 % measured, 5.5 % scaled, 5.0 % on
+    its scalings)."""
+    # the strengths, too, gain with the gap: a shape step lands off the strength scale, which
+    # the exact scalings alone put right
+    seed = gap_graded_twin(0.4, 0.5, strength_per_gap=1.5)
+    monkeypatch.setattr(calmod, "_evaluate_seed", seed)
+    targets = graded_targets(seed)
+    log = []
+    cal = Calibrator(targets, CalibrationOptions(seeds=(1, 2), fidelity="tiny",
+                                                 verify_fidelity="fast", verify_iterations=4,
+                                                 tolerance_percent=1.0, max_seeds=2),
+                     log=log.append)
+    res = cal.run()
+    verify = [e for e in res.history if e.stage == "verify"]
+    steps = [i for i, line in enumerate(log) if "on its exact scalings" in line]
+    assert len(steps) == 1, log
+    # the verification before the step: the best so far after the scalings, a miss before it
+    k = sum(1 for line in log[:steps[0]] if line.startswith("verification "))
+    scaled = [cal._scaled_score(e) for e in verify]
+    centre, after = verify[k - 1], verify[k]
+    assert scaled[k - 1] == min(scaled[:k])
+    assert any(scaled[j] >= min(scaled[:j]) for j in range(1, k - 1))
+    assert centre.score - scaled[k - 1] > 0.5
+    shape = ("kratio", "strength_ratio", "pb_friction_angle_deg")
+    assert {n: after.params[n] for n in shape} == {n: centre.params[n] for n in shape}
+    assert after.genesis == centre.genesis
+    assert after.score == pytest.approx(scaled[k - 1], abs=0.1)
+    assert after.params["pb_tensile_mpa"] != pytest.approx(centre.params["pb_tensile_mpa"])
