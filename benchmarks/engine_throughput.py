@@ -9,6 +9,8 @@ Usage::
   Table 6 step-6 parallel-bond material (85 MPa bonds), bonded and relaxed by
   :func:`rocklab.genesis.specimen.build_model`, loaded by two particle platens (the bottom and
   top rows, centres within 1.6 mean radii of the extreme centres, velocity-prescribed);
+* with ``--packing FILE`` of ``x y z r`` rows (e.g. ../shared/bench/pack3d_N10000.txt): the 3D
+  loop on the same terms, as :mod:`benchmarks.engine_throughput3d` builds it (the same JSON);
 * with ``--packing FILE`` (``x y r`` rows in metres, e.g. ../shared/bench/pack2d_N10000.txt):
   mirrors yade_bench2d.py: every pair closer than 1.05 (R1+R2) is bonded (explicit pairs passed
   to ``Model.install_bonds``), Verlet skin 1.2 x the largest bondable gap (0.05 x 2 R_max) so that
@@ -59,6 +61,16 @@ WARMUP_STEPS = 100
 
 def build(packing: str | None, steps: int, order: str = "morton",
           model_name: str = "parallel_bond") -> tuple:
+    if packing is not None and np.loadtxt(packing, ndmin=2, max_rows=1).shape[1] == 4:
+        # an x y z r file: the 3D loop on the same terms (benchmarks.engine_throughput3d)
+        from pathlib import Path
+
+        from benchmarks.engine_throughput3d import build as build3d
+
+        if model_name != "parallel_bond":
+            raise SystemExit(f"{packing}: a 3D packing runs the 3D parallel bond only "
+                             f"(--model {model_name} given)")
+        return build3d(Path(packing), steps, order)
     t0 = time.perf_counter()
     if packing is None:
         model, info = B.paper_model(strong=False)
@@ -207,7 +219,7 @@ def main(argv=None) -> dict:
     out.update(contact_updates_per_s_median=st["median"], contact_updates_per_s_min=st["min"],
                contact_updates_per_s_max=st["max"])
     out.update(
-        n_particles=len(snapshot.particles),
+        n_particles=len(snapshot.particles.radius),
         steps=a.steps,
         repeats=a.repeats,
         metric=("contact_updates_per_s = n_contacts (live contact list, model.contacts.count) "

@@ -157,6 +157,39 @@ def yade() -> list[str]:
     return ["## Side by side with YADE", "", body.strip(), ""]
 
 
+YADE3D = RESULTS / "yade3d_cohfrict_1thread.txt"
+ROCKLAB3D = RESULTS / "throughput3d_pack10k_morton_next_to_yade.jsonl"
+
+
+def yade3d() -> list[str]:
+    """The 3D loop against YADE on the 3D baseline's 10,000 spheres (run_all.sh's ``yade3d``
+    group: interleaved pairs, one thread each)."""
+    import re
+
+    if not (YADE3D.exists() and ROCKLAB3D.exists()):
+        return []
+    yade_ns = [float(m[1]) for m in (re.search(r"ns/contact-update=([\d.]+)", line)
+                                     for line in YADE3D.read_text().splitlines()) if m]
+    runs = [json.loads(x) for x in ROCKLAB3D.read_text().splitlines() if x.strip()]
+    ours = [r["ns_per_active_contact_update"] for r in runs]
+    ratios = [y / c for y, c in zip(yade_ns, ours)]
+    first = runs[0]
+    return ["## 3D, side by side with YADE", "",
+            f"`benchmarks/engine_throughput3d.py` and `../shared/bench/yade_bench3d.py` "
+            f"(YADE 2023.02a, cohfrict with bending and twisting) on `pack3d_N10000.txt`: "
+            f"{first['n_particles']:,} spheres, {first['setup']['n_bonds_installed']:,} bonds, "
+            f"{first['steps']:,} steps, one thread, interleaved pairs "
+            f"(`{_rel(YADE3D)}`, `{_rel(ROCKLAB3D)}`); {_host(first['machine'])}.", "",
+            "| code | ns per active contact-update, each run | median |", "|---|---|---|",
+            f"| YADE cohfrict | {', '.join(f'{v:.0f}' for v in yade_ns)} | "
+            f"{statistics.median(yade_ns):.0f} |",
+            f"| rocklab parallel_bond3d, Morton order | {', '.join(f'{v:.0f}' for v in ours)} | "
+            f"{statistics.median(ours):.0f} |", "",
+            f"Ratio YADE / rocklab per pair: {', '.join(f'{v:.2f}' for v in ratios)}; median "
+            f"{statistics.median(ratios):.2f}. Both count the same {first['n_active_contacts']:,.0f} "
+            "real contacts (the bonds; nothing breaks).", ""]
+
+
 def paired() -> list[str]:
     from benchmarks import summarize_paired
 
@@ -257,7 +290,7 @@ def render() -> str:
              "comparable with figures of the same run; ratios of interleaved runs are the "
              "robust ones. Earlier rounds: `history.md`.", ""]
     for part in (main_job, paired, phases, bandwidth, threads_ab, threads, models, throughput, yade,
-                 loading):
+                 yade3d, loading):
         lines += part()
     return "\n".join(lines).rstrip() + "\n"
 

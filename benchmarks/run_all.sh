@@ -13,7 +13,7 @@ OUT="$(cd "$OUT" && pwd)"
 export NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-/tmp/nb_bench}"
 export ROCKLAB_CACHE_DIR="${ROCKLAB_CACHE_DIR:-/tmp/rocklab_bench_cache}"
 PACK="${PACK:-$(cd "$(dirname "$0")/../.." && pwd)/shared/bench/pack2d_N10000.txt}"
-ONLY="${ONLY:-throughput yade scaling ucs profile}"
+ONLY="${ONLY:-throughput yade yade3d scaling ucs profile}"
 MAX_LOAD="${MAX_LOAD:-100}"
 WAIT_S="${WAIT_S:-0}"
 PY="${PYTHON:-python}"
@@ -56,6 +56,21 @@ if has yade && command -v yade >/dev/null; then
     (cd "$tmp" && yade -j1 -n -x yade_bench2d.py 2>&1 | grep -E "^RESULT") >> "$OUT/yade_cohfrict_1thread.txt"
     $PY -m benchmarks.engine_throughput --packing "$PACK" --order morton --steps 2000 --repeats 1 --json >> "$OUT/throughput_pack10k_morton_next_to_yade.jsonl"
     $PY -m benchmarks.engine_throughput --packing "$PACK" --order file --steps 2000 --repeats 1 --json >> "$OUT/throughput_pack10k_file_next_to_yade.jsonl"
+  done
+  rm -rf "$tmp"
+fi
+
+if has yade3d && command -v yade >/dev/null; then
+  # the 3D baseline (issue 31): yade_bench3d.py on pack3d_N10000 and rocklab's 3D loop on the
+  # same spheres, interleaved as the 2D pairs are
+  wait_quiet
+  PACK3="$(dirname "$PACK")/pack3d_N10000.txt"
+  tmp=$(mktemp -d); cp "$(dirname "$PACK")/yade_bench3d.py" "$PACK3" "$tmp/"
+  : > "$OUT/yade3d_cohfrict_1thread.txt"
+  : > "$OUT/throughput3d_pack10k_morton_next_to_yade.jsonl"
+  for i in 1 2 3 4; do
+    (cd "$tmp" && yade -j1 -n -x yade_bench3d.py 2>&1 | grep -E "^RESULT") >> "$OUT/yade3d_cohfrict_1thread.txt"
+    $PY -m benchmarks.engine_throughput --packing "$PACK3" --order morton --steps 1000 --repeats 1 --json >> "$OUT/throughput3d_pack10k_morton_next_to_yade.jsonl"
   done
   rm -rf "$tmp"
 fi

@@ -39,3 +39,35 @@ def test_engine_throughput_json_contract(tmp_path):
     # every touching pair of the lattice is bonded: 3 per interior disk
     assert 2.5 * n < doc["n_contacts"] < 3 * n
     assert doc["contact_updates_per_s"] == doc["n_contacts"] * 50 / doc["wall_s"]
+
+
+def _cubic_packing(path: Path, n: int = 6, r: float = 0.5e-3) -> int:
+    """A simple-cubic lattice of touching spheres, ``x y z r`` rows: 3 n^2 (n - 1) bonds."""
+    g = np.arange(n) * 2 * r
+    x, y, z = (a.ravel() for a in np.meshgrid(g, g, g, indexing="ij"))
+    np.savetxt(path, np.column_stack([x, y, z, np.full(x.size, r)]))
+    return x.size
+
+
+@pytest.mark.slow
+def test_engine_throughput3d_json_contract(tmp_path):
+    pack = tmp_path / "cubic.txt"
+    n = _cubic_packing(pack)
+    out = subprocess.run(
+        # the 2D command reads a 4-column packing as the 3D loop (issue 31 item 5)
+        [sys.executable, "-m", "benchmarks.engine_throughput", "--packing", str(pack),
+         "--steps", "50", "--repeats", "1", "--json"],
+        capture_output=True, text=True, check=True, timeout=600, cwd=ROOT)
+    doc = json.loads(out.stdout)
+    for key in ("active_contact_updates_per_s", "ns_per_active_contact_update", "n_particles",
+                "n_active_contacts", "steps", "wall_s", "setup"):
+        assert key in doc, key
+    assert doc["n_particles"] == n and doc["steps"] == 50
+    # every touching pair of the lattice is bonded, and nothing breaks
+    assert doc["setup"]["n_bonds_installed"] == 3 * 6 * 6 * 5
+    assert doc["n_active_contacts"] == doc["setup"]["n_bonds_intact"] == 3 * 6 * 6 * 5
+    assert doc["active_contact_updates_per_s"] == pytest.approx(
+        doc["n_active_contacts"] * 50 / doc["wall_s"])
+    # platens: whole layers at the bottom and the top (centres within 2 mean radii)
+    bottom, top = doc["setup"]["n_platen_bottom"], doc["setup"]["n_platen_top"]
+    assert bottom > 0 and top > 0 and bottom % 36 == 0 and top % 36 == 0

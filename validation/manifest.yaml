@@ -605,7 +605,9 @@ entries:
         benchmarks/results/session3/throughput_paper_1proc.json,
         benchmarks/results/yade_cohfrict_1thread.txt,
         benchmarks/results/throughput_pack10k_morton_next_to_yade.jsonl,
-        benchmarks/results/throughput_pack10k_file_next_to_yade.jsonl, benchmarks/results/session4,
+        benchmarks/results/throughput_pack10k_file_next_to_yade.jsonl,
+        benchmarks/results/yade3d_cohfrict_1thread.txt,
+        benchmarks/results/throughput3d_pack10k_morton_next_to_yade.jsonl, benchmarks/results/session4,
         benchmarks/results/session7, benchmarks/results/session9]
   render: python -m benchmarks.render_results
   fresh:
