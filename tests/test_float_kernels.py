@@ -59,6 +59,7 @@ needs_avx2 = pytest.mark.skipif(not rocklab._cpu_has_avx2_fma(),
                                 reason="the pin applies to x86-64 CPUs with AVX2 and FMA")
 
 
+@pytest.mark.slow
 @needs_avx2
 def test_rocklab_runs_the_avx2_kernels_as_an_avx2_only_host_would():
     pinned = _run()
@@ -74,6 +75,7 @@ def test_rocklab_runs_the_avx2_kernels_as_an_avx2_only_host_would():
         assert pinned[key] == avx2_host[key], key
 
 
+@pytest.mark.slow
 @needs_avx2
 def test_unpinned_on_an_avx512_host_the_bits_differ():
     """Why the pin exists: on a host whose numpy dispatches AVX-512, its own choice rounds

@@ -519,7 +519,7 @@ REACH_Z = 1.96
 #: the corrections' trust region (Calibrator.finish): its half-width at the start, as a fraction
 #: of each searched parameter's range; it is halved after every verification that does not
 #: improve on the best and never grows. On five synthetic twins whose size effect depends on the
-#: point (tests/analysis/test_surrogate.py's gap_graded_twin(a, b): nu +a x gap and UCS/TS
+#: point (rocklab.analysis.calibration_twin.gap_graded_twin(a, b): nu +a x gap and UCS/TS
 #: x(1 + b x gap) at the verification geometry, (a, b) = (0.1, 0.5), (0.2, 1), (0.3, 2),
 #: (-0.1, -0.3), (0, 0)), the best of four corrections averaged a worst error of 1.46 % (1.41,
 #: 2.61, 0.62, 2.05, 0.59), against 3.24 % with no region and the offset averaged over the

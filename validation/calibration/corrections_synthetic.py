@@ -3,7 +3,7 @@ rocklab.analysis.calibration's TRUST_RADIUS comment).
 
     python -m validation.calibration.corrections_synthetic
 
-Each twin is tests/analysis/test_surrogate.py's closed-form parallel-bond twin with a size
+Each twin is rocklab.analysis.calibration_twin's closed-form parallel-bond twin with a size
 effect that depends on the installation gap at the 16 mm verification geometry (nu +a x gap,
 UCS/TS x(1 + b x gap); (a, b) = (0.1, 0.5), (0.2, 1), (0.3, 2), (-0.1, -0.3), (0, 0)); the
 calibrator searches at tiny fidelity on seeds 1-2 and makes four corrections at fast fidelity
@@ -23,7 +23,7 @@ CASES = ((0.1, 0.5), (0.2, 1.0), (0.3, 2.0), (-0.1, -0.3), (0.0, 0.0))
 def main() -> list[dict]:
     import rocklab.analysis.calibration as calmod
     from rocklab.analysis.calibration import CalibrationOptions, Calibrator
-    from tests.analysis.test_surrogate import gap_graded_twin, graded_targets
+    from rocklab.analysis.calibration_twin import gap_graded_twin, graded_targets
 
     rows = []
     saved = calmod._evaluate_seed
