@@ -186,6 +186,18 @@ entries:
     The written material.yaml run as a user runs it: its three seeds' means repeat the
     calibration's last verification on those seeds digit for digit (tests/validation/test_twins.py).
 
+- name: twins_pb_gap03_rerun_trust_region
+  status: fresh_only
+  outputs: [validation/calibration/twins/pb_gap03/rerun_trust_region/calibration.json]
+  raw: [validation/calibration/twins/pb_gap03/dataset.yaml]
+  fresh:
+    full:
+      command: "rocklab calibrate validation/calibration/twins/pb_gap03 --model parallel_bond --fidelity tiny --verify fast --seeds 2 --verify-iterations 3 --workers 2 --out {out} --force"
+      cost: "about 20 min on 2 workers: 450 lab tests, 0.67 CPU-hours (calibrate.log beside it)"
+  notes: >-
+    The parallel-bond twin calibrated again with the trust-region corrections (issue 28 item
+    7); NOTES.md compares it with the first run.
+
 - name: twins_pb_gap03_notes
   status: no_raw
   outputs: [validation/calibration/twins/pb_gap03/NOTES.md]
