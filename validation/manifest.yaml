@@ -147,7 +147,7 @@ entries:
   fresh:
     full:
       command: "python -m validation.calibration.twins.twins calibrate fj_gap04 --workers 2 --model auto"
-      cost: "about 25 min on 2 workers: 610 lab tests, 0.77 CPU-hours (calibrate.log, run.json)"
+      cost: "25-40 min on 2 workers: 610 lab tests, 0.8-1.3 CPU-hours (calibrate.log, run.json)"
   notes: >-
     The unattended calibration of the flat-jointed twin (issue 28 item 7): search at tiny
     fidelity, four verifications at fast fidelity on packing seeds 1-8.

@@ -7,19 +7,19 @@ specimens:
     width_mm: 16.0
     length_mm: 32.0
     seed: 1
-    installation_gap_ratio: 0.29199922314188853
+    installation_gap_ratio: 0.46598618499471167
   disk:
     shape: disk
     diameter_mm: 20.0
     seed: 1
-    installation_gap_ratio: 0.29199922314188853
+    installation_gap_ratio: 0.46598618499471167
 material:
   model: flat_joint
-  emod_gpa: 29.895848320422292
-  kratio: 1.867454858995694
-  fj_tensile_mpa: 19.72716767569328
-  fj_cohesion_mpa: 169.05104580437165
-  friction: 1.0032910998670344
+  emod_gpa: 26.928681163992167
+  kratio: 1.962058622134351
+  fj_tensile_mpa: 18.2214472067374
+  fj_cohesion_mpa: 123.3870609802303
+  friction: 0.8093244226259746
   fj_friction_angle_deg: 30.0
   fj_radius_multiplier: 1.0
   fj_elements: 2
