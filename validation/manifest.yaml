@@ -152,6 +152,18 @@ entries:
     The unattended calibration of the flat-jointed twin (issue 28 item 7): search at tiny
     fidelity, four verifications at fast fidelity on packing seeds 1-8.
 
+- name: twins_fj_gap04_run_material
+  status: fresh_only
+  outputs: [validation/calibration/twins/fj_gap04/run_material/summary.json]
+  raw: [validation/calibration/twins/fj_gap04/calibration/material.yaml]
+  fresh:
+    full:
+      command: "rocklab run validation/calibration/twins/fj_gap04/calibration/material.yaml --out {out} --workers 2"
+      cost: "about 2 min on 2 workers: the calibrated flat-jointed twin's programme at fast fidelity on packing seeds 1-3"
+  notes: >-
+    The written material.yaml run as a user runs it: its three seeds' means repeat the
+    calibration's answer verification on those seeds digit for digit (tests/validation/test_twins.py).
+
 - name: twins_fj_gap04_notes
   status: no_raw
   outputs: [validation/calibration/twins/fj_gap04/NOTES.md]

@@ -14,7 +14,6 @@ import pytest
 from rocklab.spec.loader import load_yaml
 
 HERE = Path(__file__).resolve().parents[2] / "validation" / "calibration" / "twins"
-PB = HERE / "pb_gap03"
 
 
 def _last_verification(doc: dict) -> dict:
@@ -22,14 +21,16 @@ def _last_verification(doc: dict) -> dict:
     return [e for e in evs if e["stage"] == "verify"][-1]
 
 
-def test_rocklab_run_of_material_yaml_repeats_the_verification_seed_for_seed():
+@pytest.mark.parametrize("twin", ["pb_gap03", "fj_gap04"])
+def test_rocklab_run_of_material_yaml_repeats_the_verification_seed_for_seed(twin):
     """`rocklab run calibration/material.yaml` (run_material/summary.json) gives, on its packing
     seeds, the properties the calibration's last verification recorded for those seeds: the
     written spec is the verified programme (the means agree to the last digit)."""
-    doc = json.loads((PB / "calibration" / "calibration.json").read_text())
+    folder = HERE / twin
+    doc = json.loads((folder / "calibration" / "calibration.json").read_text())
     ver = _last_verification(doc)
-    spec, _ = load_yaml(PB / "calibration" / "material.yaml")
-    run = json.loads((PB / "run_material" / "summary.json").read_text())
+    spec, _ = load_yaml(folder / "calibration" / "material.yaml")
+    run = json.loads((folder / "run_material" / "summary.json").read_text())
     seeds = spec["run"]["packing_seeds"]
     assert run["packing_seeds"] == seeds == ver["seeds"][:len(seeds)]
     for key, value in run["properties"].items():
