@@ -22,15 +22,21 @@ def _hex_packing(path: Path, nx: int = 30, ny: int = 20, r: float = 0.5e-3) -> i
     return len(rows)
 
 
+def _throughput_json(pack: Path, *flags: str) -> dict:
+    """``benchmarks.engine_throughput --packing PACK --steps 50 --repeats 1 --json`` in a fresh
+    process, its JSON."""
+    out = subprocess.run(
+        [sys.executable, "-m", "benchmarks.engine_throughput", "--packing", str(pack),
+         "--steps", "50", "--repeats", "1", *flags, "--json"],
+        capture_output=True, text=True, check=True, timeout=600, cwd=ROOT)
+    return json.loads(out.stdout)
+
+
 @pytest.mark.slow
 def test_engine_throughput_json_contract(tmp_path):
     pack = tmp_path / "hex.txt"
     n = _hex_packing(pack)
-    out = subprocess.run(
-        [sys.executable, "-m", "benchmarks.engine_throughput", "--packing", str(pack),
-         "--steps", "50", "--repeats", "1", "--order", "file", "--json"],
-        capture_output=True, text=True, check=True, timeout=600, cwd=ROOT)
-    doc = json.loads(out.stdout)
+    doc = _throughput_json(pack, "--order", "file")
     for key in ("contact_updates_per_s", "n_particles", "n_contacts", "steps", "wall_s",
                 "threads"):
         assert key in doc, key
@@ -53,12 +59,8 @@ def _cubic_packing(path: Path, n: int = 6, r: float = 0.5e-3) -> int:
 def test_engine_throughput3d_json_contract(tmp_path):
     pack = tmp_path / "cubic.txt"
     n = _cubic_packing(pack)
-    out = subprocess.run(
-        # the 2D command reads a 4-column packing as the 3D loop (issue 31 item 5)
-        [sys.executable, "-m", "benchmarks.engine_throughput", "--packing", str(pack),
-         "--steps", "50", "--repeats", "1", "--json"],
-        capture_output=True, text=True, check=True, timeout=600, cwd=ROOT)
-    doc = json.loads(out.stdout)
+    # the 2D command reads a 4-column packing as the 3D loop (issue 31 item 5)
+    doc = _throughput_json(pack)
     for key in ("active_contact_updates_per_s", "ns_per_active_contact_update", "n_particles",
                 "n_active_contacts", "steps", "wall_s", "setup"):
         assert key in doc, key
