@@ -610,18 +610,14 @@ class CalibrationOptions(BaseModel):
             raise ValueError(f"must be one of {', '.join(FIDELITIES)}")
         return v
 
-    @field_validator("verify_fidelity")
+    @field_validator("verify_fidelity", "bridge_fidelity")
     @classmethod
-    def _known_verify(cls, v):
-        if v is not None and v != "dataset" and v not in FIDELITIES:
-            raise ValueError(f"must be dataset or one of {', '.join(FIDELITIES)}")
-        return v
-
-    @field_validator("bridge_fidelity")
-    @classmethod
-    def _known_bridge(cls, v):
-        if v is not None and v != "auto" and v not in FIDELITIES:
-            raise ValueError(f"must be auto, none or one of {', '.join(FIDELITIES)}")
+    def _known_geometry(cls, v, info):
+        # each also takes one word of its own (--verify dataset, --bridge auto)
+        word, allowed = {"verify_fidelity": ("dataset", "dataset"),
+                         "bridge_fidelity": ("auto", "auto, none")}[info.field_name]
+        if v is not None and v != word and v not in FIDELITIES:
+            raise ValueError(f"must be {allowed} or one of {', '.join(FIDELITIES)}")
         return v
 
     @model_validator(mode="after")
@@ -1115,7 +1111,6 @@ class Calibrator:
                 # range from that centre, half as far after a verification that did not improve
                 center, radius, rung_best = u, TRUST_RADIUS, math.inf
                 center_offset: dict[str, float] = {}
-                center_ev = None
                 rung_evs: list[Evaluation] = []
                 missed = 0  # verifications at this rung that did not improve on its best
                 for k in range(iterations + 1):
@@ -1140,7 +1135,7 @@ class Calibrator:
                     scaled = self._scaled_score(ev)
                     improved = scaled < rung_best
                     if improved:
-                        center, center_ev, rung_best = u, ev, scaled
+                        center, rung_best = u, scaled
                     else:
                         radius *= 0.5
                         missed += 1
@@ -1197,12 +1192,12 @@ class Calibrator:
                     params, genesis = at(u, r)
                     # a proposal this rung has measured would re-run its programme on the same
                     # seeds: look closer about the centre instead (no lab test is run for it)
-                    while any(_same_point(params, genesis, e) for e in rung_evs) \
+                    while (seen := any(_same_point(params, genesis, e) for e in rung_evs)) \
                             and radius > TRUST_RADIUS_MIN:
                         radius *= 0.5
                         u, r, _ = self._best_point(surrogate, deciding, center, radius)
                         params, genesis = at(u, r)
-                    if any(_same_point(params, genesis, e) for e in rung_evs):
+                    if seen:
                         self.log(f"{stage}: the corrected surrogate expects nothing better than "
                                  f"the points measured here (best {rung_best:.1f} % after the "
                                  f"exact scalings) down to {radius:.3g} of each parameter's "

@@ -254,6 +254,15 @@ def _facet_apothems(walls: Walls3, cx: float, cy: float) -> np.ndarray:
     return walls.nx[2:] * (cx - walls.px[2:]) + walls.ny[2:] * (cy - walls.py[2:])
 
 
+def _wall_stresses_pa(model: Model3D, walls: slice) -> np.ndarray:
+    """The compressive normal stress on each of ``walls`` over the last chunk [Pa]: the mean
+    recorded force along the wall's inward normal, reversed, over its servo area."""
+    w = model.walls
+    f = model.last_wall_history[:, walls, 0:3].mean(axis=0)
+    return -(f[:, 0] * w.nx[walls] + f[:, 1] * w.ny[walls] + f[:, 2] * w.nz[walls]) \
+        / w.servo_area_m2[walls]
+
+
 def run_triaxial3(specimen: Specimen3, material, params: Triaxial3Params = Triaxial3Params(),
                   control: RunControl | None = None, seed: int = 0) -> dict:
     """The triaxial of a cylinder at each confinement, a fresh bonded model for each (as the 2D
@@ -298,9 +307,7 @@ def run_triaxial3(specimen: Specimen3, material, params: Triaxial3Params = Triax
         def confine_chunk() -> np.ndarray:
             update_areas(model)
             model.advance(params.chunk_steps, record_walls=True)
-            f = model.last_wall_history[:, :, 0:3].mean(axis=0)
-            return -(f[:, 0] * walls.nx + f[:, 1] * walls.ny + f[:, 2] * walls.nz) \
-                / walls.servo_area_m2
+            return _wall_stresses_pa(model, slice(None))
 
         done, sig, settled = servo_to_confinement(
             confine_chunk, target, params.confinement_tolerance, params.chunk_steps,
@@ -312,14 +319,10 @@ def run_triaxial3(specimen: Specimen3, material, params: Triaxial3Params = Triax
         walls.servo[0:2] = 0  # stage 2: the platens are driven, the facets keep sigma_3
 
         def lateral_stress(m: Model3D) -> dict:
-            h = m.last_wall_history
-            if len(h) == 0:
+            if len(m.last_wall_history) == 0:
                 return {"lateral_stress_mpa": sigma3}
-            w = m.walls
-            f = h[:, 2:, 0:3].mean(axis=0)
-            sig_f = -(f[:, 0] * w.nx[2:] + f[:, 1] * w.ny[2:] + f[:, 2] * w.nz[2:]) \
-                / w.servo_area_m2[2:]
-            return {"lateral_stress_mpa": float(np.mean(sig_f)) / 1e6}
+            return {"lateral_stress_mpa": float(np.mean(_wall_stresses_pa(m, slice(2, None))))
+                    / 1e6}
 
         stage = load_between_platens3(model, "z", params, cross_section, lateral_stress,
                                       servo_update=update_areas, stress_offset_mpa=sigma3)

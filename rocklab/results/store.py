@@ -276,9 +276,11 @@ def source_commit() -> dict:
                                          f"not a git checkout)", "dirty": None}
 
 
+@functools.lru_cache(maxsize=1)
 def numpy_simd() -> str:
     """numpy's highest x86-64 SIMD level in use (``X86_V4``, ``X86_V3``, ``X86_V2``), or the
-    machine's name elsewhere."""
+    machine's name elsewhere. Asked once per process, as the commit is (fixed when numpy
+    loads)."""
     try:
         from numpy._core._multiarray_umath import __cpu_features__ as features
     except ImportError:
@@ -289,6 +291,7 @@ def numpy_simd() -> str:
     return platform.machine()
 
 
+@functools.lru_cache(maxsize=1)
 def blas_coretype() -> str:
     """The kernel set numpy's OpenBLAS runs (threadpoolctl's ``architecture``), or ``""``."""
     try:
