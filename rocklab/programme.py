@@ -187,31 +187,79 @@ def run_programme(spec_data: dict, curves: bool = False,
     return record
 
 
+#: the curves of a lab test that a stored test keeps: the confined peaks, which give theta and C
+#: (:func:`rocklab.runner.properties_of`, :func:`rocklab.runner.envelope_points`)
+STORED_CURVE_PREFIX = "envelope_"
+
+
 def stored_test(spec_data: dict, store: Path):
     """The :class:`~rocklab.labtests.base.TestResult` of a one-test spec: read from ``store``
     when a run of the same spec (its canonical hash, with rocklab's version) finished before,
-    else run and written there atomically (a pickle, this version's own cache)."""
+    else run and written there atomically.
+
+    The store is a folder of small JSON files, ``<hash>.json``, one per finished test (about
+    2 kB: the spec, and the result's summary, parameters, checks, warnings, wall time, steps
+    and confined peaks; not the stress-strain curves, crack log or frames, which a calibration
+    does not read), so that a calibration's store can be committed with its record and a run
+    resumed on another machine (issue 28 item 5). Floats are written with ``repr``, which reads
+    back to the same bits. A store of older builds' pickles (``<hash>.pkl``) is still read.
+    """
+    import json
     import pickle
 
     from rocklab import __version__
-    from rocklab.jsonio import spec_sha256
+    from rocklab.jsonio import atomic_write_text, spec_sha256
     from rocklab.runner import run_spec
 
     key = spec_sha256({"rocklab": __version__, "spec": spec_data})
-    path = store / f"{key}.pkl"
+    path = store / f"{key}.json"
     if path.is_file():
         try:
-            with open(path, "rb") as fh:
+            return stored_result(json.loads(path.read_text(encoding="utf-8")))
+        except (OSError, ValueError, KeyError, TypeError):
+            pass  # a torn or foreign file: run the test again
+    pkl = store / f"{key}.pkl"
+    if pkl.is_file():
+        try:
+            with open(pkl, "rb") as fh:
                 return pickle.load(fh)
         except (OSError, EOFError, pickle.UnpicklingError):
-            pass  # a torn file: run the test again
+            pass
     result = run_spec(validated_spec(spec_data)).tests[0]
     store.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    with open(tmp, "wb") as fh:
-        pickle.dump(result, fh)
-    os.replace(tmp, path)
-    return result
+    text = json.dumps(stored_record(result, spec_data), sort_keys=True, separators=(",", ":"))
+    atomic_write_text(path, text + "\n")
+    # what was written, read back: a test run now and one read on a resume are the same object
+    return stored_result(json.loads(text))
+
+
+def stored_record(result, spec_data: dict) -> dict[str, Any]:
+    """The JSON record of one finished lab test in a store (:func:`stored_test`): rocklab's
+    version, the one-test spec it ran, and the parts of its
+    :class:`~rocklab.labtests.base.TestResult` a calibration reads (NaN kept as ``NaN``)."""
+    from rocklab import __version__
+    from rocklab.jsonio import plain
+
+    return plain({
+        "rocklab": __version__, "spec": spec_data,
+        "result": {"test": result.test, "params": result.params, "summary": result.summary,
+                   "checks": result.checks, "warnings": list(result.warnings),
+                   "specimen_info": result.specimen_info, "wall_s": float(result.wall_s),
+                   "steps": int(result.steps),
+                   "curves": {k: np.asarray(v) for k, v in result.curves.items()
+                              if k.startswith(STORED_CURVE_PREFIX)}}})
+
+
+def stored_result(record: dict[str, Any]):
+    """The :class:`~rocklab.labtests.base.TestResult` of a :func:`stored_record`."""
+    from rocklab.labtests.base import TestResult
+
+    res = record["result"]
+    return TestResult(test=res["test"], params=res["params"], summary=res["summary"],
+                      curves={k: np.asarray(v, dtype=float) for k, v in res["curves"].items()},
+                      checks=res["checks"], warnings=list(res["warnings"]),
+                      specimen_info=res["specimen_info"], wall_s=float(res["wall_s"]),
+                      steps=int(res["steps"]))
 
 
 def seed_record(outcome, curves: bool = False) -> dict[str, Any]:

@@ -80,9 +80,12 @@ def test_a_store_keeps_every_finished_lab_test_and_gives_the_same_numbers(tmp_pa
     data = Programme(("ucs", "triaxial"), (5.0, 10.0)).spec_data("parallel_bond", STEP6, 2, "tiny")
     plain = run_programme(data)
     stored = run_programme(data, store=str(tmp_path))
-    assert stored["properties"] == plain["properties"]
-    assert stored["ucs_measures"] == plain["ucs_measures"]
-    assert len(list(tmp_path.glob("*.pkl"))) == 2  # one per lab test
+    for key in ("properties", "ucs_measures", "ucs_failure", "triaxial", "n_tests"):
+        assert stored[key] == plain[key], key  # bit for bit
+    files = sorted(tmp_path.glob("*.json"))
+    assert len(files) == 2  # one per lab test
+    # small enough to commit with a calibration's record (no curves, cracks or frames)
+    assert all(f.stat().st_size < 8_000 for f in files), [f.stat().st_size for f in files]
 
     def no_run(*args, **kwargs):
         raise AssertionError("a stored lab test was run again")
@@ -96,3 +99,38 @@ def test_a_store_keeps_every_finished_lab_test_and_gives_the_same_numbers(tmp_pa
     assert [t["n_tests"] for t in stored["tests_wall_s"]] == [1, 2]
     assert all(t["wall_s"] > 0 for t in stored["tests_wall_s"])
     assert again["tests_wall_s"] == stored["tests_wall_s"]
+
+
+def test_a_stored_test_reads_back_to_the_same_bits_and_an_older_pickle_store_is_read(tmp_path):
+    """The JSON record of a lab test (:func:`rocklab.programme.stored_record`) keeps every float
+    to the last bit, NaN included, and the confined peaks as arrays; a store of pickles (the
+    format of older builds) is still read."""
+    import json
+    import pickle
+
+    import numpy as np
+
+    from rocklab.labtests.base import TestResult
+    from rocklab.programme import stored_record, stored_result, stored_test
+
+    result = TestResult(test="triaxial", params={"confining_mpa": (5.0, 10.0)},
+                        summary={"sigma1_peak_mpa": 0.1 + 0.2, "odd": float("nan")},
+                        curves={"envelope_sigma3_mpa": np.array([5.0, 10.0]),
+                                "envelope_sigma1_mpa": np.array([1 / 3, 2 / 3]),
+                                "c5_axial_stress_mpa": np.arange(1000.0)},
+                        checks={"force_balance": 1e-17}, warnings=["w"], wall_s=1.25, steps=7)
+    back = stored_result(json.loads(json.dumps(stored_record(result, {"a": 1}))))
+    assert back.summary["sigma1_peak_mpa"] == 0.1 + 0.2 and np.isnan(back.summary["odd"])
+    assert set(back.curves) == {"envelope_sigma3_mpa", "envelope_sigma1_mpa"}
+    assert back.curves["envelope_sigma1_mpa"].tolist() == [1 / 3, 2 / 3]
+    assert (back.checks, back.warnings, back.wall_s, back.steps) == ({"force_balance": 1e-17},
+                                                                     ["w"], 1.25, 7)
+    data = Programme(("ucs",), ()).spec_data("parallel_bond", STEP6, 2, "tiny")
+    one = dict(data, tests=data["tests"][:1])
+    from rocklab import __version__
+    from rocklab.jsonio import spec_sha256
+
+    key = spec_sha256({"rocklab": __version__, "spec": one})
+    with open(tmp_path / f"{key}.pkl", "wb") as fh:
+        pickle.dump(result, fh)
+    assert stored_test(one, tmp_path).summary["sigma1_peak_mpa"] == 0.1 + 0.2  # not run
