@@ -40,6 +40,18 @@ def material_from_spec(spec) -> tuple[Any, Any]:
     return info.obj.material(params), info
 
 
+def material3d_from_spec(spec) -> Any:
+    """The 3D form of the spec's contact model (:func:`rocklab.contact.law.model3d_of`) on the
+    same parameters, for a spec with 3D specimens; None for a 2D spec."""
+    from rocklab.contact.law import model3d_of
+    from rocklab.spec.models import is_3d
+
+    if not any(is_3d(s) for s in spec.specimens.values()):
+        return None
+    model3d = model3d_of(plugins.contact_models.get(spec.material.model))
+    return model3d.material(model3d.Params(**spec.material.model_dump(exclude={"model"})))
+
+
 def control_from_spec(spec) -> RunControl:
     r = spec.run
     return RunControl(damping=r.damping, timestep_safety=r.timestep_safety,
@@ -186,7 +198,7 @@ def _run_once(spec, progress, on_test_done, specimen_loader, workers: int) -> Ru
     t0 = time.perf_counter()
     material, _ = material_from_spec(spec)
     ctx = TestContext(dict(spec.specimens), material, control_from_spec(spec), spec.run.seed,
-                      progress or _NoProgress())
+                      progress or _NoProgress(), material3d=material3d_from_spec(spec))
     if specimen_loader is not None:
         ctx.specimen_loader = specimen_loader
     outcome = RunOutcome(spec)
@@ -277,7 +289,8 @@ def _run_unit(payload: dict):
     ctx = TestContext(payload["specimen_specs"], payload["material"], payload["control"],
                       payload["seed"], _QueueProgress(payload["queue"])
                       if payload["queue"] is not None else _NoProgress(),
-                      specimen_loader=lambda sspec: by_key[sspec.key()])
+                      specimen_loader=lambda sspec: by_key[sspec.key()],
+                      material3d=payload["material3d"])
     test = plugins.labtests.info(payload["test"]).obj()
     params = payload["params"]
     if payload["stage"] is None:
@@ -324,7 +337,8 @@ def _run_parallel(ctx: TestContext, jobs, workers: int, on_test_done) -> list[Te
             info, test, params = jobs[j]
             started.setdefault(j, time.perf_counter())
             payload = {"specimens": specimens, "specimen_specs": ctx.specimens,
-                       "material": ctx.material, "control": ctx.control, "seed": ctx.seed,
+                       "material": ctx.material, "material3d": ctx.material3d,
+                       "control": ctx.control, "seed": ctx.seed,
                        "queue": q, "test": info.name, "params": params, "stage": stage}
             futures[pool.submit(_run_unit, payload)] = u
         pending = set(futures)

@@ -10,6 +10,12 @@ import os
 # NUMBA_NUM_THREADS to a different value once the threads have been launched").
 os.environ["NUMBA_NUM_THREADS"] = "1"
 
+# rocklab before numpy: it pins numpy's and OpenBLAS's float kernels as they load
+# (rocklab.FLOAT_KERNELS_PINNED), so the test process computes as the CLI and the worker
+# processes it spawns do (with numpy first, a 3D triaxial in the test process and the same one
+# in a spawned worker differed in the last bits, and theta by 0.06 %)
+import rocklab  # noqa: E402,F401
+
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 from hypothesis import HealthCheck, settings  # noqa: E402

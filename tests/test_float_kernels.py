@@ -93,3 +93,17 @@ def test_provenance_names_the_float_kernels():
 
     prov = collect_provenance([])
     assert prov["numpy_simd"] and isinstance(prov["blas_coretype"], str)
+
+
+def test_the_test_process_runs_on_the_pinned_kernels():
+    """tests/conftest.py imports rocklab before numpy, so the tests compute as the CLI and the
+    worker processes they spawn do (rocklab.FLOAT_KERNELS_PINNED; False only where the host
+    has no AVX2 and FMA or ROCKLAB_FLOAT_KERNELS=native)."""
+    import os
+
+    import rocklab
+
+    if os.environ.get("ROCKLAB_FLOAT_KERNELS", "").lower() == "native" \
+            or not rocklab._cpu_has_avx2_fma():
+        pytest.skip("nothing to pin on this host")
+    assert rocklab.FLOAT_KERNELS_PINNED

@@ -145,7 +145,7 @@ def run(
     check_output_dir(out_dir)
 
     from rocklab.engine.model import EngineInstability, ParameterError
-    from rocklab.genesis.specimen import get_specimen
+    from rocklab.labtests.base import load_specimen
     from rocklab.results.store import RunWriter
     from rocklab.results.store import write_summary_json
     from rocklab.runner import comparison_table, default_workers, run_provenance, run_spec
@@ -169,10 +169,10 @@ def run(
         name = names.get(sspec.key(), sspec.key())
         if not quiet and name not in stored:
             lines.specimen(name)
-        specimen = get_specimen(sspec)
+        specimen = load_specimen(sspec)
         if name not in stored:
             writer.add_specimen(name, specimen.info, specimen.x, specimen.y, specimen.radius,
-                                specimen.bond_pairs)
+                                specimen.bond_pairs, getattr(specimen, "z", None))
             stored.add(name)
         return specimen
 

@@ -60,6 +60,7 @@ class WeibullParams(ParallelBondParams):
 
 
 class MicrocrackModel(ParallelBondModel):
+    model3d = None  # 2D only so far
     name = "pb_microcracks"
     Params = MicrocrackParams
     description = ("parallel bond + open microcracks (unbonded pairs with an initial aperture): "
@@ -68,6 +69,7 @@ class MicrocrackModel(ParallelBondModel):
 
 
 class RollingModel(ParallelBondModel):
+    model3d = None  # 2D only so far
     name = "pb_rolling"
     Params = RollingParams
     description = ("parallel bond + PFC rrlinear rolling resistance on the linear part: grain "
@@ -76,6 +78,7 @@ class RollingModel(ParallelBondModel):
 
 
 class WeibullModel(ParallelBondModel):
+    model3d = None  # 2D only so far
     name = "pb_weibull"
     Params = WeibullParams
     description = "parallel bond with Weibull-distributed bond strengths: heterogeneity"

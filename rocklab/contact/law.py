@@ -326,6 +326,20 @@ class ContactArrays(NamedTuple):
 Hook = Callable[..., Any]
 
 
+def model3d_of(plugin):
+    """The 3D form of a contact-model plugin: the object its ``model3d`` names
+    (``"module:attribute"``, as an entry point does), or None where it has none (a plugin
+    without the attribute is 2D only). A spec with 3D specimens runs the 3D form on the same
+    parameters (issue 31 item 3)."""
+    import importlib
+
+    ref = getattr(plugin, "model3d", None)
+    if not ref:
+        return None
+    module, _, attr = ref.partition(":")
+    return getattr(importlib.import_module(module), attr)
+
+
 class UnbondedContactModel:
     """The Python-side hooks of a contact model without bonds, as defaults for its plugin.
 

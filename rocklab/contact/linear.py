@@ -234,6 +234,8 @@ class LinearModel(UnbondedContactModel):
 
     name = "linear"
     Params = LinearParams
+    #: the plugin of the same model on spheres (:func:`rocklab.contact.law.model3d_of`)
+    model3d = "rocklab.contact.linear3d:MODEL"
     description = "PFC linear contact: k_n = A E*/L, k_s = k_n/kappa, no tension, Coulomb friction"
 
     def material(self, params: LinearParams) -> ContactMaterial:

@@ -218,8 +218,8 @@ class Linear3Params(LinearParams):
 
 
 class Linear3Model(UnbondedContactModel):
-    """The plugin object of ``linear3d`` (unbonded spheres). Not registered as an entry point
-    yet: the specs and lab tests that would select it are 2D (issue 31, items 2-3)."""
+    """The plugin object of ``linear3d`` (unbonded spheres): the 3D form of ``linear`` (its
+    ``model3d``), which a spec with 3D specimens runs; not an entry point of its own."""
 
     name = "linear3d"
     Params = Linear3Params

@@ -330,6 +330,9 @@ class ParallelBondModel:
     #: plugin's differ: :class:`rocklab.contact.parallel_bond3d.ParallelBond3Model`)
     linear_part = _linear
     bond_normal_column = F_BFN
+    #: the plugin of the same model on spheres, which a spec with 3D specimens runs
+    #: (:func:`rocklab.contact.law.model3d_of`)
+    model3d = "rocklab.contact.parallel_bond3d:MODEL"
 
     def material(self, params: ParallelBondParams) -> ContactMaterial:
         return material_si(

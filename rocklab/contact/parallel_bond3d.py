@@ -256,13 +256,14 @@ class ParallelBond3Params(ParallelBondParams):
 
 
 class ParallelBond3Model(ParallelBondModel):
-    """The plugin object of ``parallel_bond3d`` (linear + linear parallel bond, spheres). Not
-    registered as an entry point yet: the specs and lab tests that would select it are 2D
-    (issue 31, items 2-3). The 2D plugin's ``validate``, ``bond_summary``, ``max_breaks`` and
+    """The plugin object of ``parallel_bond3d`` (linear + linear parallel bond, spheres): the
+    3D form of ``parallel_bond`` (its ``model3d``), which a spec with 3D specimens runs; not an
+    entry point of its own. The 2D plugin's ``validate``, ``bond_summary``, ``max_breaks`` and
     ``normal_forces``, on the 3D rows."""
 
     name = "parallel_bond3d"
     Params = ParallelBond3Params
+    model3d = None  # it is the 3D form
     linear_part = _linear
     bond_normal_column = F_BFN
     description = ("PFC3D linearpbond: linear sphere contact in parallel with a disk-shaped "

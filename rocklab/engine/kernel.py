@@ -71,6 +71,11 @@ from rocklab.contact.law import Pair
 # it from the cache gave other numbers for one spec and seed (main job Brazilian, packing 1:
 # 91,750 steps / TS 8.0036 MPa against 61,000 / 7.9862); tests/engine/test_kernel_cache.py
 FASTMATH = {"nsz", "arcp", "afn", "reassoc"}
+# the 3D loop (rocklab.engine.kernel3d_template) also without 'reassoc': with it, the process
+# that compiled the 3D loop and one that loaded it gave other numbers (a 752-sphere cylinder's
+# UCS, parallel bond, seed 1, 2026-12-25: 63.13 MPa compiled, 61.81 MPa loaded; without it
+# 53.14 MPa both; 'afn' alone changed nothing); tests/engine/test_kernel_cache.py
+FASTMATH_3D = FASTMATH - {"reassoc"}
 
 OK = 0
 NEED_GROW = 1

@@ -28,7 +28,7 @@ from rocklab.engine.kernel import (
     C_REQUIRED_CAPACITY,
     C_REQUIRED_WALL_CAPACITY,
     C_STEP,
-    FASTMATH,
+    FASTMATH_3D,
     NEED_GROW,
     OK,
     T_DT,
@@ -215,7 +215,7 @@ def critical_timestep(P, C, nc, WC, nwc, eprm, lprm):
 
 
 # _nrt=False: no reference counting in the contact loop (see the 2D template's note)
-@njit(cache=True, fastmath=FASTMATH, error_model="numpy", _nrt=False)
+@njit(cache=True, fastmath=FASTMATH_3D, error_model="numpy", _nrt=False)
 def ball_contacts(nc, nev, step, time, dt, P, C, EV, lprm):
     """Add the ball-ball contact forces and moments of one step to ``P.f*, P.m*``; the law logs
     its breaks into ``EV``; returns the event count. The kinematics are the engine's
@@ -263,7 +263,7 @@ def ball_contacts(nc, nev, step, time, dt, P, C, EV, lprm):
     return nev
 
 
-@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+@njit(cache=True, fastmath=FASTMATH_3D, error_model="numpy")
 def wall_forces(P, W, WC, nwc, wall_emod_pa, wall_k):
     """Frictionless sphere-plane forces ``pi R E_w u`` along the wall normal; each wall's force
     (on it), contact count and stiffness sum ``wall_k`` (for its servo) are summed."""
@@ -286,7 +286,7 @@ def wall_forces(P, W, WC, nwc, wall_emod_pa, wall_k):
         wall_k[q] += kw
 
 
-@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+@njit(cache=True, fastmath=FASTMATH_3D, error_model="numpy")
 def integrate(P, REF, dt, dt_mass, dt_inertia, alpha, vlim2, half_skin2):
     """Leap-frog with local damping on the six degrees of freedom (:mod:`rocklab.engine.kernel3d`,
     Motion), the fixed ones kept (``P.fixed`` bits 1, 2, 4: velocity x, y, z; 8, 16, 32: spin),
@@ -376,7 +376,7 @@ def move_walls(W, wall_k, REF, dt, half_skin2):
     return nfar
 
 
-@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+@njit(cache=True, fastmath=FASTMATH_3D, error_model="numpy")
 def advance(nsteps, P, W, C, WC, REF, EV, BOOK, eprm, lprm):
     """Advance the 3D model ``nsteps`` steps (:mod:`rocklab.engine.kernel3d`, formulation).
 

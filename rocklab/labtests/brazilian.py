@@ -9,6 +9,7 @@ import math
 import time
 from typing import ClassVar
 
+from rocklab.labtests import form3d
 from rocklab.labtests.base import (
     LabTestParams,
     TestContext,
@@ -31,11 +32,16 @@ class BrazilianTest:
     name: ClassVar[str] = "brazilian"
     Params: ClassVar = BrazilianParams
     shape: ClassVar[str] = "disk"
+    #: the 3D form's specimen, and the parameters it refuses (:mod:`rocklab.labtests.form3d`)
+    shape3d: ClassVar[str] = "disk3d"
+    two_d_only: ClassVar[tuple[str, ...]] = form3d.TWO_D_ONLY
     outputs: ClassVar[tuple[str, ...]] = ("tensile_strength_mpa", "peak_load_kn_per_m",
                                            "n_cracks_tensile", "n_cracks_shear")
     produces: ClassVar[dict[str, str]] = {"tensile_strength_mpa": "tensile_strength_mpa"}
 
     def run(self, ctx: TestContext, params: BrazilianParams) -> TestResult:
+        if form3d.is_3d(ctx, params.specimen):
+            return form3d.brazilian(ctx, params)
         t0 = time.perf_counter()
         model, specimen = between_platens(ctx, params.specimen)
         diameter = specimen.width_m

@@ -18,6 +18,7 @@ from pydantic import Field, field_validator
 
 from rocklab.mechanics import hoek_brown_fit, mohr_coulomb_fit
 from rocklab.engine.state import Walls
+from rocklab.labtests import form3d
 from rocklab.labtests.base import (
     LabTestParams,
     TestContext,
@@ -67,6 +68,9 @@ class TriaxialTest:
     name: ClassVar[str] = "triaxial"
     Params: ClassVar = TriaxialParams
     shape: ClassVar[str] = "rectangle"
+    #: the 3D form's specimen, and the parameters it refuses (:mod:`rocklab.labtests.form3d`)
+    shape3d: ClassVar[str] = "cylinder"
+    two_d_only: ClassVar[tuple[str, ...]] = form3d.TWO_D_ONLY
     outputs: ClassVar[tuple[str, ...]] = ("friction_angle_deg", "cohesion_mpa", "mc_slope_k",
                                            "mc_intercept_mpa", "hb_sigma_ci_mpa", "hb_m_i")
     # theta and C of the confined peaks alone; with envelope_points the runner refits them
@@ -96,6 +100,8 @@ class TriaxialTest:
 
     def run_stage(self, ctx: TestContext, params: TriaxialParams, sigma3: float) -> dict:
         """Confine and load one fresh model at ``sigma3`` MPa (plain, picklable values)."""
+        if form3d.is_3d(ctx, params.specimen):
+            return form3d.triaxial_stage(ctx, params, sigma3)
         record, fr, model, spec_info = self._stage(ctx, params, sigma3)
         return {"sigma3_mpa": float(sigma3), "record": record, "frames": fr,
                 "cracks": {n: v for n, v in model.cracks.as_arrays().items()},
@@ -103,6 +109,13 @@ class TriaxialTest:
 
     def combine(self, params: TriaxialParams, parts: list[dict], started_s: float) -> TestResult:
         """The :class:`TestResult` from the stages of :meth:`stages`, in their order."""
+        if parts and "stage3d" in parts[0]:
+            curves, summary, peaks, steps, info = form3d.triaxial_parts(parts)
+            warnings: list[str] = []
+            self._envelope(params, peaks, curves, summary, warnings)
+            return TestResult(self.name, {**params.model_dump(), "dimension": 3}, curves,
+                              summary, {}, {}, warnings, [], info,
+                              time.perf_counter() - started_s, steps)
         curves: dict[str, np.ndarray] = {}
         summary: dict[str, float] = {}
         checks: dict[str, float] = {}
@@ -135,6 +148,14 @@ class TriaxialTest:
             frames += fr
             cracks = part["cracks"]  # last stage's log
             steps += part["steps"]
+        self._envelope(params, peaks, curves, summary, warnings)
+        return TestResult(self.name, params.model_dump(), curves, summary, cracks, checks,
+                          warnings, frames, info, time.perf_counter() - started_s, steps)
+
+    def _envelope(self, params: TriaxialParams, peaks: list[float], curves: dict,
+                  summary: dict, warnings: list[str]) -> None:
+        """The envelope points and the Mohr-Coulomb and Hoek-Brown fits of the confined
+        ``peaks`` [MPa], into ``curves``, ``summary`` and ``warnings`` (2D and 3D alike)."""
         s3 = np.asarray(params.confining_mpa, dtype=float)
         s1 = np.asarray(peaks)
         curves["envelope_sigma3_mpa"] = s3
@@ -154,8 +175,6 @@ class TriaxialTest:
             for k in self.outputs:
                 summary[k] = math.nan
             warnings.append("one confinement only: no envelope (theta, C) can be fitted")
-        return TestResult(self.name, params.model_dump(), curves, summary, cracks, checks,
-                          warnings, frames, info, time.perf_counter() - started_s, steps)
 
     def _stage(self, ctx: TestContext, params: TriaxialParams, sigma3_mpa: float):
         model, specimen = ctx.model(params.specimen)

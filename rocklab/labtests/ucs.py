@@ -30,6 +30,7 @@ from typing import ClassVar, Literal
 
 from pydantic import Field
 
+from rocklab.labtests import form3d
 from rocklab.labtests.base import (
     LabTestParams,
     TestContext,
@@ -64,6 +65,9 @@ class UCSTest:
     name: ClassVar[str] = "ucs"
     Params: ClassVar = UCSParams
     shape: ClassVar[str] = "rectangle"
+    #: the 3D form's specimen, and the parameters it refuses (:mod:`rocklab.labtests.form3d`)
+    shape3d: ClassVar[str] = "cylinder"
+    two_d_only: ClassVar[tuple[str, ...]] = form3d.TWO_D_ONLY + ("poisson_from",)
     outputs: ClassVar[tuple[str, ...]] = (
         "ucs_mpa", "young_gpa", "poisson", "tangent_young_gpa", "secant_young_gpa",
         "tangent_poisson", "poisson_circle", "poisson_gauges", "peak_axial_strain",
@@ -74,6 +78,8 @@ class UCSTest:
     # declared outputs: below 10 cracks they are NaN (no pattern to measure)
 
     def run(self, ctx: TestContext, params: UCSParams) -> TestResult:
+        if form3d.is_3d(ctx, params.specimen):
+            return form3d.ucs(ctx, params)
         t0 = time.perf_counter()
         model, specimen = between_platens(ctx, params.specimen)
         width = specimen.width_m

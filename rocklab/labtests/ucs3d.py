@@ -24,7 +24,8 @@ platens and reads ``TS = 2 P / (pi D t)``.
 The triaxial (:func:`run_triaxial3`) confines the cylinder with a servoed boundary of planar
 facets (fistPkg's servoed cylindrical wall, faceted) and loads it axially at each confinement.
 
-Not registered lab-test plugins yet: specs cannot name 3D shapes (issue 31 item 3).
+A spec runs them through the ``ucs``, ``brazilian`` and ``triaxial`` plugins by naming a 3D
+shape (:mod:`rocklab.labtests.form3d`).
 """
 from __future__ import annotations
 
@@ -280,56 +281,14 @@ def run_triaxial3(specimen: Specimen3, material, params: Triaxial3Params = Triax
         raise ValueError(f"run_triaxial3: a {specimen.spec.shape} specimen given, a cylinder "
                          "needed")
     t0 = time.perf_counter()
-    n = params.facets
-    tan = math.tan(math.pi / n)
     out: dict = {"sigma1_peak_mpa": [], "confining_mpa": list(params.confining_mpa)}
     total = 0
     for sigma3 in params.confining_mpa:
-        model = build_model3(specimen, material, control, seed, params.relax_steps)
-        cx, cy = add_lateral_facets(model, n)
-        walls = model.walls
-        target = sigma3 * 1e6
-
-        def cross_section(m: Model3D) -> float:
-            a = float(np.mean(_facet_apothems(m.walls, cx, cy)))
-            return n * a * a * tan
-
-        def update_areas(m: Model3D) -> None:
-            w = m.walls
-            a = float(np.mean(_facet_apothems(w, cx, cy)))
-            w.servo_area_m2[0:2] = n * a * a * tan
-            w.servo_area_m2[2:] = 2.0 * a * tan * float(w.pz[1] - w.pz[0])
-
-        walls.servo[:] = 1
-        walls.servo_target_pa[:] = target
-        walls.servo_gain[:] = params.servo_gain
-        walls.servo_vmax_m_s[:] = params.servo_max_velocity_m_s
-        def confine_chunk() -> np.ndarray:
-            update_areas(model)
-            model.advance(params.chunk_steps, record_walls=True)
-            return _wall_stresses_pa(model, slice(None))
-
-        done, sig, settled = servo_to_confinement(
-            confine_chunk, target, params.confinement_tolerance, params.chunk_steps,
-            params.max_confinement_steps)
-        if not settled:
-            raise RuntimeError(f"triaxial3: confinement {sigma3} MPa not reached within "
-                               f"{params.max_confinement_steps} steps (stresses "
-                               f"{np.round(sig / 1e6, 3)} MPa)")
-        walls.servo[0:2] = 0  # stage 2: the platens are driven, the facets keep sigma_3
-
-        def lateral_stress(m: Model3D) -> dict:
-            if len(m.last_wall_history) == 0:
-                return {"lateral_stress_mpa": sigma3}
-            return {"lateral_stress_mpa": float(np.mean(_wall_stresses_pa(m, slice(2, None))))
-                    / 1e6}
-
-        stage = load_between_platens3(model, "z", params, cross_section, lateral_stress,
-                                      servo_update=update_areas, stress_offset_mpa=sigma3)
+        stage = triaxial3_stage(specimen, material, params, sigma3, control, seed)
         prefix = f"c{sigma3:g}_"
         out["sigma1_peak_mpa"].append(float(np.max(stage["axial_stress_mpa"])))
-        out.update({prefix + k: v for k, v in stage.items()})
-        total += done + stage["steps"]
+        out.update({prefix + k: v for k, v in stage.items() if k != "confinement_steps"})
+        total += stage["confinement_steps"] + stage["steps"]
     if len(params.confining_mpa) >= 2:
         mc = mohr_coulomb_fit(params.confining_mpa, out["sigma1_peak_mpa"])
         out["friction_angle_deg"] = float(mc["friction_angle_deg"])
@@ -337,3 +296,57 @@ def run_triaxial3(specimen: Specimen3, material, params: Triaxial3Params = Triax
     out["steps"] = total
     out["wall_s"] = time.perf_counter() - t0
     return out
+
+
+def triaxial3_stage(specimen: Specimen3, material, params: Triaxial3Params, sigma3: float,
+                    control: RunControl | None = None, seed: int = 0) -> dict:
+    """One confinement of :func:`run_triaxial3` on a fresh bonded model: stage 1 (every wall
+    servoed to ``sigma3`` MPa), stage 2 (the platens driven, the facets keeping it). Returns the
+    columns of :func:`load_between_platens3` (with ``lateral_stress_mpa``), its ``steps`` and
+    ``n_cracks``, and ``confinement_steps`` (stage 1's)."""
+    n = params.facets
+    tan = math.tan(math.pi / n)
+    model = build_model3(specimen, material, control, seed, params.relax_steps)
+    cx, cy = add_lateral_facets(model, n)
+    walls = model.walls
+    target = sigma3 * 1e6
+
+    def cross_section(m: Model3D) -> float:
+        a = float(np.mean(_facet_apothems(m.walls, cx, cy)))
+        return n * a * a * tan
+
+    def update_areas(m: Model3D) -> None:
+        w = m.walls
+        a = float(np.mean(_facet_apothems(w, cx, cy)))
+        w.servo_area_m2[0:2] = n * a * a * tan
+        w.servo_area_m2[2:] = 2.0 * a * tan * float(w.pz[1] - w.pz[0])
+
+    walls.servo[:] = 1
+    walls.servo_target_pa[:] = target
+    walls.servo_gain[:] = params.servo_gain
+    walls.servo_vmax_m_s[:] = params.servo_max_velocity_m_s
+
+    def confine_chunk() -> np.ndarray:
+        update_areas(model)
+        model.advance(params.chunk_steps, record_walls=True)
+        return _wall_stresses_pa(model, slice(None))
+
+    done, sig, settled = servo_to_confinement(
+        confine_chunk, target, params.confinement_tolerance, params.chunk_steps,
+        params.max_confinement_steps)
+    if not settled:
+        raise RuntimeError(f"triaxial3: confinement {sigma3} MPa not reached within "
+                           f"{params.max_confinement_steps} steps (stresses "
+                           f"{np.round(sig / 1e6, 3)} MPa)")
+    walls.servo[0:2] = 0  # stage 2: the platens are driven, the facets keep sigma_3
+
+    def lateral_stress(m: Model3D) -> dict:
+        if len(m.last_wall_history) == 0:
+            return {"lateral_stress_mpa": sigma3}
+        return {"lateral_stress_mpa": float(np.mean(_wall_stresses_pa(m, slice(2, None))))
+                / 1e6}
+
+    stage = load_between_platens3(model, "z", params, cross_section, lateral_stress,
+                                  servo_update=update_areas, stress_offset_mpa=sigma3)
+    stage["confinement_steps"] = int(done)
+    return stage

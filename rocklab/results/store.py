@@ -481,14 +481,17 @@ class RunWriter:
                                for p in self.provenance.get("plugins", [])]
         _str_dataset(g, "versions_json", _json_dumps(versions))
 
-    def add_specimen(self, name: str, info: dict, x, y, radius, bond_pairs) -> None:
-        """Store a specimen's geometry (SI) and its genesis info."""
+    def add_specimen(self, name: str, info: dict, x, y, radius, bond_pairs, z=None) -> None:
+        """Store a specimen's geometry (SI) and its genesis info; ``z`` for a 3D specimen's
+        spheres."""
         g = self._file()["specimens"].create_group(_safe_name(name), track_order=True)
         _mark(g, "specimen")
         g.attrs["name"] = str(name)
         _put_attrs(g.create_group("info", track_order=True), dict(info or {}))
         _array_dataset(g, "x", np.asarray(x, dtype=np.float64), "m")
         _array_dataset(g, "y", np.asarray(y, dtype=np.float64), "m")
+        if z is not None:
+            _array_dataset(g, "z", np.asarray(z, dtype=np.float64), "m")
         _array_dataset(g, "radius", np.asarray(radius, dtype=np.float64), "m")
         bp = np.asarray(bond_pairs, dtype=np.int64).reshape(-1, 2)
         _array_dataset(g, "bond_pairs", bp, "1")

@@ -361,6 +361,10 @@ def load_yaml(path: str | os.PathLike[str]) -> tuple[Any, LineMap]:
 # --------------------------------------------------------------------------------------------
 # validation
 # --------------------------------------------------------------------------------------------
+#: union tags left out of error paths (the run spec's specimen union: 2D or 3D by shape)
+HIDDEN_TAGS = ("<2d>", "<3d>")
+
+
 def format_path(loc: Iterable[str | int]) -> str:
     """Render a location as ``a.b[1].c``.
 
@@ -735,6 +739,10 @@ def _issues(model_cls: Any, data: Any, file: str, linemap: LineMap, errors: list
     # ``loc + (member,)``. Merge those that share a data path into one line.
     groups: dict[tuple, list[dict]] = {}
     order: list[tuple] = []
+    # the run spec's specimen union tags (rocklab.spec.models.SPECIMEN_TAGS) are not data and
+    # say nothing the shape does not: out of every path, as if the union were one model
+    errors = [dict(e, loc=tuple(el for el in e.get("loc", ()) if el not in HIDDEN_TAGS))
+              for e in errors]
     for err in errors:
         loc = tuple(err.get("loc", ()))
         dpath, is_data = _data_walk(data, loc)

@@ -27,10 +27,11 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated, Any, Literal, Optional, Union
 
-from pydantic import BaseModel, ConfigDict, Field, create_model, model_validator
+from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, create_model, model_validator
 
 from rocklab import plugins
 from rocklab.genesis.specimen import SpecimenSpec
+from rocklab.genesis.specimen3d import Specimen3Spec
 from rocklab.jsonio import spec_sha256
 from rocklab.spec.loader import SpecError, SpecIssue, load_yaml, validate
 
@@ -41,22 +42,58 @@ MAX_PARTICLES = 2_000_000
 """Most particles a specimen may need (about 1 GB of engine state); beyond is a typo."""
 
 
-def estimated_particles(s: SpecimenSpec) -> float:
-    """Particles a specimen needs: solid area over the mean particle area."""
+#: the specimen shapes of the 3D engine (:class:`rocklab.genesis.specimen3d.Specimen3Spec`); a
+#: spec selects 3D by naming one of them (issue 31 item 3)
+SHAPES_3D = ("cylinder", "prism", "disk3d")
+
+#: the tags of the specimen union (:data:`AnySpecimen`): not data, left out of error paths
+#: (:func:`rocklab.spec.loader.format_path`)
+SPECIMEN_TAGS = ("<2d>", "<3d>")
+
+
+def _specimen_dimension(value: Any) -> str:
+    shape = value.get("shape", "rectangle") if isinstance(value, dict) \
+        else getattr(value, "shape", "rectangle")
+    return SPECIMEN_TAGS[1] if shape in SHAPES_3D else SPECIMEN_TAGS[0]
+
+
+#: a specimen of either engine: the 2D :class:`SpecimenSpec` (rectangle, disk; the default) or
+#: the 3D :class:`Specimen3Spec` (cylinder, prism, disk3d), chosen by ``shape``
+AnySpecimen = Annotated[Union[Annotated[SpecimenSpec, Tag(SPECIMEN_TAGS[0])],
+                              Annotated[Specimen3Spec, Tag(SPECIMEN_TAGS[1])]],
+                        Discriminator(_specimen_dimension)]
+
+
+def is_3d(specimen: Any) -> bool:
+    """Whether a specimen spec is one of the 3D engine's."""
+    return isinstance(specimen, Specimen3Spec)
+
+
+def estimated_particles(s: SpecimenSpec | Specimen3Spec) -> float:
+    """Particles (disks or spheres) a specimen needs: solid area over the mean disk's area in
+    2D, solid volume over the mean sphere's volume in 3D."""
     import math
 
+    r_mean_mm = s.r_min_mm * (1 + s.r_ratio) / 2
+    if is_3d(s):
+        sizes = s.sizes_mm()
+        if s.shape == "prism":
+            volume_mm3 = sizes[0] * sizes[1] * sizes[2]
+        else:
+            volume_mm3 = math.pi * sizes[0] ** 2 / 4 * sizes[1]
+        return volume_mm3 * (1 - s.porosity) / (4.0 / 3.0 * math.pi * r_mean_mm**3)
     if s.shape == "rectangle":
         area_mm2 = (s.length_mm or 0.0) * (s.width_mm or 0.0)
     else:
         area_mm2 = math.pi * (s.diameter_mm or 0.0) * (s.diameter_mm or 0.0) / 4
-    r_mean_mm = s.r_min_mm * (1 + s.r_ratio) / 2
     return area_mm2 * (1 - s.porosity) / (math.pi * r_mean_mm**2)
 
 
-def _check_specimen_size(name: str, s: SpecimenSpec) -> None:
+def _check_specimen_size(name: str, s: SpecimenSpec | Specimen3Spec) -> None:
     n = estimated_particles(s)
     if n > MAX_PARTICLES:
-        size = "length_mm" if s.shape == "rectangle" else "diameter_mm"
+        size = "length_mm" if s.shape in ("rectangle", "cylinder", "prism") and s.length_mm \
+            else "width_mm" if s.shape == "prism" else "diameter_mm"
         raise ValueError(
             f"specimens.{name}.{size}: the specimen would need about {n:.3g} particles of "
             f"r_min_mm {s.r_min_mm:g}; at most {MAX_PARTICLES} are allowed (got {size} "
@@ -129,12 +166,24 @@ def build_run_model() -> type[BaseModel]:
                     raise ValueError(
                         f"tests[{k}].{t.test}.specimen: unknown specimen {t.specimen!r}; "
                         f"defined: {', '.join(self.specimens) or '(none)'}")
-                shape = getattr(plugins.labtests.get(t.test), "shape", None)
-                have = self.specimens[t.specimen].shape
+                test = plugins.labtests.get(t.test)
+                specimen = self.specimens[t.specimen]
+                have = specimen.shape
+                # the test's shape in the specimen's engine (a plugin without shape3d: 2D only)
+                shape = getattr(test, "shape3d" if is_3d(specimen) else "shape", None)
+                if is_3d(specimen) and shape is None and getattr(test, "shape", None):
+                    raise ValueError(
+                        f"tests[{k}].{t.test}.specimen: the {t.test} test has no 3D form yet, "
+                        f"{t.specimen!r} is a {have}")
                 if shape and have != shape:
+                    where = " in 3D" if is_3d(specimen) else ""
                     raise ValueError(
                         f"tests[{k}].{t.test}.specimen: the {t.test} test needs a {shape} "
-                        f"specimen, {t.specimen!r} is a {have}")
+                        f"specimen{where}, {t.specimen!r} is a {have}")
+                if is_3d(specimen):
+                    _check_3d_test(k, t, test, have)
+            if any(is_3d(s) for s in self.specimens.values()):
+                _check_3d_material(self.material, self.specimens)
             return self
 
     return create_model(
@@ -144,12 +193,47 @@ def build_run_model() -> type[BaseModel]:
         schema_version=(Literal[1], 1),
         name=(str, Field(pattern=r"^[A-Za-z0-9_.-]+$")),
         description=(str, ""),
-        specimens=(dict[str, SpecimenSpec], ...),
+        specimens=(dict[str, AnySpecimen], ...),
         material=(mat_union, ...),
         tests=(list[test_union], Field(min_length=1)),
         run=(RunOptions, RunOptions()),
         measured=(MeasuredRef | None, None),
     )
+
+
+def _check_3d_test(k: int, entry: BaseModel, test: Any, shape: str) -> None:
+    """A test on a 3D specimen: none of its 2D-only parameters set (``two_d_only``, those the
+    3D procedure has no use for, :mod:`rocklab.labtests.ucs3d`)."""
+    for field in getattr(test, "two_d_only", ()):
+        if field in entry.model_fields_set:
+            raise ValueError(
+                f"tests[{k}].{entry.test}.{field}: not available on a 3D specimen "
+                f"({entry.specimen!r} is a {shape}); remove it (got "
+                f"{getattr(entry, field)!r})")
+
+
+def _check_3d_material(material: BaseModel, specimens: dict) -> None:
+    """A spec with 3D specimens: its contact model has a 3D form (``model3d``), its
+    parameters valid there, and no 2D specimen beside them (one material, one engine)."""
+    info = plugins.contact_models.info(material.model)
+    flat = [n for n, s in specimens.items() if not is_3d(s)]
+    solid = [n for n, s in specimens.items() if is_3d(s)]
+    if flat:
+        raise ValueError(
+            f"specimens.{flat[0]}: a {specimens[flat[0]].shape} (2D) beside the 3D specimen "
+            f"{solid[0]!r} ({specimens[solid[0]].shape}); a spec runs one engine: make every "
+            "specimen 2D (rectangle, disk) or 3D (cylinder, prism, disk3d)")
+    from rocklab.contact.law import model3d_of
+
+    model3d = model3d_of(info.obj)
+    if model3d is None:
+        have = [n for n in plugins.contact_models.names()
+                if model3d_of(plugins.contact_models.get(n)) is not None]
+        raise ValueError(
+            f"material.model: {material.model!r} has no 3D form yet, and specimen "
+            f"{solid[0]!r} is a {specimens[solid[0]].shape}; 3D contact models: "
+            f"{', '.join(have) or '(none)'}")
+    model3d.Params(**material.model_dump(exclude={"model"}))  # its own 3D limits
 
 
 def run_schema() -> dict:

@@ -86,3 +86,44 @@ def test_a_loaded_loop_and_another_cpu_target_give_the_numbers_of_the_compiled_o
                                   ROCKLAB_KERNEL_DIR=str(tmp_path / "kernels_generic"),
                                   NUMBA_CACHE_DIR=str(tmp_path / "numba_generic")))
     assert generic == compiled
+
+
+SCRIPT3 = r'''
+import hashlib, sys
+from rocklab.contact.parallel_bond3d import MODEL
+from rocklab.genesis.specimen3d import Specimen3Spec, generate_specimen3
+from rocklab.labtests.ucs3d import UCS3Params, run_brazilian3
+
+material = MODEL.material(MODEL.Params(
+    emod_gpa=20.0, kratio=2.0, pb_emod_gpa=20.0, pb_kratio=2.0, pb_tensile_mpa=30.0,
+    strength_ratio=1.5, friction=0.5, pb_friction_angle_deg=30.0, pb_radius_multiplier=1.0))
+specimen = generate_specimen3(Specimen3Spec(shape="disk3d", diameter_mm=8,
+                                            installation_gap_ratio=0.1, seed=1))
+out = run_brazilian3(specimen, material, UCS3Params(), seed=1)
+print("packing", hashlib.sha256(specimen.x.tobytes() + specimen.z.tobytes()).hexdigest())
+print("steps", out["steps"])
+print("ts", repr(out["tensile_strength_mpa"]))
+print("cracks", out["n_cracks"])
+'''
+
+
+def test_the_3d_loop_loaded_gives_the_numbers_of_the_compiled_one(tmp_path):
+    """The 3D loop (rocklab.engine.kernel3d_template) compiled in one process and loaded from
+    the caches in the next must give the same bits: genesis of an 8 mm disk3d (linear law) and
+    its Brazilian (parallel bond). With the fastmath flag 'reassoc' in the 3D loop they did not
+    (2026-12-25: the Brazilian's TS 9.9004 MPa compiled, 9.8996 MPa loaded, and a cylinder's UCS
+    63.13 against 61.81 MPa); rocklab.engine.kernel.FASTMATH_3D leaves it out."""
+    env = dict(os.environ, ROCKLAB_KERNEL_DIR=str(tmp_path / "kernels"),
+               NUMBA_CACHE_DIR=str(tmp_path / "numba"), PYTHONPATH=str(ROOT))
+
+    def run() -> str:
+        out = subprocess.run([sys.executable, "-c", SCRIPT3], env=env, cwd=ROOT,
+                             capture_output=True, text=True, timeout=1800)
+        assert out.returncode == 0, out.stderr[-3000:]
+        return out.stdout
+
+    compiled = run()
+    assert sorted((tmp_path / "numba").rglob("*.nbi")), "the first process cached nothing"
+    loaded = run()
+    assert "steps" in compiled and "ts " in compiled
+    assert loaded == compiled

@@ -49,15 +49,16 @@ def test_the_curve_rises_to_a_peak_and_the_post_peak_rule_stops_it(runs):
     # the specimen bulges: lateral strain (compression positive) falls below zero while loaded
     assert np.all(lat[1:k + 1] < 0)
     # nu of a bonded sphere model lies below its 3D ceiling of 1/4 (Zhao et al., IJNAMG 2018);
-    # measured 0.164 (seed 1) and 0.170 (seed 2)
+    # measured 0.179 (seed 1) and 0.169 (seed 2) (2026-12-25, the 3D loop without 'reassoc')
     assert 0.0 < r["poisson"] < 0.25
 
 
 @pytest.mark.slow
 def test_modulus_scales_with_both_moduli(runs):
     # as in 2D: doubling E_c and E_bar doubles every stiffness; measured on seeds 1 and 2
-    # (2026-12-25): initial modulus ratio 1.975 / 1.977 (2D bound 2 %), E at half the peak
-    # 1.979 / 1.978 (2D bound 5 %), UCS 1.028 / 1.008 (2D bound: the seed band, 20 %)
+    # (2026-12-25, the 3D loop without 'reassoc'): initial modulus ratio 1.981 / 1.979 (2D bound
+    # 2 %), E at half the peak 1.982 / 1.981 (2D bound 5 %), UCS 1.022 / 0.993 (2D bound: the
+    # seed band, 20 %)
     base, stiff = runs["base"], runs["stiff"]
     assert initial_modulus_gpa(stiff) / initial_modulus_gpa(base) == pytest.approx(2.0, rel=0.02)
     assert stiff["young_gpa"] / base["young_gpa"] == pytest.approx(2.0, rel=0.05)
@@ -66,8 +67,8 @@ def test_modulus_scales_with_both_moduli(runs):
 
 @pytest.mark.slow
 def test_strength_scales_with_bond_strength(runs):
-    # bond strengths x 1.5: UCS x 1.5 (measured 1.473 / 1.504 on seeds 1 / 2; the 2D bound,
-    # 6 %), E at half the peak unchanged (1.0085 / 1.0079; 2D bound 2 %)
+    # bond strengths x 1.5: UCS x 1.5 (measured 1.522 / 1.551 on seeds 1 / 2; the 2D bound,
+    # 6 %), E at half the peak unchanged (1.0078 / 1.0075; 2D bound 2 %)
     base, strong = runs["base"], runs["strong"]
     assert strong["ucs_mpa"] / base["ucs_mpa"] == pytest.approx(1.5, rel=0.06)
     assert strong["young_gpa"] / base["young_gpa"] == pytest.approx(1.0, rel=0.02)
@@ -97,8 +98,9 @@ def test_the_brazilian_strength_is_2p_over_pi_d_t_and_scales_with_the_bonds(braz
     assert r["tensile_strength_mpa"] == pytest.approx(2.0 * float(disk.max()) / np.pi, rel=1e-12)
     assert r["tensile_strength_mpa"] > 0 and r["n_cracks"] > 0
     assert disk[-1] < 0.7 * disk.max()  # stopped by the post-peak rule
-    # bond strengths x 1.5: TS x 1.5; measured 1.475 / 1.570 on seeds 1 / 2 of this 450-sphere
-    # disk (2026-12-25), inside the 6 % the 2D UCS scaling is held to
+    # bond strengths x 1.5: TS x 1.5; measured 1.468 / 1.514 on seeds 1 / 2 of this 450-sphere
+    # disk (2026-12-25, the 3D loop without 'reassoc'), inside the 6 % the 2D UCS scaling is
+    # held to
     ratio = brazilian["strong"]["tensile_strength_mpa"] / r["tensile_strength_mpa"]
     assert ratio == pytest.approx(1.5, rel=0.06)
 
@@ -118,8 +120,8 @@ def test_triaxial_peaks_rise_with_confinement_and_the_facets_hold_it(runs):
     r = run_triaxial3(specimen, PB3.material(PB3.Params(**BASE)),
                       Triaxial3Params(confining_mpa=(2.0, 10.0)))
     low, high = r["sigma1_peak_mpa"]
-    # measured 70.9 and 95.8 MPa (and 82.9 at 5 MPa: theta 30.5 deg, C 18.8 MPa over the three);
-    # the UCS of the same specimen is 47.9 MPa
+    # measured 71.7 and 97.0 MPa (and 81.5 at 5 MPa: theta 31.2 deg, C 18.5 MPa over the three);
+    # the UCS of the same specimen is 53.1 MPa (2026-12-25, the 3D loop without 'reassoc')
     assert high > low > runs["base"]["ucs_mpa"]
     assert 0.0 < r["friction_angle_deg"] < 90.0 and r["cohesion_mpa"] > 0.0
     for sigma3 in (2.0, 10.0):
