@@ -95,7 +95,9 @@ entries:
 - name: barun_auto
   status: fresh_only
   outputs: [validation/calibration/barun_auto/calibration.json]
-  raw: [rocklab/data/datasets/barun_dolomite/dataset.yaml]
+  # labtests/: one JSON record per finished lab test (rocklab calibrate --resume reads them)
+  raw: [rocklab/data/datasets/barun_dolomite/dataset.yaml,
+        validation/calibration/barun_auto/labtests]
   fresh:
     full:
       command: "rocklab calibrate rocklab/data/datasets/barun_dolomite --out {out} --model auto --fidelity tiny --verify dataset --workers 2"
