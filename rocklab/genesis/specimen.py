@@ -199,9 +199,14 @@ class SpecimenSpec(BaseModel):
         # the preset's name decides nothing the resolved fields do not: not part of the key
         # ... nor does disk_genesis of a rectangle
         exclude = {"genesis_preset"} | ({"disk_genesis"} if self.shape == "rectangle" else set())
-        blob = json.dumps({"v": GENESIS_VERSION, "code": genesis_fingerprint(),
-                           **self.model_dump(exclude=exclude)}, sort_keys=True)
-        return hashlib.sha256(blob.encode()).hexdigest()[:16]
+        return cache_key(GENESIS_VERSION, genesis_fingerprint(), self.model_dump(exclude=exclude))
+
+
+def cache_key(version: int, fingerprint: str, fields: dict) -> str:
+    """The cache key of a specimen (2D and 3D): the first 16 hex digits of the SHA-256 of the
+    canonical JSON of the genesis version, the code fingerprint and the spec's fields."""
+    blob = json.dumps({"v": version, "code": fingerprint, **fields}, sort_keys=True)
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
 @dataclass

@@ -31,7 +31,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from rocklab.genesis import packing3d as P3
 from rocklab.genesis.packing import Genesis
-from rocklab.genesis.specimen import (MAX_SIZE_MM, _code_only, cache_dir, cached,
+from rocklab.genesis.specimen import (MAX_SIZE_MM, _code_only, cache_dir, cache_key, cached,
                                       genesis_fingerprint, write_specimen_file)
 
 GENESIS3_VERSION = 1
@@ -127,9 +127,7 @@ class Specimen3Spec(BaseModel):
 
     def key(self) -> str:
         """Hash of the spec, :data:`GENESIS3_VERSION` and the genesis code: the cache key."""
-        blob = json.dumps({"v": GENESIS3_VERSION, "code": genesis3_fingerprint(),
-                           **self.model_dump()}, sort_keys=True)
-        return hashlib.sha256(blob.encode()).hexdigest()[:16]
+        return cache_key(GENESIS3_VERSION, genesis3_fingerprint(), self.model_dump())
 
 
 @dataclass

@@ -15,7 +15,8 @@ The result is a :class:`~rocklab.labtests.base.TestResult` like the 2D one, with
 summary keys for the properties the test ``produces`` (``ucs_mpa``, ``young_gpa``,
 ``poisson``; ``tensile_strength_mpa``; the confined peaks ``c<MPa>_sigma1_peak_mpa`` and the
 envelope points), so ``rocklab run``, ``summary.json`` and the comparison with a data set read
-a 3D run as a 2D one. ``params["dimension"]`` is 3. The 3D tests keep no frames and no crack
+a 3D run as a 2D one. ``params["dimension"]`` is 3 and ``params["contact_model_3d"]`` names the
+3D form of the material that ran. The 3D tests keep no frames and no crack
 log yet (their crack count is in the summary, ``n_cracks``).
 """
 from __future__ import annotations
@@ -46,9 +47,16 @@ def params3(params, cls):
     return cls(**shared)
 
 
+def params_record(params, ctx: TestContext) -> dict[str, Any]:
+    """A 3D result's ``params``: the plugin's, ``dimension`` 3 and ``contact_model_3d``, the name
+    of the 3D form that ran (``parallel_bond3d``, ``linear3d``)."""
+    return {**params.model_dump(), "dimension": 3,
+            "contact_model_3d": ctx.material3d.model}
+
+
 def _result(name: str, params, specimen, out: dict, curves: tuple[str, ...],
-            summary: dict[str, float], t0: float) -> TestResult:
-    return TestResult(name, {**params.model_dump(), "dimension": 3},
+            summary: dict[str, float], t0: float, ctx: TestContext) -> TestResult:
+    return TestResult(name, params_record(params, ctx),
                       {k: np.asarray(out[k], dtype=float) for k in curves}, summary,
                       specimen_info=dict(specimen.info), wall_s=time.perf_counter() - t0,
                       steps=int(out["steps"]))
@@ -65,7 +73,7 @@ def ucs(ctx: TestContext, params) -> TestResult:
                                           "tangent_young_gpa", "peak_axial_strain")}
     summary["n_cracks"] = float(out["n_cracks"])
     return _result("ucs", params, specimen, out,
-                   ("axial_strain", "axial_stress_mpa", "lateral_strain"), summary, t0)
+                   ("axial_strain", "axial_stress_mpa", "lateral_strain"), summary, t0, ctx)
 
 
 def brazilian(ctx: TestContext, params) -> TestResult:
@@ -82,7 +90,7 @@ def brazilian(ctx: TestContext, params) -> TestResult:
                "peak_axial_strain": float(out["axial_strain"][k]),
                "n_cracks": float(out["n_cracks"])}
     return _result("brazilian", params, specimen, out, ("axial_strain", "axial_stress_mpa"),
-                   summary, t0)
+                   summary, t0, ctx)
 
 
 def triaxial_stage(ctx: TestContext, params, sigma3: float) -> dict[str, Any]:
@@ -93,7 +101,8 @@ def triaxial_stage(ctx: TestContext, params, sigma3: float) -> dict[str, Any]:
     specimen = ctx.specimen(params.specimen)
     one = params3(params, Triaxial3Params).model_copy(update={"confining_mpa": (float(sigma3),)})
     stage = triaxial3_stage(specimen, ctx.material3d, one, float(sigma3), ctx.control, ctx.seed)
-    return {"sigma3_mpa": float(sigma3), "stage3d": stage, "specimen_info": dict(specimen.info)}
+    return {"sigma3_mpa": float(sigma3), "stage3d": stage, "specimen_info": dict(specimen.info),
+            "params": params_record(params, ctx)}
 
 
 def triaxial_parts(parts: list[dict]) -> tuple[dict, dict, list[float], int, dict]:

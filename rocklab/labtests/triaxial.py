@@ -113,7 +113,7 @@ class TriaxialTest:
             curves, summary, peaks, steps, info = form3d.triaxial_parts(parts)
             warnings: list[str] = []
             self._envelope(params, peaks, curves, summary, warnings)
-            return TestResult(self.name, {**params.model_dump(), "dimension": 3}, curves,
+            return TestResult(self.name, parts[0]["params"], curves,
                               summary, {}, {}, warnings, [], info,
                               time.perf_counter() - started_s, steps)
         curves: dict[str, np.ndarray] = {}

@@ -155,6 +155,7 @@ def test_rocklab_run_of_a_3d_spec_is_the_library_procedures_numbers(tmp_path, cl
         assert any("z" in f["specimens"][g] for g in groups)
         params = [json.loads(f["tests"][t]["params"][()]) for t in f["tests"]]
     assert [p["dimension"] for p in params] == [3, 3, 3]
+    assert {p["contact_model_3d"] for p in params} == {"parallel_bond3d"}
     serial = cli.invoke(app, ["run", str(path), "--out", str(tmp_path / "serial"),
                               "--workers", "1"])
     assert serial.exit_code == 0, serial.output
