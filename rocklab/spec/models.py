@@ -337,6 +337,11 @@ def spec_genesis(path: str | Path) -> dict[str, Any]:
         return {}
     specs = {}
     for name, body in specimens.items():
+        if isinstance(body, dict) and body.get("shape") in SHAPES_3D:
+            raise SpecError(file, linemap.nearest(("specimens", name, "shape")),
+                            f"specimens.{name}.shape",
+                            f"= {body['shape']!r}: a 3D specimen; a calibration or a diagnosis "
+                            "runs the 2D lab programme only so far (issue 31)")
         try:
             specs[name] = SpecimenSpec(**body)
         except Exception as exc:  # the spec loader gives the full message; keep it short here

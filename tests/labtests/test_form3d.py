@@ -118,8 +118,8 @@ def test_a_bad_3d_size_names_its_field_without_the_union_tag(tmp_path, cli):
 def test_rocklab_run_of_a_3d_spec_is_the_library_procedures_numbers(tmp_path, cli):
     """``rocklab run`` on cylinders and a disk3d: exit 0, summary.json's properties, the
     spheres' z in the result file, and the numbers of run_ucs3 / run_brazilian3 /
-    run_triaxial3 on the same specimens, material and seed to the last bit (one path); the
-    triaxial's confinements in two workers give the serial numbers."""
+    run_triaxial3 on the same specimens, material and seed to the last bit (one path): the run's
+    tests and the triaxial's confinements in two workers, the library calls serial here."""
     from rocklab.contact.parallel_bond3d import MODEL as PB3
     from rocklab.genesis.specimen3d import get_specimen3
     from rocklab.labtests.ucs3d import (Triaxial3Params, UCS3Params, run_brazilian3,
@@ -156,10 +156,6 @@ def test_rocklab_run_of_a_3d_spec_is_the_library_procedures_numbers(tmp_path, cl
         params = [json.loads(f["tests"][t]["params"][()]) for t in f["tests"]]
     assert [p["dimension"] for p in params] == [3, 3, 3]
     assert {p["contact_model_3d"] for p in params} == {"parallel_bond3d"}
-    serial = cli.invoke(app, ["run", str(path), "--out", str(tmp_path / "serial"),
-                              "--workers", "1"])
-    assert serial.exit_code == 0, serial.output
-    assert json.loads((tmp_path / "serial" / "summary.json").read_text())["properties"] == props
 
 
 def test_the_3d_quick_demo_spec_loads():
@@ -169,3 +165,13 @@ def test_the_3d_quick_demo_spec_loads():
     assert {s.shape for s in spec.specimens.values()} == {"cylinder", "disk3d"}
     # solid volume over the mean sphere's: pi 5^2 20 mm^3 x 0.62 / (4/3 pi 0.399^3) = 3,660
     assert estimated_particles(spec.specimens["core"]) == pytest.approx(3_660, rel=0.01)
+
+
+def test_a_3d_spec_as_a_calibration_start_is_refused_by_name(tmp_path, cli):
+    dataset = Path(__file__).resolve().parents[2] / "rocklab" / "data" / "datasets" / "barun_dolomite"
+    res = cli.invoke(app, ["calibrate", str(dataset), "--out",
+                           str(tmp_path / "cal"), "--start", str(_good(tmp_path)),
+                           "--workers", "1"])
+    assert res.exit_code == 2, res.output
+    assert "specimens.core.shape" in res.stderr and "a 3D specimen" in res.stderr
+    assert not (tmp_path / "cal").exists()
