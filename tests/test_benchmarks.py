@@ -73,3 +73,20 @@ def test_engine_throughput3d_json_contract(tmp_path):
     # platens: whole layers at the bottom and the top (centres within 2 mean radii)
     bottom, top = doc["setup"]["n_platen_bottom"], doc["setup"]["n_platen_top"]
     assert bottom > 0 and top > 0 and bottom % 36 == 0 and top % 36 == 0
+
+
+@pytest.mark.slow
+def test_ucs3d_cylinder_json_contract(tmp_path):
+    """``benchmarks.ucs3d_cylinder`` (issue 31 item 5's 20,000-sphere UCS timing) on a 5 mm
+    cylinder: the JSON keys, the file it writes, and a UCS that reached a peak."""
+    path = tmp_path / "ucs3d.json"
+    out = subprocess.run(
+        [sys.executable, "-m", "benchmarks.ucs3d_cylinder", "--diameter-mm", "5", "--json",
+         str(path)], capture_output=True, text=True, check=True, timeout=1200, cwd=ROOT)
+    doc = json.loads(out.stdout)
+    assert json.loads(path.read_text()) == doc
+    for key in ("n_spheres", "genesis_wall_s", "genesis_cpu_s", "ucs_wall_s", "ucs_cpu_s",
+                "steps", "ucs_mpa", "young_gpa", "poisson", "machine", "engine"):
+        assert key in doc, key
+    assert doc["length_mm"] == 10.0 and doc["n_spheres"] > 300 and doc["steps"] > 0
+    assert doc["ucs_mpa"] > 0 and 0.0 < doc["poisson"] < 0.25
