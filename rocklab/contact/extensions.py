@@ -59,8 +59,13 @@ class WeibullParams(ParallelBondParams):
         gt=0, lt=1.0, description="coefficient of variation of bond strengths [-]")
 
 
-class MicrocrackModel(ParallelBondModel):
-    model3d = None  # 2D only so far
+class _Extension2D(ParallelBondModel):
+    """The parallel bond's extensions: 2D only so far (no ``model3d``)."""
+
+    model3d = None
+
+
+class MicrocrackModel(_Extension2D):
     name = "pb_microcracks"
     Params = MicrocrackParams
     description = ("parallel bond + open microcracks (unbonded pairs with an initial aperture): "
@@ -68,8 +73,7 @@ class MicrocrackModel(ParallelBondModel):
     conformance_params = {"crack_fraction": 0.1, "crack_closure_strain": 0.002}
 
 
-class RollingModel(ParallelBondModel):
-    model3d = None  # 2D only so far
+class RollingModel(_Extension2D):
     name = "pb_rolling"
     Params = RollingParams
     description = ("parallel bond + PFC rrlinear rolling resistance on the linear part: grain "
@@ -77,8 +81,7 @@ class RollingModel(ParallelBondModel):
     conformance_params = {"rolling_friction": 0.3}
 
 
-class WeibullModel(ParallelBondModel):
-    model3d = None  # 2D only so far
+class WeibullModel(_Extension2D):
     name = "pb_weibull"
     Params = WeibullParams
     description = "parallel bond with Weibull-distributed bond strengths: heterogeneity"

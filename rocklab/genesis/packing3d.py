@@ -169,18 +169,10 @@ def _place_random3(kind, size, radii, draws, max_tries):
             cy = min(int(py / cell), ncy - 1)
             cz = min(int(pz / cell), ncz - 1)
             clash = False
-            for oz in range(-1, 2):
-                qz = cz + oz
-                if qz < 0 or qz >= ncz:
-                    continue
-                for oy in range(-1, 2):
-                    qy = cy + oy
-                    if qy < 0 or qy >= ncy:
-                        continue
-                    for ox in range(-1, 2):
-                        qx = cx + ox
-                        if qx < 0 or qx >= ncx:
-                            continue
+            # the 27 cells about (cx, cy, cz) that exist, in ascending order
+            for qz in range(max(cz - 1, 0), min(cz + 2, ncz)):
+                for qy in range(max(cy - 1, 0), min(cy + 2, ncy)):
+                    for qx in range(max(cx - 1, 0), min(cx + 2, ncx)):
                         for s in range(fill[qz, qy, qx]):
                             q = grid[qz, qy, qx, s]
                             dx = x[q] - px

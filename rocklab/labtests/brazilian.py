@@ -32,16 +32,14 @@ class BrazilianTest:
     name: ClassVar[str] = "brazilian"
     Params: ClassVar = BrazilianParams
     shape: ClassVar[str] = "disk"
-    #: the 3D form's specimen, and the parameters it refuses (:mod:`rocklab.labtests.form3d`)
-    shape3d: ClassVar[str] = "disk3d"
-    two_d_only: ClassVar[tuple[str, ...]] = form3d.TWO_D_ONLY
+    #: its 3D form: the shape, the parameters it refuses (:mod:`rocklab.labtests.form3d`)
+    in_3d: ClassVar = form3d.Form3D("disk3d")
     outputs: ClassVar[tuple[str, ...]] = ("tensile_strength_mpa", "peak_load_kn_per_m",
                                            "n_cracks_tensile", "n_cracks_shear")
     produces: ClassVar[dict[str, str]] = {"tensile_strength_mpa": "tensile_strength_mpa"}
 
+    @form3d.on_3d(form3d.brazilian)
     def run(self, ctx: TestContext, params: BrazilianParams) -> TestResult:
-        if form3d.is_3d(ctx, params.specimen):
-            return form3d.brazilian(ctx, params)
         t0 = time.perf_counter()
         model, specimen = between_platens(ctx, params.specimen)
         diameter = specimen.width_m

@@ -21,8 +21,9 @@ log yet (their crack count is in the summary, ``n_cracks``).
 """
 from __future__ import annotations
 
+import functools
 import time
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -34,9 +35,32 @@ from rocklab.labtests.base import TestContext, TestResult
 TWO_D_ONLY = ("loading", "elastic_velocity_factor", "transition_steps", "frames")
 
 
+class Form3D(NamedTuple):
+    """What a lab-test plugin declares of its 3D form (its ``in_3d`` class attribute): the
+    specimen shape it runs on, and its parameters the 3D procedure refuses (a spec that sets
+    one on a 3D specimen is an error at load, :mod:`rocklab.spec.models`). A plugin without
+    it is 2D only."""
+
+    shape: str
+    two_d_only: tuple[str, ...] = TWO_D_ONLY
+
+
 def is_3d(ctx: TestContext, specimen: str) -> bool:
     """Whether the spec's specimen ``specimen`` is one of the 3D engine's."""
     return isinstance(ctx.specimens[specimen], Specimen3Spec)
+
+
+def on_3d(run3d):
+    """A lab-test plugin's method that a 3D specimen sends to ``run3d(ctx, params, *args)``
+    instead (the specimen named by ``params.specimen``); a 2D one runs the method itself."""
+    def wrap(method):
+        @functools.wraps(method)
+        def run(self, ctx: TestContext, params, *args):
+            if is_3d(ctx, params.specimen):
+                return run3d(ctx, params, *args)
+            return method(self, ctx, params, *args)
+        return run
+    return wrap
 
 
 def params3(params, cls):

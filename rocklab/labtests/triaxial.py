@@ -68,9 +68,8 @@ class TriaxialTest:
     name: ClassVar[str] = "triaxial"
     Params: ClassVar = TriaxialParams
     shape: ClassVar[str] = "rectangle"
-    #: the 3D form's specimen, and the parameters it refuses (:mod:`rocklab.labtests.form3d`)
-    shape3d: ClassVar[str] = "cylinder"
-    two_d_only: ClassVar[tuple[str, ...]] = form3d.TWO_D_ONLY
+    #: its 3D form: the shape, the parameters it refuses (:mod:`rocklab.labtests.form3d`)
+    in_3d: ClassVar = form3d.Form3D("cylinder")
     outputs: ClassVar[tuple[str, ...]] = ("friction_angle_deg", "cohesion_mpa", "mc_slope_k",
                                            "mc_intercept_mpa", "hb_sigma_ci_mpa", "hb_m_i")
     # theta and C of the confined peaks alone; with envelope_points the runner refits them
@@ -98,10 +97,9 @@ class TriaxialTest:
         (benchmarks/results/session9/main_job_lpt.json). Only the order matters."""
         return float(sigma3)
 
+    @form3d.on_3d(form3d.triaxial_stage)
     def run_stage(self, ctx: TestContext, params: TriaxialParams, sigma3: float) -> dict:
         """Confine and load one fresh model at ``sigma3`` MPa (plain, picklable values)."""
-        if form3d.is_3d(ctx, params.specimen):
-            return form3d.triaxial_stage(ctx, params, sigma3)
         record, fr, model, spec_info = self._stage(ctx, params, sigma3)
         return {"sigma3_mpa": float(sigma3), "record": record, "frames": fr,
                 "cracks": {n: v for n, v in model.cracks.as_arrays().items()},

@@ -65,9 +65,8 @@ class UCSTest:
     name: ClassVar[str] = "ucs"
     Params: ClassVar = UCSParams
     shape: ClassVar[str] = "rectangle"
-    #: the 3D form's specimen, and the parameters it refuses (:mod:`rocklab.labtests.form3d`)
-    shape3d: ClassVar[str] = "cylinder"
-    two_d_only: ClassVar[tuple[str, ...]] = form3d.TWO_D_ONLY + ("poisson_from",)
+    #: its 3D form: the shape, the parameters it refuses (:mod:`rocklab.labtests.form3d`)
+    in_3d: ClassVar = form3d.Form3D("cylinder", form3d.TWO_D_ONLY + ("poisson_from",))
     outputs: ClassVar[tuple[str, ...]] = (
         "ucs_mpa", "young_gpa", "poisson", "tangent_young_gpa", "secant_young_gpa",
         "tangent_poisson", "poisson_circle", "poisson_gauges", "peak_axial_strain",
@@ -77,9 +76,8 @@ class UCSTest:
     # the localization indices and band angles of FAILURE_KEYS are in the summary too, but not
     # declared outputs: below 10 cracks they are NaN (no pattern to measure)
 
+    @form3d.on_3d(form3d.ucs)
     def run(self, ctx: TestContext, params: UCSParams) -> TestResult:
-        if form3d.is_3d(ctx, params.specimen):
-            return form3d.ucs(ctx, params)
         t0 = time.perf_counter()
         model, specimen = between_platens(ctx, params.specimen)
         width = specimen.width_m

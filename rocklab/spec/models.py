@@ -169,8 +169,10 @@ def build_run_model() -> type[BaseModel]:
                 test = plugins.labtests.get(t.test)
                 specimen = self.specimens[t.specimen]
                 have = specimen.shape
-                # the test's shape in the specimen's engine (a plugin without shape3d: 2D only)
-                shape = getattr(test, "shape3d" if is_3d(specimen) else "shape", None)
+                # the test's shape in the specimen's engine (a plugin without in_3d: 2D only)
+                three = getattr(test, "in_3d", None)
+                shape = (three.shape if three is not None else None) if is_3d(specimen) \
+                    else getattr(test, "shape", None)
                 if is_3d(specimen) and shape is None and getattr(test, "shape", None):
                     raise ValueError(
                         f"tests[{k}].{t.test}.specimen: the {t.test} test has no 3D form yet, "
@@ -202,9 +204,9 @@ def build_run_model() -> type[BaseModel]:
 
 
 def _check_3d_test(k: int, entry: BaseModel, test: Any, shape: str) -> None:
-    """A test on a 3D specimen: none of its 2D-only parameters set (``two_d_only``, those the
+    """A test on a 3D specimen: none of its 2D-only parameters set (``in_3d.two_d_only``, those the
     3D procedure has no use for, :mod:`rocklab.labtests.ucs3d`)."""
-    for field in getattr(test, "two_d_only", ()):
+    for field in test.in_3d.two_d_only:
         if field in entry.model_fields_set:
             raise ValueError(
                 f"tests[{k}].{entry.test}.{field}: not available on a 3D specimen "
