@@ -3,7 +3,10 @@
 # (Brazilian), spheres of the paper's sizes, the parallel bond of quick_demo.yaml in its 3D form
 # (PFC3D linearpbond). Not calibrated in 3D: a 2D material's parameters do not carry over
 # (porosity, coordination and the Poisson ceiling differ), and the rigid facets over-confine
-# (README, 3D).
+# (README, 3D). On a loaded 2-vCPU host (2026-12-25) it took 629 s wall (UCS 197 s, Brazilian
+# 29 s, triaxial 447 s) and gave UCS 114.3 MPa, TS 13.17 MPa, E 17.95 GPa, nu 0.258, theta
+# 59.7 deg, C 16.2 MPa; nu lies above the 1/4 of an elastic bonded sphere packing with
+# kn >= ks (Zhao et al. 2018), which suggests cracking before half the peak (not investigated).
 schema_version: 1
 name: quick-demo-3d
 specimens:
