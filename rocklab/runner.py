@@ -281,6 +281,19 @@ class _QueueProgress:
             pass
 
 
+def _handed_over(by_key: dict, sspec):
+    """The specimen the parent generated for ``sspec``, found by its cache key. A key the
+    parent did not hand over means the worker hashes other genesis code than the parent did
+    (the key covers the code on disk: rocklab was edited while the run went on)."""
+    key = sspec.key()
+    if key not in by_key:
+        raise RuntimeError(
+            f"worker: no specimen with cache key {key} (the parent handed over "
+            f"{', '.join(sorted(by_key)) or 'none'}): rocklab's genesis code changed on disk "
+            "while the run was going; run it again")
+    return by_key[key]
+
+
 def _run_unit(payload: dict):
     """Worker task: one test (``stage`` None) or one stage of a test, on given specimens."""
     from rocklab.genesis.specimen import Specimen  # noqa: F401  (unpickling)
@@ -289,7 +302,7 @@ def _run_unit(payload: dict):
     ctx = TestContext(payload["specimen_specs"], payload["material"], payload["control"],
                       payload["seed"], _QueueProgress(payload["queue"])
                       if payload["queue"] is not None else _NoProgress(),
-                      specimen_loader=lambda sspec: by_key[sspec.key()],
+                      specimen_loader=lambda sspec: _handed_over(by_key, sspec),
                       material3d=payload["material3d"])
     test = plugins.labtests.info(payload["test"]).obj()
     params = payload["params"]

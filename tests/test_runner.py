@@ -1,6 +1,8 @@
 """The run's schedule of lab tests on the worker pool (rocklab.runner)."""
 from __future__ import annotations
 
+import pytest
+
 from rocklab import plugins
 from rocklab.runner import _unit_order, _units
 
@@ -35,3 +37,17 @@ def test_stages_without_a_cost_keep_their_order_ahead_of_whole_tests():
     units = [(0, None), (1, "a"), (1, "b"), (1, "c")]
     assert [units[u] for u in _unit_order(jobs, units)] == [(1, "a"), (1, "b"), (1, "c"),
                                                              (0, None)]
+
+
+def test_a_worker_without_its_specimen_says_the_code_changed_on_disk():
+    """The parent hands each worker its specimens by cache key; a key it did not hand over (the
+    genesis code on disk edited while a run went on) is an error that says so, not a bare
+    KeyError from the worker."""
+    from rocklab.genesis.specimen import SpecimenSpec
+    from rocklab.runner import _handed_over
+
+    spec = SpecimenSpec(shape="disk", diameter_mm=10.0)
+    with pytest.raises(RuntimeError, match="genesis code changed on disk"):
+        _handed_over({"0123456789abcdef": object()}, spec)
+    sentinel = object()
+    assert _handed_over({spec.key(): sentinel}, spec) is sentinel
