@@ -26,7 +26,6 @@ after the peak; :data:`LOCALIZED_INDEX` says when a failure counts as localized.
 """
 from __future__ import annotations
 
-import os
 import time
 from dataclasses import dataclass
 from pathlib import Path

@@ -142,6 +142,15 @@ class _NoProgress:
         pass
 
 
+def load_specimen(spec):
+    """The specimen of a 2D or a 3D spec, generated or read from its cache
+    (:func:`rocklab.genesis.specimen.get_specimen`, :func:`rocklab.genesis.specimen3d.
+    get_specimen3`)."""
+    from rocklab.genesis.specimen3d import Specimen3Spec, get_specimen3
+
+    return get_specimen3(spec) if isinstance(spec, Specimen3Spec) else get_specimen(spec)
+
+
 @dataclass
 class TestContext:
     """What a lab test may use: specimens, material, controls, seed and progress display."""
@@ -153,13 +162,9 @@ class TestContext:
     control: RunControl = field(default_factory=RunControl)
     seed: int = 0
     progress: Progress = field(default_factory=_NoProgress)
-    specimen_loader: Callable[[SpecimenSpec], Specimen] = None  # default: load_specimen
+    specimen_loader: Callable[[SpecimenSpec], Specimen] = load_specimen
     #: the material's 3D form, for a spec with 3D specimens (rocklab.labtests.form3d)
     material3d: Any = None
-
-    def __post_init__(self):
-        if self.specimen_loader is None:
-            self.specimen_loader = load_specimen
 
     def specimen(self, name: str) -> Specimen:
         if name not in self.specimens:
@@ -170,15 +175,6 @@ class TestContext:
         specimen = self.specimen(name)
         return build_model(specimen, self.material, RunControl(**vars(self.control)),
                            seed=self.seed), specimen
-
-
-def load_specimen(spec):
-    """The specimen of a 2D or a 3D spec, generated or read from its cache
-    (:func:`rocklab.genesis.specimen.get_specimen`, :func:`rocklab.genesis.specimen3d.
-    get_specimen3`)."""
-    from rocklab.genesis.specimen3d import Specimen3Spec, get_specimen3
-
-    return get_specimen3(spec) if isinstance(spec, Specimen3Spec) else get_specimen(spec)
 
 
 class LabTest(Protocol):

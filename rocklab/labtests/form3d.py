@@ -45,18 +45,13 @@ class Form3D(NamedTuple):
     two_d_only: tuple[str, ...] = TWO_D_ONLY
 
 
-def is_3d(ctx: TestContext, specimen: str) -> bool:
-    """Whether the spec's specimen ``specimen`` is one of the 3D engine's."""
-    return isinstance(ctx.specimens[specimen], Specimen3Spec)
-
-
 def on_3d(run3d):
     """A lab-test plugin's method that a 3D specimen sends to ``run3d(ctx, params, *args)``
     instead (the specimen named by ``params.specimen``); a 2D one runs the method itself."""
     def wrap(method):
         @functools.wraps(method)
         def run(self, ctx: TestContext, params, *args):
-            if is_3d(ctx, params.specimen):
+            if isinstance(ctx.specimens[params.specimen], Specimen3Spec):
                 return run3d(ctx, params, *args)
             return method(self, ctx, params, *args)
         return run
@@ -123,8 +118,8 @@ def triaxial_stage(ctx: TestContext, params, sigma3: float) -> dict[str, Any]:
     from rocklab.labtests.ucs3d import Triaxial3Params, triaxial3_stage
 
     specimen = ctx.specimen(params.specimen)
-    one = params3(params, Triaxial3Params).model_copy(update={"confining_mpa": (float(sigma3),)})
-    stage = triaxial3_stage(specimen, ctx.material3d, one, float(sigma3), ctx.control, ctx.seed)
+    stage = triaxial3_stage(specimen, ctx.material3d, params3(params, Triaxial3Params),
+                            float(sigma3), ctx.control, ctx.seed)
     return {"sigma3_mpa": float(sigma3), "stage3d": stage, "specimen_info": dict(specimen.info),
             "params": params_record(params, ctx)}
 

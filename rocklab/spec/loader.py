@@ -361,7 +361,8 @@ def load_yaml(path: str | os.PathLike[str]) -> tuple[Any, LineMap]:
 # --------------------------------------------------------------------------------------------
 # validation
 # --------------------------------------------------------------------------------------------
-#: union tags left out of error paths (the run spec's specimen union: 2D or 3D by shape)
+#: union tags left out of error paths: the run spec's specimen union, 2D or 3D by shape
+#: (rocklab.spec.models.AnySpecimen)
 HIDDEN_TAGS = ("<2d>", "<3d>")
 
 
@@ -739,7 +740,7 @@ def _issues(model_cls: Any, data: Any, file: str, linemap: LineMap, errors: list
     # ``loc + (member,)``. Merge those that share a data path into one line.
     groups: dict[tuple, list[dict]] = {}
     order: list[tuple] = []
-    # the run spec's specimen union tags (rocklab.spec.models.SPECIMEN_TAGS) are not data and
+    # the run spec's specimen union tags (HIDDEN_TAGS) are not data and
     # say nothing the shape does not: out of every path, as if the union were one model
     errors = [dict(e, loc=tuple(el for el in e.get("loc", ()) if el not in HIDDEN_TAGS))
               for e in errors]

@@ -33,7 +33,7 @@ from rocklab import plugins
 from rocklab.genesis.specimen import SpecimenSpec
 from rocklab.genesis.specimen3d import Specimen3Spec
 from rocklab.jsonio import spec_sha256
-from rocklab.spec.loader import SpecError, SpecIssue, load_yaml, validate
+from rocklab.spec.loader import HIDDEN_TAGS, SpecError, SpecIssue, load_yaml, validate
 
 MAX_THREADS = 1024
 """Most engine threads a run may ask for (far beyond any core count; more is a typo)."""
@@ -47,8 +47,8 @@ MAX_PARTICLES = 2_000_000
 SHAPES_3D = ("cylinder", "prism", "disk3d")
 
 #: the tags of the specimen union (:data:`AnySpecimen`): not data, left out of error paths
-#: (:func:`rocklab.spec.loader.format_path`)
-SPECIMEN_TAGS = ("<2d>", "<3d>")
+#: (:data:`rocklab.spec.loader.HIDDEN_TAGS`)
+SPECIMEN_TAGS = HIDDEN_TAGS
 
 
 def _specimen_dimension(value: Any) -> str:
@@ -169,21 +169,14 @@ def build_run_model() -> type[BaseModel]:
                 test = plugins.labtests.get(t.test)
                 specimen = self.specimens[t.specimen]
                 have = specimen.shape
-                # the test's shape in the specimen's engine (a plugin without in_3d: 2D only)
-                three = getattr(test, "in_3d", None)
-                shape = (three.shape if three is not None else None) if is_3d(specimen) \
-                    else getattr(test, "shape", None)
-                if is_3d(specimen) and shape is None and getattr(test, "shape", None):
-                    raise ValueError(
-                        f"tests[{k}].{t.test}.specimen: the {t.test} test has no 3D form yet, "
-                        f"{t.specimen!r} is a {have}")
-                if shape and have != shape:
-                    where = " in 3D" if is_3d(specimen) else ""
-                    raise ValueError(
-                        f"tests[{k}].{t.test}.specimen: the {t.test} test needs a {shape} "
-                        f"specimen{where}, {t.specimen!r} is a {have}")
                 if is_3d(specimen):
                     _check_3d_test(k, t, test, have)
+                    continue
+                shape = getattr(test, "shape", None)
+                if shape and have != shape:
+                    raise ValueError(
+                        f"tests[{k}].{t.test}.specimen: the {t.test} test needs a {shape} "
+                        f"specimen, {t.specimen!r} is a {have}")
             if any(is_3d(s) for s in self.specimens.values()):
                 _check_3d_material(self.material, self.specimens)
             return self
@@ -204,9 +197,17 @@ def build_run_model() -> type[BaseModel]:
 
 
 def _check_3d_test(k: int, entry: BaseModel, test: Any, shape: str) -> None:
-    """A test on a 3D specimen: none of its 2D-only parameters set (``in_3d.two_d_only``, those the
-    3D procedure has no use for, :mod:`rocklab.labtests.ucs3d`)."""
-    for field in test.in_3d.two_d_only:
+    """A test on a 3D specimen of ``shape``: the plugin has a 3D form (``in_3d``, else it is 2D
+    only), for that shape, and none of its 2D-only parameters is set (``in_3d.two_d_only``,
+    those the 3D procedure has no use for, :mod:`rocklab.labtests.ucs3d`)."""
+    form = getattr(test, "in_3d", None)
+    if form is None:
+        raise ValueError(f"tests[{k}].{entry.test}.specimen: the {entry.test} test has no 3D "
+                         f"form yet, {entry.specimen!r} is a {shape}")
+    if form.shape != shape:
+        raise ValueError(f"tests[{k}].{entry.test}.specimen: the {entry.test} test needs a "
+                         f"{form.shape} specimen in 3D, {entry.specimen!r} is a {shape}")
+    for field in form.two_d_only:
         if field in entry.model_fields_set:
             raise ValueError(
                 f"tests[{k}].{entry.test}.{field}: not available on a 3D specimen "
