@@ -523,7 +523,9 @@ REACH_Z = 1.96
 #: x(1 + b x gap) at the verification geometry, (a, b) = (0.1, 0.5), (0.2, 1), (0.3, 2),
 #: (-0.1, -0.3), (0, 0)), the best of four corrections averaged a worst error of 1.46 % (1.41,
 #: 2.61, 0.62, 2.05, 0.59), against 3.24 % with no region and the offset averaged over the
-#: verifications (the rule before). On the flat-jointed twin fj_gap04 (three corrections at
+#: verifications (the rule before); with the secant after a miss (Surrogate.correct), 1.36 %
+#: (0.95, 2.61, 0.62, 2.05, 0.59: the first twin's last verification 1.94 -> 0.95 %, the others
+#: unchanged; python -m validation.calibration.corrections_synthetic). On the flat-jointed twin fj_gap04 (three corrections at
 #: fast fidelity): 5.0 % against 10.2 %. A region that doubled after an improvement went from
 #: 5.5 % (after the scalings) to 27.4 % there: the tiny-fidelity surrogate's offsets hold only
 #: near where they were measured
@@ -1110,8 +1112,9 @@ class Calibrator:
                 # only near it, so a correction moves at most ``radius`` of each parameter's
                 # range from that centre, half as far after a verification that did not improve
                 center, radius, rung_best = u, TRUST_RADIUS, math.inf
-                center_offset: dict[str, float] = {}
+                center_ev: Evaluation | None = None
                 rung_evs: list[Evaluation] = []
+                rung_u: list[np.ndarray] = []  # the unit point each of rung_evs was taken at
                 missed = 0  # verifications at this rung that did not improve on its best
                 for k in range(iterations + 1):
                     # a later evaluation at a rung starts on the seeds the previous one needed:
@@ -1128,6 +1131,7 @@ class Calibrator:
                     ev.score = self._score(ev)
                     history.append(ev)
                     rung_evs.append(ev)
+                    rung_u.append(np.array(u, dtype=float))
                     latest = ev
                     # judged after the exact scalings: the next point's moduli and strengths
                     # are rescaled from the centre's offset anyway, so a point is as good as
@@ -1135,7 +1139,7 @@ class Calibrator:
                     scaled = self._scaled_score(ev)
                     improved = scaled < rung_best
                     if improved:
-                        center, rung_best = u, scaled
+                        center, rung_best, center_ev = u, scaled, ev
                     else:
                         radius *= 0.5
                         missed += 1
@@ -1162,14 +1166,19 @@ class Calibrator:
                             break
                     # the rung's responses less the cheap surrogate's at the same point: the
                     # multi-fidelity offset (module docstring of rocklab.analysis.surrogate),
-                    # the centre's
-                    if improved:
-                        surrogate.offset = {}
-                        cheap, _ = surrogate.predict(center[None, :])
-                        measured = self._responses(ev)
-                        center_offset = {n: measured[n] - float(cheap[n][0]) for n in measured
-                                         if n in cheap}
-                    surrogate.offset = dict(center_offset)
+                    # the centre's. Once a correction has mispredicted here (a verification
+                    # that did not improve), the constant offset is known to be wrong away
+                    # from the centre: its gradient is then taken from the rung's other
+                    # measured points too (the secant, Surrogate.correct), so that the
+                    # corrected surrogate is exact where this geometry was measured, not only
+                    # at the centre
+                    others = [(uu, self._responses(e)) for uu, e in zip(rung_u, rung_evs)
+                              if missed and e is not center_ev and math.isfinite(e.score)
+                              and _plausible(e) and np.max(np.abs(uu - center)) > 1e-9]
+                    if center_ev is None:
+                        surrogate.offset, surrogate.offset_slope = {}, {}
+                    else:
+                        surrogate.correct(center, self._responses(center_ev), others)
                     if improved and missed and ev.score - scaled > 0.5 * self.tolerance_percent:
                         # once the corrected surrogate has mispredicted at this geometry (a
                         # verification that did not improve), and the exact scalings alone would
@@ -1203,9 +1212,12 @@ class Calibrator:
                                  f"exact scalings) down to {radius:.3g} of each parameter's "
                                  "range: no further correction here")
                         break
+                    secant = (f"; the offset's gradient from {len(others)} measured "
+                              f"point{'s' if len(others) > 1 else ''} beside it"
+                              if surrogate.offset_slope else "")
                     self.log(f"{stage} correction {k + 1}: within {radius:.3g} of each "
                              f"parameter's range about the rung's best point ({rung_best:.1f} % "
-                             f"after the exact scalings)")
+                             f"after the exact scalings){secant}")
                     if stage == "bridge" and k == iterations:
                         break  # the last correction the bridge teaches: verify there
         final_ev = verified or final

@@ -30,7 +30,9 @@ after the exact scalings), and it is trusted only near that point: each correcti
 a trust region about it, halved after a verification that did not improve (Alexandrov, Dennis,
 Lewis & Torczon 1998, Structural Optimization 15:16-23); once a correction has mispredicted, a
 new best point far off its strength or modulus scale is first verified on its exact scalings
-alone (``Calibrator.finish``).
+alone, and the offset gains a gradient: the minimum-norm secant through the geometry's other
+measured points (:meth:`Surrogate.correct`; Broyden 1965), so that the corrected surrogate is
+exact wherever that geometry was measured (``Calibrator.finish``).
 """
 from __future__ import annotations
 
@@ -121,11 +123,15 @@ class Surrogate:
 
     ``z`` rows are points scaled to [0, 1]^d; ``y[name]`` the responses measured there (NaN
     where an evaluation gave none). ``offset[name]``: the multi-fidelity offset added to every
-    prediction (module docstring)."""
+    prediction (module docstring); ``offset_slope[name]``, where given, its gradient in the
+    unit-cube coordinates about ``offset_centre`` (the offset at ``z`` is then
+    ``offset[name] + (z - offset_centre) @ offset_slope[name]``)."""
 
     seed: int = 0
     models: dict = field(default_factory=dict)
     offset: dict[str, float] = field(default_factory=dict)
+    offset_slope: dict[str, np.ndarray] = field(default_factory=dict)
+    offset_centre: np.ndarray | None = None
 
     def fit(self, z: np.ndarray, y: dict[str, np.ndarray]) -> "Surrogate":
         from sklearn.exceptions import ConvergenceWarning
@@ -157,8 +163,41 @@ class Surrogate:
         for name, gp in self.models.items():
             m, s = gp.predict(z, return_std=True)
             mean[name] = m + self.offset.get(name, 0.0)
+            if name in self.offset_slope:
+                mean[name] = mean[name] + (z - self.offset_centre) @ self.offset_slope[name]
             sd[name] = s
         return mean, sd
+
+    def uncorrected(self, z: np.ndarray) -> dict[str, np.ndarray]:
+        """The posterior mean of each response at ``z`` without any offset (the search
+        fidelity's own prediction)."""
+        return {name: gp.predict(z) for name, gp in self.models.items()}
+
+    def correct(self, centre: np.ndarray, measured: dict[str, float],
+                others: Sequence[tuple[np.ndarray, dict[str, float]]] = ()) -> None:
+        """Set the multi-fidelity offset from the responses ``measured`` at ``centre`` (the
+        corrected mean is then exact there) and, with ``others`` (points of the same geometry
+        and the responses measured at each), its gradient: the minimum-norm secant that makes
+        the corrected mean exact at those points too, where their steps from the centre are
+        independent (least squares where they are more than the dimensions).
+
+        The secant is Broyden's (1965, Math. Comp. 19:577-593) for the discrepancy between the
+        two fidelities, as space mapping updates its mapping from the fine model's evaluations
+        (Bandler et al. 1995, IEEE Trans. MTT 43:2874-2882): from one step it is the rank-one
+        update ``dd (du)^T / |du|^2``, which leaves the offset unchanged across the step."""
+        cheap = self.uncorrected(np.vstack([centre[None, :]] + [u[None, :] for u, _ in others]))
+        self.offset = {n: measured[n] - float(cheap[n][0]) for n in measured if n in cheap}
+        self.offset_centre, self.offset_slope = np.array(centre, dtype=float), {}
+        if not others:
+            return
+        steps = np.array([u - centre for u, _ in others])
+        for name, off in self.offset.items():
+            rows = [i for i, (_, r) in enumerate(others) if name in r]
+            if not rows:
+                continue
+            change = np.array([others[i][1][name] - float(cheap[name][i + 1]) - off
+                               for i in rows])
+            self.offset_slope[name] = np.linalg.lstsq(steps[rows], change, rcond=None)[0]
 
     def acquisition(self, z: np.ndarray, targets: dict[str, float], deciding: Sequence[str],
                     draws: int = 64, kappa: float = 1.0) -> tuple[np.ndarray, np.ndarray]:

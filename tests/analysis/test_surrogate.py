@@ -351,7 +351,12 @@ def test_the_corrections_move_in_a_trust_region_exact_at_its_centre(monkeypatch)
                           "latest": verified[-1],
                           "scores": [self._scaled_score(e) for e in verified],
                           "at_center": {k: float(v[0]) for k, v in mean.items()},
-                          "measured": self._responses(best)})
+                          "measured": self._responses(best),
+                          # the corrected surrogate now, where the correction before proposed
+                          "at_previous": {k: float(v[0]) for k, v in sur.predict(
+                              calls[-1]["u"][None, :])[0].items()} if calls else {},
+                          "secant": bool(sur.offset_slope),
+                          "latest_measured": self._responses(verified[-1])})
         return u, r, w
 
     monkeypatch.setattr(Calibrator, "_best_point", spy)
@@ -387,6 +392,21 @@ def test_the_corrections_move_in_a_trust_region_exact_at_its_centre(monkeypatch)
         assert first["radius"] == pytest.approx(expected)
     assert res.verified is min((e for e in res.history if e.stage == "verify"),
                                key=lambda e: e.score)
+    # the offset's gradient (the secant) only once a verification has not improved, and then
+    # the corrected surrogate is exact at that verification's point too (the last proposal of
+    # the correction before it, unless that was the centre on its exact scalings)
+    checked = 0
+    for n0, n1 in zip(runs_of, runs_of[1:]):
+        c, proposal = groups[n1][0], groups[n0][-1]["u"]
+        scores = c["scores"]
+        assert not c["secant"] or any(scores[j] >= min(scores[:j])
+                                      for j in range(1, len(scores)))
+        if c["secant"] and c["latest"] is not c["best"] and not np.allclose(proposal,
+                                                                            c["center"]):
+            for name, value in c["latest_measured"].items():
+                assert c["at_previous"][name] == pytest.approx(value, rel=1e-6, abs=1e-9), name
+            checked += 1
+    assert checked >= 1
 
 
 @pytest.mark.slow
@@ -422,3 +442,53 @@ def test_after_a_miss_the_best_point_is_taken_onto_its_exact_scalings(monkeypatc
     assert after.genesis == centre.genesis
     assert after.score == pytest.approx(scaled[k - 1], abs=0.1)
     assert after.params["pb_tensile_mpa"] != pytest.approx(centre.params["pb_tensile_mpa"])
+
+
+def _fitted_surrogate(d: int = 3):
+    """A surrogate of two responses fitted to 24 points of a smooth function of [0, 1]^d."""
+    from rocklab.analysis.surrogate import Surrogate
+
+    z = np.random.default_rng(3).random((24, d))
+    y = {"poisson": 0.2 + 0.1 * z[:, 0] - 0.05 * z[:, 1] ** 2,
+         "friction_angle_deg": 40.0 + 8.0 * z[:, 2] + 2.0 * z[:, 0] * z[:, 1]}
+    return Surrogate(seed=0).fit(z, y)
+
+
+def test_the_correction_is_exact_at_the_centre_and_at_the_points_measured_beside_it():
+    """Surrogate.correct: the offset alone makes the corrected mean exact at the centre; with
+    other points of the same geometry, the minimum-norm secant makes it exact at each of them
+    too (independent steps), changes it only along the steps (one step: the rank-one Broyden
+    update, orthogonal to it nothing moves) and keeps the centre exact."""
+    sur = _fitted_surrogate()
+    centre = np.array([0.5, 0.5, 0.5])
+    # 'measured' at the target geometry: the cheap prediction plus a discrepancy that varies
+    # with the point (linear in z_0, quadratic in z_2), as a size effect that depends on it
+    def target(u):
+        cheap = sur.uncorrected(u[None, :])
+        return {"poisson": float(cheap["poisson"][0]) + 0.03 + 0.08 * u[0],
+                "friction_angle_deg": float(cheap["friction_angle_deg"][0]) - 3.0
+                + 6.0 * u[2] ** 2}
+
+    def corrected(u):
+        return {k: float(v[0]) for k, v in sur.predict(u[None, :])[0].items()}
+
+    sur.correct(centre, target(centre))
+    assert sur.offset_slope == {}
+    assert corrected(centre) == pytest.approx(target(centre), rel=1e-12)
+    far = np.array([0.9, 0.2, 0.8])
+    assert corrected(far)["poisson"] != pytest.approx(target(far)["poisson"], abs=1e-3)
+    # one step: exact at both ends, and nothing moves orthogonally to the step
+    sur.correct(centre, target(centre), [(far, target(far))])
+    assert corrected(centre) == pytest.approx(target(centre), rel=1e-12)
+    assert corrected(far) == pytest.approx(target(far), rel=1e-9)
+    step = far - centre
+    for slope in sur.offset_slope.values():
+        assert np.allclose(np.cross(slope, step), 0.0, atol=1e-12)
+    # two independent steps in 3 dimensions: exact at all three points
+    other = np.array([0.3, 0.8, 0.4])
+    sur.correct(centre, target(centre), [(far, target(far)), (other, target(other))])
+    for u in (centre, far, other):
+        assert corrected(u) == pytest.approx(target(u), rel=1e-9)
+    # a response a point did not measure keeps the offset alone from that point
+    sur.correct(centre, target(centre), [(far, {"poisson": target(far)["poisson"]})])
+    assert set(sur.offset_slope) == {"poisson"}
