@@ -523,9 +523,10 @@ REACH_Z = 1.96
 #: x(1 + b x gap) at the verification geometry, (a, b) = (0.1, 0.5), (0.2, 1), (0.3, 2),
 #: (-0.1, -0.3), (0, 0)), the best of four corrections averaged a worst error of 1.46 % (1.41,
 #: 2.61, 0.62, 2.05, 0.59), against 3.24 % with no region and the offset averaged over the
-#: verifications (the rule before); with the secant after a miss (Surrogate.correct), 1.36 %
-#: (0.95, 2.61, 0.62, 2.05, 0.59: the first twin's last verification 1.94 -> 0.95 %, the others
-#: unchanged; python -m validation.calibration.corrections_synthetic). On the flat-jointed twin fj_gap04 (three corrections at
+#: verifications (the rule before); with the offset's gradient (the secant of
+#: Surrogate.correct: at the verification geometry from its second point on, at a bridge once
+#: it has mispredicted) 1.29 % (0.95, 2.26, 0.62, 2.05, 0.59; python -m
+#: validation.calibration.corrections_synthetic). On the flat-jointed twin fj_gap04 (three corrections at
 #: fast fidelity): 5.0 % against 10.2 %. A region that doubled after an improvement went from
 #: 5.5 % (after the scalings) to 27.4 % there: the tiny-fidelity surrogate's offsets hold only
 #: near where they were measured
@@ -1166,14 +1167,17 @@ class Calibrator:
                             break
                     # the rung's responses less the cheap surrogate's at the same point: the
                     # multi-fidelity offset (module docstring of rocklab.analysis.surrogate),
-                    # the centre's. Once a correction has mispredicted here (a verification
-                    # that did not improve), the constant offset is known to be wrong away
-                    # from the centre: its gradient is then taken from the rung's other
-                    # measured points too (the secant, Surrogate.correct), so that the
-                    # corrected surrogate is exact where this geometry was measured, not only
-                    # at the centre
+                    # the centre's. Its gradient is taken from the rung's other measured
+                    # points too (the secant, Surrogate.correct), so that the corrected
+                    # surrogate is exact where this geometry was measured, not only at the
+                    # centre: at the verification geometry, whose evaluations carry seeds
+                    # until each standard error is below half the tolerance (a secant divides
+                    # the points' noise by the step between them), and at the bridge once its
+                    # constant offset has mispredicted (an evaluation that did not improve);
+                    # the bridge's points keep their first, worker-full seeds
+                    secant = stage == "verify" or missed > 0
                     others = [(uu, self._responses(e)) for uu, e in zip(rung_u, rung_evs)
-                              if missed and e is not center_ev and math.isfinite(e.score)
+                              if secant and e is not center_ev and math.isfinite(e.score)
                               and _plausible(e) and np.max(np.abs(uu - center)) > 1e-9]
                     if center_ev is None:
                         surrogate.offset, surrogate.offset_slope = {}, {}
@@ -1197,14 +1201,14 @@ class Calibrator:
                             if stage == "bridge" and k == iterations:
                                 break
                             continue
-                    u, r, _ = self._best_point(surrogate, deciding, center, radius)
+                    u, r, predicted = self._best_point(surrogate, deciding, center, radius)
                     params, genesis = at(u, r)
                     # a proposal this rung has measured would re-run its programme on the same
                     # seeds: look closer about the centre instead (no lab test is run for it)
                     while (seen := any(_same_point(params, genesis, e) for e in rung_evs)) \
                             and radius > TRUST_RADIUS_MIN:
                         radius *= 0.5
-                        u, r, _ = self._best_point(surrogate, deciding, center, radius)
+                        u, r, predicted = self._best_point(surrogate, deciding, center, radius)
                         params, genesis = at(u, r)
                     if seen:
                         self.log(f"{stage}: the corrected surrogate expects nothing better than "
@@ -1217,7 +1221,8 @@ class Calibrator:
                               if surrogate.offset_slope else "")
                     self.log(f"{stage} correction {k + 1}: within {radius:.3g} of each "
                              f"parameter's range about the rung's best point ({rung_best:.1f} % "
-                             f"after the exact scalings){secant}")
+                             f"after the exact scalings){secant}; the corrected surrogate "
+                             f"predicts {100.0 * predicted:.1f} % there")
                     if stage == "bridge" and k == iterations:
                         break  # the last correction the bridge teaches: verify there
         final_ev = verified or final

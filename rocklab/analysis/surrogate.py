@@ -30,9 +30,11 @@ after the exact scalings), and it is trusted only near that point: each correcti
 a trust region about it, halved after a verification that did not improve (Alexandrov, Dennis,
 Lewis & Torczon 1998, Structural Optimization 15:16-23); once a correction has mispredicted, a
 new best point far off its strength or modulus scale is first verified on its exact scalings
-alone, and the offset gains a gradient: the minimum-norm secant through the geometry's other
+alone. The offset also has a gradient: the minimum-norm secant through the geometry's other
 measured points (:meth:`Surrogate.correct`; Broyden 1965), so that the corrected surrogate is
-exact wherever that geometry was measured (``Calibrator.finish``).
+exact wherever that geometry was measured: at the verification geometry from its second
+evaluation on, at a bridge (two-seed points) once its constant offset has mispredicted
+(``Calibrator.finish``).
 """
 from __future__ import annotations
 

@@ -254,7 +254,8 @@ def test_the_corrections_iterate_at_the_bridge_rung_before_the_target_geometry(m
                               tolerance_percent=5.0)
     assert opts.bridge_geometry().name == "fast"
     log = []
-    res = Calibrator(targets, opts, log=log.append).run()
+    cal = Calibrator(targets, opts, log=log.append)
+    res = cal.run()
     stages = [(e.stage, e.fidelity) for e in res.history if e.stage != "search"]
     bridge = [s for s in stages if s[0] == "bridge"]
     verify = [s for s in stages if s[0] == "verify"]
@@ -273,6 +274,13 @@ def test_the_corrections_iterate_at_the_bridge_rung_before_the_target_geometry(m
     errors = errors_percent(ver.mean, targets)
     assert max(abs(e) for e in errors.values()) <= 5.0, (errors, log)
     assert any(line.startswith("bridge 1 (fast)") or "bridge 1 (fast)" in line for line in log)
+    # the bridge's two-seed points give its offset a gradient only once one of them has not
+    # improved on the rung's best (after the exact scalings)
+    scaled = [cal._scaled_score(e) for e in bridges]
+    corrections = [line for line in log if "bridge correction" in line]
+    for k, line in enumerate(corrections):
+        if "the offset's gradient" in line:
+            assert any(scaled[j] >= min(scaled[:j]) for j in range(1, k + 1)), (scaled, line)
     # the cost record counts the bridge apart
     cost = calmod.cost_record(res)
     assert cost["by_stage"].get("bridge", 0) > 0 and cost["by_fidelity"]["fast"] > 0
@@ -335,7 +343,9 @@ def test_the_corrections_move_in_a_trust_region_exact_at_its_centre(monkeypatch)
     that evaluation's responses at its point (the centre), and the next point lies within the
     trust region about it, whose half-width is kept after a verification that improved on the
     best and halved after one that did not. The answer is the best verification as measured."""
-    seed = gap_graded_twin(0.25, 0.5)
+    # a twin whose corrections miss twice (corrections_synthetic's first: 21.1, 1.41, 1.41,
+    # 2.99, 0.95 %), so that the half-width is seen halved
+    seed = gap_graded_twin(0.1, 0.5)
     monkeypatch.setattr(calmod, "_evaluate_seed", seed)
     targets = graded_targets(seed)
     calls = []
@@ -392,17 +402,16 @@ def test_the_corrections_move_in_a_trust_region_exact_at_its_centre(monkeypatch)
         assert first["radius"] == pytest.approx(expected)
     assert res.verified is min((e for e in res.history if e.stage == "verify"),
                                key=lambda e: e.score)
-    # the offset's gradient (the secant) only once a verification has not improved, and then
-    # the corrected surrogate is exact at that verification's point too (the last proposal of
-    # the correction before it, unless that was the centre on its exact scalings)
+    # at the verification geometry the offset has its gradient (the secant) once a second
+    # point is measured, and the corrected surrogate is exact at the latest verification's
+    # point too (the last proposal of the correction before it, unless that was the centre on
+    # its exact scalings)
     checked = 0
     for n0, n1 in zip(runs_of, runs_of[1:]):
         c, proposal = groups[n1][0], groups[n0][-1]["u"]
-        scores = c["scores"]
-        assert not c["secant"] or any(scores[j] >= min(scores[:j])
-                                      for j in range(1, len(scores)))
-        if c["secant"] and c["latest"] is not c["best"] and not np.allclose(proposal,
-                                                                            c["center"]):
+        if not np.allclose(proposal, c["center"]):
+            assert c["secant"]
+        if c["latest"] is not c["best"] and not np.allclose(proposal, c["center"]):
             for name, value in c["latest_measured"].items():
                 assert c["at_previous"][name] == pytest.approx(value, rel=1e-6, abs=1e-9), name
             checked += 1
