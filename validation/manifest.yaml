@@ -101,10 +101,10 @@ entries:
   fresh:
     full:
       command: "rocklab calibrate rocklab/data/datasets/barun_dolomite --out {out} --model auto --fidelity tiny --verify dataset --workers 2"
-      cost: "about 1 h for the search and 2.2 h per paper-geometry verification of 8 seeds on 2 workers (NOTES.md); the committed record stops after verification 1 on 4 seeds"
+      cost: "about 30 min for the searches and the bridge, 1.1-1.4 h per paper-geometry verification of 8 seeds on 2 workers; 8.8 CPU-hours to the committed record (NOTES.md)"
   notes: >-
-    The unattended Barun calibration (issue 28 item 5), through its first verification;
-    NOTES.md says how it was run and how to continue it.
+    The unattended Barun calibration (issue 28 item 5), through its third verification (the
+    default two corrections); NOTES.md says how it was run and how to continue it.
 
 - name: barun_auto_notes
   status: no_raw

@@ -7,19 +7,19 @@ specimens:
     width_mm: 40.0
     length_mm: 80.0
     seed: 1
-    installation_gap_ratio: 0.590798337968937
+    installation_gap_ratio: 0.48405326973711693
   disk:
     shape: disk
     diameter_mm: 40.0
     seed: 1
-    installation_gap_ratio: 0.590798337968937
+    installation_gap_ratio: 0.48405326973711693
 material:
   model: flat_joint
-  emod_gpa: 23.132596561783327
-  kratio: 1.5563662080794658
-  fj_tensile_mpa: 4.796657484145248
-  fj_cohesion_mpa: 72.28603972368379
-  friction: 0.36880676177742844
+  emod_gpa: 21.0315282934772
+  kratio: 1.7679478320413848
+  fj_tensile_mpa: 9.019830841531421
+  fj_cohesion_mpa: 69.70198089971515
+  friction: 1.0438960520120015
   fj_friction_angle_deg: 30.0
   fj_radius_multiplier: 1.0
   fj_elements: 2
