@@ -106,6 +106,18 @@ entries:
     The unattended Barun calibration (issue 28 item 5), through its third verification (the
     default two corrections); NOTES.md says how it was run and how to continue it.
 
+- name: barun_auto_brazilian_first_peak
+  status: fresh_only
+  outputs: [validation/calibration/barun_auto/brazilian_first_peak.json]
+  raw: [validation/calibration/barun_auto/labtests]
+  fresh:
+    full:
+      command: "python -m validation.calibration.brazilian_first_peak validation/calibration/barun_auto/labtests --json {out}/brazilian_first_peak.json"
+      cost: "about 25 s of one core per stored paper-geometry Brazilian (24: 10 min)"
+  notes: >-
+    The stored Brazilian tests of the Barun calibration run again with their curves: the
+    reported TS (the curve's maximum) against the first peak, where the disk split.
+
 - name: barun_auto_notes
   status: no_raw
   outputs: [validation/calibration/barun_auto/NOTES.md]
