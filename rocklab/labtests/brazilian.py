@@ -22,6 +22,26 @@ from rocklab.labtests.base import (
 )
 
 
+
+#: the fall of the load after a peak that marks the disk's split [-] (a fraction of the peak)
+SPLIT_DROP = 0.10
+
+
+def first_peak(stress, drop: float) -> tuple[float, int]:
+    """The first local maximum of ``stress`` above 30 % of its maximum after which it falls
+    below ``(1 - drop)`` of that maximum before exceeding it: (value, index). The maximum
+    itself when no such fall comes first. The load at which a Brazilian disk splits, where the
+    curve goes on (its halves pressed on) past the split."""
+    best, at = -math.inf, 0
+    floor = 0.3 * float(max(stress)) if len(stress) else 0.0
+    for k, v in enumerate(stress):
+        v = float(v)
+        if v > best:
+            best, at = v, k
+        elif v < (1.0 - drop) * best and best > floor:
+            return best, at
+    return best, at
+
 class BrazilianParams(LabTestParams):
     """Brazilian test parameters (all of :class:`LabTestParams`)."""
 
@@ -51,6 +71,15 @@ class BrazilianTest:
         curves = record.arrays()
         k = int(curves["axial_stress_mpa"].argmax())
         checks, warnings = quasi_static_checks(record, k)
+        split, at = first_peak(curves["axial_stress_mpa"], SPLIT_DROP)
+        if at < k:
+            # the halves of a split disk, pressed on, can carry more than the disk did: the
+            # maximum is then not the load at failure (ISRM 1978), and the test says so
+            warnings.append(
+                f"the disk split at {split * 2.0 / math.pi:.4g} MPa of TS (step "
+                f"{int(curves['step'][at])}: the load then fell by more than "
+                f"{SPLIT_DROP:.0%}) and its halves loaded again to the maximum reported, "
+                f"{float(curves['axial_stress_mpa'][k]) * 2.0 / math.pi:.4g} MPa")
         peak_load_n = float(curves["axial_stress_mpa"][k]) * 1e6 * diameter * t
         summary = {
             "tensile_strength_mpa": 2.0 * peak_load_n / (math.pi * diameter * t) / 1e6,

@@ -30,18 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-
-def first_peak(ts: np.ndarray, drop: float) -> tuple[float, int]:
-    """The first local maximum above 30 % of ``max(ts)`` after which ``ts`` falls below
-    ``(1 - drop)`` of it; (value, index). The maximum itself if no such fall comes."""
-    best, at = -np.inf, 0
-    floor = 0.3 * float(np.max(ts))
-    for k, v in enumerate(ts):
-        if v > best:
-            best, at = float(v), k
-        elif v < (1.0 - drop) * best and best > floor:
-            return best, at
-    return best, at
+from rocklab.labtests.brazilian import first_peak
 
 
 def point_of(spec: dict) -> str:
