@@ -526,10 +526,10 @@ REACH_Z = 1.96
 #: verifications (the rule before); with the offset's gradient (the secant of
 #: Surrogate.correct: at the verification geometry from its second point on, at a bridge once
 #: it has mispredicted) 1.29 % (0.95, 2.26, 0.62, 2.05, 0.59; python -m
-#: validation.calibration.corrections_synthetic). On the flat-jointed twin fj_gap04 (three corrections at
-#: fast fidelity): 5.0 % against 10.2 %. A region that doubled after an improvement went from
-#: 5.5 % (after the scalings) to 27.4 % there: the tiny-fidelity surrogate's offsets hold only
-#: near where they were measured
+#: validation.calibration.corrections_synthetic). On the flat-jointed twin fj_gap04 (three
+#: corrections at fast fidelity, before the secant): 5.0 % against 10.2 %. A region that
+#: doubled after an improvement went from 5.5 % (after the scalings) to 27.4 % there: the
+#: tiny-fidelity surrogate's offsets hold only near where they were measured
 TRUST_RADIUS = 0.5
 #: the smallest half-width a correction looks within before it stops (1/64 of a range)
 TRUST_RADIUS_MIN = 1.0 / 64.0
@@ -1216,12 +1216,12 @@ class Calibrator:
                                  f"exact scalings) down to {radius:.3g} of each parameter's "
                                  "range: no further correction here")
                         break
-                    secant = (f"; the offset's gradient from {len(others)} measured "
-                              f"point{'s' if len(others) > 1 else ''} beside it"
-                              if surrogate.offset_slope else "")
+                    gradient = (f"; the offset's gradient from {len(others)} measured "
+                                f"point{'s' if len(others) > 1 else ''} beside it"
+                                if surrogate.offset_slope else "")
                     self.log(f"{stage} correction {k + 1}: within {radius:.3g} of each "
                              f"parameter's range about the rung's best point ({rung_best:.1f} % "
-                             f"after the exact scalings){secant}; the corrected surrogate "
+                             f"after the exact scalings){gradient}; the corrected surrogate "
                              f"predicts {100.0 * predicted:.1f} % there")
                     if stage == "bridge" and k == iterations:
                         break  # the last correction the bridge teaches: verify there

@@ -22,7 +22,6 @@ from rocklab.labtests.base import (
 )
 
 
-
 #: the fall of the load after a peak that marks the disk's split [-] (a fraction of the peak)
 SPLIT_DROP = 0.10
 
@@ -41,6 +40,7 @@ def first_peak(stress, drop: float) -> tuple[float, int]:
         elif v < (1.0 - drop) * best and best > floor:
             return best, at
     return best, at
+
 
 class BrazilianParams(LabTestParams):
     """Brazilian test parameters (all of :class:`LabTestParams`)."""
