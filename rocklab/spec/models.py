@@ -46,21 +46,17 @@ MAX_PARTICLES = 2_000_000
 #: spec selects 3D by naming one of them (issue 31 item 3)
 SHAPES_3D = ("cylinder", "prism", "disk3d")
 
-#: the tags of the specimen union (:data:`AnySpecimen`): not data, left out of error paths
-#: (:data:`rocklab.spec.loader.HIDDEN_TAGS`)
-SPECIMEN_TAGS = HIDDEN_TAGS
-
 
 def _specimen_dimension(value: Any) -> str:
     shape = value.get("shape", "rectangle") if isinstance(value, dict) \
         else getattr(value, "shape", "rectangle")
-    return SPECIMEN_TAGS[1] if shape in SHAPES_3D else SPECIMEN_TAGS[0]
+    return HIDDEN_TAGS[1] if shape in SHAPES_3D else HIDDEN_TAGS[0]
 
 
 #: a specimen of either engine: the 2D :class:`SpecimenSpec` (rectangle, disk; the default) or
 #: the 3D :class:`Specimen3Spec` (cylinder, prism, disk3d), chosen by ``shape``
-AnySpecimen = Annotated[Union[Annotated[SpecimenSpec, Tag(SPECIMEN_TAGS[0])],
-                              Annotated[Specimen3Spec, Tag(SPECIMEN_TAGS[1])]],
+AnySpecimen = Annotated[Union[Annotated[SpecimenSpec, Tag(HIDDEN_TAGS[0])],
+                              Annotated[Specimen3Spec, Tag(HIDDEN_TAGS[1])]],
                         Discriminator(_specimen_dimension)]
 
 
