@@ -66,8 +66,16 @@ class PluginInfo:
     dist: str
     version: str
 
-    def provenance(self) -> dict[str, str]:
-        return {"name": self.name, "group": self.group, "package": self.dist, "version": self.version}
+    def provenance(self) -> dict[str, Any]:
+        """Name, group, package and version; and the plugin's ``revision`` where it declares
+        one (what a lab test reads from its curves: :attr:`rocklab.labtests.brazilian.
+        BrazilianTest.revision`)."""
+        out: dict[str, Any] = {"name": self.name, "group": self.group, "package": self.dist,
+                               "version": self.version}
+        revision = getattr(self.obj, "revision", None)
+        if isinstance(revision, int):
+            out["revision"] = revision
+        return out
 
 
 class Registry:

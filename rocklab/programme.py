@@ -193,7 +193,8 @@ STORED_CURVE_PREFIX = "envelope_"
 
 def stored_test(spec_data: dict, store: Path):
     """The :class:`~rocklab.labtests.base.TestResult` of a one-test spec: read from ``store``
-    when a run of the same spec (its canonical hash, with rocklab's version) finished before,
+    when a run of the same spec (the canonical hash of :func:`store_identity`: the spec,
+    rocklab's version and the test's revision) finished before,
     else run and written there atomically.
 
     The store is a folder of small JSON files, ``<hash>.json``, one per finished test (about
@@ -206,11 +207,10 @@ def stored_test(spec_data: dict, store: Path):
     import json
     import pickle
 
-    from rocklab import __version__
     from rocklab.jsonio import atomic_write_text, spec_sha256
     from rocklab.runner import run_spec
 
-    key = spec_sha256({"rocklab": __version__, "spec": spec_data})
+    key = spec_sha256(store_identity(spec_data))
     path = store / f"{key}.json"
     if path.is_file():
         try:
@@ -232,15 +232,36 @@ def stored_test(spec_data: dict, store: Path):
     return stored_result(json.loads(text))
 
 
+def revision_of(test: str) -> int:
+    """The ``revision`` of the lab test named ``test`` (1 where the plugin declares none:
+    :attr:`rocklab.labtests.brazilian.BrazilianTest.revision`)."""
+    from rocklab import plugins
+
+    return int(getattr(plugins.labtests.get(test), "revision", 1))
+
+
+def store_identity(spec_data: dict) -> dict[str, Any]:
+    """What a stored test's key hashes (:func:`stored_test`): rocklab's version and the one-test
+    spec, and the test's revision where it is not 1, so that a test whose reading of its curves
+    changed runs again while the others' records stay valid (their numbers are the same)."""
+    from rocklab import __version__
+
+    identity: dict[str, Any] = {"rocklab": __version__, "spec": spec_data}
+    revision = revision_of(spec_data["tests"][0]["test"])
+    if revision != 1:
+        identity["revision"] = revision
+    return identity
+
+
 def stored_record(result, spec_data: dict) -> dict[str, Any]:
     """The JSON record of one finished lab test in a store (:func:`stored_test`): rocklab's
-    version, the one-test spec it ran, and the parts of its
-    :class:`~rocklab.labtests.base.TestResult` a calibration reads (NaN kept as ``NaN``)."""
+    version, the test's revision (:func:`revision_of`), the one-test spec it ran, and the parts
+    of its :class:`~rocklab.labtests.base.TestResult` a calibration reads (NaN kept as ``NaN``)."""
     from rocklab import __version__
     from rocklab.jsonio import plain
 
     return plain({
-        "rocklab": __version__, "spec": spec_data,
+        "rocklab": __version__, "revision": revision_of(result.test), "spec": spec_data,
         "result": {"test": result.test, "params": result.params, "summary": result.summary,
                    "checks": result.checks, "warnings": list(result.warnings),
                    "specimen_info": result.specimen_info, "wall_s": float(result.wall_s),

@@ -30,7 +30,8 @@ prefixes (``acme.point_load``); ``Params`` is a pydantic model with ``extra="for
 ``frozen=True``, has a ``specimen`` field, rejects an unknown key and assignment, round-trips
 through dict and JSON and can be tagged into a run spec (a field without a ``description`` only
 gives a :class:`ConformanceWarning`); ``outputs`` is a
-non-empty tuple of distinct strings; ``shape`` is ``rectangle`` or ``disk``. The smoke run
+non-empty tuple of distinct strings; ``shape`` is ``rectangle`` or ``disk``; ``revision``, where
+given (the revision of what the test reads from its curves), an int >= 1. The smoke run
 (``smoke=True``) runs the test through a :class:`~rocklab.labtests.base.TestContext` on a tiny
 specimen (rectangle 8 x 16 mm or disk 10 mm, R_min 0.3 mm) of the paper's calibrated parallel-bond
 material with fast loading (``platen_velocity_m_s=0.2``, ``chunk_steps=100``, ``frames=2``, where
@@ -434,6 +435,12 @@ def check_lab_test(cls: Any, *, smoke: bool = True, params: Mapping[str, Any] | 
                and all(isinstance(k, str) and k and isinstance(v, str) and v in (outputs or ())
                        for k, v in produces.items()),
                f"`produces` must map property names to keys of `outputs`; got {produces!r}")
+
+    # optional: the revision of what the test reads from its curves (stored results of another
+    # revision are run again, rocklab.programme.stored_test)
+    revision = getattr(cls, "revision", 1)
+    ck.require("revision", isinstance(revision, int) and not isinstance(revision, bool)
+               and revision >= 1, f"`revision` must be an int >= 1; got {revision!r}")
 
     extra = _conformance_params(cls, params)
     fields = Params.model_fields

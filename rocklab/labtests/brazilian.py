@@ -1,7 +1,12 @@
-"""Brazilian (diametral compression) test: TS = 2 P_max / (pi D t), Dang et al. 2021 eq. (4).
+"""Brazilian (diametral compression) test: TS = 2 P / (pi D t), Dang et al. 2021 eq. (4), at
+the load P at which the disk splits (ISRM 1978: the load at failure).
 
-A disk specimen is loaded between two flat frictionless platens closing at constant speed; the
-peak platen load is P_max (N per thickness t).
+A disk specimen is loaded between two flat frictionless platens closing at constant speed. The
+loading goes on past the split, to the shared stop rule; the halves of a split disk, pressed on,
+can carry more than the disk did (11 of 26 paper-geometry Brazilians of the Barun calibration;
+validation/calibration/barun_auto/brazilian_first_peak.json), so P is the load at the first
+peak after which the load falls by more than :data:`SPLIT_DROP` (:func:`first_peak`), not the
+curve's maximum. Revision 1 of the test (:attr:`BrazilianTest.revision`) reported the maximum.
 """
 from __future__ import annotations
 
@@ -42,6 +47,15 @@ def first_peak(stress, drop: float) -> tuple[float, int]:
     return best, at
 
 
+def split_index(stress) -> tuple[int, int]:
+    """The indices of the maximum of a Brazilian's ``stress`` curve and of the load at which the
+    disk split (:func:`first_peak` with :data:`SPLIT_DROP`; the same index when the curve has
+    one peak)."""
+    import numpy as np
+
+    return int(np.argmax(stress)), first_peak(stress, SPLIT_DROP)[1]
+
+
 class BrazilianParams(LabTestParams):
     """Brazilian test parameters (all of :class:`LabTestParams`)."""
 
@@ -50,6 +64,10 @@ class BrazilianTest:
     """Diametral compression of a disk."""
 
     name: ClassVar[str] = "brazilian"
+    #: what the test reads from its curve: 1 TS at the curve's maximum (to commit 3b52179),
+    #: 2 TS at the split (:func:`first_peak`). A stored result of another revision is run
+    #: again (:func:`rocklab.programme.stored_test`); every result records it.
+    revision: ClassVar[int] = 2
     Params: ClassVar = BrazilianParams
     shape: ClassVar[str] = "disk"
     #: its 3D form: the shape, the parameters it refuses (:mod:`rocklab.labtests.form3d`)
@@ -65,26 +83,28 @@ class BrazilianTest:
         diameter = specimen.width_m
         t = model.thickness_m
         bonds0 = n_bonds(model)
-        # stress_area = D t, so "axial stress" is P/(D t); TS = (2/pi) of its peak (eq. 4)
+        # stress_area = D t, so "axial stress" is P/(D t); TS = (2/pi) of it at the split (eq. 4)
         record, frames = load_between_platens(model, params, self.name, ctx.progress,
                                               diameter * t)
         curves = record.arrays()
-        k = int(curves["axial_stress_mpa"].argmax())
-        checks, warnings = quasi_static_checks(record, k)
-        split, at = first_peak(curves["axial_stress_mpa"], SPLIT_DROP)
+        stress = curves["axial_stress_mpa"]
+        k, at = split_index(stress)
+        checks, warnings = quasi_static_checks(record, at)
         if at < k:
-            # the halves of a split disk, pressed on, can carry more than the disk did: the
-            # maximum is then not the load at failure (ISRM 1978), and the test says so
+            # the halves of a split disk, pressed on, can carry more than the disk did; the
+            # load at failure is the split's (ISRM 1978), the maximum is kept for comparison
             warnings.append(
-                f"the disk split at {split * 2.0 / math.pi:.4g} MPa of TS (step "
+                f"the disk split at {float(stress[at]) * 2.0 / math.pi:.4g} MPa of TS (step "
                 f"{int(curves['step'][at])}: the load then fell by more than "
-                f"{SPLIT_DROP:.0%}) and its halves loaded again to the maximum reported, "
-                f"{float(curves['axial_stress_mpa'][k]) * 2.0 / math.pi:.4g} MPa")
-        peak_load_n = float(curves["axial_stress_mpa"][k]) * 1e6 * diameter * t
+                f"{SPLIT_DROP:.0%}), the TS reported; its halves, pressed on, carried up to "
+                f"{float(stress[k]) * 2.0 / math.pi:.4g} MPa")
+        split_load_n = float(stress[at]) * 1e6 * diameter * t
         summary = {
-            "tensile_strength_mpa": 2.0 * peak_load_n / (math.pi * diameter * t) / 1e6,
-            "peak_load_kn_per_m": peak_load_n / t / 1e3,
-            "peak_axial_strain": float(curves["axial_strain"][k]),
+            "tensile_strength_mpa": 2.0 * split_load_n / (math.pi * diameter * t) / 1e6,
+            "peak_load_kn_per_m": split_load_n / t / 1e3,
+            "peak_axial_strain": float(curves["axial_strain"][at]),
+            # what revision 1 reported: the same as TS unless the halves were loaded again
+            "tensile_strength_at_maximum_mpa": float(stress[k]) * 2.0 / math.pi,
         }
         return finish_result(self.name, params, model, specimen, curves, summary, checks,
                              warnings, frames, t0, bonds0)

@@ -103,7 +103,7 @@ def brazilian(ctx: TestContext, params) -> TestResult:
     specimen = ctx.specimen(params.specimen)
     out = run_brazilian3(specimen, ctx.material3d, params3(params, UCS3Params), ctx.control,
                          ctx.seed)
-    k = int(np.argmax(out["axial_stress_mpa"]))
+    k = int(out["split_index"])
     summary = {"tensile_strength_mpa": float(out["tensile_strength_mpa"]),
                "peak_load_kn": float(out["peak_load_n"]) / 1e3,
                "peak_axial_strain": float(out["axial_strain"][k]),

@@ -198,8 +198,10 @@ def run_brazilian3(specimen: Specimen3, material, params: UCS3Params = UCS3Param
                    control: RunControl | None = None, seed: int = 0) -> dict:
     """The Brazilian test of a disk3d (ISRM 1978; Dang et al. 2021 eq. 4 in 3D): platens
     across y load the disk along a diameter; ``tensile_strength_mpa = 2 P / (pi D t)`` at the
-    peak load ``P`` [N], ``D`` and ``t`` the servoed disk's diameter and thickness. Returns
-    it, the peak load ``peak_load_n``, ``n_cracks``, ``steps``, ``wall_s`` and the curves
+    load ``P`` [N] at which the disk split (:func:`rocklab.labtests.brazilian.split_index`),
+    ``D`` and ``t`` the servoed disk's diameter and thickness. Returns it, that load
+    ``peak_load_n``, the curves' indices of the split and of the maximum (``split_index``,
+    ``maximum_index``), ``n_cracks``, ``steps``, ``wall_s`` and the curves
     (``axial_stress_mpa`` is ``P / (D t)``)."""
     if specimen.spec.shape != "disk3d":
         raise ValueError(f"run_brazilian3: a {specimen.spec.shape} specimen given, a disk3d "
@@ -209,9 +211,15 @@ def run_brazilian3(specimen: Specimen3, material, params: UCS3Params = UCS3Param
     add_platens3(model, "y")
     diameter, thickness = specimen.size_m
     out = load_between_platens3(model, "y", params, diameter * thickness)
-    peak_load = float(np.max(out["axial_stress_mpa"])) * 1e6 * diameter * thickness
+    # the load at the split, not the maximum of its halves pressed on (as in 2D:
+    # rocklab.labtests.brazilian.first_peak)
+    from rocklab.labtests.brazilian import split_index
+
+    peak, split = split_index(out["axial_stress_mpa"])
+    peak_load = float(out["axial_stress_mpa"][split]) * 1e6 * diameter * thickness
     return {"tensile_strength_mpa": 2.0 * peak_load / (math.pi * diameter * thickness) / 1e6,
-            "peak_load_n": peak_load, "wall_s": time.perf_counter() - t0, **out}
+            "peak_load_n": peak_load, "split_index": split, "maximum_index": peak,
+            "wall_s": time.perf_counter() - t0, **out}
 
 
 class Triaxial3Params(UCS3Params):

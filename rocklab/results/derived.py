@@ -205,12 +205,16 @@ def brazilian_load(test: TestResult) -> dict:
     ``P/t [kN/m] = sigma [MPa] D [m] 1e3`` and ``sigma_t = 2 P / (pi D t) = (2/pi) sigma``, the TS
     the test reports (Dang et al. 2021 eq. 4). The diametral displacement is the platen
     closure, ``axial_strain x D``. Returns ``load_kn_per_m``, ``displacement_mm`` (arrays),
-    ``diameter_mm``, ``peak_load_kn_per_m``, ``peak_displacement_mm``, ``tensile_strength_mpa``.
+    ``diameter_mm``, ``peak_load_kn_per_m``, ``peak_displacement_mm``, ``tensile_strength_mpa``:
+    the "peak" is the load at which the disk split (its halves, pressed on, can carry more;
+    :func:`rocklab.labtests.brazilian.split_index`).
     """
+    from rocklab.labtests.brazilian import split_index
+
     c = test.curves
     sig = np.asarray(c["axial_stress_mpa"], float)
     eps = np.asarray(c["axial_strain"], float)
-    k = peak_index(sig)
+    k = split_index(sig)[1]
     p_rep = test.summary.get("peak_load_kn_per_m")
     if isinstance(p_rep, (int, float)) and math.isfinite(p_rep) and sig[k] > 0:
         d = float(p_rep) / (float(sig[k]) * 1e3)  # the D the test used (its specimen width)

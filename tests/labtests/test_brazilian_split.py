@@ -1,7 +1,8 @@
-"""The Brazilian's split (rocklab.labtests.brazilian.first_peak): a disk whose halves, pressed on
-after it split, carry more than the disk did says so in its warnings (what 11 of the Barun
+"""The Brazilian's split (rocklab.labtests.brazilian.first_peak): TS is the load at which the disk
+split, not the maximum its halves carry when pressed on after it (what 11 of the Barun
 calibration's 26 paper-geometry Brazilians did; validation/calibration/barun_auto/
-brazilian_first_peak.json), and the helper finds the splitting load on closed-form curves."""
+brazilian_first_peak.json); the test says so in its warnings, the helper finds the splitting
+load on closed-form curves, and stored results of the earlier revision are not read."""
 from __future__ import annotations
 
 import numpy as np
@@ -30,9 +31,10 @@ def test_one_peak_gives_the_maximum_and_early_noise_is_ignored():
 
 
 @pytest.mark.slow
-def test_a_disk_loaded_again_past_its_split_says_so(tmp_path):
+def test_a_disk_loaded_again_past_its_split_reports_the_split(tmp_path):
     """Packing seed 6 of the Barun calibration's verification 3 (barun_auto store): TS 11.06
-    MPa as the curve's maximum, the split at 5.88 MPa (brazilian_first_peak.json)."""
+    MPa as the curve's maximum (revision 1), the split at 5.876 MPa (brazilian_first_peak.json,
+    this host)."""
     import yaml
 
     from rocklab.runner import run_spec
@@ -52,6 +54,29 @@ def test_a_disk_loaded_again_past_its_split_says_so(tmp_path):
     path.write_text(yaml.safe_dump(spec))
     outcome = run_spec(load_run_spec(path), workers=1)
     (result,) = outcome.tests
-    assert result.summary["tensile_strength_mpa"] == pytest.approx(11.058, abs=0.001)
+    # the split, before which the run is one smooth loading: 5.876 MPa here; the CI host's
+    # build of the kernel rounds differently, hence 0.2 % (its maximum after the split, where
+    # the halves' reloading amplifies rounding, read 11.053 against 11.058 here)
+    assert result.summary["tensile_strength_mpa"] == pytest.approx(5.876, rel=2e-3)
+    assert result.summary["tensile_strength_at_maximum_mpa"] > 1.5 * 5.876
+    assert result.params["plugin"]["revision"] == 2
     (warning,) = [w for w in result.warnings if "split" in w]
-    assert "5.876 MPa" in warning and "11.06 MPa" in warning
+    assert "5.8" in warning and "carried up to 11." in warning
+
+
+def test_a_stored_brazilian_of_revision_1_is_run_again_and_other_tests_are_read(monkeypatch):
+    """The store's key (rocklab.programme.store_identity) carries a test's revision where it is
+    not 1: the Brazilian's key changed with revision 2, a UCS record keeps its key."""
+    from rocklab import __version__
+    from rocklab.jsonio import spec_sha256
+    from rocklab.labtests.brazilian import BrazilianTest
+    from rocklab.programme import revision_of, store_identity
+
+    brazilian = {"tests": [{"test": "brazilian", "specimen": "disk"}]}
+    ucs = {"tests": [{"test": "ucs", "specimen": "rect"}]}
+    assert revision_of("brazilian") == BrazilianTest.revision == 2 and revision_of("ucs") == 1
+    assert spec_sha256(store_identity(ucs)) == spec_sha256({"rocklab": __version__, "spec": ucs})
+    revision_1 = spec_sha256({"rocklab": __version__, "spec": brazilian})
+    assert spec_sha256(store_identity(brazilian)) != revision_1
+    monkeypatch.setattr(BrazilianTest, "revision", 1)
+    assert spec_sha256(store_identity(brazilian)) == revision_1

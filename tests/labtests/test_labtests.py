@@ -10,7 +10,7 @@ from rocklab.mechanics import hoek_brown_fit, mohr_coulomb_fit
 from rocklab.contact.parallel_bond import MODEL, ParallelBondParams
 from rocklab.genesis.specimen import SpecimenSpec
 from rocklab.labtests.base import TestContext, moduli_at_half_peak
-from rocklab.labtests.brazilian import BrazilianTest
+from rocklab.labtests.brazilian import BrazilianTest, split_index
 from rocklab.labtests.triaxial import TriaxialTest
 from rocklab.labtests.ucs import UCSTest
 
@@ -129,7 +129,9 @@ def test_strength_scales_with_bond_strength(scaling_base):
 def test_brazilian_tensile_strength_is_eq_4():
     res = BrazilianTest().run(context(), BrazilianTest.Params(specimen="disk", **FAST))
     d = res.specimen_info.get("vessel_diameter_m", None)
-    peak_stress = float(np.max(res.curves["axial_stress_mpa"]))  # P/(D t) in MPa
+    # P/(D t) in MPa at the split (the maximum where the curve has one peak)
+    stress = res.curves["axial_stress_mpa"]
+    peak_stress = float(stress[split_index(stress)[1]])
     assert res.summary["tensile_strength_mpa"] == pytest.approx(2 * peak_stress / math.pi,
                                                                 rel=1e-12)
     assert res.summary["tensile_strength_mpa"] > 0

@@ -9,6 +9,7 @@ import pytest
 
 from rocklab.contact.parallel_bond3d import MODEL as PB3
 from rocklab.genesis.specimen3d import Specimen3, Specimen3Spec, get_specimen3
+from rocklab.labtests.brazilian import SPLIT_DROP, first_peak
 from rocklab.labtests.ucs3d import (Triaxial3Params, UCS3Params, run_brazilian3, run_triaxial3,
                                     run_ucs3)
 
@@ -95,7 +96,8 @@ def brazilian():
 def test_the_brazilian_strength_is_2p_over_pi_d_t_and_scales_with_the_bonds(brazilian):
     r = brazilian["base"]
     disk = r["axial_stress_mpa"]  # P / (D t) [MPa]
-    assert r["tensile_strength_mpa"] == pytest.approx(2.0 * float(disk.max()) / np.pi, rel=1e-12)
+    split = first_peak(disk, SPLIT_DROP)[0]  # the load at the split (the maximum: one peak)
+    assert r["tensile_strength_mpa"] == pytest.approx(2.0 * split / np.pi, rel=1e-12)
     assert r["tensile_strength_mpa"] > 0 and r["n_cracks"] > 0
     assert disk[-1] < 0.7 * disk.max()  # stopped by the post-peak rule
     # bond strengths x 1.5: TS x 1.5; measured 1.468 / 1.514 on seeds 1 / 2 of this 450-sphere
