@@ -146,6 +146,84 @@ def sort_group(keys, first, count, capacity):
             keys[b + 1] = k
 
 
+@njit(inline="always", cache=True)
+def _move_row(c_i, c_j, cf, cs, normals, src, dst):
+    """Copy contact ``src`` (its pair, its state row, its previous normal) to row ``dst``."""
+    c_i[dst] = c_i[src]
+    c_j[dst] = c_j[src]
+    for k in range(cf.shape[1]):
+        cf[dst, k] = cf[src, k]
+    for k in range(cs.shape[1]):
+        cs[dst, k] = cs[src, k]
+    for k in range(normals.shape[1]):
+        normals[dst, k] = normals[src, k]
+
+
+@njit(cache=True)
+def merge_contacts(c_i, c_j, cf, cs, normals, nold, keys, nnew, n, persistent):
+    """Merge the old contact rows (sorted by key ``i*N + j``) with the new candidates' sorted
+    ``keys`` in place, and return the number of rows: an old row stays when its pair is a
+    candidate again or ``persistent[a]`` (the law's call: an intact bond), every new candidate
+    gets a row of zeros (a fresh contact, by the law contract). ``normals``: a float row per
+    contact carried with it (3D: the previous normal; 2D: none, zero columns).
+
+    In place, with no scratch copy of the state rows (at 10^5 contacts a fresh copy, its
+    zeroing and its page faults cost more than the candidate search): first the keys only,
+    which old rows stay and how many new ones come in; then the rows that stay are packed to
+    the front in order (each moves down or not at all), and finally, from the back, each goes
+    to its place among the new rows (each moves up or not at all). The caller has checked the
+    capacity (``nnew`` plus the persistent rows).
+    """
+    top = np.iinfo(np.int64).max  # above every pair's key: the end of a list
+    keep = np.zeros(max(nold, 1), dtype=np.bool_)
+    a = 0
+    b = 0
+    nkeep = 0
+    ninsert = 0
+    while a < nold or b < nnew:
+        ko = c_i[a] * n + c_j[a] if a < nold else top
+        kn = keys[b] if b < nnew else top
+        if ko <= kn:
+            if ko == kn or persistent[a]:
+                keep[a] = True
+                nkeep += 1
+            if ko == kn:
+                b += 1
+            a += 1
+        else:
+            ninsert += 1
+            b += 1
+    w = 0
+    for a in range(nold):
+        if keep[a]:
+            if w != a:
+                _move_row(c_i, c_j, cf, cs, normals, a, w)
+            w += 1
+    out = nkeep + ninsert
+    a = nkeep - 1
+    b = nnew - 1
+    for o in range(out - 1, -1, -1):
+        ko = c_i[a] * n + c_j[a] if a >= 0 else -1
+        kn = keys[b] if b >= 0 else -1
+        if ko >= kn:
+            if o != a:
+                _move_row(c_i, c_j, cf, cs, normals, a, o)
+            if ko == kn:
+                b -= 1
+            a -= 1
+        else:
+            c_i[o] = kn // n
+            c_j[o] = kn % n
+            for k in range(cf.shape[1]):
+                cf[o, k] = 0.0
+            for k in range(cs.shape[1]):
+                cs[o, k] = 0
+            for k in range(normals.shape[1]):
+                normals[o, k] = 0.0
+            b -= 1
+    return out
+
+
 @njit(cache=True)
 def _cell_list(x, y, xmin, ymin, cell, ncx, ncy):
     n = len(x)

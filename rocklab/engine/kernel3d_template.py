@@ -34,6 +34,7 @@ from rocklab.engine.kernel import (
     T_DT,
     T_DT_CRIT,
     T_TIME,
+    merge_contacts,
 )
 from rocklab.engine.kernel3d import (
     candidate_keys3,
@@ -48,25 +49,6 @@ from __LAW_MODULE__ import interact as law_interact
 from __LAW_MODULE__ import persistent as law_persistent
 from __LAW_MODULE__ import release as law_release
 from __LAW_MODULE__ import stiffness as law_stiffness
-
-
-@njit(inline="always", cache=True)
-def big_key():
-    """A key above every pair's (the end of a list in the merge)."""
-    return np.iinfo(np.int64).max
-
-
-@njit(inline="always", cache=True)
-def move_row(C, src, dst):
-    """Copy contact ``src`` (its pair, its state row and its previous normal) to row ``dst``."""
-    C.i[dst] = C.i[src]
-    C.j[dst] = C.j[src]
-    for k in range(C.cf.shape[1]):
-        C.cf[dst, k] = C.cf[src, k]
-    for k in range(C.cs.shape[1]):
-        C.cs[dst, k] = C.cs[src, k]
-    for k in range(3):
-        C.nrm[dst, k] = C.nrm[src, k]
 
 
 @njit(cache=True)
@@ -104,9 +86,11 @@ def rebuild(P, W, C, WC, REF, counters, clock, eprm, lprm):
     capacity = len(c_i)
     keys, nnew = candidate_keys3(P.x, P.y, P.z, P.r, eprm.skin_m, capacity)
     nold = counters[C_NCONTACTS]
+    persistent = np.zeros(max(nold, 1), dtype=np.bool_)
     nkeep_old = 0
     for c in range(nold):
         if law_persistent(cf, cs, c):
+            persistent[c] = True
             nkeep_old += 1
     if nnew > capacity or nnew + nkeep_old > capacity:
         counters[C_REQUIRED_CAPACITY] = nnew + nkeep_old
@@ -115,54 +99,8 @@ def rebuild(P, W, C, WC, REF, counters, clock, eprm, lprm):
     if nwc > len(WC.p):
         counters[C_REQUIRED_WALL_CAPACITY] = nwc
         return NEED_GROW
-    # the in-place merge of the 2D loop: the old rows that stay packed to the front, then each
-    # moved (from the back) to its place among the new rows, which start from zeros
-    keep = np.zeros(max(nold, 1), dtype=np.bool_)
-    a = 0
-    b = 0
-    nkeep = 0
-    ninsert = 0
-    while a < nold or b < nnew:
-        ko = c_i[a] * n + c_j[a] if a < nold else big_key()
-        kn = keys[b] if b < nnew else big_key()
-        if ko <= kn:
-            if ko == kn or law_persistent(cf, cs, a):
-                keep[a] = True
-                nkeep += 1
-            if ko == kn:
-                b += 1
-            a += 1
-        else:
-            ninsert += 1
-            b += 1
-    w = 0
-    for a in range(nold):
-        if keep[a]:
-            if w != a:
-                move_row(C, a, w)
-            w += 1
-    out = nkeep + ninsert
-    a = nkeep - 1
-    b = nnew - 1
-    for o in range(out - 1, -1, -1):
-        ko = c_i[a] * n + c_j[a] if a >= 0 else -1
-        kn = keys[b] if b >= 0 else -1
-        if ko >= kn:
-            if o != a:
-                move_row(C, a, o)
-            if ko == kn:
-                b -= 1
-            a -= 1
-        else:
-            c_i[o] = kn // n
-            c_j[o] = kn % n
-            for k in range(cf.shape[1]):
-                cf[o, k] = 0.0
-            for k in range(cs.shape[1]):
-                cs[o, k] = 0
-            for k in range(3):
-                C.nrm[o, k] = 0.0
-            b -= 1
+    # the old rows and the new candidates merged in place, each row with its previous normal
+    out = merge_contacts(c_i, c_j, cf, cs, C.nrm, nold, keys, nnew, n, persistent)
     counters[C_NCONTACTS] = out
     counters[C_NWALLCONTACTS] = nwc
     counters[C_NEED_REBUILD] = 0

@@ -38,6 +38,7 @@ from rocklab.engine.kernel import (
     T_DT_CRIT,
     T_TIME,
     candidate_keys,
+    merge_contacts,
     pair_kinematics,
     pair_separation,
     velocity_ok,
@@ -47,23 +48,6 @@ from __LAW_MODULE__ import interact as law_interact
 from __LAW_MODULE__ import persistent as law_persistent
 from __LAW_MODULE__ import release as law_release
 from __LAW_MODULE__ import stiffness as law_stiffness
-
-
-@njit(inline="always", cache=True)
-def big_key():
-    """A key above every pair's (the end of a list in the merge)."""
-    return np.iinfo(np.int64).max
-
-
-@njit(inline="always", cache=True)
-def move_row(C, src, dst):
-    """Copy contact ``src`` (its pair and its state row) to row ``dst`` (the rebuild's merge)."""
-    C.i[dst] = C.i[src]
-    C.j[dst] = C.j[src]
-    for k in range(C.cf.shape[1]):
-        C.cf[dst, k] = C.cf[src, k]
-    for k in range(C.cs.shape[1]):
-        C.cs[dst, k] = C.cs[src, k]
 
 
 @njit(cache=True)
@@ -86,9 +70,11 @@ def rebuild(P, W, C, WC, REF, counters, clock, eprm, lprm):
     capacity = len(c_i)
     keys, nnew = candidate_keys(x, y, r, skin, capacity)
     nold = counters[C_NCONTACTS]
+    persistent = np.zeros(max(nold, 1), dtype=np.bool_)
     nkeep_old = 0
     for c in range(nold):
         if law_persistent(cf, cs, c):
+            persistent[c] = True
             nkeep_old += 1
     if nnew > capacity or nnew + nkeep_old > capacity:
         counters[C_REQUIRED_CAPACITY] = nnew + nkeep_old
@@ -122,59 +108,8 @@ def rebuild(P, W, C, WC, REF, counters, clock, eprm, lprm):
     if nwc > wcap:
         counters[C_REQUIRED_WALL_CAPACITY] = nwc
         return NEED_GROW
-    # merge old (sorted) and new (sorted) contact lists, in place: no scratch copy of the
-    # state rows (at 10^5 contacts a fresh copy, its zeroing and its page faults cost more
-    # than the candidate search). First the keys only: which old rows stay (a candidate
-    # again, or persistent) and how many new ones come in. Then the rows that stay are packed
-    # to the front in order (each moves down or not at all), and finally, from the back, each
-    # goes to its final place among the new rows (each moves up or not at all), the new rows
-    # starting from zeros (a fresh contact, by the law contract).
-    nf = cf.shape[1]
-    ns = cs.shape[1]
-    keep = np.zeros(max(nold, 1), dtype=np.bool_)
-    a = 0
-    b = 0
-    nkeep = 0
-    ninsert = 0
-    while a < nold or b < nnew:
-        ko = c_i[a] * n + c_j[a] if a < nold else big_key()
-        kn = keys[b] if b < nnew else big_key()
-        if ko <= kn:
-            if ko == kn or law_persistent(cf, cs, a):
-                keep[a] = True
-                nkeep += 1
-            if ko == kn:
-                b += 1
-            a += 1
-        else:
-            ninsert += 1
-            b += 1
-    w = 0
-    for a in range(nold):
-        if keep[a]:
-            if w != a:
-                move_row(C, a, w)
-            w += 1
-    out = nkeep + ninsert
-    a = nkeep - 1
-    b = nnew - 1
-    for o in range(out - 1, -1, -1):
-        ko = c_i[a] * n + c_j[a] if a >= 0 else -1
-        kn = keys[b] if b >= 0 else -1
-        if ko >= kn:
-            if o != a:
-                move_row(C, a, o)
-            if ko == kn:
-                b -= 1
-            a -= 1
-        else:
-            c_i[o] = kn // n
-            c_j[o] = kn % n
-            for k in range(nf):
-                cf[o, k] = 0.0
-            for k in range(ns):
-                cs[o, k] = 0
-            b -= 1
+    # the old rows (sorted) and the new candidates (sorted), merged in place
+    out = merge_contacts(c_i, c_j, cf, cs, np.empty((1, 0)), nold, keys, nnew, n, persistent)
     counters[C_NCONTACTS] = out
     counters[C_NWALLCONTACTS] = nwc
     counters[C_NEED_REBUILD] = 0
