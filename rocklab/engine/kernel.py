@@ -379,6 +379,83 @@ def law_dimension(law_module: str) -> int:
     return int(dim)
 
 
+#: the loops' functions as numba loaded them from its on-disk cache, by (law module, function,
+#: variant, template) (:func:`loaded`)
+_LOADED: dict[tuple, object] = {}
+
+
+def loaded(law_module: str, name: str, args: tuple, variant: object = None,
+           template: Path | None = None):
+    """The jitted function ``name`` of the loop composed with ``law_module``
+    (:func:`for_law`), as numba loads it from its on-disk cache for the types of ``args``;
+    where the cache lacks it, a child process compiles it and caches it first
+    (:func:`_compile_in_child`), so that no process runs a loop it compiled itself.
+
+    Why: the process that compiled a loop and one that loaded the same loop from the cache
+    gave other numbers with 'reassoc' among the fastmath flags (numba 0.68): the 2D flat joint's
+    UCS, Brazilian and triaxial on an 8 x 16 mm rectangle and a 10 mm disk (installation gap
+    0.3, seed 3), 2026-12-25: TS 20.737 MPa compiled, 18.680 MPa loaded; loading it again in
+    the process that had compiled it still gave the compiled figure. So a fresh machine's
+    first run, every CI run and the first worker after a change printed other figures than the
+    records (most of which ran on loaded loops). Loading in every process keeps 'reassoc' (its
+    speed) and the records' numbers (tests/engine/test_kernel_cache.py). ``variant``: a key for
+    argument types that differ between calls (the 2D loop's thread arrays or None); the types
+    of ``args`` are taken once per variant (``numba.typeof`` costs about 0.6 ms a call). Where
+    the child cannot cache it (an unwritable cache folder), this process compiles it, with a
+    warning. ``template``: as for :func:`for_law` (the tests' frozen loops).
+    """
+    key = (law_module, name, variant, template)
+    fn = _LOADED.get(key)
+    if fn is not None:
+        return fn
+    import numba
+
+    module = for_law(law_module, template)
+    fn = getattr(module, name)
+    signature = tuple(numba.typeof(a) for a in args)
+    if not _in_cache(fn, signature):
+        _compile_in_child(module, name, signature)
+    misses = sum(fn.stats.cache_misses.values())
+    fn.compile(signature)  # a load from the cache (a compile here only where the child failed)
+    if sum(fn.stats.cache_misses.values()) > misses:
+        import warnings
+
+        warnings.warn(f"the loop of {law_module} was compiled in this process, not loaded from "
+                      f"numba's cache ({fn.stats.cache_path}): its numbers can differ from a "
+                      "process that loads it", RuntimeWarning, stacklevel=2)
+    _LOADED[key] = fn
+    return fn
+
+
+def _in_cache(fn, signature: tuple) -> bool:
+    """Whether numba's on-disk cache holds ``fn`` for ``signature`` (its index, read without
+    loading the code)."""
+    try:
+        cache_file = fn._cache._cache_file
+        index = cache_file._load_index()
+        target = fn._cache._index_key(signature, fn.targetctx.codegen())
+        return target in index
+    except Exception:  # another numba's internals: assume it is not there (the child checks)
+        return False
+
+
+def _compile_in_child(module: ModuleType, name: str, signature: tuple) -> None:
+    """Compile ``module.name`` for ``signature`` in a child process, which caches it (numba's
+    on-disk cache, this process's ``NUMBA_CACHE_DIR``), so that this process loads it."""
+    import pickle
+    import subprocess
+
+    code = ("import importlib.util, pickle, sys\n"
+            "spec = importlib.util.spec_from_file_location(sys.argv[1], sys.argv[2])\n"
+            "module = importlib.util.module_from_spec(spec)\n"
+            "sys.modules[sys.argv[1]] = module\n"
+            "spec.loader.exec_module(module)\n"
+            "getattr(module, sys.argv[3]).compile(pickle.loads(sys.stdin.buffer.read()))\n")
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
+    subprocess.run([sys.executable, "-c", code, module.__name__, module.__file__, name],
+                   input=pickle.dumps(signature), env=env, check=False, capture_output=True)
+
+
 @functools.lru_cache(maxsize=None)
 def for_law(law_module: str, template: Path | None = None) -> ModuleType:
     """The time loop composed with the contact law in ``law_module`` (generated, cached).

@@ -276,8 +276,8 @@ class Model:
 
     def _advance_kernel(self, nsteps, p, w, c, wc, ev, hist, th):
         """One call of the jitted loop (``kernel_template.advance``) on this model's arrays."""
-        return K.for_law(self.material.law_module).advance(
-            nsteps, *self._kernel_args(p, w, c, wc, ev, hist), th)
+        args = (nsteps, *self._kernel_args(p, w, c, wc, ev, hist), th)
+        return K.loaded(self.material.law_module, "advance", args, th is None)(*args)
 
     def _kernel_args(self, p, w, c, wc, ev, hist) -> tuple:
         """The kernel's arguments between ``nsteps`` and ``th`` (arrays, parameters): the

@@ -102,11 +102,12 @@ class Model3D(Model):
         else:
             # the steps done so far in this advance() are counted from the end
             book_hist = full[len(full) - nsteps:] if nsteps else full[:0]
-        status, steps = K.for_law(self.material.law_module).advance(
-            nsteps, self.particles.kernel(), self.walls.kernel(), self.contacts.kernel(),
-            self.wall_contacts.kernel(), self._ref, tuple(ev[name] for name in EVENT_COLUMNS_3D),
-            KernelBook(book_hist, self.counters, self.clock), self.engine_params(),
-            self.material.law)
+        args = (nsteps, self.particles.kernel(), self.walls.kernel(), self.contacts.kernel(),
+                self.wall_contacts.kernel(), self._ref,
+                tuple(ev[name] for name in EVENT_COLUMNS_3D),
+                KernelBook(book_hist, self.counters, self.clock), self.engine_params(),
+                self.material.law)
+        status, steps = K.loaded(self.material.law_module, "advance", args)(*args)
         self._end_call(ev)
         return int(status), int(steps)
 

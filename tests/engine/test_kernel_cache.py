@@ -1,17 +1,19 @@
-"""The same spec and seed must give the same numbers whether a process compiled the time loop
-or loaded it from numba's on-disk cache.
+"""The same spec and seed must give the same numbers whether a process found the time loop
+compiled in numba's on-disk cache or not.
 
 With the fastmath flag 'contract' (once in rocklab.engine.kernel.FASTMATH), numba 0.68's
 in-process compile and the object code it caches fused multiply-adds differently, so the process
 that compiled a loop and every later one gave other numbers. Measured on the main job's Brazilian
 (packing seed 1, 2026-12-24): 91,750 steps and TS 8.0036 MPa in the process that compiled the
 flat-joint loop, 61,000 steps and 7.9862 MPa in the next one, which loaded it; a fresh machine's
-first run compiles, which is why it printed other figures than the records. The flag is gone;
-this test keeps it gone.
+first run compiles, which is why it printed other figures than the records. The flag is gone.
+With 'reassoc' (still in the 2D loop's flags, for speed) the two still differed on other
+materials (below: TS 20.737 against 18.680 MPa), so no process runs a loop it compiled: a child
+process compiles and caches it, and every process loads it (rocklab.engine.kernel.loaded).
 
-Here two fresh processes share empty kernel and numba caches: the first compiles the genesis
-loop (linear law) and the flat-joint loop and caches them, the second loads both. Each packs the
-specimen itself (its own specimen cache) and runs a Brazilian test on it; their particle
+Here two fresh processes share empty kernel and numba caches: the first finds nothing cached
+(its child compiles the genesis loop and the flat-joint loop), the second loads both. Each packs
+the specimen itself (its own specimen cache) and runs a Brazilian test on it; their particle
 positions and results must agree to the last bit.
 """
 from __future__ import annotations
@@ -28,19 +30,29 @@ pytestmark = pytest.mark.slow
 ROOT = Path(__file__).resolve().parents[2]
 
 SCRIPT = r'''
-import hashlib, sys
-from rocklab.contact.flat_joint import MODEL
-from rocklab.labtests.brazilian import BrazilianTest
-from rocklab.testing import SMOKE_FAST_PARAMS, smoke_context, smoke_specimen
+import hashlib, os, sys, yaml
+from pathlib import Path
+os.environ["ROCKLAB_CACHE_DIR"] = sys.argv[1]  # a specimen cache of its own: each process packs
+from rocklab.genesis.specimen import get_specimen
+from rocklab.runner import run_spec
+from rocklab.spec.models import load_run_spec
 
-# the main job's flat joint (specs/barun_dolomite.yaml) on the smoke disk
-material = MODEL.material(MODEL.Params(
-    emod_gpa=22.35, kratio=2.09, fj_tensile_mpa=12.8, fj_cohesion_mpa=69.0, friction=1.01,
-    fj_friction_angle_deg=30.0, fj_radius_multiplier=1.0, fj_elements=2, slit_fraction=0.0))
-spec = smoke_specimen("disk").model_copy(update={"installation_gap_ratio": 0.5})
-ctx = smoke_context({"disk": spec}, material, cache_dir=sys.argv[1])
-specimen = ctx.specimen("disk")
-result = BrazilianTest().run(ctx, BrazilianTest.Params(specimen="disk", **SMOKE_FAST_PARAMS))
+# a flat joint whose Brazilian read TS 20.737 MPa in the process that compiled its loop and
+# 18.680 MPa in one that loaded it, before rocklab.engine.kernel.loaded (2026-12-25)
+spec = {"schema_version": 1, "name": "cache", "run": {"seed": 1},
+        "specimens": {"disk": {"shape": "disk", "diameter_mm": 10, "seed": 3,
+                               "installation_gap_ratio": 0.3}},
+        "material": {"model": "flat_joint", "emod_gpa": 21.0, "kratio": 1.8,
+                     "fj_tensile_mpa": 9.0, "fj_cohesion_mpa": 70.0, "friction": 1.0,
+                     "fj_friction_angle_deg": 30.0, "fj_radius_multiplier": 1.0,
+                     "fj_elements": 2, "slit_fraction": 0.0},
+        "tests": [{"test": "brazilian", "specimen": "disk", "frames": 0}]}
+path = Path(sys.argv[1]) / "cache.yaml"
+path.parent.mkdir(parents=True, exist_ok=True)
+path.write_text(yaml.safe_dump(spec))
+run = load_run_spec(path)
+(result,) = run_spec(run, workers=1).tests
+specimen = get_specimen(run.specimens["disk"])  # the one the run packed
 print("packing", hashlib.sha256(specimen.x.tobytes() + specimen.y.tobytes()).hexdigest())
 print("steps", result.steps)
 print("ts", repr(result.summary["tensile_strength_mpa"]))

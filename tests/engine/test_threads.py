@@ -84,8 +84,11 @@ class _ReferenceModel(Model):
         # the frozen template's advance takes no thread state, and the wall history, counters
         # and clock one by one (not as a KernelBook)
         P, W, C, WC, REF, EV, book, eprm, lprm = self._kernel_args(p, w, c, wc, ev, hist)
-        return K.for_law(self.material.law_module, REFERENCE_TEMPLATE).advance(
-            nsteps, P, W, C, WC, REF, EV, book.wall_hist, book.counters, book.clock, eprm, lprm)
+        # loaded from numba's cache, as the current loop is (rocklab.engine.kernel.loaded)
+        args = (nsteps, P, W, C, WC, REF, EV, book.wall_hist, book.counters, book.clock, eprm,
+                lprm)
+        return K.loaded(self.material.law_module, "advance", args,
+                        template=REFERENCE_TEMPLATE)(*args)
 
 
 def _as_reference(m: Model) -> Model:
