@@ -225,75 +225,90 @@ def merge_contacts(c_i, c_j, cf, cs, normals, nold, keys, nnew, n, persistent):
 
 
 @njit(cache=True)
-def _cell_list(x, y, xmin, ymin, cell, ncx, ncy):
+def _cell_list3(x, y, z, lo, cell, nc):
+    """Counting sort of the spheres into ``nc = (ncx, ncy, ncz)`` cells of size ``cell`` [m]
+    from the corner ``lo = (xmin, ymin, zmin)``: ``(cell_of, start, order)``."""
     n = len(x)
-    ncell = ncx * ncy
+    ncx, ncy, ncz = nc
     cell_of = np.empty(n, dtype=np.int64)
-    start = np.zeros(ncell + 1, dtype=np.int64)
+    start = np.zeros(ncx * ncy * ncz + 1, dtype=np.int64)
     for p in range(n):
-        cx = int((x[p] - xmin) / cell)
-        cy = int((y[p] - ymin) / cell)
-        cx = min(max(cx, 0), ncx - 1)
-        cy = min(max(cy, 0), ncy - 1)
-        c = cy * ncx + cx
+        cx = min(max(int((x[p] - lo[0]) / cell), 0), ncx - 1)
+        cy = min(max(int((y[p] - lo[1]) / cell), 0), ncy - 1)
+        cz = min(max(int((z[p] - lo[2]) / cell), 0), ncz - 1)
+        c = (cz * ncy + cy) * ncx + cx
         cell_of[p] = c
         start[c + 1] += 1
     return cell_of, start, cell_order(cell_of, start)
 
 
 @njit(cache=True)
-def candidate_keys(x, y, r, skin, capacity):
-    """Sorted keys ``i*N + j`` (i < j) of pairs closer than ``R_i + R_j + skin``.
+def candidate_keys3(x, y, z, r, skin, capacity):
+    """Sorted keys ``i*N + j`` (i < j) of sphere pairs closer than ``R_i + R_j + skin``.
 
-    Returns ``(keys, count)``; if ``count > capacity`` only the count is meaningful.
+    Returns ``(keys, count)``; if ``count > capacity`` only the count is meaningful. The keys
+    come out grouped by i, each group ascending.
     """
     n = len(x)
     keys = np.empty(max(capacity, 1), dtype=np.int64)
     if n < 2:
         return keys, 0
-    xmin, xmax, ymin, ymax = x[0], x[0], y[0], y[0]
+    xmin, xmax, ymin, ymax, zmin, zmax = x[0], x[0], y[0], y[0], z[0], z[0]
     rmax = 0.0
     for p in range(n):
         xmin = min(xmin, x[p])
         xmax = max(xmax, x[p])
         ymin = min(ymin, y[p])
         ymax = max(ymax, y[p])
+        zmin = min(zmin, z[p])
+        zmax = max(zmax, z[p])
         rmax = max(rmax, r[p])
     cell = 2.0 * rmax + skin
     ncx = int((xmax - xmin) / cell) + 1
     ncy = int((ymax - ymin) / cell) + 1
-    # particles flying apart must not make the grid explode in memory
-    while ncx * ncy > 4 * n + 64:
+    ncz = int((zmax - zmin) / cell) + 1
+    # spheres flying apart must not make the grid explode in memory
+    while ncx * ncy * ncz > 4 * n + 64:
         cell *= 2.0
         ncx = int((xmax - xmin) / cell) + 1
         ncy = int((ymax - ymin) / cell) + 1
-    cell_of, start, order = _cell_list(x, y, xmin, ymin, cell, ncx, ncy)
+        ncz = int((zmax - zmin) / cell) + 1
+    cell_of, start, order = _cell_list3(x, y, z, (xmin, ymin, zmin), cell, (ncx, ncy, ncz))
     count = 0
     for p in range(n):
-        first = count  # p's keys start here: the keys come out grouped by p, ascending
+        first = count
         c = cell_of[p]
         cx = c % ncx
-        cy = c // ncx
-        for oy in range(-1, 2):
-            qy = cy + oy
-            if qy < 0 or qy >= ncy:
-                continue
-            for ox in range(-1, 2):
-                qx = cx + ox
-                if qx < 0 or qx >= ncx:
-                    continue
-                qc = qy * ncx + qx
-                for k in range(start[qc], start[qc + 1]):
-                    q = order[k]
-                    if q <= p:
-                        continue
-                    dx = x[q] - x[p]
-                    dy = y[q] - y[p]
-                    reach = r[p] + r[q] + skin
-                    if dx * dx + dy * dy < reach * reach:
-                        count = append_key(keys, count, capacity, p * n + q)
+        cy = (c // ncx) % ncy
+        cz = c // (ncx * ncy)
+        # the 27 cells about (cx, cy, cz) that exist, in ascending order
+        for qz in range(max(cz - 1, 0), min(cz + 2, ncz)):
+            for qy in range(max(cy - 1, 0), min(cy + 2, ncy)):
+                for qx in range(max(cx - 1, 0), min(cx + 2, ncx)):
+                    qc = (qz * ncy + qy) * ncx + qx
+                    for k in range(start[qc], start[qc + 1]):
+                        q = order[k]
+                        if q <= p:
+                            continue
+                        dx = x[q] - x[p]
+                        dy = y[q] - y[p]
+                        dz = z[q] - z[p]
+                        reach = r[p] + r[q] + skin
+                        if dx * dx + dy * dy + dz * dz < reach * reach:
+                            count = append_key(keys, count, capacity, p * n + q)
         sort_group(keys, first, count, capacity)
     return keys, count
+
+
+@njit(cache=True)
+def candidate_keys(x, y, r, skin, capacity):
+    """Sorted keys ``i*N + j`` (i < j) of disk pairs closer than ``R_i + R_j + skin``: the
+    sphere search (:func:`candidate_keys3`) in the plane ``z = 0``, whose one layer of cells
+    and ``dz = 0`` give the 2D search's keys exactly.
+
+    Returns ``(keys, count)``; if ``count > capacity`` only the count is meaningful.
+    """
+    return candidate_keys3(x, y, np.zeros(len(x)), r, skin, capacity)
 
 
 @njit(inline="always", cache=True)

@@ -39,89 +39,11 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import numpy as np
 from numba import njit
 
 from rocklab.contact.law3d import Pair3
-from rocklab.engine.kernel import append_key, cell_order, sort_group
 
-# ball-ball keys, cell lists: the same conventions as the 2D engine's
-
-
-@njit(cache=True)
-def _cell_list3(x, y, z, lo, cell, nc):
-    """Counting sort of the spheres into ``nc = (ncx, ncy, ncz)`` cells of size ``cell`` [m]
-    from the corner ``lo = (xmin, ymin, zmin)``: ``(cell_of, start, order)``."""
-    n = len(x)
-    ncx, ncy, ncz = nc
-    cell_of = np.empty(n, dtype=np.int64)
-    start = np.zeros(ncx * ncy * ncz + 1, dtype=np.int64)
-    for p in range(n):
-        cx = min(max(int((x[p] - lo[0]) / cell), 0), ncx - 1)
-        cy = min(max(int((y[p] - lo[1]) / cell), 0), ncy - 1)
-        cz = min(max(int((z[p] - lo[2]) / cell), 0), ncz - 1)
-        c = (cz * ncy + cy) * ncx + cx
-        cell_of[p] = c
-        start[c + 1] += 1
-    return cell_of, start, cell_order(cell_of, start)
-
-
-@njit(cache=True)
-def candidate_keys3(x, y, z, r, skin, capacity):
-    """Sorted keys ``i*N + j`` (i < j) of sphere pairs closer than ``R_i + R_j + skin``.
-
-    Returns ``(keys, count)``; if ``count > capacity`` only the count is meaningful (as the 2D
-    :func:`rocklab.engine.kernel.candidate_keys`).
-    """
-    n = len(x)
-    keys = np.empty(max(capacity, 1), dtype=np.int64)
-    if n < 2:
-        return keys, 0
-    xmin, xmax, ymin, ymax, zmin, zmax = x[0], x[0], y[0], y[0], z[0], z[0]
-    rmax = 0.0
-    for p in range(n):
-        xmin = min(xmin, x[p])
-        xmax = max(xmax, x[p])
-        ymin = min(ymin, y[p])
-        ymax = max(ymax, y[p])
-        zmin = min(zmin, z[p])
-        zmax = max(zmax, z[p])
-        rmax = max(rmax, r[p])
-    cell = 2.0 * rmax + skin
-    ncx = int((xmax - xmin) / cell) + 1
-    ncy = int((ymax - ymin) / cell) + 1
-    ncz = int((zmax - zmin) / cell) + 1
-    # spheres flying apart must not make the grid explode in memory
-    while ncx * ncy * ncz > 4 * n + 64:
-        cell *= 2.0
-        ncx = int((xmax - xmin) / cell) + 1
-        ncy = int((ymax - ymin) / cell) + 1
-        ncz = int((zmax - zmin) / cell) + 1
-    cell_of, start, order = _cell_list3(x, y, z, (xmin, ymin, zmin), cell, (ncx, ncy, ncz))
-    count = 0
-    for p in range(n):
-        first = count
-        c = cell_of[p]
-        cx = c % ncx
-        cy = (c // ncx) % ncy
-        cz = c // (ncx * ncy)
-        # the 27 cells about (cx, cy, cz) that exist, in ascending order
-        for qz in range(max(cz - 1, 0), min(cz + 2, ncz)):
-            for qy in range(max(cy - 1, 0), min(cy + 2, ncy)):
-                for qx in range(max(cx - 1, 0), min(cx + 2, ncx)):
-                    qc = (qz * ncy + qy) * ncx + qx
-                    for k in range(start[qc], start[qc + 1]):
-                        q = order[k]
-                        if q <= p:
-                            continue
-                        dx = x[q] - x[p]
-                        dy = y[q] - y[p]
-                        dz = z[q] - z[p]
-                        reach = r[p] + r[q] + skin
-                        if dx * dx + dy * dy + dz * dz < reach * reach:
-                            count = append_key(keys, count, capacity, p * n + q)
-        sort_group(keys, first, count, capacity)
-    return keys, count
+# the ball-ball keys and cell lists are the 2D engine's (rocklab.engine.kernel.candidate_keys3)
 
 
 @njit(inline="always", cache=True)

@@ -34,10 +34,10 @@ from rocklab.engine.kernel import (
     T_DT,
     T_DT_CRIT,
     T_TIME,
+    candidate_keys3,
     merge_contacts,
 )
 from rocklab.engine.kernel3d import (
-    candidate_keys3,
     damped,
     pair_kinematics3,
     pair_separation3,
