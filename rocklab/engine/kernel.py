@@ -427,6 +427,8 @@ def loaded(law_module: str, name: str, args: tuple, variant: object = None,
 
     module = for_law(law_module, template)
     fn = getattr(module, name)
+    if not hasattr(fn, "stats"):  # NUMBA_DISABLE_JIT: the plain Python function
+        return fn
     signature = tuple(numba.typeof(a) for a in args)
     if not _in_cache(fn, signature):
         _compile_in_child(module, name, signature)
