@@ -18,9 +18,10 @@
 #   8.4 %; barun_main_job/steps/step7_summary.json), and its UCS specimen failed in a band
 #   after the peak (localization index 0.61 at 66 deg). On packing seeds 1-3 the means were
 #   UCS -0.0 %, TS +2.1 %, E +1.2 %, nu +5.4 %, theta +7.2 %, C +4.0 % (worst 7.2 %;
-#   barun_main_job/steps.md). On the current build (no 'contract', other packings) this spec,
-#   run on packing seeds 1-3, prints the means UCS +2.0 %, TS +5.7 %, E +1.2 %, nu +9.6 %,
-#   theta +8.6 %, C +2.9 % (worst 9.6 %; barun_main_job/summary.json, printed.txt).
+#   barun_main_job/steps.md). On the current build (no 'contract', other packings, every loop
+#   loaded from numba's cache) this spec, run on packing seeds 1-3, prints the means UCS
+#   +2.0 %, TS +5.7 %, E +1.2 %, nu +9.6 %, theta +8.5 %, C +3.5 % (worst 9.6 %;
+#   barun_main_job/summary.json, printed.txt).
 #   Every parameter lies inside FlatJointParams.BOUNDS. theta and C
 #   are the Mohr-Coulomb line through the UCS and the triaxial peaks, as the paper fits them.
 schema_version: 1

@@ -667,7 +667,7 @@ entries:
         validation/paper/step6_pfc5/summary.json, validation/paper/reference_set/report.json,
         validation/l32/comparison.json, rocklab/data/paper/dang2021_table7_actual_vs_simulated.csv,
         rocklab/data/paper/dang2021_table6_calibration_steps.csv,
-        benchmarks/results/session15/main_job_3seeds.json]
+        benchmarks/results/session20/main_job_3seeds.json]
   render: python -m validation.readme_figures
   notes: >-
     The README's measured figures are the tables of "Results at a glance", printed by the

@@ -38,7 +38,7 @@ def _row(label: str, offsets: dict[str, float]) -> str:
 
 #: the main job's timing on this project's host: ``python -m benchmarks.main_job`` (the README
 #: command, the same numbers as the committed run)
-MAIN_JOB_BENCH = ROOT / "benchmarks" / "results" / "session15" / "main_job_3seeds.json"
+MAIN_JOB_BENCH = ROOT / "benchmarks" / "results" / "session20" / "main_job_3seeds.json"
 
 
 def _sd_row(label: str, spread: dict[str, float]) -> str:
@@ -75,7 +75,7 @@ def main_job_block() -> str:
     lines += ["", f"| the main job ({n} packing seeds) | worker processes | wall | CPU |",
               "|---|---|---|---|",
               f"| `rocklab run specs/barun_dolomite.yaml`, timed by `python -m benchmarks.main_job` "
-              f"({same}; a shared host, see above) | {bench['workers']} | "
+              f"({same}; a 2-vCPU host, a niced job beside it) | {bench['workers']} | "
               f"{bench['wall_s'] / 60:.0f} min | "
               f"{bench['cpu_s'] / 60:.0f} min |"]
     return "\n".join(lines)
