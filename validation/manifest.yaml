@@ -438,6 +438,19 @@ entries:
       command: rocklab study run specs/study_l32_paper.yaml --out {out} --workers 2
       cost: "32 runs x 5 lab tests at the paper's geometry, about 10 worker-hours"
 
+- name: l32_brazilian_revision2
+  status: rendered
+  outputs: [validation/l32/brazilian_revision2.md]
+  raw: [validation/l32/brazilian_revision2.json, validation/l32/servo, validation/l32/pfc5]
+  render: python -m validation.l32.brazilian_revision2 report --md validation/l32/brazilian_revision2.md
+  fresh:
+    full:
+      command: python -m validation.l32.brazilian_revision2 run --json {out}/brazilian_revision2.json
+      cost: "64 Brazilians at the paper's geometry, about 20 CPU-minutes"
+  notes: >-
+    The L32 studies' Brazilians alone, on the build the rows name, by revision 2 of the test
+    (TS at the split) beside their records' revision-1 TS (the maximum).
+
 - name: l32_readme
   status: prose
   outputs: [validation/l32/README.md]
