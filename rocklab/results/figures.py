@@ -354,8 +354,9 @@ def plot_envelope(result: TestResult, ax=None, summary: dict | None = None,
 
 
 def plot_brazilian_load(result: TestResult, ax=None):
-    """Load P per thickness [kN/m] against diametral displacement [mm], the peak marked with
-    ``sigma_t = 2 P_max / (pi D t)``, the TS the test reports
+    """Load P per thickness [kN/m] against diametral displacement [mm], the load at which the
+    disk split marked with ``sigma_t = 2 P / (pi D t)``, the TS the test reports (revision 2 of
+    the Brazilian: the split, not a later maximum of its halves loaded again)
     (:func:`rocklab.results.derived.brazilian_load`); sigma_t = 2P/(pi D t) on the right axis."""
     from rocklab.results.derived import brazilian_load
 
@@ -365,7 +366,7 @@ def plot_brazilian_load(result: TestResult, ax=None):
     ax.plot(b["displacement_mm"], b["load_kn_per_m"], color="k", lw=1.6, label="load P")
     ts = b["tensile_strength_mpa"]
     ax.plot([b["peak_displacement_mm"]], [b["peak_load_kn_per_m"]], "*", color="tab:red", ms=12,
-            label=f"P_max = {b['peak_load_kn_per_m']:.4g} kN/m: σt = 2P/(πDt) = {ts:.4g} MPa")
+            label=f"split: P = {b['peak_load_kn_per_m']:.4g} kN/m, σt = 2P/(πDt) = {ts:.4g} MPa")
     _origin_axes(ax, f"diametral displacement [mm] (D = {b['diameter_mm']:.3g} mm)",
                  "load P per unit thickness [kN/m]", f"{result.test}: load–displacement")
     d_m = b["diameter_mm"] / 1e3
