@@ -14,6 +14,8 @@ import math
 import time
 from typing import ClassVar
 
+import numpy as np
+
 from rocklab.labtests import form3d
 from rocklab.labtests.base import (
     LabTestParams,
@@ -51,8 +53,6 @@ def split_index(stress) -> tuple[int, int]:
     """The indices of the maximum of a Brazilian's ``stress`` curve and of the load at which the
     disk split (:func:`first_peak` with :data:`SPLIT_DROP`; the same index when the curve has
     one peak)."""
-    import numpy as np
-
     return int(np.argmax(stress)), first_peak(stress, SPLIT_DROP)[1]
 
 

@@ -200,8 +200,8 @@ def run_brazilian3(specimen: Specimen3, material, params: UCS3Params = UCS3Param
     across y load the disk along a diameter; ``tensile_strength_mpa = 2 P / (pi D t)`` at the
     load ``P`` [N] at which the disk split (:func:`rocklab.labtests.brazilian.split_index`),
     ``D`` and ``t`` the servoed disk's diameter and thickness. Returns it, that load
-    ``peak_load_n``, the curves' indices of the split and of the maximum (``split_index``,
-    ``maximum_index``), ``n_cracks``, ``steps``, ``wall_s`` and the curves
+    ``peak_load_n``, the curves' index of the split (``split_index``), ``n_cracks``, ``steps``,
+    ``wall_s`` and the curves
     (``axial_stress_mpa`` is ``P / (D t)``)."""
     if specimen.spec.shape != "disk3d":
         raise ValueError(f"run_brazilian3: a {specimen.spec.shape} specimen given, a disk3d "
@@ -215,10 +215,10 @@ def run_brazilian3(specimen: Specimen3, material, params: UCS3Params = UCS3Param
     # rocklab.labtests.brazilian.first_peak)
     from rocklab.labtests.brazilian import split_index
 
-    peak, split = split_index(out["axial_stress_mpa"])
+    split = split_index(out["axial_stress_mpa"])[1]
     peak_load = float(out["axial_stress_mpa"][split]) * 1e6 * diameter * thickness
     return {"tensile_strength_mpa": 2.0 * peak_load / (math.pi * diameter * thickness) / 1e6,
-            "peak_load_n": peak_load, "split_index": split, "maximum_index": peak,
+            "peak_load_n": peak_load, "split_index": split,
             "wall_s": time.perf_counter() - t0, **out}
 
 

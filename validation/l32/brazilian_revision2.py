@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import subprocess
 import sys
 from pathlib import Path
 
@@ -46,11 +45,11 @@ STUDIES = ("servo", "pfc5")
 
 
 def _commit() -> str:
-    out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=HERE, capture_output=True,
-                         text=True)
-    dirty = subprocess.run(["git", "status", "--porcelain", "rocklab"], cwd=HERE.parent.parent,
-                           capture_output=True, text=True).stdout.strip()
-    return out.stdout.strip() + ("+dirty" if dirty else "")
+    """This build's short commit, ``+dirty`` where ``rocklab/`` has local changes."""
+    from rocklab.results.store import source_commit
+
+    commit = source_commit()
+    return commit["short"] + ("+dirty" if commit["dirty"] else "")
 
 
 def _record_ts(study: str, run_id: str) -> float:
